@@ -1,0 +1,1 @@
+"""Stage 4a: mission files for vehicles, ground stations and GIS."""

@@ -1,0 +1,72 @@
+"""The GridMap: the one description of the sea that every later stage plans and flies in."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """Currents and water depth on a uniform metric grid.
+
+    Arrays are indexed ``[y, x]``; row 0 is the southernmost row, columns grow eastward.
+    ``x``/``y`` are cell-centre coordinates in metres (east/north) of the mission's local frame.
+    Depth is positive down; a cell with depth <= 0, or with a NaN current, is land.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    depth: np.ndarray
+    cell_size_m: float
+    lat: np.ndarray | None = None
+    lon: np.ndarray | None = None
+    crs: str | None = None
+    time: str | None = None
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.u.shape  # type: ignore[return-value]
+
+    @property
+    def rows(self) -> int:
+        return self.u.shape[0]
+
+    @property
+    def cols(self) -> int:
+        return self.u.shape[1]
+
+    @property
+    def water(self) -> np.ndarray:
+        """Cells the vehicle may enter."""
+        finite = np.isfinite(self.u) & np.isfinite(self.v) & np.isfinite(self.depth)
+        return finite & (np.where(finite, self.depth, 0.0) > 0.0)
+
+    def max_current(self) -> float:
+        """Largest current speed over water, in m/s."""
+        water = self.water
+        if not water.any():
+            return 0.0
+        return float(np.hypot(self.u[water], self.v[water]).max())
+
+    def with_current_ratio(self, ratio: float, speed: float) -> GridMap:
+        """Rescale the currents so that max|Vc| = ratio · speed (the paper's current modes)."""
+        peak = self.max_current()
+        if peak == 0.0:
+            from ..errors import OptionError
+
+            raise OptionError("--current-ratio cannot rescale a map with no current; leave it out")
+        k = ratio * speed / peak
+        return replace(self, u=self.u * k, v=self.v * k)
+
+    def cell_xy(self, cell: tuple[int, int]) -> tuple[float, float]:
+        """Metric coordinates of a cell centre."""
+        return float(self.x[cell[0]]), float(self.y[cell[1]])
+
+    def cell_latlon(self, cell: tuple[int, int]) -> tuple[float, float] | None:
+        if self.lat is None or self.lon is None:
+            return None
+        return float(self.lat[cell[1], cell[0]]), float(self.lon[cell[1], cell[0]])

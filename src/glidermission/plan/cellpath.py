@@ -1,0 +1,52 @@
+"""CellPath: what every planner returns, timed under the same edge model."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..ocean.gridmap import GridMap
+from .velocity import path_step_times
+
+
+@dataclass(frozen=True)
+class CellPath:
+    """A path of grid cells from start to goal and what it costs under the velocity model.
+
+    ``travel_time_s`` is None when some step cannot be travelled (``infeasible_step`` then names it).
+    """
+
+    algorithm: str
+    cells: np.ndarray  # (n, 2) int, (x, y) from start to goal
+    travel_time_s: float | None
+    distance_m: float
+    runtime_s: float
+    expanded: int
+    iterations: int | None = None
+    infeasible_step: int | None = None
+
+    @property
+    def feasible(self) -> bool:
+        return self.travel_time_s is not None
+
+
+def step_times(grid: GridMap, cells: np.ndarray, speed: float) -> np.ndarray:
+    """Time of each step of a cell path (NaN where the step cannot be travelled)."""
+    return path_step_times(grid.u, grid.v, np.ascontiguousarray(cells, dtype=np.int64), speed, grid.cell_size_m)
+
+
+def path_distance(grid: GridMap, cells: np.ndarray) -> float:
+    d = np.diff(cells, axis=0)
+    return float(grid.cell_size_m * np.hypot(d[:, 0], d[:, 1]).sum())
+
+
+def timed(grid: GridMap, algorithm: str, cells: np.ndarray, speed: float, runtime: float, expanded: int,
+          iterations: int | None = None) -> CellPath:
+    """Time a planned path under the velocity model, noting the first step that cannot be travelled."""
+    times = step_times(grid, cells, speed)
+    bad = np.flatnonzero(~np.isfinite(times))
+    total = None if bad.size else float(times.sum())
+    return CellPath(algorithm=algorithm, cells=cells, travel_time_s=total, distance_m=path_distance(grid, cells),
+                    runtime_s=runtime, expanded=expanded, iterations=iterations,
+                    infeasible_step=int(bad[0]) if bad.size else None)

@@ -1,0 +1,119 @@
+"""The neural activity grid of the paper (section 3.1.4), in a form that cannot underflow.
+
+The paper's neuron i has activity x_i = g(max_j w_ij·x_j + I_i) with w_ij = exp(−γ·t_ij), t_ij the
+travel time of the move i → j, I = +v at the goal and −v at obstacles, and g(a) = 1 for a ≥ 1,
+β·a for 0 < a < 1, 0 otherwise. For v ≥ 1 the goal is pinned at 1 and obstacles at 0.
+
+Write x_i = exp(−γ·τ_i). Because exp is monotone, max_j exp(−γ t_ij)·exp(−γ τ_j) is
+exp(−γ · min_j (t_ij + τ_j)), and β·a becomes a shift of −ln(β)/γ. So the update is exactly
+
+    τ_goal = 0,  τ_obstacle = ∞,  τ_i = min_j (t_ij + τ_j) + κ  with  κ = −ln(β)/γ  (≥ 0 for β ≤ 1),
+
+with the same stimulating neuron argmax_j w_ij·x_j = argmin_j (t_ij + τ_j), the same fixed point and
+the same path; x_i = 0 corresponds to τ_i = ∞. τ is in seconds and stays finite where the literal
+activity would underflow double precision (exp(−γ·T) < 1e-308 once γ·T > 708, i.e. T > 16 days for
+γ = 0.0005). With β = 1, τ_i is the optimal travel time from i to the goal.
+
+Activity is propagated by Gauss-Seidel sweeps whose direction alternates over the four diagonal
+orders; only neurons with a neighbour that changed are updated, and the run ends when a sweep
+changes no neuron.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .velocity import MOVE_DX, MOVE_DY, move_allowed, move_time
+
+
+@njit(cache=True)
+def edge_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, vg: float, cell: float) -> np.ndarray:
+    """t[k, y, x]: time of move k out of cell (x, y); -1 where the move is not possible."""
+    ny, nx = water.shape
+    out = np.full((8, ny, nx), -1.0)
+    for y in range(ny):
+        for x in range(nx):
+            if not water[y, x]:
+                continue
+            for k in range(8):
+                if move_allowed(water, x, y, k):
+                    out[k, y, x] = move_time(u, v, x, y, k, vg, cell)
+    return out
+
+
+@njit(cache=True)
+def _mark_sources(t: np.ndarray, dirty: np.ndarray, x: int, y: int) -> None:
+    """Flag the neurons that a change at (x, y) can stimulate: those with a move into it."""
+    ny, nx = dirty.shape
+    for k in range(8):
+        sx = x - MOVE_DX[k]
+        sy = y - MOVE_DY[k]
+        if 0 <= sx < nx and 0 <= sy < ny and t[k, sy, sx] >= 0.0:
+            dirty[sy, sx] = True
+
+
+@njit(cache=True)
+def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float,
+                  max_sweeps: int) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """Propagate activity (as τ) from the goal; return τ, the stimulating move, sweeps, updates."""
+    _, ny, nx = t.shape
+    tau = np.full((ny, nx), np.inf)
+    stim = np.full((ny, nx), -1, dtype=np.int8)
+    dirty = np.zeros((ny, nx), dtype=np.bool_)
+    tau[goal_y, goal_x] = 0.0
+    _mark_sources(t, dirty, goal_x, goal_y)
+    sweeps = 0
+    updates = 0
+    while sweeps < max_sweeps:
+        changed = 0
+        flip_y = (sweeps & 1) == 1
+        flip_x = (sweeps & 2) == 2
+        for yi in range(ny):
+            y = ny - 1 - yi if flip_y else yi
+            for xi in range(nx):
+                x = nx - 1 - xi if flip_x else xi
+                if not dirty[y, x]:
+                    continue
+                dirty[y, x] = False
+                if x == goal_x and y == goal_y:
+                    continue
+                updates += 1
+                best = np.inf
+                best_k = -1
+                for k in range(8):
+                    step = t[k, y, x]
+                    if step < 0.0:
+                        continue
+                    c = step + tau[y + MOVE_DY[k], x + MOVE_DX[k]]
+                    if c < best:
+                        best = c
+                        best_k = k
+                if best_k >= 0 and best + kappa < tau[y, x]:
+                    tau[y, x] = best + kappa
+                    stim[y, x] = best_k
+                    changed += 1
+                    _mark_sources(t, dirty, x, y)
+        sweeps += 1
+        if changed == 0:
+            break
+    return tau, stim, sweeps, updates
+
+
+@njit(cache=True)
+def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, goal_y: int) -> np.ndarray:
+    """Cells from start to goal following each neuron's stimulating neighbour."""
+    ny, nx = stim.shape
+    out = np.empty((nx * ny, 2), dtype=np.int64)
+    x, y = start_x, start_y
+    n = 0
+    while True:
+        out[n, 0] = x
+        out[n, 1] = y
+        n += 1
+        if (x == goal_x and y == goal_y) or n == nx * ny:
+            break
+        k = stim[y, x]
+        x += MOVE_DX[k]
+        y += MOVE_DY[k]
+    return out[:n].copy()
