@@ -73,10 +73,11 @@ def plan(
     neural_beta: Annotated[Opt[float], typer.Option(help="Neural grid β of g, in (0, 1].")] = None,
     neural_v: Annotated[Opt[float], typer.Option(help="Neural grid external input v (>= 1).")] = None,
     out: Annotated[Opt[Path], typer.Option(help="Output folder (default: out).")] = None,
+    formats: Annotated[Opt[str], typer.Option(help="Comma-separated subset of outputs to write (default: all).")] = None,
 ) -> None:
     """Plan a time-optimal path and write plan.json into the output folder."""
     from . import pipeline
-    from .settings import Endpoint, Settings, load_mission, parse_cell, parse_current_ratio
+    from .settings import Endpoint, Settings, load_mission, parse_cell, parse_current_ratio, parse_formats
 
     base = load_mission(mission) if mission is not None else Settings()
     settings = base.override(
@@ -86,6 +87,7 @@ def plan(
         speed_mps=speed, algorithm=algorithm,
         current_ratio=None if current_ratio is None else parse_current_ratio(current_ratio),
         neural_gamma=neural_gamma, neural_beta=neural_beta, neural_v=neural_v, out=out,
+        formats=None if formats is None else parse_formats(formats),
     )
     result = pipeline.plan(settings)
     written = pipeline.write_outputs(result, settings.out)

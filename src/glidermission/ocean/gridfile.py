@@ -74,7 +74,7 @@ def read_grid(path: str | Path) -> GridMap:
         lon = np.asarray(ds["lon"].values, dtype=np.float64) if "lon" in ds.variables else None
         crs = ds.attrs.get("crs")
         time = ds.attrs.get("time")
-    if lat is not None and lat.shape != u.shape or lon is not None and lon.shape != u.shape:
+    if (lat is not None and lat.shape != u.shape) or (lon is not None and lon.shape != u.shape):
         raise InputFileError(f"{path}: lat/lon must have dims ('y', 'x') like u and v")
     return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
                    crs=None if crs is None else str(crs), time=None if time is None else str(time))

@@ -1,0 +1,77 @@
+"""Longitudes in any convention and the one projection of a mission."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def box_span(west: float, east: float) -> tuple[float, float]:
+    """West and east of a box as a continuous range (east > west), whatever the convention."""
+    west = float(west)
+    east = float(east)
+    while east <= west:
+        east += 360.0
+    return west, east
+
+
+def wrap_to(lon: np.ndarray, west: float) -> np.ndarray:
+    """Longitudes moved into [west, west + 360), so a box crossing the antimeridian stays continuous."""
+    return (np.asarray(lon, dtype=float) - west) % 360.0 + west
+
+
+def box_centre(bbox: tuple[float, float, float, float]) -> tuple[float, float]:
+    w, s, e, n = bbox
+    w, e = box_span(w, e)
+    lon = (w + e) / 2.0
+    lon = (lon + 180.0) % 360.0 - 180.0
+    return (s + n) / 2.0, lon
+
+
+def aeqd_crs(bbox: tuple[float, float, float, float]) -> str:
+    """Azimuthal equidistant centred on the box: true distances from the centre, small distortion."""
+    lat, lon = box_centre(bbox)
+    return f"+proj=aeqd +lat_0={lat:.6f} +lon_0={lon:.6f} +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
+
+
+class Projection:
+    """Forward and inverse transforms between lon/lat and the mission's metric grid."""
+
+    def __init__(self, crs: str):
+        from pyproj import CRS, Transformer
+        from pyproj.exceptions import CRSError
+
+        from ..errors import OptionError
+
+        try:
+            self.crs = CRS.from_user_input(crs)
+        except CRSError as exc:
+            raise OptionError(f"--crs '{crs}' is not a coordinate reference system PROJ understands ({exc})") from None
+        if not self.crs.is_projected or self.crs.axis_info[0].unit_name not in ("metre", "meter"):
+            raise OptionError(f"--crs '{crs}' must be a projected system in metres (e.g. an azimuthal equidistant)")
+        self.text = self.crs.to_proj4() if crs.lstrip().startswith("+") else self.crs.to_string()
+        self._fwd = Transformer.from_crs("EPSG:4326", self.crs, always_xy=True)
+        self._inv = Transformer.from_crs(self.crs, "EPSG:4326", always_xy=True)
+
+    def forward(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self._fwd.transform(lon, lat)
+
+    def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self._inv.transform(x, y)
+
+    def rotate_to_grid(self, lon: np.ndarray, lat: np.ndarray, east: np.ndarray,
+                       north: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Geographic east/north vector components into the grid's x/y axes at each point.
+
+        The directions of true east and north on the grid are measured by projecting a short step
+        (about 10 m) along each, so any projection is handled the same way.
+        """
+        step = 1e-4
+        x0, y0 = self.forward(lon, lat)
+        xe, ye = self.forward(lon + step / np.maximum(np.cos(np.radians(lat)), 1e-6), lat)
+        xn, yn = self.forward(lon, lat + step)
+        ex, ey = xe - x0, ye - y0
+        nx, ny = xn - x0, yn - y0
+        ne = np.hypot(ex, ey)
+        nn = np.hypot(nx, ny)
+        ex, ey, nx, ny = ex / ne, ey / ne, nx / nn, ny / nn
+        return east * ex + north * nx, east * ey + north * ny

@@ -1,0 +1,76 @@
+"""Shared helpers: grids, grid files written with netCDF4 directly, and the real CLI."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from glidermission.ocean import GridMap
+
+
+def make_grid(u, v, depth, cell=1000.0) -> GridMap:
+    u = np.asarray(u, dtype=float)
+    ny, nx = u.shape
+    return GridMap(x=np.arange(nx) * cell, y=np.arange(ny) * cell, u=u, v=np.asarray(v, dtype=float),
+                   depth=np.asarray(depth, dtype=float), cell_size_m=cell)
+
+
+def write_grid_nc(path: Path, u, v, depth, cell=1000.0, drop=(), attrs=None) -> Path:
+    """Write a grid-map file with netCDF4 itself, independently of the package's writer."""
+    import netCDF4
+
+    u = np.asarray(u, dtype=float)
+    ny, nx = u.shape
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("y", ny)
+        ds.createDimension("x", nx)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(nx) * cell
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(ny) * cell
+        for name, data in (("u", u), ("v", v), ("depth", depth)):
+            if name not in drop:
+                ds.createVariable(name, "f8", ("y", "x"))[:] = np.asarray(data, dtype=float)
+        ds.cell_size_m = cell
+        for key, value in (attrs or {}).items():
+            setattr(ds, key, value)
+    return path
+
+
+def random_field(rng, ny, nx, ratio, speed, islands=0.0, smooth=True):
+    """A current field with max|Vc| = ratio·speed, optional random islands."""
+    if smooth:
+        yy, xx = np.mgrid[0:ny, 0:nx]
+        u = np.zeros((ny, nx))
+        v = np.zeros((ny, nx))
+        for _ in range(4):
+            kx, ky = rng.uniform(0.05, 0.5, 2)
+            px, py = rng.uniform(0, 2 * np.pi, 2)
+            a = rng.normal(size=2)
+            u += a[0] * np.sin(kx * xx + px) * np.cos(ky * yy + py)
+            v += a[1] * np.cos(kx * xx + py) * np.sin(ky * yy + px)
+    else:
+        u = rng.normal(size=(ny, nx))
+        v = rng.normal(size=(ny, nx))
+    peak = np.hypot(u, v).max()
+    u *= ratio * speed / peak
+    v *= ratio * speed / peak
+    depth = rng.uniform(50, 3000, (ny, nx))
+    depth[rng.random((ny, nx)) < islands] = -10.0
+    return u, v, depth
+
+
+def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    return subprocess.run([sys.executable, "-m", "glidermission", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, timeout=timeout, env=env)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)

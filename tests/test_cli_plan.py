@@ -1,0 +1,101 @@
+"""`glidermission plan --grid` through the real CLI: outputs, schema, and every error case."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import oracle
+import pytest
+from conftest import random_field, run_cli, write_grid_nc
+from jsonschema import Draft202012Validator
+
+SCHEMAS = Path(__file__).parents[1] / "schemas"
+
+
+@pytest.fixture(scope="module")
+def grid_file(tmp_path_factory):
+    rng = np.random.default_rng(2)
+    u, v, depth = random_field(rng, 20, 30, 1.5, 0.4, 0.05)
+    depth[2, 2] = depth[17, 27] = 500.0
+    depth[10, 10] = -20.0
+    path = write_grid_nc(tmp_path_factory.mktemp("grid") / "grid.nc", u, v, depth)
+    return path, (u, v, depth)
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "neural", "astar-distance"])
+def test_plan_writes_plan_json_valid_against_schema(tmp_path, grid_file, algorithm):
+    path, (u, v, depth) = grid_file
+    out = tmp_path / "out"
+    result = run_cli("plan", "--grid", path, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4",
+                     "--algorithm", algorithm, "--out", out, "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    assert "travel time" in result.stdout or "NOT FEASIBLE" in result.stdout
+    doc = json.loads((out / "plan.json").read_text())
+    Draft202012Validator(json.loads((SCHEMAS / "plan.schema.json").read_text())).validate(doc)
+    assert doc["algorithm"] == algorithm
+    assert doc["path_cells"][0] == [2, 2] and doc["path_cells"][-1] == [27, 17]
+    assert doc["grid"] == {**doc["grid"], "rows": 20, "cols": 30, "cell_size_m": 1000.0}
+    if algorithm != "astar-distance":
+        assert doc["travel_time_s"] == pytest.approx(oracle.solve(u, v, depth, 0.4, 1000.0, (2, 2), (27, 17)),
+                                                     rel=1e-9)
+    if algorithm == "neural":
+        assert doc["planner"]["iterations"] >= 1
+
+
+def test_current_ratio_word_rescales_the_field(tmp_path, grid_file):
+    path, (u, v, depth) = grid_file
+    out = tmp_path / "out"
+    result = run_cli("plan", "--grid", path, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4",
+                     "--current-ratio", "weak", "--out", out, "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    k = 0.5 * 0.4 / np.hypot(u, v)[depth > 0].max()
+    expected = oracle.solve(u * k, v * k, depth, 0.4, 1000.0, (2, 2), (27, 17))
+    assert json.loads((out / "plan.json").read_text())["travel_time_s"] == pytest.approx(expected, rel=1e-9)
+
+
+def _error_cases(tmp: Path, grid: Path):
+    text = tmp / "notes.txt"
+    text.write_text("this is not NetCDF\n")
+    no_u = write_grid_nc(tmp / "no_u.nc", np.zeros((3, 3)), np.zeros((3, 3)), np.ones((3, 3)), drop=("u",))
+    walled = np.ones((3, 5)) * 100
+    walled[:, 2] = -1
+    wall = write_grid_nc(tmp / "wall.nc", np.zeros((3, 5)), np.zeros((3, 5)), walled)
+    strong = np.zeros((1, 5))
+    jet = write_grid_nc(tmp / "jet.nc", strong, strong + 0.9, np.ones((1, 5)) * 100)
+    base = ["--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4"]
+    return {
+        "start outside": (["--grid", grid, "--start-cell", "40,2", "--goal-cell", "27,17"], "outside the grid"),
+        "goal on land": (["--grid", grid, "--start-cell", "2,2", "--goal-cell", "10,10"], "on land"),
+        "unreachable by land": (["--grid", wall, "--start-cell", "0,0", "--goal-cell", "4,0"], "land"),
+        "unreachable by currents": (["--grid", jet, "--start-cell", "0,0", "--goal-cell", "4,0"], "currents"),
+        "missing file": (["--grid", tmp / "nope.nc", *base], "no such file"),
+        "not netcdf": (["--grid", text, *base], "not a readable NetCDF"),
+        "missing u": (["--grid", no_u, "--start-cell", "0,0", "--goal-cell", "2,2"], "'u' is missing"),
+        "zero speed": (["--grid", grid, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0"], "--speed"),
+        "negative speed": (["--grid", grid, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "-1"],
+                           "--speed"),
+        "malformed cell": (["--grid", grid, "--start-cell", "2;2", "--goal-cell", "27,17"], "not a cell"),
+        "unknown algorithm": (["--grid", grid, *base, "--algorithm", "dijkstra"], "unknown algorithm"),
+        "bad current ratio": (["--grid", grid, *base, "--current-ratio", "huge"], "current-ratio"),
+        "no grid": ([*base], "environment"),
+    }
+
+
+def test_every_error_is_one_line_exit_2_and_writes_nothing(tmp_path, grid_file):
+    grid, _ = grid_file
+    for name, (args, needle) in _error_cases(tmp_path, grid).items():
+        out = tmp_path / f"out-{name.replace(' ', '-')}"
+        result = run_cli("plan", *args, "--out", out)
+        assert result.returncode == 2, (name, result.stdout, result.stderr)
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1, (name, result.stderr)
+        assert needle in lines[0], (name, lines[0])
+        assert "Traceback" not in result.stderr + result.stdout
+        assert not out.exists() or not any(out.iterdir()), name
+
+
+def test_help_is_quick_to_import():
+    result = run_cli("--help")
+    assert result.returncode == 0 and "plan" in result.stdout

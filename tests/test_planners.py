@@ -1,0 +1,194 @@
+"""Planners against an independent Dijkstra, analytic cases and the paper's claims."""
+
+from __future__ import annotations
+
+import numpy as np
+import oracle
+import pytest
+from conftest import make_grid, random_field
+
+from glidermission.errors import PlanningError
+from glidermission.plan import NeuralParams, plan_path
+from glidermission.plan.velocity import ground_speed, through_water_heading
+
+SPEED = 0.4
+
+
+def random_endpoints(rng, depth):
+    water = np.argwhere(depth > 0)
+    a, b = rng.choice(len(water), 2, replace=False)
+    return tuple(int(c) for c in water[a][::-1]), tuple(int(c) for c in water[b][::-1])
+
+
+CASES = [(seed, ratio, islands, smooth)
+         for seed, (ratio, islands, smooth) in enumerate(
+             [(r, i, s) for r in (2.5, 1.5, 0.5, 4.0) for i in (0.0, 0.08, 0.25) for s in (True, False)])]
+
+
+@pytest.mark.parametrize(("seed", "ratio", "islands", "smooth"), CASES)
+def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
+    rng = np.random.default_rng(seed)
+    ny, nx = rng.integers(8, 40, 2)
+    u, v, depth = random_field(rng, ny, nx, ratio, SPEED, islands, smooth)
+    start, goal = random_endpoints(rng, depth)
+    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal)
+    grid = make_grid(u, v, depth)
+    for algorithm in ("astar", "neural"):
+        if not np.isfinite(best):
+            with pytest.raises(PlanningError):
+                plan_path(grid, start, goal, SPEED, algorithm)
+            continue
+        path = plan_path(grid, start, goal, SPEED, algorithm)
+        assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+        assert oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) == pytest.approx(best, rel=1e-9)
+        assert tuple(path.cells[0]) == start and tuple(path.cells[-1]) == goal
+
+
+def test_some_random_cases_are_reachable_and_some_not():
+    """Guard the parametrised test against silently testing only one branch."""
+    reachable = 0
+    for seed, ratio, islands, smooth in CASES:
+        rng = np.random.default_rng(seed)
+        ny, nx = rng.integers(8, 40, 2)
+        u, v, depth = random_field(rng, ny, nx, ratio, SPEED, islands, smooth)
+        start, goal = random_endpoints(rng, depth)
+        reachable += np.isfinite(oracle.solve(u, v, depth, SPEED, 1000.0, start, goal))
+    assert 0.5 * len(CASES) < reachable < len(CASES)
+
+
+def still(ny, nx, depth=100.0):
+    return np.zeros((ny, nx)), np.zeros((ny, nx)), np.full((ny, nx), depth)
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "neural", "astar-distance"])
+def test_still_water_straight_and_diagonal(algorithm):
+    grid = make_grid(*still(6, 10))
+    straight = plan_path(grid, (0, 2), (9, 2), 0.5, algorithm)
+    assert straight.travel_time_s == pytest.approx(9 * 1000.0 / 0.5, rel=1e-12)
+    assert straight.distance_m == pytest.approx(9000.0)
+    diagonal = plan_path(grid, (0, 0), (5, 5), 0.5, algorithm)
+    assert diagonal.travel_time_s == pytest.approx(5 * np.sqrt(2) * 1000.0 / 0.5, rel=1e-12)
+    assert len(diagonal.cells) == 6
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "neural"])
+def test_uniform_current_along_the_move_adds_to_speed(algorithm):
+    u, v, depth = still(3, 12)
+    u[:] = 0.25
+    path = plan_path(make_grid(u, v, depth), (0, 1), (11, 1), 0.3, algorithm)
+    assert path.travel_time_s == pytest.approx(11 * 1000.0 / 0.55, rel=1e-12)
+
+
+def test_cross_current_stronger_than_vehicle_makes_move_infeasible():
+    assert ground_speed(0.0, 0.5, 1.0, 0.0, 0.3) < 0
+    assert ground_speed(0.0, 0.2, 1.0, 0.0, 0.3) == pytest.approx(np.sqrt(0.3**2 - 0.2**2))
+    u, v, depth = still(1, 6)
+    v[:] = 0.5  # northward everywhere, the corridor runs east and has no room to drift
+    with pytest.raises(PlanningError, match="currents"):
+        plan_path(make_grid(u, v, depth), (0, 0), (5, 0), 0.3, "astar")
+
+
+def test_heading_makes_good_the_move_against_a_cross_current():
+    heading = through_water_heading(0.0, 0.2, 1.0, 0.0, 0.3)  # current north, want east
+    w = 0.3 * np.array([np.sin(np.radians(heading)), np.cos(np.radians(heading))])
+    ground = w + np.array([0.0, 0.2])
+    assert ground[1] == pytest.approx(0.0, abs=1e-12) and ground[0] > 0
+    assert 90 < heading < 180  # steer south of east
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "neural"])
+def test_direct_line_blocked_by_current_forces_a_detour(algorithm):
+    u, v, depth = still(11, 21)
+    v[5, 4:17] = -0.5  # a narrow southward jet across the direct line, stronger than the vehicle
+    grid = make_grid(u, v, depth)
+    path = plan_path(grid, (0, 5), (20, 5), 0.3, algorithm)
+    best = oracle.solve(u, v, depth, 0.3, 1000.0, (0, 5), (20, 5))
+    assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+    assert path.travel_time_s > 20 * 1000 / 0.3
+    assert any(y != 5 for _, y in path.cells)
+
+
+def test_neural_finds_the_optimum_on_a_month_long_corridor():
+    rng = np.random.default_rng(7)
+    u, v, depth = still(4, 450)
+    u[:] = rng.uniform(-0.03, 0.03, u.shape)
+    v[:] = rng.uniform(-0.03, 0.03, u.shape)
+    depth[1, 5:440] = -1.0  # a long island splitting the corridor
+    best = oracle.solve(u, v, depth, 0.15, 1000.0, (0, 1), (449, 2))
+    assert best > 30 * 86400
+    assert np.exp(-0.0005 * best) == 0.0  # the literal activity would underflow to nothing
+    path = plan_path(make_grid(u, v, depth), (0, 1), (449, 2), 0.15, "neural")
+    assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+
+
+def test_neural_beta_below_one_is_a_per_hop_penalty():
+    """The log form's claim: β < 1 adds −ln(β)/γ per move; checked on the oracle with that penalty."""
+    rng = np.random.default_rng(3)
+    u, v, depth = random_field(rng, 20, 30, 1.5, SPEED, 0.1)
+    start, goal = random_endpoints(rng, depth)
+    params = NeuralParams(beta=0.5, gamma=0.0005)
+    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, hop_penalty=params.kappa)
+    if not np.isfinite(best):
+        pytest.skip("endpoints unreachable for this seed")
+    path = plan_path(make_grid(u, v, depth), start, goal, SPEED, "neural", params)
+    cost = oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) + params.kappa * (len(path.cells) - 1)
+    assert cost == pytest.approx(best, rel=1e-9)
+
+
+def test_distance_astar_finds_shortest_path_ignoring_currents():
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        u, v, depth = random_field(rng, 25, 35, 2.5, SPEED, 0.2)
+        start, goal = random_endpoints(rng, depth)
+        shortest = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, cost="distance")
+        if not np.isfinite(shortest):
+            continue
+        path = plan_path(make_grid(u, v, depth), start, goal, SPEED, "astar-distance")
+        assert path.distance_m == pytest.approx(shortest, rel=1e-12)
+
+
+def test_distance_astar_reports_a_step_against_the_current_infeasible():
+    u, v, depth = still(3, 11)
+    u[0, 5] = -0.5  # one cell of strong westward current on the straight line
+    grid = make_grid(u, v, depth)
+    traditional = plan_path(grid, (0, 0), (10, 0), 0.3, "astar-distance")
+    assert not traditional.feasible and traditional.travel_time_s is None
+    assert traditional.infeasible_step == 5
+    improved = plan_path(grid, (0, 0), (10, 0), 0.3, "astar")
+    assert improved.feasible and all(tuple(c) != (5, 0) for c in improved.cells)
+
+
+def test_improved_astar_beats_traditional_on_a_strong_current_map():
+    """A Table-1-style comparison: the time-cost A* is never slower and here strictly faster."""
+    rng = np.random.default_rng(5)
+    strictly_faster = compared = 0
+    while compared < 8:
+        u, v, depth = random_field(rng, 17, 26, 2.5, 0.4107, 0.05)
+        start, goal = random_endpoints(rng, depth)
+        grid = make_grid(u, v, depth)
+        try:
+            improved = plan_path(grid, start, goal, 0.4107, "astar")
+        except PlanningError:
+            continue
+        compared += 1
+        traditional = plan_path(grid, start, goal, 0.4107, "astar-distance")
+        if traditional.feasible:
+            assert improved.travel_time_s <= traditional.travel_time_s * (1 + 1e-12)
+            strictly_faster += improved.travel_time_s < 0.99 * traditional.travel_time_s
+        else:
+            strictly_faster += 1
+    assert strictly_faster >= 5
+
+
+def test_start_equals_goal_is_a_zero_length_plan():
+    grid = make_grid(*still(3, 3))
+    for algorithm in ("astar", "neural", "astar-distance"):
+        path = plan_path(grid, (1, 1), (1, 1), 0.3, algorithm)
+        assert path.travel_time_s == 0.0 and len(path.cells) == 1
+
+
+def test_no_corner_cutting_past_land():
+    u, v, depth = still(2, 2)
+    depth[0, 1] = depth[1, 0] = -5.0
+    with pytest.raises(PlanningError, match="land"):
+        plan_path(make_grid(u, v, depth), (0, 0), (1, 1), 0.3, "astar")
