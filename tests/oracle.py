@@ -21,7 +21,7 @@ def edges(u, v, depth, vg, cell, cost="time"):
     src, dst, w = [], [], []
     for deg in range(0, 360, 45):
         theta = np.radians(deg)
-        dx, dy = int(round(np.cos(theta))), int(round(np.sin(theta)))
+        dx, dy = round(np.cos(theta)), round(np.sin(theta))
         ys, xs = np.mgrid[0:ny, 0:nx]
         tx, ty = xs + dx, ys + dy
         inside = (tx >= 0) & (tx < nx) & (ty >= 0) & (ty < ny)
@@ -61,7 +61,7 @@ def solve(u, v, depth, vg, cell, start, goal, cost="time", hop_penalty=0.0):
 
 def path_cost(u, v, depth, vg, cell, cells, cost="time"):
     """Cost of a given cell path under the oracle's edges; inf if a step is not an edge."""
-    ny, nx = depth.shape
+    nx = depth.shape[1]
     s, d, w = edges(u, v, depth, vg, cell, cost)
     table = dict(zip(zip(s.tolist(), d.tolist()), w.tolist(), strict=True))
     total = 0.0

@@ -73,7 +73,7 @@ def plan(
     neural_beta: Annotated[Opt[float], typer.Option(help="Neural grid β of g, in (0, 1].")] = None,
     neural_v: Annotated[Opt[float], typer.Option(help="Neural grid external input v (>= 1).")] = None,
     out: Annotated[Opt[Path], typer.Option(help="Output folder (default: out).")] = None,
-    formats: Annotated[Opt[str], typer.Option(help="Comma-separated subset of outputs to write (default: all).")] = None,
+    formats: Annotated[Opt[str], typer.Option(help="Comma-separated outputs to write (default: all).")] = None,
 ) -> None:
     """Plan a time-optimal path and write plan.json into the output folder."""
     from . import pipeline

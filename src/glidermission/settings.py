@@ -143,7 +143,8 @@ def parse_latlon(text: str, what: str) -> tuple[float, float]:
     try:
         lat, lon = (float(p) for p in parts)
     except ValueError:
-        raise OptionError(f"{what} '{text}' is not a position; write it as LAT,LON in degrees, e.g. 23.5,122.1") from None
+        raise OptionError(f"{what} '{text}' is not a position; write it as LAT,LON in degrees, e.g. 23.5,122.1") \
+            from None
     if not (-90.0 <= lat <= 90.0) or not math.isfinite(lon):
         raise OptionError(f"{what} '{text}': latitude must be within -90..90 degrees")
     return lat, lon
@@ -154,7 +155,8 @@ def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, f
     try:
         w, s, e, n = (float(p) for p in parts)
     except (TypeError, ValueError):
-        raise OptionError(f"{what} '{value}' is not a box; write it as W,S,E,N in degrees, e.g. 121,21,125,26") from None
+        raise OptionError(f"{what} '{value}' is not a box; write it as W,S,E,N in degrees, e.g. 121,21,125,26") \
+            from None
     if not (-90.0 <= s < n <= 90.0):
         raise OptionError(f"{what} '{value}': south must be below north, both within -90..90 degrees")
     if not (math.isfinite(w) and math.isfinite(e)) or w == e:

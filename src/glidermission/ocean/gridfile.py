@@ -61,7 +61,8 @@ def read_grid(path: str | Path) -> GridMap:
         for name in REQUIRED:
             if name not in ds.data_vars:
                 raise InputFileError(
-                    f"{path}: variable '{name}' is missing; a grid-map file needs u, v (m/s) and depth (m, positive down)"
+                    f"{path}: variable '{name}' is missing; "
+                    "a grid-map file needs u, v (m/s) and depth (m, positive down)"
                 )
             if tuple(ds[name].dims) != ("y", "x"):
                 raise InputFileError(f"{path}: variable '{name}' has dims {tuple(ds[name].dims)}, expected ('y', 'x')")

@@ -61,7 +61,7 @@ def _warm_up() -> None:
     w = np.ones((2, 2), dtype=np.bool_)
     astar_kernel(z, z, w, 0, 3, 1.0, 1.0, True, 1.0)
     walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
-    tau, stim, _, _ = neural_kernel(edge_times(z, z, w, 1.0, 1.0), 1, 1, 0.0, 10)
+    _, stim, _, _ = neural_kernel(edge_times(z, z, w, 1.0, 1.0), 1, 1, 0.0, 10)
     follow_stimulus(stim, 0, 0, 1, 1)
 
 
