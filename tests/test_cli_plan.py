@@ -79,7 +79,7 @@ def _error_cases(tmp: Path, grid: Path):
         "malformed cell": (["--grid", grid, "--start-cell", "2;2", "--goal-cell", "27,17"], "not a cell"),
         "unknown algorithm": (["--grid", grid, *base, "--algorithm", "dijkstra"], "unknown algorithm"),
         "bad current ratio": (["--grid", grid, *base, "--current-ratio", "huge"], "current-ratio"),
-        "no grid": ([*base], "environment"),
+        "currents without bathymetry": (["--currents", grid, "--bbox", "120,20,121,21", *base], "--bathymetry"),
     }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import sys
+from dataclasses import replace
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, Optional
@@ -58,36 +59,81 @@ def root(
     """Plan time-optimal glider missions through real currents and bathymetry."""
 
 
+# Options shared by every command that builds an environment.
+GridOpt = Annotated[Opt[Path], typer.Option("--grid", help="Grid-map NetCDF file (see DESIGN.md).")]
+CurrentsOpt = Annotated[Opt[Path], typer.Option("--currents", help="Currents NetCDF (OSCAR, Copernicus, HYCOM, CF).")]
+BathyOpt = Annotated[Opt[Path], typer.Option("--bathymetry", help="Bathymetry NetCDF (GEBCO, ETOPO, CF depth).")]
+BboxOpt = Annotated[Opt[str], typer.Option("--bbox", help="W,S,E,N in degrees (any longitude convention).")]
+CellOpt = Annotated[Opt[float], typer.Option("--cell-size", help="Grid cell size, m (default 1000).")]
+TimeOpt = Annotated[Opt[str], typer.Option("--time", help="ISO 8601 time of the current snapshot.")]
+InterpOpt = Annotated[Opt[str], typer.Option("--time-interp", help="nearest (default) or linear.")]
+DepthOpt = Annotated[Opt[str], typer.Option("--current-depth",
+                                            help="Current at M metres, or mean:M (average 0..M m).")]
+CrsOpt = Annotated[Opt[str], typer.Option("--crs", help="Metric CRS (default: azimuthal equidistant on the box).")]
+RatioOpt = Annotated[Opt[str], typer.Option(
+    "--current-ratio", help="Rescale currents to max|Vc| = R·Vg; or strong (2.5), middle (1.5), weak (0.5).")]
+
+
+def environment_options(grid, currents, bathymetry, bbox, cell_size, time, time_interp, current_depth, crs,
+                        current_ratio) -> dict[str, Any]:
+    """Command-line environment options as Settings fields (None = not given)."""
+    from .settings import parse_bbox, parse_current_ratio
+
+    return dict(grid=grid, currents=currents, bathymetry=bathymetry,
+                bbox=None if bbox is None else parse_bbox(bbox), cell_size_m=cell_size, time=time,
+                time_interp=time_interp, current_depth=current_depth, crs=crs,
+                current_ratio=None if current_ratio is None else parse_current_ratio(current_ratio))
+
+
 @app.command()
 @user_errors
 def plan(
     mission: Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")] = None,
-    grid: Annotated[Opt[Path], typer.Option(help="Grid-map NetCDF file (see DESIGN.md).")] = None,
+    grid: GridOpt = None,
+    currents: CurrentsOpt = None,
+    bathymetry: BathyOpt = None,
+    bbox: BboxOpt = None,
+    cell_size: CellOpt = None,
+    time: TimeOpt = None,
+    time_interp: InterpOpt = None,
+    current_depth: DepthOpt = None,
+    crs: CrsOpt = None,
+    current_ratio: RatioOpt = None,
+    start: Annotated[Opt[str], typer.Option(help="Start LAT,LON (snapped to the nearest water cell).")] = None,
+    goal: Annotated[Opt[str], typer.Option(help="Goal LAT,LON (snapped to the nearest water cell).")] = None,
     start_cell: Annotated[Opt[str], typer.Option(help="Start cell X,Y (0-based column,row).")] = None,
     goal_cell: Annotated[Opt[str], typer.Option(help="Goal cell X,Y (0-based column,row).")] = None,
     speed: Annotated[Opt[float], typer.Option(help="Vehicle still-water speed Vg, m/s.")] = None,
     algorithm: Annotated[Opt[str], typer.Option(help="astar | neural | astar-distance.")] = None,
-    current_ratio: Annotated[Opt[str], typer.Option(
-        help="Rescale currents to max|Vc| = R·Vg; or strong (2.5), middle (1.5), weak (0.5).")] = None,
     neural_gamma: Annotated[Opt[float], typer.Option(help="Neural grid γ (weight exp(-γ·t)).")] = None,
     neural_beta: Annotated[Opt[float], typer.Option(help="Neural grid β of g, in (0, 1].")] = None,
     neural_v: Annotated[Opt[float], typer.Option(help="Neural grid external input v (>= 1).")] = None,
     out: Annotated[Opt[Path], typer.Option(help="Output folder (default: out).")] = None,
     formats: Annotated[Opt[str], typer.Option(help="Comma-separated outputs to write (default: all).")] = None,
 ) -> None:
-    """Plan a time-optimal path and write plan.json into the output folder."""
+    """Plan a time-optimal mission and write it into the output folder."""
     from . import pipeline
-    from .settings import Endpoint, Settings, load_mission, parse_cell, parse_current_ratio, parse_formats
+    from .settings import Endpoint, Settings, load_mission, parse_cell, parse_formats, parse_latlon
 
-    base = load_mission(mission) if mission is not None else Settings()
-    settings = base.override(
-        grid=grid,
-        start=None if start_cell is None else Endpoint(cell=parse_cell(start_cell, "--start-cell")),
-        goal=None if goal_cell is None else Endpoint(cell=parse_cell(goal_cell, "--goal-cell")),
-        speed_mps=speed, algorithm=algorithm,
-        current_ratio=None if current_ratio is None else parse_current_ratio(current_ratio),
-        neural_gamma=neural_gamma, neural_beta=neural_beta, neural_v=neural_v, out=out,
-        formats=None if formats is None else parse_formats(formats),
+    if mission is not None:
+        settings = load_mission(mission)
+    elif grid is None and currents is None and bathymetry is None:
+        settings = load_mission(pipeline.demo_mission())
+    else:
+        settings = Settings()
+    endpoints: dict[str, Any] = {}
+    for name, cell, latlon in (("start", start_cell, start), ("goal", goal_cell, goal)):
+        if cell is not None:
+            endpoints[name] = Endpoint(cell=parse_cell(cell, f"--{name}-cell"))
+        elif latlon is not None:
+            endpoints[name] = Endpoint(latlon=parse_latlon(latlon, f"--{name}"))
+    if grid is not None or currents is not None:  # an environment on the command line replaces the file's
+        settings = replace(settings, grid=None, currents=None, bathymetry=None)
+    settings = settings.override(
+        **environment_options(grid, currents, bathymetry, bbox, cell_size, time, time_interp, current_depth, crs,
+                              current_ratio),
+        **endpoints, speed_mps=speed, algorithm=algorithm, neural_gamma=neural_gamma, neural_beta=neural_beta,
+        neural_v=neural_v, out=out, formats=None if formats is None else parse_formats(formats),
     )
     result = pipeline.plan(settings)
     written = pipeline.write_outputs(result, settings.out)
@@ -105,6 +151,35 @@ def plan(
     typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
     for target in written:
         typer.echo(f"  wrote {target}")
+
+
+@app.command("grid")
+@user_errors
+def grid_command(
+    currents: CurrentsOpt = None,
+    bathymetry: BathyOpt = None,
+    bbox: BboxOpt = None,
+    cell_size: CellOpt = None,
+    time: TimeOpt = None,
+    time_interp: InterpOpt = None,
+    current_depth: DepthOpt = None,
+    crs: CrsOpt = None,
+    out: Annotated[Path, typer.Option(help="Grid-map file to write.")] = Path("grid.nc"),
+) -> None:
+    """Bring currents and bathymetry onto a metric grid and write the grid-map file."""
+    from .ocean.build import build_grid
+    from .ocean.gridfile import write_grid
+    from .pipeline import sources
+    from .settings import Settings
+
+    settings = Settings().override(**environment_options(None, currents, bathymetry, bbox, cell_size, time,
+                                                         time_interp, current_depth, crs, None))
+    grid = build_grid(sources(settings))
+    write_grid(grid, out)
+    water = grid.water
+    typer.echo(f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {water.mean() * 100:.0f}% water, "
+               f"max current {grid.max_current():.2f} m/s, time {grid.time or 'n/a'}")
+    typer.echo(f"  wrote {out}")
 
 
 def main() -> None:

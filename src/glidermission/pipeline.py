@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import OptionError
+from .ocean.build import Sources
 from .ocean.gridmap import GridMap
 from .plan import CellPath, NeuralParams, plan_path
 from .settings import Endpoint, Settings
@@ -20,22 +21,54 @@ class PlanResult:
     path: CellPath
 
 
+def demo_mission() -> Path:
+    """The bundled demo: a Kuroshio crossing east of Taiwan on data in the OSCAR v2 and GEBCO layouts."""
+    from importlib import resources
+
+    return Path(str(resources.files("glidermission").joinpath("missions/demo.toml")))
+
+
+def sources(settings: Settings) -> Sources:
+    """The real-data inputs of a mission, checked for completeness."""
+    missing = [name for name in ("currents", "bathymetry", "bbox") if getattr(settings, name) is None]
+    if missing:
+        raise OptionError(f"no --{missing[0]} given; real data needs --currents, --bathymetry and --bbox "
+                          "(or pass --grid FILE)")
+    if settings.time_interp not in ("nearest", "linear"):
+        raise OptionError(f"--time-interp must be nearest or linear; got '{settings.time_interp}'")
+    if not settings.cell_size_m > 0:
+        raise OptionError(f"--cell-size must be a positive number of metres; got {settings.cell_size_m}")
+    return Sources(currents=settings.currents, bathymetry=settings.bathymetry, bbox=settings.bbox,
+                   cell_size_m=settings.cell_size_m, time=settings.time, time_interp=settings.time_interp,
+                   current_depth=settings.current_depth, crs=settings.crs)
+
+
 def load_environment(settings: Settings) -> GridMap:
-    """The GridMap a mission plans in: a native grid file, rescaled to the requested current mode."""
+    """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode."""
+    from .ocean.build import build_grid
     from .ocean.gridfile import read_grid
 
-    if settings.grid is None:
-        raise OptionError("no environment given; pass --grid FILE (a grid-map NetCDF file) or a mission file")
-    grid = read_grid(settings.grid)
+    if settings.grid is not None:
+        grid = read_grid(settings.grid)
+    elif settings.currents is None and settings.bathymetry is None:
+        raise OptionError("no environment given; pass --grid FILE, or --currents, --bathymetry and --bbox, "
+                          "or a mission file")
+    else:
+        grid = build_grid(sources(settings))
     if settings.current_ratio is not None:
         grid = grid.with_current_ratio(settings.current_ratio, settings.speed_mps)
     return grid
 
 
 def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str) -> tuple[int, int]:
-    if endpoint is None or endpoint.cell is None:
-        raise OptionError(f"no {what} given; pass --{what}-cell X,Y")
-    return endpoint.cell
+    """A cell as given, or the water cell nearest to a lat/lon."""
+    from .ocean.build import nearest_water_cell
+
+    if endpoint is None:
+        raise OptionError(f"no {what} given; pass --{what} LAT,LON or --{what}-cell X,Y")
+    if endpoint.cell is not None:
+        return endpoint.cell
+    return nearest_water_cell(grid, endpoint.latlon[0], endpoint.latlon[1], what)
 
 
 def neural_params(settings: Settings) -> NeuralParams:

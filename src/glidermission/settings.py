@@ -187,7 +187,11 @@ def parse_formats(value: str | list) -> tuple[str, ...]:
 
 
 def load_mission(path: Path) -> Settings:
-    """Read and validate a mission TOML file; relative paths are taken from the file's folder."""
+    """Read and validate a mission TOML file.
+
+    Input files are found relative to the mission file's folder; the output folder is relative to
+    where the command runs, so a bundled mission never writes into the installation.
+    """
     path = Path(path)
     if not path.is_file():
         raise InputFileError(f"{path}: no such mission file")
@@ -203,9 +207,11 @@ def load_mission(path: Path) -> Settings:
             if key in data.get(section, {}):
                 values[name] = data[section][key]
     base = path.parent
-    for name in ("grid", "currents", "bathymetry", "out"):
+    for name in ("grid", "currents", "bathymetry"):
         if name in values:
             values[name] = (base / values[name]).resolve()
+    if "out" in values:
+        values["out"] = Path(values["out"])
     if "bbox" in values:
         values["bbox"] = parse_bbox(values["bbox"], f"{path}: environment.bbox")
     for name in ("start", "goal"):

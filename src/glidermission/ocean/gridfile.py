@@ -106,4 +106,5 @@ def to_dataset(grid: GridMap):
 def write_grid(grid: GridMap, path: str | Path) -> None:
     """Write the grid-map file atomically."""
     ds = to_dataset(grid)
-    write_with(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
+    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    write_with(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding))

@@ -1,0 +1,100 @@
+"""Current products (OSCAR v1/v2, Copernicus, HYCOM, any CF file): east/north velocity in m/s."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputFileError
+from .fields import GeoField
+from .netcdf import find_axes, find_variable, index_dims, open_netcdf
+from .select import Extent, lat_indices, lon_indices, pick_depth, pick_time, read_window
+
+EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "sea_water_x_velocity",
+                 "eastward_sea_water_velocity_assuming_no_tide")
+NORTH_STANDARD = ("northward_sea_water_velocity", "surface_northward_sea_water_velocity", "sea_water_y_velocity",
+                  "northward_sea_water_velocity_assuming_no_tide")
+EAST_NAMES = ("u", "uo", "water_u", "ucur", "u_velocity", "uvel")
+NORTH_NAMES = ("v", "vo", "water_v", "vcur", "v_velocity", "vvel")
+
+M_PER_S = {"m/s", "ms-1", "ms^-1", "m.s-1", "m*s-1", "meter/sec", "meters/sec", "meter/second", "meters/second",
+           "metre/second", "metres/second", "metre/sec", "metres/sec", "msec-1", "meter second-1",
+           "meters second-1", "metre second-1", "metres second-1", "mps", "m/sec"}
+CM_PER_S = {"cm/s", "cms-1", "cms^-1", "cm.s-1", "centimeter/sec", "centimeters/second", "centimetre/second",
+            "centimeters/sec", "cm/sec"}
+
+
+def unit_factor(units: str, name: str, path: Path) -> float:
+    """Multiplier that turns the variable's units into m/s; refuses what it does not know."""
+    key = " ".join(str(units).strip().lower().split())
+    compact = key.replace(" ", "")
+    if key in M_PER_S or compact in M_PER_S:
+        return 1.0
+    if key in CM_PER_S or compact in CM_PER_S:
+        return 0.01
+    shown = units if units else "no units attribute"
+    raise InputFileError(f"{path}: velocity '{name}' is in '{shown}', not m/s or cm/s; "
+                         "convert the file or set its units attribute (e.g. units = \"m s-1\")")
+
+
+def read_currents(path: Path, extent: Extent, time: str | None = None, time_interp: str = "nearest",
+                  current_depth: str | None = None) -> GeoField:
+    """Read u, v over the extent only: one time (or a blend of two), one depth (or a depth average)."""
+    path = Path(path)
+    with open_netcdf(path, "currents") as ds:
+        ds = index_dims(ds)
+        east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
+        north = find_variable(ds, NORTH_STANDARD, NORTH_NAMES)
+        if east is None or north is None:
+            missing = "eastward" if east is None else "northward"
+            raise InputFileError(f"{path}: no {missing} velocity variable (looked for standard_name "
+                                 f"{(EAST_STANDARD if east is None else NORTH_STANDARD)[0]} and the names "
+                                 f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents file?")
+        axes = find_axes(ds, east, path)
+        lat_all = np.asarray(ds[axes.lat].values, dtype=float)
+        lon_all = np.asarray(ds[axes.lon].values, dtype=float)
+        lat_idx = lat_indices(lat_all, extent)
+        lon_idx, lon = lon_indices(lon_all, extent)
+        if lat_idx.size < 2 or lon_idx.size < 2:
+            raise InputFileError(
+                f"{path}: the box {extent.south:g}..{extent.north:g}°N, {extent.west:g}..{extent.east:g}°E is "
+                f"outside the data ({lat_all.min():g}..{lat_all.max():g}°N, {lon_all.min():g}..{lon_all.max():g}°E)"
+            )
+        picks = []
+        tpick = None
+        if axes.time is not None:
+            tpick = pick_time(ds[axes.time], time, time_interp, path)
+            picks.append((axes.time, tpick.indices, tpick.weights))
+        dpick = None
+        if axes.depth is not None:
+            dpick = pick_depth(ds[axes.depth].values, current_depth, path)
+            picks.append((axes.depth, dpick.indices, dpick.weights))
+        out = []
+        for name in (east, north):
+            var = ds[name]
+            factor = unit_factor(var.attrs.get("units", ""), name, path)
+            out.append(_reduce(var, axes.lat, axes.lon, lat_idx, lon_idx, picks) * factor)
+    if not np.isfinite(out[0]).any():
+        raise InputFileError(f"{path}: every current in the box is missing (NaN/fill); the box may be on land")
+    note = " ".join(p for p in (f"depth {dpick.label}" if dpick else "",) if p)
+    return GeoField(lat=lat_all[lat_idx], lon=lon, values=tuple(out), time=tpick.iso if tpick else None, note=note)
+
+
+def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,
+            picks: list[tuple[str, tuple[int, ...], tuple[float, ...]]]) -> np.ndarray:
+    """Blend the picked times/levels (NaN-aware, so a level under the seabed does not poison the mean)."""
+    for dim, indices, _ in picks:
+        var = var.isel({dim: list(indices)})
+    extra = [d for d in var.dims if d not in (lat_dim, lon_dim) and d not in [p[0] for p in picks]]
+    var = var.isel({d: 0 for d in extra})
+    var = var.transpose(*[p[0] for p in picks], lat_dim, lon_dim)
+    data = read_window(var, lat_dim, lon_dim, lat_idx, lon_idx)
+    for _, _, weights in picks:
+        w = np.asarray(weights).reshape((-1,) + (1,) * (data.ndim - 1))
+        ok = np.isfinite(data)
+        total = np.where(ok, data * w, 0.0).sum(axis=0)
+        norm = np.where(ok, w, 0.0).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            data = np.where(norm > 0, total / norm, np.nan)
+    return data

@@ -1,0 +1,115 @@
+"""Opening real NetCDF files and finding their axes, whatever each product calls them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputFileError
+
+LAT_NAMES = ("lat", "latitude", "nav_lat", "y")
+LON_NAMES = ("lon", "longitude", "nav_lon", "x")
+TIME_NAMES = ("time", "t", "ocean_time")
+DEPTH_NAMES = ("depth", "lev", "z", "level", "deptht", "depthu")
+
+
+def open_netcdf(path: Path, what: str):
+    """Open lazily, times undecoded (HYCOM's `tau` and julian calendars break xarray's decoder)."""
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputFileError(f"{path}: no such {what} file")
+    try:
+        return xr.open_dataset(path, engine="netcdf4", decode_times=False, mask_and_scale=True)
+    except Exception as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputFileError(f"{path}: cannot read this {what} file as NetCDF ({first}); "
+                             "check that the download is complete and is a NetCDF file") from None
+
+
+def _units(var) -> str:
+    return str(var.attrs.get("units", "")).strip().lower().replace("-", "_")
+
+
+def _is_lat(name: str, var) -> bool:
+    units = _units(var)
+    if var.attrs.get("standard_name") == "latitude" or units in ("degrees_north", "degree_north", "degrees_n",
+                                                                  "degree_n"):
+        return True
+    return name.lower() in LAT_NAMES and "east" not in units
+
+
+def _is_lon(name: str, var) -> bool:
+    units = _units(var)
+    if var.attrs.get("standard_name") == "longitude" or units in ("degrees_east", "degree_east", "degrees_e",
+                                                                   "degree_e"):
+        return True
+    return name.lower() in LON_NAMES and "north" not in units
+
+
+def index_dims(ds):
+    """Give every dimension that lacks one an index from a 1-D variable along it (OSCAR v2's lat/lon)."""
+    for dim in ds.dims:
+        if dim in ds.coords:
+            continue
+        for name, var in ds.variables.items():
+            if var.dims == (dim,) and name != dim and (_is_lat(name, var) or _is_lon(name, var)
+                                                      or name.lower() in TIME_NAMES):
+                ds = ds.assign_coords({dim: (dim, np.asarray(var.values), dict(var.attrs))})
+                if name in ds.variables and name not in ds.dims:
+                    ds = ds.drop_vars(name)
+                break
+    return ds
+
+
+@dataclass(frozen=True)
+class Axes:
+    """The dimension names of a variable, by role."""
+
+    lat: str
+    lon: str
+    time: str | None
+    depth: str | None
+
+
+def find_axes(ds, var_name: str, path: Path) -> Axes:
+    var = ds[var_name]
+    lat = lon = time = depth = None
+    for dim in var.dims:
+        coord = ds[dim] if dim in ds.variables else None
+        if coord is None:
+            continue
+        units = _units(coord)
+        if lat is None and _is_lat(dim, coord):
+            lat = dim
+        elif lon is None and _is_lon(dim, coord):
+            lon = dim
+        elif time is None and (" since " in units or dim.lower() in TIME_NAMES or coord.attrs.get("axis") == "T"):
+            time = dim
+        elif depth is None and (dim.lower() in DEPTH_NAMES or coord.attrs.get("positive") in ("down", "up")
+                                or coord.attrs.get("axis") == "Z"):
+            depth = dim
+    if lat is None or lon is None:
+        raise InputFileError(f"{path}: cannot tell latitude and longitude apart among the dims {var.dims} of "
+                             f"'{var_name}'; the file needs lat/lon coordinates in degrees")
+    for dim in var.dims:
+        if dim not in (lat, lon, time, depth) and var.sizes[dim] != 1:
+            raise InputFileError(f"{path}: '{var_name}' has an extra dimension '{dim}' of size {var.sizes[dim]} "
+                                 "that glidermission does not know how to reduce")
+    return Axes(lat=lat, lon=lon, time=time, depth=depth)
+
+
+def find_variable(ds, standard_names: tuple[str, ...], names: tuple[str, ...]) -> str | None:
+    """A data variable by CF standard_name first, then by the usual product names."""
+    for standard in standard_names:
+        for name, var in ds.data_vars.items():
+            if var.attrs.get("standard_name") == standard and var.ndim >= 2:
+                return name
+    lowered = {name.lower(): name for name in ds.data_vars}
+    for candidate in names:
+        if candidate in lowered and ds[lowered[candidate]].ndim >= 2:
+            return lowered[candidate]
+    return None

@@ -1,0 +1,89 @@
+"""From lat/lon products onto the mission's metric grid."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import OptionError
+from .fields import GeoField, bilinear, corner_min
+from .geo import Projection, box_span
+from .select import Extent
+
+MAX_CELLS = 30_000_000
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """Cell centres of the metric grid and where they fall on the globe."""
+
+    x: np.ndarray
+    y: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray  # continuous from `extent.lon_base`
+    cell: float
+    extent: Extent
+    projection: Projection
+
+
+def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection) -> GridFrame:
+    """The rectangle of cells that covers the box's projected outline."""
+    w, s, e, n = bbox
+    w, e = box_span(w, e)
+    base = w - (360.0 - (e - w)) / 2.0
+    t = np.linspace(0.0, 1.0, 201)
+    ring_lon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
+    ring_lat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
+    px, py = projection.forward(ring_lon, ring_lat)
+    cols = max(1, math.ceil((px.max() - px.min()) / cell))
+    rows = max(1, math.ceil((py.max() - py.min()) / cell))
+    if rows * cols > MAX_CELLS:
+        raise OptionError(f"the box makes a {cols}x{rows} grid at {cell:g} m; raise --cell-size or shrink --bbox")
+    x = px.min() + cell * (np.arange(cols) + 0.5)
+    y = py.min() + cell * (np.arange(rows) + 0.5)
+    lon, lat = projection.inverse(*np.meshgrid(x, y))
+    lon = (np.asarray(lon) - base) % 360.0 + base
+    lat = np.asarray(lat)
+    extent = Extent(south=float(lat.min()), north=float(lat.max()), west=float(lon.min()), east=float(lon.max()),
+                    lon_base=base)
+    return GridFrame(x=x, y=y, lat=lat, lon=lon, cell=cell, extent=extent, projection=projection)
+
+
+def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear east/north currents at the cell centres, rotated into the grid's x/y axes."""
+    east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon)
+    north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon)
+    return frame.projection.rotate_to_grid(frame.lon, frame.lat, east, north)
+
+
+def regrid_depth(frame: GridFrame, bathymetry: GeoField, rows_per_block: int = 256) -> np.ndarray:
+    """Shallowest source sample inside each cell; a cell holding any land sample is land.
+
+    Cells that no sample falls in (bathymetry coarser than the grid) take the shallowest of the four
+    samples around their centre, which is just as safe for dives.
+    """
+    ny, nx = frame.lat.shape
+    cell = frame.cell
+    x0 = frame.x[0] - cell / 2
+    y0 = frame.y[0] - cell / 2
+    shallowest = np.full(ny * nx, np.inf)
+    data = bathymetry.values[0]
+    lon_row = bathymetry.lon
+    for start in range(0, bathymetry.lat.size, rows_per_block):
+        lat_block = bathymetry.lat[start:start + rows_per_block]
+        lon2, lat2 = np.meshgrid(lon_row, lat_block)
+        px, py = frame.projection.forward(lon2, lat2)
+        col = np.floor((np.asarray(px) - x0) / cell).astype(np.int64)
+        row = np.floor((np.asarray(py) - y0) / cell).astype(np.int64)
+        inside = (col >= 0) & (col < nx) & (row >= 0) & (row < ny)
+        values = data[start:start + rows_per_block]
+        values = np.where(np.isfinite(values), values, -np.inf)[inside]
+        np.minimum.at(shallowest, row[inside] * nx + col[inside], values)
+    depth = shallowest.reshape(ny, nx)
+    empty = np.isposinf(depth)
+    if empty.any():
+        depth[empty] = corner_min(bathymetry.lat, bathymetry.lon, data, frame.lat[empty], frame.lon[empty])
+    depth[~np.isfinite(depth)] = np.nan
+    return depth
