@@ -48,7 +48,7 @@ class Projection:
             raise OptionError(f"--crs '{crs}' is not a coordinate reference system PROJ understands ({exc})") from None
         if not self.crs.is_projected or self.crs.axis_info[0].unit_name not in ("metre", "meter"):
             raise OptionError(f"--crs '{crs}' must be a projected system in metres (e.g. an azimuthal equidistant)")
-        self.text = self.crs.to_proj4() if crs.lstrip().startswith("+") else self.crs.to_string()
+        self.text = crs.strip() if crs.lstrip().startswith("+") else self.crs.to_string()
         self._fwd = Transformer.from_crs("EPSG:4326", self.crs, always_xy=True)
         self._inv = Transformer.from_crs(self.crs, "EPSG:4326", always_xy=True)
 
@@ -62,16 +62,11 @@ class Projection:
                        north: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Geographic east/north vector components into the grid's x/y axes at each point.
 
-        The directions of true east and north on the grid are measured by projecting a short step
-        (about 10 m) along each, so any projection is handled the same way.
+        A rotation by the meridian convergence, the angle between true north and grid north, which
+        is measured by projecting a short step (about 10 m) north; magnitudes are kept.
         """
-        step = 1e-4
         x0, y0 = self.forward(lon, lat)
-        xe, ye = self.forward(lon + step / np.maximum(np.cos(np.radians(lat)), 1e-6), lat)
-        xn, yn = self.forward(lon, lat + step)
-        ex, ey = xe - x0, ye - y0
-        nx, ny = xn - x0, yn - y0
-        ne = np.hypot(ex, ey)
-        nn = np.hypot(nx, ny)
-        ex, ey, nx, ny = ex / ne, ey / ne, nx / nn, ny / nn
-        return east * ex + north * nx, east * ey + north * ny
+        xn, yn = self.forward(lon, np.asarray(lat) + 1e-4)
+        gamma = np.arctan2(-(np.asarray(xn) - x0), np.asarray(yn) - y0)
+        c, s = np.cos(gamma), np.sin(gamma)
+        return east * c - north * s, east * s + north * c

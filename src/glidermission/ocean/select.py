@@ -91,7 +91,6 @@ def pick_time(coord, requested: str | None, interp: str, path) -> TimePick:
     calendar = str(coord.attrs.get("calendar", "standard"))
     if " since " not in units:
         raise InputFileError(f"{path}: time coordinate has units '{units}', expected '<unit> since <date>'")
-    units = units.replace("day since", "days since").replace("hour since", "hours since")
     dates = cftime.num2date(values, units, calendar)
     if requested is None:
         return TimePick((0,), (1.0,), _iso(dates[0]))

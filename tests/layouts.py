@@ -1,0 +1,250 @@
+"""Writers of the real products' NetCDF layouts (names, dims, order, attributes, quirks).
+
+Each follows the layout table of shared/reference/ocean-data-formats.md, written with netCDF4
+directly so that the package's readers are tested on files they did not write. A field is given
+as functions of (lat, lon) in degrees returning east/north current (m/s) or depth (m, positive down).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+Field = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+Depth = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _grid(lat, lon):
+    lon2, lat2 = np.meshgrid(((np.asarray(lon) + 180) % 360) - 180, lat)
+    return lat2, lon2
+
+
+def oscar_v1(path: Path, field: Field, days: tuple[int, ...] = (8513,)) -> Path:
+    """OSCAR v1 1/3°: lat 80 → −80 descending, lon 20..420 with a repeated seam, NaN land."""
+    lat = np.linspace(80, -80, 481)
+    lon = np.linspace(20, 420, 1201)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("time", len(days))
+        ds.createDimension("depth", 1)
+        ds.createDimension("latitude", lat.size)
+        ds.createDimension("longitude", lon.size)
+        t = ds.createVariable("time", "i4", ("time",))
+        t.units = "day since 1992-10-05 00:00:00"
+        t[:] = days
+        y = ds.createVariable("year", "f4", ("time",))
+        y.units = "time in years"
+        y[:] = [1992.76 + d / 365.25 for d in days]
+        d = ds.createVariable("depth", "f4", ("depth",))
+        d.units = "meter"
+        d[:] = [15.0]
+        la = ds.createVariable("latitude", "f8", ("latitude",))
+        la.units = "degrees-north"
+        la[:] = lat
+        lo = ds.createVariable("longitude", "f8", ("longitude",))
+        lo.units = "degrees-east"
+        lo[:] = lon
+        lat2, lon2 = _grid(lat, lon)
+        for k, name in enumerate(("u", "v")):
+            var = ds.createVariable(name, "f8", ("time", "depth", "latitude", "longitude"), zlib=True)
+            var.units = "meter/sec"
+            var.missing_value = np.nan
+            var.long_name = "Ocean Surface Zonal Currents" if name == "u" else "Ocean Surface Meridional Currents"
+            for i in range(len(days)):
+                var[i, 0] = field(lat2, lon2, i)[k] if _takes_time(field) else field(lat2, lon2)[k]
+    return path
+
+
+def _takes_time(field) -> bool:
+    return field.__code__.co_argcount >= 3
+
+
+def oscar_v2(path: Path, field: Field, day: float = 9521.0, calendar: str = "julian",
+             lat: np.ndarray | None = None, lon: np.ndarray | None = None) -> Path:
+    """OSCAR v2.0 0.25° daily: stored (time, longitude, latitude); coords lat/lon on dims latitude/longitude."""
+    lat = np.arange(-89.75, 89.76, 0.25) if lat is None else lat
+    lon = np.arange(0.0, 360.0, 0.25) if lon is None else lon
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("time", 1)
+        ds.createDimension("longitude", lon.size)
+        ds.createDimension("latitude", lat.size)
+        t = ds.createVariable("time", "f8", ("time",))
+        t.units = "days since 1990-01-01"
+        t.calendar = calendar
+        t[:] = [day]
+        la = ds.createVariable("lat", "f4", ("latitude",))
+        la.units = "degrees_north"
+        la.standard_name = "latitude"
+        la[:] = lat
+        lo = ds.createVariable("lon", "f4", ("longitude",))
+        lo.units = "degrees_east"
+        lo.standard_name = "longitude"
+        lo[:] = lon
+        lat2, lon2 = _grid(la[:].astype(float), lo[:].astype(float))
+        east, north = field(lat2, lon2)
+        for name, std, data in (("u", "eastward_sea_water_velocity", east), ("v", "northward_sea_water_velocity",
+                                                                               north)):
+            var = ds.createVariable(name, "f4", ("time", "longitude", "latitude"), fill_value=-999.0, zlib=True)
+            var.units = "m s-1"
+            var.standard_name = std
+            var[0] = np.where(np.isfinite(data), data, -999.0).T
+        for name in ("ug", "vg"):
+            var = ds.createVariable(name, "f4", ("time", "longitude", "latitude"), fill_value=-999.0)
+            var.units = "m s-1"
+    return path
+
+
+def _levels(n: int, top: float, bottom: float) -> np.ndarray:
+    return np.geomspace(top, bottom, n)
+
+
+def copernicus(path: Path, field: Field, profile: Callable[[np.ndarray], np.ndarray],
+               lat=(18.0, 28.0), lon=(118.0, 128.0), step=1 / 12, hours: tuple[float, ...] = (579144.0,)) -> Path:
+    """Copernicus global physics: uo/vo packed int16 (scale 0.0006103702, fill −32767), 50 levels."""
+    lats = np.arange(lat[0], lat[1] + step / 2, step)
+    lons = np.arange(lon[0], lon[1] + step / 2, step)
+    depths = _levels(50, 0.494025, 5727.917)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("time", len(hours)), ("depth", 50), ("latitude", lats.size), ("longitude", lons.size)):
+            ds.createDimension(name, n)
+        t = ds.createVariable("time", "f8", ("time",))
+        t.units = "hours since 1950-01-01"
+        t[:] = hours
+        d = ds.createVariable("depth", "f4", ("depth",))
+        d.units = "m"
+        d.positive = "down"
+        d.standard_name = "depth"
+        d[:] = depths
+        la = ds.createVariable("latitude", "f4", ("latitude",))
+        la.units = "degrees_north"
+        la[:] = lats
+        lo = ds.createVariable("longitude", "f4", ("longitude",))
+        lo.units = "degrees_east"
+        lo[:] = lons
+        lat2, lon2 = _grid(la[:].astype(float), lo[:].astype(float))
+        shape = profile(depths.astype(np.float32).astype(float))
+        for k, (name, std) in enumerate((("uo", "eastward_sea_water_velocity"),
+                                         ("vo", "northward_sea_water_velocity"))):
+            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
+                                    zlib=True)
+            var.scale_factor = 0.0006103702
+            var.add_offset = 0.0
+            var.units = "m s-1"
+            var.standard_name = std
+            for i in range(len(hours)):
+                surface = field(lat2, lon2, i)[k] if _takes_time(field) else field(lat2, lon2)[k]
+                var[i] = shape[:, None, None] * surface[None]
+    return path
+
+
+def hycom(path: Path, field: Field, lat=(18.0, 28.0), lon=(118.0, 128.0), step=0.08) -> Path:
+    """HYCOM GOFS 3.1: water_u/water_v int16, scale 0.001, fill −30000, lon 0..360, a `tau` variable."""
+    lats = np.arange(lat[0], lat[1] + step / 2, step)
+    lons = np.arange(lon[0], lon[1] + step / 2, step) % 360
+    depths = np.array([0, 2, 4, 6, 8, 10, 12, 15, 20, 25, 30, 35, 40, 45, 50, 60, 70, 80, 90, 100, 125, 150, 200,
+                       250, 300, 350, 400, 500, 600, 700, 800, 900, 1000, 1250, 1500, 2000, 2500, 3000, 4000, 5000],
+                      dtype=float)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("time", 1), ("depth", depths.size), ("lat", lats.size), ("lon", lons.size)):
+            ds.createDimension(name, n)
+        t = ds.createVariable("time", "f8", ("time",))
+        t.units = "hours since 2000-01-01 00:00:00"
+        t.calendar = "gregorian"
+        t[:] = [140856.0]
+        tau = ds.createVariable("tau", "f8", ("time",))
+        tau.units = "hours since analysis"
+        tau.time_origin = "2016-01-26 00:00:00"
+        tau[:] = [0.0]
+        d = ds.createVariable("depth", "f8", ("depth",))
+        d.units = "m"
+        d.positive = "down"
+        d[:] = depths
+        la = ds.createVariable("lat", "f8", ("lat",))
+        la.units = "degrees_north"
+        la[:] = lats
+        lo = ds.createVariable("lon", "f8", ("lon",))
+        lo.units = "degrees_east"
+        lo[:] = lons
+        lat2, lon2 = _grid(lats, lons)
+        east, north = field(lat2, lon2)
+        for name, data in (("water_u", east), ("water_v", north)):
+            var = ds.createVariable(name, "i2", ("time", "depth", "lat", "lon"), fill_value=-30000, zlib=True)
+            var.missing_value = np.int16(-30000)
+            var.scale_factor = 0.001
+            var.add_offset = 0.0
+            var.units = "m/s"
+            var[0] = np.broadcast_to(data, (depths.size, *data.shape))
+    return path
+
+
+def gebco(path: Path, depth: Depth, lat=(18.0, 28.0), lon=(118.0, 128.0), arcsec=30.0) -> Path:
+    """GEBCO regional download: NETCDF3_CLASSIC, int16 `elevation` (negative below sea level)."""
+    step = arcsec / 3600.0
+    lats = np.arange(lat[0] + step / 2, lat[1], step)
+    lons = np.arange(lon[0] + step / 2, lon[1], step)
+    with netCDF4.Dataset(path, "w", format="NETCDF3_CLASSIC") as ds:
+        ds.createDimension("lat", lats.size)
+        ds.createDimension("lon", lons.size)
+        la = ds.createVariable("lat", "f8", ("lat",))
+        la.units = "degrees_north"
+        la.standard_name = "latitude"
+        la[:] = lats
+        lo = ds.createVariable("lon", "f8", ("lon",))
+        lo.units = "degrees_east"
+        lo.standard_name = "longitude"
+        lo[:] = lons
+        var = ds.createVariable("elevation", "i2", ("lat", "lon"), fill_value=-32767)
+        var.units = "m"
+        var.standard_name = "height_above_mean_sea_level"
+        var.positive = "up"
+        lat2, lon2 = _grid(lats, lons)
+        var[:] = np.round(-depth(lat2, lon2)).astype(np.int16)
+        ds.Conventions = "CF-1.6"
+        ds.title = "The GEBCO_2024 Grid - a continuous terrain model for oceans and land at 15 arc-second intervals"
+    return path
+
+
+def etopo2022(path: Path, depth: Depth, lat=(18.0, 28.0), lon=(118.0, 128.0), arcsec=60.0) -> Path:
+    """ETOPO 2022: float `z` (lat, lon), ascending, −180..180, negative below sea level."""
+    step = arcsec / 3600.0
+    lats = np.arange(lat[0], lat[1] + step / 2, step)
+    lons = np.arange(lon[0], lon[1] + step / 2, step)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("lat", lats.size)
+        ds.createDimension("lon", lons.size)
+        ds.createVariable("lat", "f8", ("lat",))[:] = lats
+        ds["lat"].units = "degrees_north"
+        ds.createVariable("lon", "f8", ("lon",))[:] = lons
+        ds["lon"].units = "degrees_east"
+        var = ds.createVariable("z", "f4", ("lat", "lon"), zlib=True)
+        var.units = "meters"
+        var.long_name = "z"
+        lat2, lon2 = _grid(lats, lons)
+        var[:] = -depth(lat2, lon2)
+    return path
+
+
+def etopo1(path: Path, depth: Depth, arcmin=6.0) -> Path:
+    """ETOPO1 GMT grid (global, coarsened here): `z(y, x)`, grid-registered so ±180 both appear."""
+    step = arcmin / 60.0
+    x = np.linspace(-180, 180, int(round(360 / step)) + 1)
+    y = np.linspace(-90, 90, int(round(180 / step)) + 1)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("x", x.size)
+        ds.createDimension("y", y.size)
+        vx = ds.createVariable("x", "f8", ("x",))
+        vx.long_name = "Longitude"
+        vx.units = "degrees"
+        vx[:] = x
+        vy = ds.createVariable("y", "f8", ("y",))
+        vy.long_name = "Latitude"
+        vy.units = "degrees"
+        vy[:] = y
+        var = ds.createVariable("z", "f4", ("y", "x"), zlib=True)
+        var.long_name = "z"
+        var.units = "m"
+        lat2, lon2 = _grid(y, x)
+        var[:] = -depth(lat2, lon2)
+    return path

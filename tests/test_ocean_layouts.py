@@ -1,0 +1,197 @@
+"""Every product layout of the reference, written as real files, read back onto the grid."""
+
+from __future__ import annotations
+
+import json
+
+import layouts
+import netCDF4
+import numpy as np
+import pyproj
+import pytest
+from conftest import run_cli
+
+from glidermission.errors import GlidermissionError
+from glidermission.ocean.build import Sources, build_grid
+from glidermission.ocean.geo import aeqd_crs
+from glidermission.plan import plan_path
+
+BBOX = (122.0, 22.2, 124.0, 23.8)
+ISLAND = (23.3, 122.6, 0.15)
+
+
+def east_north(lat, lon):
+    """A field linear in lat/lon, which bilinear interpolation reproduces exactly at any resolution."""
+    return 0.3 + 0.1 * (lat - 23) + 0.05 * (lon - 123), -0.1 + 0.08 * (lon - 123) - 0.03 * (lat - 23)
+
+
+def depth_field(lat, lon):
+    island = np.hypot(lat - ISLAND[0], (lon - ISLAND[1]) * np.cos(np.radians(23))) < ISLAND[2]
+    return np.where(island, -40.0, 3000.0 + 200.0 * (lat - 23))
+
+
+def expected_grid_current(grid):
+    """Analytic currents at the cell centres, turned into grid axes by PROJ's meridian convergence."""
+    east, north = east_north(grid.lat, grid.lon)
+    gamma = np.radians(pyproj.Proj(grid.crs).get_factors(grid.lon, grid.lat).meridian_convergence)
+    return east * np.cos(gamma) - north * np.sin(gamma), east * np.sin(gamma) + north * np.cos(gamma)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("layouts")
+    return {
+        "oscar_v1": layouts.oscar_v1(d / "oscar_vel2016.nc", east_north),
+        "oscar_v2": layouts.oscar_v2(d / "oscar_currents_final_20160126.nc", east_north),
+        "copernicus": layouts.copernicus(d / "cmems_mod_glo_phy.nc", east_north, lambda z: np.ones_like(z)),
+        "hycom": layouts.hycom(d / "hycom_glby.nc", east_north),
+        "gebco": layouts.gebco(d / "gebco_2024_n28.0_s18.0_w118.0_e128.0.nc", depth_field),
+        "etopo2022": layouts.etopo2022(d / "ETOPO_2022_v1_60s_N90W180_surface.nc", depth_field),
+        "etopo1": layouts.etopo1(d / "ETOPO1_Bed_g_gmt4.grd", depth_field),
+    }
+
+
+TOLERANCE = {"oscar_v1": 1e-6, "oscar_v2": 1e-6, "copernicus": 7e-4, "hycom": 1.2e-3}
+
+
+@pytest.mark.parametrize("product", ["oscar_v1", "oscar_v2", "copernicus", "hycom"])
+def test_currents_layouts_come_back_on_the_grid(files, product):
+    grid = build_grid(Sources(files[product], files["gebco"], BBOX, cell_size_m=2000.0))
+    gx, gy = expected_grid_current(grid)
+    water = grid.water
+    assert water.mean() > 0.9
+    assert np.nanmax(np.abs(grid.u[water] - gx[water])) < TOLERANCE[product]
+    assert np.nanmax(np.abs(grid.v[water] - gy[water])) < TOLERANCE[product]
+
+
+def test_every_currents_layout_plans_the_same_path(files):
+    paths = {}
+    for product in TOLERANCE:
+        grid = build_grid(Sources(files[product], files["gebco"], BBOX, cell_size_m=2000.0))
+        paths[product] = plan_path(grid, (3, 3), (grid.cols - 4, grid.rows - 4), 0.35, "astar")
+    reference = paths["oscar_v2"]
+    for product, path in paths.items():
+        assert path.travel_time_s == pytest.approx(reference.travel_time_s, rel=2e-3), product
+    assert np.array_equal(paths["oscar_v1"].cells, reference.cells)
+
+
+@pytest.mark.parametrize("product", ["gebco", "etopo2022", "etopo1"])
+def test_bathymetry_layouts_give_positive_down_depth_and_land(files, product):
+    grid = build_grid(Sources(files["oscar_v2"], files[product], BBOX, cell_size_m=2000.0))
+    island = np.hypot(grid.lat - ISLAND[0], (grid.lon - ISLAND[1]) * np.cos(np.radians(23))) < ISLAND[2] * 0.7
+    assert island.any() and not grid.water[island].any()
+    clear = np.hypot(grid.lat - ISLAND[0], (grid.lon - ISLAND[1]) * np.cos(np.radians(23))) > ISLAND[2] + 0.15
+    expected = 3000.0 + 200.0 * (grid.lat - 23)
+    # the shallowest sample of a cell lies within the cell (at most ~1.3 km, 0.013° north of the centre)
+    # or, for coarse sources, among the four around it (at most one source step south)
+    assert np.all(grid.depth[clear] <= expected[clear] + 200.0 * 0.013)
+    assert np.all(grid.depth[clear] >= expected[clear] - 200.0 * 0.15)
+
+
+def test_a_cell_with_any_land_sample_is_land(files, tmp_path):
+    tiny = (23.0, 123.0, 0.004)  # a 0.4 km rock: smaller than a 2 km cell
+
+    def rock(lat, lon):
+        hit = np.hypot(lat - tiny[0], (lon - tiny[1]) * np.cos(np.radians(23))) < tiny[2]
+        return np.where(hit, -5.0, 3000.0)
+
+    bathy = layouts.gebco(tmp_path / "rock.nc", rock, lat=(21.5, 24.5), lon=(121.5, 124.5), arcsec=15)
+    grid = build_grid(Sources(files["oscar_v2"], bathy, BBOX, cell_size_m=2000.0))
+    d = np.hypot(grid.lat - tiny[0], (grid.lon - tiny[1]) * np.cos(np.radians(23))) * 111.0
+    assert (~grid.water).sum() >= 1
+    assert not grid.water[np.unravel_index(np.argmin(d), d.shape)]
+    assert np.all(grid.water[d > 3.0])
+
+
+def test_oscar_v1_nan_land_is_land(tmp_path, files):
+    def with_land(lat, lon):
+        e, n = east_north(lat, lon)
+        land = (lat > 22.9) & (lon < 122.9)
+        return np.where(land, np.nan, e), np.where(land, np.nan, n)
+
+    currents = layouts.oscar_v1(tmp_path / "oscar_vel.nc", with_land)
+    grid = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=2000.0))
+    deep_land = (grid.lat > 22.9 + 0.34) & (grid.lon < 122.9 - 0.34)
+    assert deep_land.any() and not grid.water[deep_land].any()
+
+
+def test_box_across_the_antimeridian(tmp_path):
+    lat = np.arange(-30, -19.9, 0.25)
+    lon = np.arange(0.0, 360.0, 0.25)
+    currents = layouts.oscar_v2(tmp_path / "o.nc", lambda la, lo: (0.2 + 0 * la, 0.1 + 0 * la), lat=lat, lon=lon)
+    bathy = layouts.etopo1(tmp_path / "e.grd", lambda la, lo: 4000.0 + 0 * la)
+    for bbox in ((178.0, -26.0, -178.0, -24.0), (178.0, -26.0, 182.0, -24.0)):
+        grid = build_grid(Sources(currents, bathy, bbox, cell_size_m=5000.0))
+        assert grid.water.all()
+        assert grid.cols > 70  # 4 degrees of longitude at 25°S is about 400 km
+        assert np.nanmax(grid.lon) > 179 and np.nanmin(grid.lon) < -179
+
+
+def test_copernicus_depth_level_and_depth_mean(tmp_path, files):
+    decay = 300.0
+    currents = layouts.copernicus(tmp_path / "c.nc", east_north, lambda z: np.exp(-z / decay))
+    surface = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0))
+    at = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, current_depth="150"))
+    mean = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, current_depth="mean:400"))
+    w = surface.water
+    ratio_at = np.median(at.u[w] / surface.u[w])
+    ratio_mean = np.median(mean.u[w] / surface.u[w])
+    top = np.exp(-0.494025 / decay)
+    assert ratio_at == pytest.approx(np.exp(-150 / decay) / top, rel=0.01)
+    exact_mean = decay * (1 - np.exp(-400 / decay)) / 400
+    assert ratio_mean == pytest.approx(exact_mean / top, rel=0.01)
+
+
+def test_time_selection_nearest_and_linear(tmp_path, files):
+    def changing(lat, lon, i):
+        e, n = east_north(lat, lon)
+        return e + 0.1 * i, n
+
+    currents = layouts.copernicus(tmp_path / "t.nc", changing, lambda z: np.ones_like(z),
+                                  hours=(579144.0, 579168.0, 579192.0))
+    base = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0))
+    near = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2016-01-27T05:00:00Z"))
+    lin = build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2016-01-27T06:00:00Z",
+                             time_interp="linear"))
+    w = base.water
+    east = lambda g: np.hypot(g.u, g.v)  # noqa: E731
+    assert base.time == "2016-01-26T00:00:00Z" and near.time == "2016-01-27T00:00:00Z"
+    assert np.median(lin.u[w] - base.u[w]) == pytest.approx(0.125, abs=2e-3)
+    assert np.median(east(near)[w]) > np.median(east(base)[w])
+    with pytest.raises(GlidermissionError, match="outside"):
+        build_grid(Sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2017-01-01"))
+
+
+def test_the_reader_returns_just_the_window_south_first(files):
+    """A global file (stored longitude-first) gives back only the samples covering the extent."""
+    from glidermission.ocean.currents import read_currents
+    from glidermission.ocean.select import Extent
+
+    field = read_currents(files["oscar_v2"], Extent(22.0, 24.0, 122.0, 124.0, lon_base=-60.0))
+    assert field.values[0].shape == (9, 9)
+    assert field.lat[0] == 22.0 and field.lat[-1] == 24.0 and field.lon[0] == 122.0 and field.lon[-1] == 124.0
+    lon2, lat2 = np.meshgrid(field.lon, field.lat)
+    np.testing.assert_allclose(field.values[0], east_north(lat2, lon2)[0], atol=1e-6)
+    with netCDF4.Dataset(files["oscar_v2"]) as ds:
+        assert ds["u"].shape == (1, 1440, 719)
+
+
+def test_grid_command_writes_a_native_file_with_lat_lon_crs(tmp_path, files):
+    out = tmp_path / "grid.nc"
+    result = run_cli("grid", "--currents", files["hycom"], "--bathymetry", files["gebco"], "--bbox",
+                     ",".join(map(str, BBOX)), "--cell-size", "2000", "--out", out)
+    assert result.returncode == 0, result.stderr
+    with netCDF4.Dataset(out) as ds:
+        assert ds["u"].dimensions == ("y", "x") and ds["lat"].dimensions == ("y", "x")
+        assert ds.crs == aeqd_crs(BBOX) and ds.cell_size_m == 2000.0
+    plan_dir = tmp_path / "p"
+    planned = run_cli("plan", "--grid", out, "--start", "22.5,122.3", "--goal", "23.6,123.8", "--speed", "0.4",
+                      "--out", plan_dir, "--formats", "json")
+    assert planned.returncode == 0, planned.stderr
+    direct = run_cli("plan", "--currents", files["hycom"], "--bathymetry", files["gebco"], "--bbox",
+                     ",".join(map(str, BBOX)), "--cell-size", "2000", "--start", "22.5,122.3", "--goal",
+                     "23.6,123.8", "--speed", "0.4", "--out", tmp_path / "q", "--formats", "json")
+    assert direct.returncode == 0, direct.stderr
+    a = json.loads((plan_dir / "plan.json").read_text())
+    b = json.loads((tmp_path / "q" / "plan.json").read_text())
+    assert a["path_cells"] == b["path_cells"] and a["travel_time_s"] == pytest.approx(b["travel_time_s"])
