@@ -34,7 +34,7 @@ def _find(ds, path: Path) -> tuple[str, float]:
         standard = var.attrs.get("standard_name")
         if standard in STANDARD_SIGN:
             return name, STANDARD_SIGN[standard]
-    for name, var in candidates:
+    for name, _ in candidates:
         if name.lower() in NAME_SIGN:
             return name, NAME_SIGN[name.lower()]
     raise InputFileError(f"{path}: no bathymetry variable (looked for standard names like "

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
 
@@ -65,7 +65,7 @@ def parse_time(text: str) -> datetime:
     except ValueError:
         raise OptionError(f"--time '{text}' is not an ISO 8601 time; write e.g. 2016-01-26T00:00:00Z") from None
     if value.tzinfo is not None:
-        value = value.astimezone(timezone.utc).replace(tzinfo=None)
+        value = value.astimezone(UTC).replace(tzinfo=None)
     return value
 
 
@@ -97,7 +97,7 @@ def pick_time(coord, requested: str | None, interp: str, path) -> TimePick:
     target = parse_time(requested)
     wanted = float(cftime.date2num(cftime.datetime(*target.timetuple()[:6], calendar=calendar), units, calendar))
     step = float(np.median(np.diff(values))) if values.size > 1 else float(cftime.date2num(
-        cftime.num2date(values[0], units, calendar) + _one_day(), units, calendar) - values[0])
+        cftime.num2date(values[0], units, calendar) + timedelta(days=1), units, calendar) - values[0])
     if not (values.min() - step / 2 <= wanted <= values.max() + step / 2):
         raise OptionError(f"--time {requested} is outside {path.name}, which covers {_iso(dates[0])} to "
                           f"{_iso(dates[-1])}; choose a time inside it or another file")
@@ -109,12 +109,6 @@ def pick_time(coord, requested: str | None, interp: str, path) -> TimePick:
         return TimePick((i0, i1), (1.0 - w1, w1), _iso(target))
     nearest = int(np.argmin(np.abs(values - wanted)))
     return TimePick((nearest,), (1.0,), _iso(dates[nearest]))
-
-
-def _one_day():
-    from datetime import timedelta
-
-    return timedelta(days=1)
 
 
 @dataclass(frozen=True)
