@@ -94,7 +94,7 @@ def depth(lat, lon):
     d = np.minimum(deep, 40.0 + 110.0 * np.maximum(coast, 0.0))
     shelf = (lat > 25.0) & (lon < 122.8 - 0.8 * (lat - 25.0))  # East China Sea shelf
     d = np.where(shelf, np.minimum(d, 110.0 + 60.0 * (lat - 25.0)), d)
-    bx, by = _local_km(lat, lon, 22.9, 122.75)  # a seamount bank, 250 m at the crest
+    bx, by = _local_km(lat, lon, 22.6, 122.32)  # a seamount bank on the way, 250 m at the crest
     d = np.minimum(d, 250.0 + 3000.0 * (np.hypot(bx, by) / 45.0) ** 2)
     return np.where(land, -50.0 - 20.0 * np.maximum(-coast, 0.0), d)
 

@@ -104,12 +104,18 @@ def plan(
     start_cell: Annotated[Opt[str], typer.Option(help="Start cell X,Y (0-based column,row).")] = None,
     goal_cell: Annotated[Opt[str], typer.Option(help="Goal cell X,Y (0-based column,row).")] = None,
     speed: Annotated[Opt[float], typer.Option(help="Vehicle still-water speed Vg, m/s.")] = None,
+    max_depth: Annotated[Opt[float], typer.Option(help="Deepest dive the vehicle allows (λ), m; default 1000.")] = None,
+    bottom_clearance: Annotated[Opt[float], typer.Option(help="Water kept under each dive, m; default 10.")] = None,
+    glide_ratio: Annotated[Opt[float], typer.Option(help="Dive depth / horizontal length of a cycle; 0.2.")] = None,
+    min_dive_depth: Annotated[Opt[float], typer.Option(help="Shallowest dive worth gliding, m; default 10.")] = None,
     algorithm: Annotated[Opt[str], typer.Option(help="astar | neural | astar-distance.")] = None,
     neural_gamma: Annotated[Opt[float], typer.Option(help="Neural grid γ (weight exp(-γ·t)).")] = None,
     neural_beta: Annotated[Opt[float], typer.Option(help="Neural grid β of g, in (0, 1].")] = None,
     neural_v: Annotated[Opt[float], typer.Option(help="Neural grid external input v (>= 1).")] = None,
     out: Annotated[Opt[Path], typer.Option(help="Output folder (default: out).")] = None,
     formats: Annotated[Opt[str], typer.Option(help="Comma-separated outputs to write (default: all).")] = None,
+    start_time: Annotated[Opt[str], typer.Option(help="Mission start, ISO 8601 UTC (default: the currents' time).")
+                          ] = None,
 ) -> None:
     """Plan a time-optimal mission and write it into the output folder."""
     from . import pipeline
@@ -132,8 +138,10 @@ def plan(
     settings = settings.override(
         **environment_options(grid, currents, bathymetry, bbox, cell_size, time, time_interp, current_depth, crs,
                               current_ratio),
-        **endpoints, speed_mps=speed, algorithm=algorithm, neural_gamma=neural_gamma, neural_beta=neural_beta,
-        neural_v=neural_v, out=out, formats=None if formats is None else parse_formats(formats),
+        **endpoints, speed_mps=speed, max_depth_m=max_depth, bottom_clearance_m=bottom_clearance,
+        glide_ratio=glide_ratio, min_dive_depth_m=min_dive_depth, start_time=start_time, algorithm=algorithm,
+        neural_gamma=neural_gamma, neural_beta=neural_beta, neural_v=neural_v, out=out,
+        formats=None if formats is None else parse_formats(formats),
     )
     result = pipeline.plan(settings)
     written = pipeline.write_outputs(result, settings.out)
@@ -149,6 +157,11 @@ def plan(
                    f"the current; distance {path.distance_m / 1000:.1f} km")
     extra = f", {path.iterations} sweeps" if path.iterations is not None else ""
     typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
+    if result.mission is not None:
+        m = result.mission
+        dives = m.waypoints.dive_depth_m[:-1]
+        typer.echo(f"  {len(m.waypoints)} surfacing waypoints on {len(m.legs.bounds)} legs, dive depth "
+                   f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m")
     for target in written:
         typer.echo(f"  wrote {target}")
 

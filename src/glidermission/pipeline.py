@@ -10,6 +10,7 @@ from .ocean.build import Sources
 from .ocean.gridmap import GridMap
 from .plan import CellPath, NeuralParams, plan_path
 from .settings import Endpoint, Settings
+from .travel import GlideSettings, Mission, plan_mission
 
 
 @dataclass(frozen=True)
@@ -19,6 +20,7 @@ class PlanResult:
     start: tuple[int, int]
     goal: tuple[int, int]
     path: CellPath
+    mission: Mission | None  # None when the path cannot be travelled (traditional A* against the current)
 
 
 def demo_mission() -> Path:
@@ -76,6 +78,12 @@ def neural_params(settings: Settings) -> NeuralParams:
                         r=settings.neural_r)
 
 
+def glide_settings(settings: Settings) -> GlideSettings:
+    return GlideSettings(speed_mps=settings.speed_mps, max_depth_m=settings.max_depth_m,
+                         bottom_clearance_m=settings.bottom_clearance_m, glide_ratio=settings.glide_ratio,
+                         min_dive_depth_m=settings.min_dive_depth_m)
+
+
 def plan(settings: Settings) -> PlanResult:
     """Load the environment and plan the path; raises GlidermissionError on bad input."""
     params = neural_params(settings)
@@ -83,18 +91,27 @@ def plan(settings: Settings) -> PlanResult:
     grid = load_environment(settings)
     start = resolve_endpoint(grid, settings.start, "start")
     goal = resolve_endpoint(grid, settings.goal, "goal")
+    glide = glide_settings(settings)
+    glide.check()
     path = plan_path(grid, start, goal, settings.speed_mps, settings.algorithm, params)
-    return PlanResult(settings=settings, grid=grid, start=start, goal=goal, path=path)
+    mission = plan_mission(grid, path, glide) if path.feasible else None
+    return PlanResult(settings=settings, grid=grid, start=start, goal=goal, path=path, mission=mission)
 
 
 def write_outputs(result: PlanResult, out: Path) -> list[Path]:
     """Write the requested formats into `out`, each atomically; return the files written."""
+    from .export.geojson import plan_geojson
     from .export.plan_json import plan_document
+    from .export.timing import mission_start
     from .files import write_json
 
+    formats = result.settings.formats
+    start = mission_start(result.settings.start_time, result.grid.time)
     written = []
-    if "json" in result.settings.formats:
-        target = out / "plan.json"
-        write_json(target, plan_document(result))
-        written.append(target)
+    if "json" in formats:
+        write_json(out / "plan.json", plan_document(result, start))
+        written.append(out / "plan.json")
+    if "geojson" in formats and result.mission is not None and result.mission.waypoints.lat is not None:
+        write_json(out / "plan.geojson", plan_geojson(result.mission, start))
+        written.append(out / "plan.geojson")
     return written

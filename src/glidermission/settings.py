@@ -39,6 +39,7 @@ class Settings:
     max_depth_m: float = 1000.0
     glide_ratio: float = 0.2
     bottom_clearance_m: float = 10.0
+    min_dive_depth_m: float = 10.0
     grid: Path | None = None
     currents: Path | None = None
     bathymetry: Path | None = None
@@ -68,7 +69,7 @@ class Settings:
 
 SECTIONS = {
     "vehicle": {"speed_mps": "speed_mps", "max_depth_m": "max_depth_m", "glide_ratio": "glide_ratio",
-                "bottom_clearance_m": "bottom_clearance_m"},
+                "bottom_clearance_m": "bottom_clearance_m", "min_dive_depth_m": "min_dive_depth_m"},
     "environment": {"grid": "grid", "currents": "currents", "bathymetry": "bathymetry", "bbox": "bbox",
                     "cell_size_m": "cell_size_m", "time": "time", "time_interp": "time_interp",
                     "current_depth": "current_depth", "current_ratio": "current_ratio", "crs": "crs"},

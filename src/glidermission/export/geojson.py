@@ -1,0 +1,26 @@
+"""plan.geojson: the route and its waypoints for any GIS (RFC 7946: lon, lat order)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from ..travel import Mission
+from .plan_json import mission_summary, waypoint_records
+
+
+def plan_geojson(mission: Mission, start: datetime) -> dict[str, Any]:
+    w = mission.waypoints
+    records = waypoint_records(mission, start)
+    route = {
+        "type": "Feature",
+        "geometry": {"type": "LineString",
+                     "coordinates": [[round(float(lo), 8), round(float(la), 8)] for la, lo in zip(w.lat, w.lon)]},
+        "properties": {"name": "route", **mission_summary(mission)},
+    }
+    points = [{
+        "type": "Feature",
+        "geometry": {"type": "Point", "coordinates": [round(r["lon"], 8), round(r["lat"], 8)]},
+        "properties": {k: v for k, v in r.items() if k not in ("lat", "lon")},
+    } for r in records]
+    return {"type": "FeatureCollection", "features": [route, *points]}
