@@ -62,14 +62,18 @@ def through_water_heading(u: float, v: float, ex: float, ey: float, vg: float) -
     speed = ground_speed(u, v, ex, ey, vg)
     if speed <= 0.0:
         raise ValueError("direction not reachable against this current")
-    wx = speed * ex - u
-    wy = speed * ey - v
-    return float(np.degrees(np.arctan2(wx, wy)) % 360.0)
+    return compass_deg(speed * ex - u, speed * ey - v)
+
+
+def compass_deg(east: float, north: float) -> float:
+    """Direction of a vector in degrees clockwise from north, in [0, 360)."""
+    angle = float(np.degrees(np.arctan2(east, north)) % 360.0)
+    return 0.0 if angle >= 360.0 else angle
 
 
 def course_deg(ex: float, ey: float) -> float:
     """Ground-track direction of (ex, ey) in degrees clockwise from north."""
-    return float(np.degrees(np.arctan2(ex, ey)) % 360.0)
+    return compass_deg(ex, ey)
 
 
 @njit(cache=True)

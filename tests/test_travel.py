@@ -1,0 +1,162 @@
+"""Travel planning: the paper's dive-depth numbers, safety over the seabed, commands and ETAs."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import make_grid, random_field, run_cli, write_grid_nc
+from jsonschema import Draft202012Validator
+
+from glidermission.errors import PlanningError
+from glidermission.plan import plan_path
+from glidermission.plan.cellpath import timed
+from glidermission.travel import GlideSettings, plan_mission
+from glidermission.travel.legs import inflection_indices
+
+SCHEMA = json.loads((__import__("pathlib").Path(__file__).parents[1] / "schemas" / "plan.schema.json").read_text())
+
+
+def deep_still(ny, nx, depth=5000.0):
+    return np.zeros((ny, nx)), np.zeros((ny, nx)), np.full((ny, nx), depth)
+
+
+@pytest.mark.parametrize(("goal", "cycles", "dive"), [
+    ("1,1", 1, 200.0),                  # a one-cell leg of 1000 m
+    ("3,4", 1, 848.5281374238571),      # a diagonal leg of three cells, 4242.64 m
+    ("12,1", 3, 800.0),                 # a straight 12 km leg in deep water
+])
+def test_paper_dive_depths_through_the_cli(tmp_path, goal, cycles, dive):
+    grid = write_grid_nc(tmp_path / "deep.nc", *deep_still(6, 14))
+    start = "0,1"
+    result = run_cli("plan", "--grid", grid, "--start-cell", start, "--goal-cell", goal, "--speed", "0.3",
+                     "--out", tmp_path / "o", "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    doc = json.loads((tmp_path / "o" / "plan.json").read_text())
+    Draft202012Validator(SCHEMA).validate(doc)
+    dives = [w["dive_depth_m"] for w in doc["waypoints"]]
+    assert len(dives) == cycles + 1 and dives[-1] == 0.0
+    assert dives[:-1] == pytest.approx([dive] * cycles, abs=1e-4)
+    assert doc["summary"]["max_dive_depth_m"] == pytest.approx(dive, abs=1e-4)
+    assert doc["waypoints"][0]["kind"] == "start" and doc["waypoints"][-1]["kind"] == "goal"
+    assert max(doc["trajectory"]["z_m"]) == pytest.approx(dive, abs=1e-3)
+
+
+def test_a_leg_over_a_shallow_bank_dives_no_deeper_than_the_bank(tmp_path):
+    u, v, depth = deep_still(5, 30)
+    depth[2, 10] = 150.0  # the bank, on the first leg
+    cells = np.array([[x, 2] for x in range(0, 21)] + [[20 + k, 2 + k] for k in range(1, 3)])
+    grid = make_grid(u, v, depth)
+    path = timed(grid, "astar", cells, 0.3, 0.0, 0)
+    mission = plan_mission(grid, path, GlideSettings(speed_mps=0.3, bottom_clearance_m=10.0))
+    w = mission.waypoints
+    first = w.leg[:-1] == 0
+    assert np.all(w.dive_depth_m[:-1][first] <= 140.0 + 1e-9)
+    # the fewest equal cycles that respect ε = 140 m: 20 km / (140 / 0.2) -> 29 cycles
+    assert first.sum() == math.ceil(20000 / 700)
+    second = w.leg[:-1] == 1
+    assert w.dive_depth_m[:-1][second] == pytest.approx([0.2 * 2 * math.sqrt(2) * 1000])
+
+
+def test_leg_too_shallow_to_glide_names_the_leg(tmp_path):
+    u, v, depth = deep_still(3, 12)
+    depth[1, 6] = 15.0
+    grid = write_grid_nc(tmp_path / "shoal.nc", u, v, depth)
+    out = tmp_path / "o"
+    result = run_cli("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "11,1", "--speed", "0.3",
+                     "--out", out)
+    assert result.returncode == 2
+    assert "leg 0" in result.stderr and "15.0 m" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def cell_depth_under(grid, x, y):
+    """Shallowest depth of every cell whose closed square contains (x, y): points on edges see both sides."""
+    fx = (x - grid.x[0]) / grid.cell_size_m + 0.5
+    fy = (y - grid.y[0]) / grid.cell_size_m + 0.5
+    best = np.full(np.shape(x), np.inf)
+    for ox in (-1e-9, 1e-9):
+        for oy in (-1e-9, 1e-9):
+            cx = np.clip(np.floor(fx + ox).astype(int), 0, grid.cols - 1)
+            cy = np.clip(np.floor(fy + oy).astype(int), 0, grid.rows - 1)
+            best = np.minimum(best, grid.depth[cy, cx])
+    return best
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_no_point_of_any_v_lies_below_the_seabed(seed):
+    rng = np.random.default_rng(100 + seed)
+    u, v, _ = random_field(rng, 30, 40, 0.8, 0.3, 0.0)
+    depth = rng.uniform(60.0, 1500.0, (30, 40))
+    grid = make_grid(u, v, depth)
+    path = plan_path(grid, (1, 1), (38, 28), 0.3, "astar")
+    glide = GlideSettings(speed_mps=0.3, max_depth_m=600.0, bottom_clearance_m=25.0)
+    mission = plan_mission(grid, path, glide)
+    w = mission.waypoints
+    assert len(inflection_indices(path.cells)) > 3
+    for k in range(len(w) - 1):
+        s = np.linspace(0.0, 1.0, 401)
+        x = w.x_m[k] + s * (w.x_m[k + 1] - w.x_m[k])
+        y = w.y_m[k] + s * (w.y_m[k + 1] - w.y_m[k])
+        z = w.dive_depth_m[k] * (1 - np.abs(2 * s - 1))
+        assert np.all(z <= cell_depth_under(grid, x, y) - glide.bottom_clearance_m + 1e-9), k
+        f = math.hypot(w.x_m[k + 1] - w.x_m[k], w.y_m[k + 1] - w.y_m[k])
+        assert w.dive_depth_m[k] == pytest.approx(glide.glide_ratio * f, rel=1e-12)
+    assert w.dive_depth_m.max() <= glide.max_depth_m
+    assert (w.x_m[0], w.y_m[0]) == grid.cell_xy((1, 1)) and (w.x_m[-1], w.y_m[-1]) == grid.cell_xy((38, 28))
+    assert w.eta_s[-1] == pytest.approx(path.travel_time_s, rel=1e-12)
+    assert np.all(np.diff(w.eta_s) > 0)
+    # the sampled sawtooth in the mission follows the same rule
+    t = mission.trajectory
+    assert np.all(t.z_m <= cell_depth_under(grid, t.x_m, t.y_m) - glide.bottom_clearance_m + 1e-9)
+
+
+def test_heading_commands_hold_the_track_in_a_uniform_current():
+    u, v, depth = deep_still(20, 30)
+    u[:] = 0.12
+    v[:] = -0.07
+    grid = make_grid(u, v, depth)
+    path = plan_path(grid, (2, 17), (27, 3), 0.3, "astar")
+    mission = plan_mission(grid, path, GlideSettings(speed_mps=0.3))
+    w = mission.waypoints
+    assert len(w) > 3
+    for k in range(len(w) - 1):
+        h = math.radians(w.heading_deg[k])
+        dt = w.eta_s[k + 1] - w.eta_s[k]
+        x = w.x_m[k] + (0.3 * math.sin(h) + 0.12) * dt
+        y = w.y_m[k] + (0.3 * math.cos(h) - 0.07) * dt
+        assert math.hypot(x - w.x_m[k + 1], y - w.y_m[k + 1]) < 1e-6 * max(1.0, dt)
+
+
+def test_kinds_mark_turns():
+    u, v, depth = deep_still(10, 10)
+    cells = np.array([[0, 0], [1, 0], [2, 0], [3, 1], [4, 2], [4, 3]])
+    grid = make_grid(u, v, depth)
+    mission = plan_mission(grid, timed(grid, "astar", cells, 0.3, 0.0, 0), GlideSettings(speed_mps=0.3))
+    assert mission.waypoints.kind == ("start", "turn", "turn", "goal")
+    assert list(inflection_indices(cells)) == [0, 2, 4, 5]
+
+
+def test_infeasible_path_has_no_mission():
+    u, v, depth = deep_still(3, 11)
+    u[0, 5] = -0.5
+    grid = make_grid(u, v, depth)
+    path = plan_path(grid, (0, 0), (10, 0), 0.3, "astar-distance")
+    with pytest.raises(PlanningError):
+        plan_mission(grid, path, GlideSettings(speed_mps=0.3))
+
+
+def test_plan_geojson_opens_as_geojson(tmp_path):
+    result = run_cli("plan", "--out", tmp_path / "o", "--formats", "json,geojson", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    gj = json.loads((tmp_path / "o" / "plan.geojson").read_text())
+    plan = json.loads((tmp_path / "o" / "plan.json").read_text())
+    assert gj["type"] == "FeatureCollection"
+    route, *points = gj["features"]
+    assert route["geometry"]["type"] == "LineString" and len(points) == len(plan["waypoints"])
+    assert points[0]["geometry"]["coordinates"] == pytest.approx([plan["waypoints"][0]["lon"],
+                                                                 plan["waypoints"][0]["lat"]], abs=1e-8)
+    assert {"dive_depth_m", "heading_deg", "eta_s", "kind"} <= set(points[1]["properties"])
+    assert "waypoints" in result.stdout and "dive depth" in result.stdout
