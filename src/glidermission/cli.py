@@ -164,6 +164,8 @@ def plan(
                    f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m")
     for target in written:
         typer.echo(f"  wrote {target}")
+    for note in pipeline.skipped_formats(result):
+        typer.echo(f"  not written: {note}")
 
 
 @app.command("grid")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -99,19 +100,52 @@ def plan(settings: Settings) -> PlanResult:
 
 
 def write_outputs(result: PlanResult, out: Path) -> list[Path]:
-    """Write the requested formats into `out`, each atomically; return the files written."""
+    """Write the requested formats into `out`, each to a temporary name renamed on success."""
     from .export.geojson import plan_geojson
     from .export.plan_json import plan_document
     from .export.timing import mission_start
-    from .files import write_json
+    from .files import dumps, write_all
 
     formats = result.settings.formats
     start = mission_start(result.settings.start_time, result.grid.time)
-    written = []
+    mission = result.mission
+    geographic = mission is not None and mission.waypoints.lat is not None
+    jobs: list[tuple[str, Callable[[Path], None]]] = []
     if "json" in formats:
-        write_json(out / "plan.json", plan_document(result, start))
-        written.append(out / "plan.json")
-    if "geojson" in formats and result.mission is not None and result.mission.waypoints.lat is not None:
-        write_json(out / "plan.geojson", plan_geojson(result.mission, start))
-        written.append(out / "plan.geojson")
-    return written
+        text = dumps(plan_document(result, start)) + "\n"
+        jobs.append(("plan.json", lambda p: p.write_text(text, encoding="utf-8")))
+    if mission is not None and geographic:
+        geojson = plan_geojson(mission, start)
+        if "geojson" in formats:
+            jobs.append(("plan.geojson", lambda p: p.write_text(dumps(geojson) + "\n", encoding="utf-8")))
+        if "waypoints" in formats or "plan" in formats:
+            from .export.mavlink_items import mission_items
+            from .export.mission_files import plan_file, waypoints_text
+
+            items = mission_items(mission)
+            if "waypoints" in formats:
+                jobs.append(("mission.waypoints", lambda p: p.write_text(waypoints_text(items), encoding="utf-8")))
+            if "plan" in formats:
+                plan = dumps(plan_file(items, mission.glide.speed_mps)) + "\n"
+                jobs.append(("mission.plan", lambda p: p.write_text(plan, encoding="utf-8")))
+        if "mcap" in formats:
+            from .record.plan_mcap import write_plan_mcap
+
+            jobs.append(("plan.mcap", lambda p: write_plan_mcap(result, start, geojson, p)))
+        if "rrd" in formats:
+            from .record.plan_rrd import write_plan_rrd
+
+            jobs.append(("plan.rrd", lambda p: write_plan_rrd(result, p)))
+    return write_all(out, jobs)
+
+
+def skipped_formats(result: PlanResult) -> list[str]:
+    """Requested outputs that this plan cannot have, and why (printed by the CLI)."""
+    mission = result.mission
+    geographic = ("geojson", "waypoints", "plan", "mcap", "rrd")
+    wanted = [f for f in result.settings.formats if f in geographic]
+    if mission is None:
+        return [f"{', '.join(wanted)}: the path cannot be travelled, so it has no mission"] if wanted else []
+    if mission.waypoints.lat is None:
+        return [f"{', '.join(wanted)}: the grid has no crs, so waypoints have no latitude/longitude"] if wanted else []
+    return []

@@ -80,9 +80,13 @@ SECTIONS = {
 }
 
 
+def schema_text(name: str) -> str:
+    """A JSON Schema shipped with the package (schemas/ in the repository)."""
+    return resources.files("glidermission").joinpath("schemas", name).read_text(encoding="utf-8")
+
+
 def _schema() -> dict:
-    text = resources.files("glidermission").joinpath("schemas/mission.schema.json").read_text()
-    return json.loads(text)
+    return json.loads(schema_text("mission.schema.json"))
 
 
 def _line_of(text: str, section: str | None, key: str | None) -> int | None:

@@ -47,7 +47,7 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
         "waypoints": len(mission.waypoints),
         "legs": len(mission.legs.bounds),
         "inflection_points": len(mission.legs.bounds) + 1,
-        "cycles": mission.cycles,
+        "cycles": mission.cycle_count,
         "max_dive_depth_m": float(dives.max()) if dives.size else 0.0,
         "min_dive_depth_m": float(dives.min()) if dives.size else 0.0,
         "travel_time_s": mission.travel_time_s,

@@ -69,8 +69,20 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
+class Apexes:
+    """The deepest point of each glide cycle: at the cycle's horizontal midpoint."""
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    lat: np.ndarray | None
+    lon: np.ndarray | None
+    t_s: np.ndarray
+
+
+@dataclass(frozen=True)
 class Mission:
     waypoints: Waypoints
+    apexes: Apexes
     trajectory: Trajectory
     legs: Legs
     leg_limit_m: np.ndarray  # ε per leg
@@ -79,7 +91,7 @@ class Mission:
     crs: str | None
 
     @property
-    def cycles(self) -> int:
+    def cycle_count(self) -> int:
         return len(self.waypoints) - 1
 
 
@@ -167,8 +179,11 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     waypoints = Waypoints(x_m=wx, y_m=wy, lat=lat, lon=lon, dive_depth_m=dive, heading_deg=heading,
                           course_deg=course, eta_s=eta, leg=np.array([r[2] for r in rows], dtype=np.int64),
                           kind=tuple(r[3] for r in rows))
+    ax, ay, at, _ = locate((along[:-1] + along[1:]) / 2.0)
+    alat, alon = _geographic(grid, ax, ay)
+    apexes = Apexes(x_m=ax, y_m=ay, lat=alat, lon=alon, t_s=at)
     trajectory = _sawtooth(grid, along, dive, locate)
-    return Mission(waypoints=waypoints, trajectory=trajectory, legs=legs, leg_limit_m=limit, glide=glide,
+    return Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory, legs=legs, leg_limit_m=limit, glide=glide,
                    travel_time_s=float(eta_at_cell[-1]), crs=grid.crs)
 
 

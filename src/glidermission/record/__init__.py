@@ -1,0 +1,1 @@
+"""Stage 4d: review recordings (MCAP for Foxglove, Rerun .rrd)."""

@@ -1,0 +1,74 @@
+"""Builders of Foxglove well-known messages (as plain dicts for JSON encoding)."""
+
+from __future__ import annotations
+
+import base64
+import math
+from typing import Any
+
+import numpy as np
+
+from .mcap_log import stamp
+
+FLOAT32 = 7
+ENU_FRAME = "plan_enu"
+
+
+def identity_pose(x: float = 0.0, y: float = 0.0, z: float = 0.0, yaw: float = 0.0) -> dict[str, Any]:
+    return {"position": {"x": x, "y": y, "z": z},
+            "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}}
+
+
+def color(r: float, g: float, b: float, a: float = 1.0) -> dict[str, float]:
+    return {"r": r, "g": g, "b": b, "a": a}
+
+
+def entity(ns: int, ident: str, **primitives: list) -> dict[str, Any]:
+    kinds = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
+    return {"timestamp": stamp(ns), "frame_id": ENU_FRAME, "id": ident, "lifetime": {"sec": 0, "nsec": 0},
+            "frame_locked": False, "metadata": [], **{k: primitives.get(k, []) for k in kinds}}
+
+
+def line_strip(x: np.ndarray, y: np.ndarray, z: np.ndarray, rgba: dict[str, float],
+               thickness: float = 2.0) -> dict[str, Any]:
+    points = [{"x": float(a), "y": float(b), "z": float(c)} for a, b, c in zip(x, y, z)]
+    return {"type": 0, "pose": identity_pose(), "thickness": thickness, "scale_invariant": True, "points": points,
+            "color": rgba, "colors": [], "indices": []}
+
+
+def spheres(x: np.ndarray, y: np.ndarray, z: np.ndarray, size: float, rgba: dict[str, float]) -> list[dict]:
+    return [{"pose": identity_pose(float(a), float(b), float(c)), "size": {"x": size, "y": size, "z": size},
+             "color": rgba} for a, b, c in zip(x, y, z)]
+
+
+def arrows(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, scale: float,
+           rgba: dict[str, float]) -> list[dict]:
+    out = []
+    for a, b, du, dv in zip(x, y, u, v):
+        speed = math.hypot(du, dv)
+        if not math.isfinite(speed) or speed == 0:
+            continue
+        length = speed * scale
+        out.append({"pose": identity_pose(float(a), float(b), 0.0, math.atan2(dv, du)), "shaft_length": 0.75 * length,
+                    "shaft_diameter": 0.05 * length, "head_length": 0.25 * length, "head_diameter": 0.12 * length,
+                    "color": rgba})
+    return out
+
+
+def grid_message(ns: int, origin_x: float, origin_y: float, cell: float, fields: dict[str, np.ndarray]) -> dict:
+    """A foxglove.Grid of packed float32 fields, row 0 south, in the plan's ENU frame."""
+    names = list(fields)
+    ny, nx = fields[names[0]].shape
+    packed = np.stack([fields[n].astype(np.float32) for n in names], axis=-1)
+    return {"timestamp": stamp(ns), "frame_id": ENU_FRAME, "pose": identity_pose(origin_x, origin_y, 0.0),
+            "column_count": nx, "cell_size": {"x": cell, "y": cell}, "row_stride": nx * 4 * len(names),
+            "cell_stride": 4 * len(names),
+            "fields": [{"name": n, "offset": 4 * i, "type": FLOAT32} for i, n in enumerate(names)],
+            "data": base64.b64encode(np.ascontiguousarray(packed).tobytes()).decode()}
+
+
+def subsample(shape: tuple[int, int], target: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices of about target × target evenly spread cells."""
+    ny, nx = shape
+    step = max(1, math.ceil(max(ny, nx) / target))
+    return np.arange(step // 2, ny, step), np.arange(step // 2, nx, step)

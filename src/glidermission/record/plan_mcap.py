@@ -1,0 +1,81 @@
+"""plan.mcap: the plan for Foxglove: route on the map, waypoints at their ETAs, the 3-D sawtooth, fields."""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from ..pipeline import PlanResult
+from .foxglove import ENU_FRAME, arrows, color, entity, grid_message, line_strip, spheres, subsample
+from .mcap_log import McapLog, ns_at, stamp
+
+ARROWS_ACROSS = 40
+
+
+def write_plan_mcap(result: PlanResult, start: datetime, geojson: dict, path: Path) -> None:
+    """Write the plan log; every message uses one of the schemas in schemas/mcap/."""
+    from ..export.plan_json import mission_summary
+
+    mission = result.mission
+    grid = result.grid
+    t0 = ns_at(start, 0.0)
+    log = McapLog(path)
+    for topic, schema in (("/plan/summary", "glidermission.Summary"), ("/plan/route", "foxglove.GeoJSON"),
+                          ("/plan/waypoints", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
+                          ("/plan/trajectory", "foxglove.SceneUpdate"), ("/environment/currents", "foxglove.Grid"),
+                          ("/environment/bathymetry", "foxglove.Grid"), ("/plan/commands", "glidermission.Command"),
+                          ("/log", "foxglove.Log")):
+        log.topic(topic, schema)
+    summary = mission_summary(mission)
+    log.write("/plan/summary", t0, {
+        "timestamp": stamp(t0), "algorithm": result.path.algorithm, "travel_time_s": mission.travel_time_s,
+        "distance_m": result.path.distance_m, "waypoints": summary["waypoints"], "legs": summary["legs"],
+        "max_dive_depth_m": summary["max_dive_depth_m"], "min_dive_depth_m": summary["min_dive_depth_m"],
+        "speed_mps": mission.glide.speed_mps, "start_time": start.isoformat().replace("+00:00", "Z")})
+    log.write("/plan/route", t0, {"geojson": json.dumps(geojson)})
+    log.write("/log", t0, {"timestamp": stamp(t0), "level": 2, "name": "glidermission", "file": "", "line": 0,
+                           "message": f"{result.path.algorithm}: {summary['waypoints']} waypoints, travel time "
+                                      f"{mission.travel_time_s:.0f} s, dives {summary['min_dive_depth_m']:.1f}-"
+                                      f"{summary['max_dive_depth_m']:.1f} m"})
+    # the local ENU frame: metres east/north of the start, up positive
+    w = mission.waypoints
+    ox, oy = float(w.x_m[0]), float(w.y_m[0])
+    log.write("/tf", t0, {"timestamp": stamp(t0), "parent_frame_id": "world", "child_frame_id": ENU_FRAME,
+                          "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
+                          "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}})
+    t = mission.trajectory
+    rows, cols = subsample(grid.shape, ARROWS_ACROSS)
+    gx, gy = np.meshgrid(grid.x[cols] - ox, grid.y[rows] - oy)
+    su, sv = grid.u[np.ix_(rows, cols)], grid.v[np.ix_(rows, cols)]
+    scale = 0.5 * grid.cell_size_m * max(1, math.ceil(max(grid.shape) / ARROWS_ACROSS)) / max(grid.max_current(), 1e-9)
+    log.write("/plan/trajectory", t0, {"deletions": [], "entities": [
+        entity(t0, "sawtooth", lines=[line_strip(t.x_m - ox, t.y_m - oy, -t.z_m, color(0.1, 0.8, 0.2))]),
+        entity(t0, "waypoints", spheres=spheres(w.x_m - ox, w.y_m - oy, np.zeros(len(w)),
+                                                0.2 * grid.cell_size_m, color(1.0, 0.8, 0.0))),
+        entity(t0, "currents", arrows=arrows(gx.ravel(), gy.ravel(), su.ravel(), sv.ravel(), scale,
+                                             color(0.3, 0.5, 1.0, 0.8))),
+    ]})
+    corner_x = float(grid.x[0]) - grid.cell_size_m / 2 - ox
+    corner_y = float(grid.y[0]) - grid.cell_size_m / 2 - oy
+    log.write("/environment/currents", t0, grid_message(t0, corner_x, corner_y, grid.cell_size_m,
+                                                        {"u": grid.u, "v": grid.v}))
+    log.write("/environment/bathymetry", t0, grid_message(t0, corner_x, corner_y, grid.cell_size_m,
+                                                          {"depth": grid.depth}))
+    for i in range(len(w)):
+        ns = ns_at(start, w.eta_s[i])
+        log.write("/plan/waypoints", ns, {
+            "timestamp": stamp(ns), "frame_id": "wgs84", "latitude": float(w.lat[i]), "longitude": float(w.lon[i]),
+            "altitude": 0.0, "position_covariance": [0.0] * 9, "position_covariance_type": 0,
+            "heading": math.radians(float(w.heading_deg[i]))})
+        if i < len(w) - 1:
+            log.write("/plan/commands", ns, {
+                "timestamp": stamp(ns), "waypoint": i, "target": i + 1, "heading_deg": float(w.heading_deg[i]),
+                "dive_depth_m": float(w.dive_depth_m[i]), "eta_s": float(w.eta_s[i]),
+                "latitude": float(w.lat[i]), "longitude": float(w.lon[i])})
+    log.finish()
+
+
