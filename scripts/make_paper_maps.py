@@ -4,6 +4,7 @@ Sizes, start and goal cells and vehicle speeds are the paper's (its 1-based (x, 
 minus one); where the paper gives none, the start and goal are opposite corners one cell in. The
 current fields are synthetic strong-current fields (max|Vc| = 2.5·Vg) with no, few or many islands
 as the paper describes; the first seed for which every route of the map can be travelled is kept.
+The paper does not say where its maps lie; these are centred at 22°N 125°E.
 
     python scripts/make_paper_maps.py
 """
@@ -14,10 +15,11 @@ from pathlib import Path
 
 from glidermission.errors import PlanningError
 from glidermission.ocean import write_grid
-from glidermission.ocean.synthetic import synthetic_grid
+from glidermission.ocean.synthetic import georeference, synthetic_grid
 from glidermission.plan import plan_path
 
 OUT = Path(__file__).resolve().parents[1] / "src" / "glidermission" / "missions" / "paper"
+CENTRE = (22.0, 125.0)  # the maps are placed in the Philippine Sea so that every output has lat/lon
 
 # rows, cols, islands, speed, routes as ((start x, y), (goal x, y)), 0-based
 MAPS = [
@@ -67,7 +69,7 @@ def main() -> None:
             break
         else:
             raise SystemExit(f"no seed connects every route of the {rows}x{cols} map")
-        write_grid(grid, OUT / f"{rows}x{cols}.nc")
+        write_grid(georeference(grid, *CENTRE), OUT / f"{rows}x{cols}.nc")
         (sx, sy), (gx, gy) = routes[0]
         extra = ""
         if len(routes) > 1:

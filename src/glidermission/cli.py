@@ -197,6 +197,17 @@ def grid_command(
     typer.echo(f"  wrote {out}")
 
 
+@app.command()
+@user_errors
+def review(
+    path: Annotated[Path, typer.Argument(help="A .rrd recording or an output folder holding one.")],
+) -> None:
+    """Open a recording in the Rerun viewer, or print the command that opens it elsewhere."""
+    from .record.review import open_or_explain
+
+    typer.echo(open_or_explain(path))
+
+
 def main() -> None:
     app(prog_name="glidermission")
 

@@ -6,7 +6,7 @@ the benchmarks are all generated from these, deterministically from a seed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -76,3 +76,14 @@ def synthetic_grid(rows: int, cols: int, *, seed: int = 0, islands: str = "few",
     k = ratio * speed / peak
     return GridMap(x=np.arange(cols) * cell_size_m, y=np.arange(rows) * cell_size_m, u=u * k, v=v * k,
                    depth=depth, cell_size_m=cell_size_m)
+
+
+def georeference(grid: GridMap, lat: float, lon: float) -> GridMap:
+    """Place a synthetic grid on the globe: an azimuthal equidistant frame centred on (lat, lon)."""
+    from .geo import Projection
+
+    crs = f"+proj=aeqd +lat_0={lat:.6f} +lon_0={lon:.6f} +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
+    x = grid.x - (grid.x[0] + grid.x[-1]) / 2
+    y = grid.y - (grid.y[0] + grid.y[-1]) / 2
+    glon, glat = Projection(crs).inverse(*np.meshgrid(x, y))
+    return replace(grid, x=x, y=y, lat=np.asarray(glat), lon=np.asarray(glon), crs=crs)

@@ -32,7 +32,7 @@ class McapLog:
     def __init__(self, path: Path, profile: str = ""):
         from mcap.writer import CompressionType, Writer
 
-        self._file = open(path, "wb", buffering=0)  # noqa: SIM115 - closed in finish()
+        self._file = open(path, "wb")  # noqa: SIM115 - closed in finish()
         self._writer = Writer(self._file, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
         self._writer.start(profile=profile, library=f"glidermission {__version__}")
         self._schemas: dict[str, int] = {}
@@ -51,13 +51,12 @@ class McapLog:
         self._writer.add_message(self._channels[topic], log_time=log_ns, publish_time=log_ns,
                                  data=json.dumps(message, allow_nan=False, separators=(",", ":")).encode(),
                                  sequence=self._sequence)
+        self._file.flush()  # a finished chunk reaches the file at once; the open one is all a crash loses
 
     def metadata(self, name: str, values: dict[str, str]) -> None:
         self._writer.add_metadata(name, values)
 
     def finish(self) -> None:
         self._writer.finish()
-        self._file.close()
-
-    def abandon(self) -> None:
+        self._file.flush()
         self._file.close()
