@@ -199,6 +199,62 @@ def grid_command(
 
 @app.command()
 @user_errors
+def simulate(
+    plan_dir: Annotated[Opt[Path], typer.Argument(help="Output folder of 'plan' (holding plan.json).")] = None,
+    replay: Annotated[Opt[Path], typer.Option(help="Re-issue the commands recorded in a sim.json.")] = None,
+    mode: Annotated[str, typer.Option(help="closed-loop (re-plan each cycle from the fix) or open-loop.")
+                    ] = "closed-loop",
+    dt: Annotated[float, typer.Option(help="Integration step, s.")] = 10.0,
+    truth_currents: Annotated[Opt[Path], typer.Option(help="Currents the vehicle really meets (file or grid).")
+                              ] = None,
+    current_noise: Annotated[float, typer.Option(help="Smooth random error added to the truth, m/s.")] = 0.0,
+    seed: Annotated[int, typer.Option(help="Seed of --current-noise.")] = 0,
+    grid: GridOpt = None,
+    currents: CurrentsOpt = None,
+    bathymetry: BathyOpt = None,
+    bbox: BboxOpt = None,
+    cell_size: CellOpt = None,
+    time: TimeOpt = None,
+    time_interp: InterpOpt = None,
+    current_depth: DepthOpt = None,
+    crs: CrsOpt = None,
+    out: Annotated[Opt[Path], typer.Option(help="Output folder (default: the plan folder, or DIR/replay).")] = None,
+) -> None:
+    """Fly a plan's commands through the currents (or other currents) and record the run."""
+    from .errors import OptionError
+    from .sim.simulate import SimRequest, run_simulation, write_simulation
+
+    if plan_dir is None and replay is None:
+        raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
+    env = environment_options(grid, currents, bathymetry, bbox, cell_size, time, time_interp, current_depth, crs,
+                              None)
+    env.pop("current_ratio")
+    request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, environment=env,
+                         truth_currents=truth_currents, current_noise=current_noise, seed=seed)
+    with typer.progressbar(length=1000, label="flying", file=sys.stderr) as bar:
+        shown = [0]
+
+        def progress(fraction: float) -> None:
+            step = int(1000 * min(fraction, 1.0)) - shown[0]
+            if step > 0:
+                bar.update(step)
+                shown[0] += step
+
+        plan, run, document = run_simulation(request, replay=replay, progress=progress)
+        progress(1.0)
+    target = out or ((replay.parent / "replay") if replay is not None else plan.source.parent)
+    written = write_simulation(plan, run, document, target)
+    typer.echo(f"{run.outcome}: {'arrived' if run.arrived else 'did not arrive'}, final error "
+               f"{run.final_error_m:.0f} m, {len(run.surfacings)} surfacings, flown {format_duration(run.duration_s)} "
+               f"vs planned {format_duration(plan.travel_time_s)}")
+    for event in run.events:
+        typer.echo(f"  event: {event['message']}")
+    for path in written:
+        typer.echo(f"  wrote {path}")
+
+
+@app.command()
+@user_errors
 def review(
     path: Annotated[Path, typer.Argument(help="A .rrd recording or an output folder holding one.")],
 ) -> None:

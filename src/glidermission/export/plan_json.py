@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -18,6 +19,10 @@ def _floats(values: np.ndarray | None, digits: int | None = None) -> list[float]
         return None
     array = np.asarray(values, dtype=float)
     return (np.round(array, digits) if digits is not None else array).tolist()
+
+
+def _absolute(path) -> str | None:
+    return None if path is None else str(Path(path).resolve())
 
 
 def waypoint_records(mission: Mission, start) -> list[dict[str, Any]]:
@@ -80,10 +85,15 @@ def plan_document(result: PlanResult, start: datetime) -> dict[str, Any]:
         "grid": {"rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m, "crs": grid.crs,
                  "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time},
         "inputs": {
-            "grid": None if s.grid is None else str(s.grid),
-            "currents": None if s.currents is None else str(s.currents),
-            "bathymetry": None if s.bathymetry is None else str(s.bathymetry),
+            "grid": _absolute(s.grid),
+            "currents": _absolute(s.currents),
+            "bathymetry": _absolute(s.bathymetry),
             "bbox": None if s.bbox is None else list(s.bbox),
+            "cell_size_m": s.cell_size_m,
+            "time": s.time,
+            "time_interp": s.time_interp,
+            "current_depth": s.current_depth,
+            "crs": s.crs,
             "mission": None if s.source is None else str(s.source),
             "start_cell": list(result.start),
             "goal_cell": list(result.goal),

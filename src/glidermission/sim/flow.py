@@ -1,0 +1,56 @@
+"""The water the simulated vehicle flies in: currents in space, depth and time, and the seabed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..ocean.gridmap import GridMap
+
+
+@dataclass(frozen=True)
+class FlowField:
+    """Currents ``u, v[t, z, y, x]`` on the grid's cell centres, at ``times_s`` (from the mission start)
+    and ``depths_m`` (positive down); the seabed ``depth[y, x]``. One time or one depth means constant."""
+
+    x0: float
+    y0: float
+    cell: float
+    times_s: np.ndarray
+    depths_m: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    depth: np.ndarray
+
+    @staticmethod
+    def from_grid(grid: GridMap) -> FlowField:
+        return FlowField.from_grids([grid], times_s=[0.0], depths_m=[0.0])
+
+    @staticmethod
+    def from_grids(grids: list[GridMap], times_s: list[float], depths_m: list[float]) -> FlowField:
+        """Grids ordered time-major then depth: grids[i * len(depths) + j] is time i, depth j."""
+        nt, nz = len(times_s), len(depths_m)
+        first = grids[0]
+        u = np.stack([g.u for g in grids]).reshape(nt, nz, *first.shape)
+        v = np.stack([g.v for g in grids]).reshape(nt, nz, *first.shape)
+        depth = np.where(first.water, first.depth, -1.0)
+        return FlowField(x0=float(first.x[0]), y0=float(first.y[0]), cell=float(first.cell_size_m),
+                         times_s=np.asarray(times_s, dtype=float), depths_m=np.asarray(depths_m, dtype=float),
+                         u=np.ascontiguousarray(u, dtype=np.float64), v=np.ascontiguousarray(v, dtype=np.float64),
+                         depth=np.ascontiguousarray(depth, dtype=np.float64))
+
+    def with_noise(self, sigma: float, seed: int, correlation_cells: float = 8.0) -> FlowField:
+        """Add a smooth random current (std σ per component), the forecast error the commander does not know."""
+        from scipy.ndimage import gaussian_filter
+
+        rng = np.random.default_rng(seed)
+        shape = self.u.shape[-2:]
+
+        def smooth() -> np.ndarray:
+            field = gaussian_filter(rng.normal(size=shape), correlation_cells, mode="wrap")
+            return field * (sigma / max(field.std(), 1e-12))
+
+        du, dv = smooth(), smooth()
+        return FlowField(self.x0, self.y0, self.cell, self.times_s, self.depths_m, self.u + du, self.v + dv,
+                         self.depth)

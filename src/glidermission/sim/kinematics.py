@@ -1,0 +1,180 @@
+"""The glider as a particle: one glide cycle integrated with RK4 at a fixed step (compiled).
+
+Horizontal velocity is Vg along the commanded heading plus the current at the vehicle's position,
+depth and time (bilinear in space, linear in depth and time). The vehicle keeps the plan's glide
+ratio over the ground: its depth is z(s) = h − |2γ·s − h| after s metres over the ground, so a cycle
+of dive depth h ends after f = h/γ metres, at the surface.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SURFACED = 0
+GROUNDED = 1
+LEFT_GRID = 2
+BEACHED = 3
+TIMED_OUT = 4
+OUTCOMES = ("surfaced", "grounded", "left_grid", "beached", "timed_out")
+
+
+@njit(cache=True)
+def _bracket(axis: np.ndarray, value: float) -> tuple[int, float]:
+    n = axis.size
+    if n == 1 or value <= axis[0]:
+        return 0, 0.0
+    if value >= axis[n - 1]:
+        return n - 2, 1.0
+    i = np.searchsorted(axis, value) - 1
+    return i, (value - axis[i]) / (axis[i + 1] - axis[i])
+
+
+@njit(cache=True)
+def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float) -> float:
+    """Bilinear value at fractional cell coordinates; NaN (land) corners drop out."""
+    ny, nx = f.shape[2], f.shape[3]
+    i = min(max(int(math.floor(fx)), 0), max(nx - 2, 0))
+    j = min(max(int(math.floor(fy)), 0), max(ny - 2, 0))
+    tx = min(max(fx - i, 0.0), 1.0) if nx > 1 else 0.0
+    ty = min(max(fy - j, 0.0), 1.0) if ny > 1 else 0.0
+    total = 0.0
+    weight = 0.0
+    for dj in range(2):
+        for di in range(2):
+            w = (tx if di else 1.0 - tx) * (ty if dj else 1.0 - ty)
+            if w == 0.0:
+                continue
+            val = f[it, iz, min(j + dj, ny - 1), min(i + di, nx - 1)]
+            if not math.isnan(val):
+                total += w * val
+                weight += w
+    return total / weight if weight > 0.0 else 0.0
+
+
+@njit(cache=True)
+def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
+               cell: float, x: float, y: float, z: float, t: float) -> tuple[float, float]:
+    fx = (x - x0) / cell
+    fy = (y - y0) / cell
+    it, wt = _bracket(times, t)
+    iz, wz = _bracket(depths, z)
+    cu = 0.0
+    cv = 0.0
+    for a in range(2 if times.size > 1 else 1):
+        for b in range(2 if depths.size > 1 else 1):
+            w = (wt if a else 1.0 - wt) if times.size > 1 else 1.0
+            w *= (wz if b else 1.0 - wz) if depths.size > 1 else 1.0
+            if w == 0.0:
+                continue
+            cu += w * _plane(u, it + a, iz + b, fx, fy)
+            cv += w * _plane(v, it + a, iz + b, fx, fy)
+    return cu, cv
+
+
+@njit(cache=True)
+def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope):
+    z = h - abs(slope * s - h)
+    cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t)
+    gx = vg * hx + cu
+    gy = vg * hy + cv
+    return gx, gy, math.hypot(gx, gy)
+
+
+@njit(cache=True)
+def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope):
+    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope)
+    k2x, k2y, k2s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k1x, y + 0.5 * dt * k1y,
+                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope)
+    k3x, k3y, k3s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k2x, y + 0.5 * dt * k2y,
+                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope)
+    k4x, k4y, k4s = _rate(u, v, times, depths, x0, y0, cell, x + dt * k3x, y + dt * k3y, s + dt * k3s, t + dt,
+                          hx, hy, vg, h, slope)
+    return (x + dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x), y + dt / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y),
+            s + dt / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s))
+
+
+@njit(cache=True)
+def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: float) -> float:
+    """Water depth of the cell under (x, y); NaN outside the grid."""
+    ny, nx = depth.shape
+    i = int(math.floor((x - x0) / cell + 0.5))
+    j = int(math.floor((y - y0) / cell + 0.5))
+    if i < 0 or j < 0 or i >= nx or j >= ny:
+        return np.nan
+    return depth[j, i]
+
+
+@njit(cache=True)
+def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
+              max_time):
+    """Fly one cycle from the surface at (x, y, t); return samples (t, x, y, z) and the outcome code."""
+    hx = math.sin(heading_rad)
+    hy = math.cos(heading_rad)
+    slope = 2.0 * glide_ratio
+    f = dive_m / glide_ratio if dive_m > 0 else 0.0
+    cap = int(max_time / dt) + 3
+    out = np.empty((cap, 4))
+    out[0, 0] = t
+    out[0, 1] = x
+    out[0, 2] = y
+    out[0, 3] = 0.0
+    n = 1
+    s = 0.0
+    t_end = t + max_time
+    code = TIMED_OUT
+    while n < cap:
+        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope)
+        step = dt
+        mark = 0.5 * f if s < 0.5 * f else f  # end the step exactly at the deepest point and at the surface
+        if ns >= mark:
+            frac = (mark - s) / (ns - s) if ns > s else 1.0
+            step = dt * frac
+            nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope)
+            ns = mark
+        z = dive_m - abs(slope * ns - dive_m)
+        floor = _seabed(seabed, x0, y0, cell, nx_, ny_)
+        if math.isnan(floor):
+            code = LEFT_GRID
+        elif floor <= 0.0:
+            code = BEACHED
+        elif z >= floor:
+            code = GROUNDED
+        else:
+            x, y, s, t = nx_, ny_, ns, t + step
+            out[n, 0] = t
+            out[n, 1] = x
+            out[n, 2] = y
+            out[n, 3] = max(z, 0.0)
+            n += 1
+            if s >= f:
+                code = SURFACED
+                break
+            if t >= t_end:
+                code = TIMED_OUT
+                break
+            continue
+        # stop at the point of contact: bisect the step for the first fraction that meets the obstacle
+        lo = 0.0
+        hi = 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            mx, my, ms = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * mid, hx, hy, vg, dive_m, slope)
+            mz = dive_m - abs(slope * ms - dive_m)
+            mf = _seabed(seabed, x0, y0, cell, mx, my)
+            blocked = math.isnan(mf) or mf <= 0.0 or (code == GROUNDED and mz >= mf)
+            if blocked:
+                hi = mid
+            else:
+                lo = mid
+        x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope)
+        t = t + step * lo
+        out[n, 0] = t
+        out[n, 1] = x
+        out[n, 2] = y
+        out[n, 3] = max(dive_m - abs(slope * s - dive_m), 0.0)
+        n += 1
+        break
+    return out[:n].copy(), code

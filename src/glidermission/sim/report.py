@@ -1,0 +1,73 @@
+"""sim.json: what happened on a simulated run, with the inputs and commands needed to replay it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputFileError
+from .commander import Command
+from .planned import PlannedMission
+from .run import SimRun
+
+
+def _latlon(plan: PlannedMission, x: np.ndarray, y: np.ndarray) -> tuple[list | None, list | None]:
+    if plan.crs is None:
+        return None, None
+    from ..ocean.geo import Projection
+
+    lon, lat = Projection(plan.crs).inverse(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    return np.atleast_1d(lat).tolist(), ((np.atleast_1d(lon) + 180.0) % 360.0 - 180.0).tolist()
+
+
+def sim_document(plan: PlannedMission, run: SimRun, inputs: dict[str, Any]) -> dict[str, Any]:
+    xs = np.array([s.x_m for s in run.surfacings])
+    ys = np.array([s.y_m for s in run.surfacings])
+    lat, lon = _latlon(plan, xs, ys)
+    surfacings = []
+    for i, s in enumerate(run.surfacings):
+        j = s.planned_index
+        c = s.command
+        surfacings.append({
+            "index": s.index,
+            "t_s": s.t_s,
+            "planned": {"waypoint": j, "x_m": float(plan.x_m[j]), "y_m": float(plan.y_m[j]),
+                        "lat": None if plan.lat is None else float(plan.lat[j]),
+                        "lon": None if plan.lon is None else float(plan.lon[j]),
+                        "eta_s": float(plan.eta_s[j])},
+            "actual": {"x_m": s.x_m, "y_m": s.y_m, "lat": None if lat is None else lat[i],
+                       "lon": None if lon is None else lon[i]},
+            "error_m": s.error_m,
+            "command": None if c is None else {"heading_deg": c.heading_deg, "dive_depth_m": c.dive_depth_m,
+                                               "target": c.target, "note": c.note},
+            "events": list(s.events),
+        })
+    t = run.trace
+    return {
+        "arrived": run.arrived,
+        "outcome": run.outcome,
+        "final_error_m": run.final_error_m,
+        "duration_s": run.duration_s,
+        "planned_travel_time_s": plan.travel_time_s,
+        "surfacings": surfacings,
+        "events": run.events,
+        "inputs": inputs,
+        "track": {"t_s": t.t_s.tolist(), "x_m": t.x_m.tolist(), "y_m": t.y_m.tolist(), "z_m": t.z_m.tolist()},
+    }
+
+
+def read_replay(path: Path) -> tuple[dict[str, Any], list[Command]]:
+    """The inputs and the commands of a recorded run."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+        commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""))
+                    for c in (s["command"] for s in doc["surfacings"]) if c is not None]
+        return doc["inputs"], commands
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: no such sim.json") from None
+    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
+        raise InputFileError(f"{path}: not a sim.json written by 'glidermission simulate' ({exc})") from None

@@ -1,0 +1,102 @@
+"""The surfacing loop: fix, command, one glide cycle through the truth currents, repeat."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .commander import Command
+from .flow import FlowField
+from .kinematics import OUTCOMES, SURFACED, fly_cycle
+from .planned import PlannedMission
+
+
+@dataclass(frozen=True)
+class Surfacing:
+    """One surfacing: where the vehicle came up, where the plan wanted it, and the command it got."""
+
+    index: int
+    t_s: float
+    x_m: float
+    y_m: float
+    planned_index: int
+    error_m: float
+    command: Command | None
+    events: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Trace:
+    """The flown 3-D track (z positive down)."""
+
+    t_s: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    z_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class SimRun:
+    surfacings: list[Surfacing]
+    trace: Trace
+    arrived: bool
+    final_error_m: float
+    duration_s: float
+    outcome: str
+    events: list[dict] = field(default_factory=list)
+
+
+class Commander(Protocol):
+    def issue(self, k: int, x: float, y: float, t: float) -> Command | None: ...
+
+
+def fly(plan: PlannedMission, truth: FlowField, commander: Commander, dt: float = 10.0,
+        arrival_m: float | None = None, progress: Callable[[int, float], None] | None = None) -> SimRun:
+    """Fly from the plan's start until the commander has nothing more to say or the vehicle is stopped."""
+    arrival = plan.cell_size_m if arrival_m is None else arrival_m
+    gx, gy = float(plan.x_m[-1]), float(plan.y_m[-1])
+    x, y, t = float(plan.x_m[0]), float(plan.y_m[0]), 0.0
+    pieces: list[np.ndarray] = [np.array([[t, x, y, 0.0]])]
+    surfacings: list[Surfacing] = []
+    events: list[dict] = []
+    planned_index = 0
+    outcome = "completed"
+    max_cycle = 50.0 * max(plan.travel_time_s, 3600.0) / max(len(plan) - 1, 1) + 3600.0
+    k = 0
+    while True:
+        error = math.hypot(x - plan.x_m[planned_index], y - plan.y_m[planned_index])
+        command = commander.issue(k, x, y, t)
+        notes = (command.note,) if command is not None and command.note else ()
+        surfacings.append(Surfacing(k, t, x, y, planned_index, error, command, notes))
+        if progress is not None:
+            progress(k, t)
+        if command is None:
+            reason = getattr(commander, "stopped_because", None)
+            if reason:
+                events.append({"t_s": t, "kind": "stopped", "message": reason, "x_m": x, "y_m": y})
+            break
+        samples, code = fly_cycle(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
+                                  truth.depth, x, y, t, math.radians(command.heading_deg), command.dive_depth_m,
+                                  plan.glide_ratio, plan.speed_mps, dt, max_cycle)
+        pieces.append(samples[1:])
+        t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
+        planned_index = command.target
+        k += 1
+        if code != SURFACED:
+            outcome = OUTCOMES[code]
+            events.append({"t_s": t, "kind": outcome, "x_m": x, "y_m": y, "z_m": float(samples[-1, 3]),
+                           "message": f"{outcome.replace('_', ' ')} during cycle {k - 1} at depth "
+                                      f"{samples[-1, 3]:.1f} m"})
+            surfacings.append(Surfacing(k, t, x, y, planned_index,
+                                        math.hypot(x - plan.x_m[planned_index], y - plan.y_m[planned_index]), None,
+                                        (outcome,)))
+            break
+    track = np.concatenate(pieces)
+    final_error = math.hypot(x - gx, y - gy)
+    return SimRun(surfacings=surfacings, trace=Trace(track[:, 0], track[:, 1], track[:, 2], track[:, 3]),
+                  arrived=outcome == "completed" and final_error <= arrival, final_error_m=final_error,
+                  duration_s=t, outcome=outcome, events=events)
