@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import sys
 from collections.abc import Callable
@@ -251,6 +252,134 @@ def simulate(
         typer.echo(f"  event: {event['message']}")
     for path in written:
         typer.echo(f"  wrote {path}")
+
+
+KeyOpt = Annotated[Opt[str], typer.Option("--signing-key", help="MAVLink 2 signing key, 64 hex digits.")]
+PassOpt = Annotated[Opt[str], typer.Option("--signing-passphrase", help="Signing key as sha256(passphrase).")]
+
+
+@app.command()
+@user_errors
+def vehicle(
+    listen: Annotated[str, typer.Option(help="Where to listen (loopback by default).")] = "udpin:127.0.0.1:14550",
+    grid: GridOpt = None,
+    currents: CurrentsOpt = None,
+    bathymetry: BathyOpt = None,
+    bbox: BboxOpt = None,
+    cell_size: CellOpt = None,
+    time: TimeOpt = None,
+    current_depth: DepthOpt = None,
+    speedup: Annotated[float, typer.Option(help="Simulated seconds per wall-clock second.")] = 1.0,
+    signing_key: KeyOpt = None,
+    signing_passphrase: PassOpt = None,
+    log: Annotated[Opt[Path], typer.Option(help="Record the vehicle's telemetry to this MCAP file.")] = None,
+    mode: Annotated[str, typer.Option(help="closed-loop: steer for each waypoint from the fix; open-loop: hold the "
+                                           "mission's headings.")] = "closed-loop",
+    duration: Annotated[Opt[float], typer.Option(help="Stop after this many wall-clock seconds.")] = None,
+) -> None:
+    """Run a simulated glider that speaks MAVLink 2 and flies the missions it is given."""
+    import time as clock
+
+    from . import pipeline
+    from .link.mavconn import check_url
+    from .link.mavconn import signing_key as derive
+    from .link.vehicle import SimulatedGlider
+    from .settings import Settings, load_mission
+
+    check_url(listen, "udpin")
+    key = derive(signing_key, signing_passphrase)
+    if not speedup > 0:
+        from .errors import OptionError
+
+        raise OptionError(f"--speedup must be positive; got {speedup}")
+    given = grid is not None or currents is not None
+    settings = (Settings() if given else load_mission(pipeline.demo_mission())).override(
+        **environment_options(grid, currents, bathymetry, bbox, cell_size, time, None, current_depth, None, None))
+    world = pipeline.load_environment(settings)
+    if mode not in ("closed-loop", "open-loop"):
+        from .errors import OptionError
+
+        raise OptionError(f"--mode must be closed-loop or open-loop; got '{mode}'")
+    glider = SimulatedGlider(listen, world, speedup=speedup, key=key, log_path=log, mode=mode)
+    typer.echo(f"simulated glider on {listen} (system 1, component 1), {world.cols}x{world.rows} cells, "
+               f"speedup {speedup:g}{', signing on' if key else ''}; Ctrl-C stops it")
+    with contextlib.suppress(KeyboardInterrupt):
+        glider.serve(until=None if duration is None else clock.monotonic() + duration)
+    if key:
+        typer.echo(f"rejected {glider.rejected} unsigned or wrongly signed messages")
+
+
+@app.command()
+@user_errors
+def upload(
+    mission: Annotated[Path, typer.Argument(help="An output folder, mission.waypoints or mission.plan.")],
+    to: Annotated[str, typer.Option(help="The vehicle's address.")] = "udpout:127.0.0.1:14550",
+    signing_key: KeyOpt = None,
+    signing_passphrase: PassOpt = None,
+    start: Annotated[bool, typer.Option(help="Start the mission once it is verified.")] = False,
+    monitor: Annotated[bool, typer.Option(help="Follow the mission to its end (implies --start).")] = False,
+    record: Annotated[Opt[Path], typer.Option(help="Telemetry MCAP file for --monitor.")] = None,
+    timeout: Annotated[float, typer.Option(help="Seconds to wait for the vehicle's heartbeat.")] = 10.0,
+) -> None:
+    """Upload a mission over MAVLink, download it back and check it item by item."""
+    from .export.mission_files import read_mission_file
+    from .link.client import GroundStation, verify
+    from .link.client import monitor as follow
+    from .link.mavconn import check_url
+    from .link.mavconn import signing_key as derive
+
+    check_url(to, "udpout")
+    items = read_mission_file(mission)
+    key = derive(signing_key, signing_passphrase)
+    gs = GroundStation(to, key)
+    try:
+        gs.wait_vehicle(timeout)
+        with typer.progressbar(length=len(items), label="uploading", file=sys.stderr) as bar:
+            sent = [0]
+
+            def progress(done: int, total: int) -> None:
+                bar.update(done - sent[0])
+                sent[0] = done
+
+            began = clock_now()
+            gs.upload(items, progress)
+        held = gs.download()
+        verify(items, held)
+        typer.echo(f"the vehicle holds exactly the mission: {len(items)} items, uploaded in "
+                   f"{clock_now() - began:.2f} s and read back")
+        if start or monitor:
+            gs.start()
+            typer.echo("mission started")
+        if monitor:
+            surfacings = sum(1 for it in items[1:] if it.command == 16 and it.alt == 0)
+            target = record or (mission if mission.is_dir() else mission.parent) / "telemetry.mcap"
+            from .record.mcap_log import McapLog
+
+            log = McapLog(target)
+            log.topic("/vehicle/position", "foxglove.LocationFix")
+            log.topic("/vehicle/status", "foxglove.Log")
+            try:
+                with typer.progressbar(length=surfacings, label="surfacings", file=sys.stderr,
+                                       show_eta=True) as bar:
+                    shown = [0]
+
+                    def on_progress(done: int, text: str) -> None:
+                        bar.update(done - shown[0])
+                        shown[0] = done
+
+                    last = follow(gs, surfacings, log, on_progress)
+            finally:
+                log.finish()
+            typer.echo(f"vehicle: {last}")
+            typer.echo(f"  telemetry recorded to {target}")
+    finally:
+        gs.close()
+
+
+def clock_now() -> float:
+    import time as clock
+
+    return clock.perf_counter()
 
 
 @app.command()

@@ -1,0 +1,198 @@
+"""The ground-station side of the mission protocol: upload, download, compare, start, monitor."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from ..export.mavlink_items import MissionItem
+from .items import item_from_message, send_item
+from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
+
+FIRST_TIMEOUT = 1.5
+ITEM_TIMEOUT = 0.25
+RETRIES = 5
+RESULTS = {0: "ACCEPTED", 1: "ERROR", 2: "UNSUPPORTED_FRAME", 3: "UNSUPPORTED", 4: "NO_SPACE", 5: "INVALID",
+           6: "INVALID_PARAM1", 7: "INVALID_PARAM2", 8: "INVALID_PARAM3", 9: "INVALID_PARAM4",
+           10: "INVALID_PARAM5_X", 11: "INVALID_PARAM6_Y", 12: "INVALID_PARAM7", 13: "INVALID_SEQUENCE",
+           14: "DENIED", 15: "OPERATION_CANCELLED"}
+
+
+class GroundStation:
+    """One link to one vehicle; every operation retries on silence and fails with a LinkError that says why."""
+
+    def __init__(self, url: str, key: bytes | None = None, system: int = GCS_SYSTEM,
+                 component: int = GCS_COMPONENT):
+        self.url = url
+        self.conn = connect(url, system, component, key)
+        self.signing = key is not None
+        self.target = (0, 0)
+        self.vehicle_signs = False
+
+    def close(self) -> None:
+        self.conn.close()
+
+    def _heartbeat(self) -> None:
+        mu = mavutil()
+        self.conn.mav.heartbeat_send(mu.mavlink.MAV_TYPE_GCS, mu.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+
+    def wait_vehicle(self, timeout: float = 10.0) -> None:
+        """Speak first (udpout), then wait for the vehicle's heartbeat."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self._heartbeat()
+            msg = self.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
+            if msg is not None and msg.get_srcSystem() != self.conn.source_system:
+                self.target = (msg.get_srcSystem(), msg.get_srcComponent())
+                self.vehicle_signs = bool(getattr(msg, "_signed", False))
+                return
+        raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s; is it running and "
+                        "listening there?")
+
+    def _silence(self, what: str) -> LinkError:
+        hint = ""
+        if self.vehicle_signs and not self.signing:
+            hint = "; its messages are signed, so it needs --signing-key or --signing-passphrase"
+        elif self.signing:
+            hint = "; check that both ends use the same signing key"
+        return LinkError(f"the vehicle did not answer {what} after {RETRIES} retries{hint}")
+
+    def _recv(self, types: list[str], timeout: float) -> Any:
+        msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
+        if msg is not None and msg.get_srcSystem() != self.target[0]:
+            return None
+        return msg
+
+    def upload(self, items: list[MissionItem], progress: Callable[[int, int], None] | None = None) -> None:
+        """MISSION_COUNT, then each item the vehicle asks for, until its MISSION_ACK."""
+        mu = mavutil()
+        mav = self.conn.mav
+        count = len(items)
+        last_sent: Callable[[], None] = lambda: mav.mission_count_send(*self.target, count, 0)  # noqa: E731
+        last_sent()
+        retries = 0
+        timeout = FIRST_TIMEOUT
+        highest = -1
+        while True:
+            msg = self._recv(["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout)
+            if msg is None:
+                retries += 1
+                if retries > RETRIES:
+                    mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_OPERATION_CANCELLED, 0)
+                    raise self._silence("the upload" if highest < 0 else f"after item {highest}")
+                last_sent()
+                continue
+            if msg.get_type() == "MISSION_ACK":
+                if getattr(msg, "mission_type", 0) != 0:
+                    continue
+                if msg.type == mu.mavlink.MAV_MISSION_ACCEPTED and highest == count - 1:
+                    return
+                if msg.type == mu.mavlink.MAV_MISSION_ACCEPTED and count == 0:
+                    return
+                if msg.type == mu.mavlink.MAV_MISSION_ACCEPTED:
+                    continue  # a late acknowledgement of an earlier upload
+                raise LinkError(f"the vehicle refused the mission: {RESULTS.get(msg.type, msg.type)}"
+                                + (" (another upload is under way)" if msg.type == 14 else ""))
+            seq = int(msg.seq)
+            if getattr(msg, "mission_type", 0) != 0 or not 0 <= seq < count:
+                continue
+            item = items[seq]
+            last_sent = lambda item=item: send_item(mav, self.target, item)  # noqa: E731
+            last_sent()
+            if seq > highest:
+                highest = seq
+                retries = 0
+                if progress is not None:
+                    progress(seq + 1, count)
+            timeout = ITEM_TIMEOUT
+
+    def download(self) -> list[MissionItem]:
+        """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT; ends with our MISSION_ACK."""
+        mu = mavutil()
+        mav = self.conn.mav
+        count = None
+        for _ in range(RETRIES + 1):
+            mav.mission_request_list_send(*self.target, 0)
+            msg = self._recv(["MISSION_COUNT"], FIRST_TIMEOUT)
+            if msg is not None and getattr(msg, "mission_type", 0) == 0:
+                count = int(msg.count)
+                break
+        if count is None:
+            raise self._silence("MISSION_REQUEST_LIST")
+        items: list[MissionItem] = []
+        while len(items) < count:
+            seq = len(items)
+            for _ in range(RETRIES + 1):
+                mav.mission_request_int_send(*self.target, seq, 0)
+                deadline = time.monotonic() + ITEM_TIMEOUT * 2
+                got = None
+                while time.monotonic() < deadline:
+                    msg = self._recv(["MISSION_ITEM_INT", "MISSION_ITEM"], ITEM_TIMEOUT)
+                    if msg is not None and int(msg.seq) == seq:
+                        got = msg
+                        break
+                if got is not None:
+                    items.append(item_from_message(got))
+                    break
+            else:
+                raise self._silence(f"the request for item {seq}")
+        mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, 0)
+        return items
+
+    def start(self) -> None:
+        mu = mavutil()
+        for _ in range(RETRIES + 1):
+            self.conn.mav.command_long_send(*self.target, mu.mavlink.MAV_CMD_MISSION_START, 0, 0, 0, 0, 0, 0, 0, 0)
+            msg = self._recv(["COMMAND_ACK"], FIRST_TIMEOUT)
+            if msg is not None and msg.command == mu.mavlink.MAV_CMD_MISSION_START:
+                if msg.result != mu.mavlink.MAV_RESULT_ACCEPTED:
+                    raise LinkError(f"the vehicle refused to start the mission (result {msg.result})")
+                return
+        raise self._silence("MAV_CMD_MISSION_START")
+
+
+def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
+    """Item by item: the vehicle must hold exactly the mission (1e-7°, millimetres)."""
+    if len(sent) != len(held):
+        raise LinkError(f"the vehicle holds {len(held)} items, the mission has {len(sent)}")
+    for a, b in zip(sent, held):
+        if not a.same_as(b):
+            raise LinkError(f"item {a.seq} differs on the vehicle: sent command {a.command} at {a.lat:.7f},"
+                            f"{a.lon:.7f} alt {a.alt:.3f}, vehicle holds command {b.command} at {b.lat:.7f},"
+                            f"{b.lon:.7f} alt {b.alt:.3f}")
+
+
+def monitor(gs: GroundStation, surfacings: int, record: Any | None, on_progress: Callable[[int, str], None],
+            idle_timeout: float = 60.0) -> str:
+    """Follow a flying vehicle until it reports the mission complete (or stopped); return its last word."""
+    from ..record.mcap_log import stamp
+
+    done = 0
+    last_heard = time.monotonic()
+    while True:
+        msg = gs._recv(["MISSION_ITEM_REACHED", "STATUSTEXT", "GLOBAL_POSITION_INT", "MISSION_CURRENT"], 1.0)
+        if msg is None:
+            if time.monotonic() - last_heard > idle_timeout:
+                raise LinkError(f"the vehicle went silent for {idle_timeout:g} s during the mission")
+            continue
+        last_heard = time.monotonic()
+        ns = time.time_ns()
+        kind = msg.get_type()
+        if kind == "GLOBAL_POSITION_INT" and record is not None:
+            record.write("/vehicle/position", ns, {
+                "timestamp": stamp(ns), "frame_id": "wgs84", "latitude": msg.lat / 1e7, "longitude": msg.lon / 1e7,
+                "altitude": msg.relative_alt / 1000.0, "position_covariance": [0.0] * 9,
+                "position_covariance_type": 0})
+        elif kind == "STATUSTEXT":
+            text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
+            text = text.rstrip("\x00")
+            if record is not None:
+                record.write("/vehicle/status", ns, {"timestamp": stamp(ns), "level": 2 if msg.severity >= 6 else 3,
+                                                     "message": text, "name": "vehicle", "file": "", "line": 0})
+            on_progress(done, text)
+            if text.startswith("mission complete") or msg.severity <= 3:
+                return text
+        elif kind == "MISSION_ITEM_REACHED":
+            done = min(done + 1, surfacings)
+            on_progress(done, f"reached item {msg.seq}")

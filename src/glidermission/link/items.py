@@ -1,0 +1,39 @@
+"""Mission items on the wire: MISSION_ITEM_INT with frame 6 and 1e-7° integers; MISSION_ITEM accepted too."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..export.mavlink_items import MissionItem
+
+INT_FRAME = {0: 5, 3: 6, 10: 11}  # float-degree frame -> its _INT twin
+FLOAT_FRAME = {v: k for k, v in INT_FRAME.items()}
+ACCEPTED_FRAMES = set(INT_FRAME) | set(FLOAT_FRAME) | {2}  # 2 = MAV_FRAME_MISSION for DO_ commands
+
+
+def send_item(mav: Any, target: tuple[int, int], item: MissionItem) -> None:
+    frame = INT_FRAME.get(item.frame, item.frame)
+    mav.mission_item_int_send(target[0], target[1], item.seq, frame, item.command, item.current, item.autocontinue,
+                              *item.params, int(round(item.lat * 1e7)), int(round(item.lon * 1e7)), float(item.alt),
+                              0)
+
+
+def item_from_message(msg: Any) -> MissionItem:
+    """A received MISSION_ITEM or MISSION_ITEM_INT as a file item (frame 3 family, float degrees).
+
+    MAVProxy puts 1e7 integers inside MISSION_ITEM_INT even with frame 3, so the integer message is always
+    scaled; the float message is taken as degrees.
+    """
+    is_int = msg.get_type() == "MISSION_ITEM_INT"
+    scale = 1e-7 if is_int else 1.0
+    frame = FLOAT_FRAME.get(msg.frame, msg.frame)
+    return MissionItem(int(msg.seq), int(msg.command), int(frame),
+                       (float(msg.param1), float(msg.param2), float(msg.param3), float(msg.param4)),
+                       float(msg.x) * scale, float(msg.y) * scale, float(msg.z), int(msg.current),
+                       int(msg.autocontinue))
+
+
+def valid_item(item: MissionItem) -> bool:
+    return (item.frame in ACCEPTED_FRAMES and all(math.isfinite(v) for v in (item.lat, item.lon, item.alt))
+            and -90.0 <= item.lat <= 90.0 and -180.0 <= item.lon <= 180.0)

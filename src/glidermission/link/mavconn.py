@@ -1,0 +1,64 @@
+"""MAVLink 2 connections over UDP with pymavlink, signing keys, and per-peer replies."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+from typing import Any
+
+from ..errors import GlidermissionError, OptionError
+
+GCS_SYSTEM = 255
+GCS_COMPONENT = 190  # MAV_COMP_ID_MISSIONPLANNER
+VEHICLE_SYSTEM = 1
+VEHICLE_COMPONENT = 1  # MAV_COMP_ID_AUTOPILOT1
+
+
+class LinkError(GlidermissionError):
+    """The vehicle refused, timed out or answered wrongly."""
+
+
+def mavutil():
+    """pymavlink's mavutil with the MAVLink 2 dialect (it must be chosen before the first import)."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil as mu
+
+    return mu
+
+
+def signing_key(hex_key: str | None, passphrase: str | None) -> bytes | None:
+    """32-byte secret from --signing-key HEX, or sha256(passphrase) as MAVProxy derives it."""
+    if hex_key and passphrase:
+        raise OptionError("give either --signing-key or --signing-passphrase, not both")
+    if passphrase:
+        return hashlib.sha256(passphrase.encode()).digest()
+    if hex_key:
+        if not re.fullmatch(r"[0-9a-fA-F]{64}", hex_key.strip()):
+            raise OptionError("--signing-key must be 64 hexadecimal digits (32 bytes)")
+        return bytes.fromhex(hex_key.strip())
+    return None
+
+
+def check_url(url: str, expected: str) -> None:
+    if not re.fullmatch(rf"{expected}:[0-9A-Za-z.\-]+:\d+", url or ""):
+        raise OptionError(f"'{url}' is not a MAVLink UDP address; write it as {expected}:127.0.0.1:14550")
+
+
+def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
+    mu = mavutil()
+    try:
+        conn = mu.mavlink_connection(url, source_system=system, source_component=component, dialect="common",
+                                     autoreconnect=False)
+    except OSError as exc:
+        raise LinkError(f"cannot open {url}: {exc.strerror or exc}; is the port already in use?") from None
+    if key is not None:
+        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=None)
+    return conn
+
+
+def send_to(conn: Any, address: Any, build) -> None:
+    """Send one message to a given peer of a listening (udpin) connection, which otherwise answers the last."""
+    if address is not None and hasattr(conn, "last_address"):
+        conn.last_address = address
+    build(conn.mav)
