@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import signal
 import sys
 from collections.abc import Callable
 from dataclasses import replace
@@ -42,6 +43,25 @@ def format_duration(seconds: float) -> str:
 
 
 Opt = Optional
+
+
+class _Quiet:
+    """Stands in for a progress bar when stderr is not a terminal (logs and pipes stay clean)."""
+
+    def __enter__(self) -> _Quiet:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def update(self, n: int) -> None:
+        return None
+
+
+def progress_bar(length: int, label: str):
+    if sys.stderr.isatty():
+        return typer.progressbar(length=length, label=label, file=sys.stderr, show_eta=True)
+    return _Quiet()
 
 
 def _version(value: bool) -> None:
@@ -232,7 +252,7 @@ def simulate(
     env.pop("current_ratio")
     request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, environment=env,
                          truth_currents=truth_currents, current_noise=current_noise, seed=seed)
-    with typer.progressbar(length=1000, label="flying", file=sys.stderr) as bar:
+    with progress_bar(1000, "flying") as bar:
         shown = [0]
 
         def progress(fraction: float) -> None:
@@ -303,6 +323,7 @@ def vehicle(
     glider = SimulatedGlider(listen, world, speedup=speedup, key=key, log_path=log, mode=mode)
     typer.echo(f"simulated glider on {listen} (system 1, component 1), {world.cols}x{world.rows} cells, "
                f"speedup {speedup:g}{', signing on' if key else ''}; Ctrl-C stops it")
+    signal.signal(signal.SIGTERM, lambda *_: glider.stop())  # finish the log on a plain kill too
     with contextlib.suppress(KeyboardInterrupt):
         glider.serve(until=None if duration is None else clock.monotonic() + duration)
     if key:
@@ -334,7 +355,7 @@ def upload(
     gs = GroundStation(to, key)
     try:
         gs.wait_vehicle(timeout)
-        with typer.progressbar(length=len(items), label="uploading", file=sys.stderr) as bar:
+        with progress_bar(len(items), "uploading") as bar:
             sent = [0]
 
             def progress(done: int, total: int) -> None:
@@ -359,8 +380,7 @@ def upload(
             log.topic("/vehicle/position", "foxglove.LocationFix")
             log.topic("/vehicle/status", "foxglove.Log")
             try:
-                with typer.progressbar(length=surfacings, label="surfacings", file=sys.stderr,
-                                       show_eta=True) as bar:
+                with progress_bar(surfacings, "surfacings") as bar:
                     shown = [0]
 
                     def on_progress(done: int, text: str) -> None:

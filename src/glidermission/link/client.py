@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -13,6 +14,7 @@ from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
 FIRST_TIMEOUT = 1.5
 ITEM_TIMEOUT = 0.25
 RETRIES = 5
+DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
 RESULTS = {0: "ACCEPTED", 1: "ERROR", 2: "UNSUPPORTED_FRAME", 3: "UNSUPPORTED", 4: "NO_SPACE", 5: "INVALID",
            6: "INVALID_PARAM1", 7: "INVALID_PARAM2", 8: "INVALID_PARAM3", 9: "INVALID_PARAM4",
            10: "INVALID_PARAM5_X", 11: "INVALID_PARAM6_Y", 12: "INVALID_PARAM7", 13: "INVALID_SEQUENCE",
@@ -45,7 +47,7 @@ class GroundStation:
             msg = self.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
             if msg is not None and msg.get_srcSystem() != self.conn.source_system:
                 self.target = (msg.get_srcSystem(), msg.get_srcComponent())
-                self.vehicle_signs = bool(getattr(msg, "_signed", False))
+                self.vehicle_signs = self.conn.mav.signing.sig_count > 0  # signed frames seen, key or not
                 return
         raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s; is it running and "
                         "listening there?")
@@ -59,8 +61,11 @@ class GroundStation:
         return LinkError(f"the vehicle did not answer {what} after {RETRIES} retries{hint}")
 
     def _recv(self, types: list[str], timeout: float) -> Any:
+        """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers)."""
         msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
-        if msg is not None and msg.get_srcSystem() != self.target[0]:
+        if msg is None or msg.get_srcSystem() != self.target[0]:
+            return None
+        if getattr(msg, "target_system", 0) not in (0, self.conn.source_system):
             return None
         return msg
 
@@ -100,6 +105,8 @@ class GroundStation:
             item = items[seq]
             last_sent = lambda item=item: send_item(mav, self.target, item)  # noqa: E731
             last_sent()
+            if seq <= highest:
+                last_sent()  # asked again: the first copy was lost, so send two this time
             if seq > highest:
                 highest = seq
                 retries = 0
@@ -108,7 +115,8 @@ class GroundStation:
             timeout = ITEM_TIMEOUT
 
     def download(self) -> list[MissionItem]:
-        """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT; ends with our MISSION_ACK."""
+        """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (a window of them in flight, each
+        re-asked after 0.25 s of silence, at most 5 times); ends with our MISSION_ACK."""
         mu = mavutil()
         mav = self.conn.mav
         count = None
@@ -120,25 +128,27 @@ class GroundStation:
                 break
         if count is None:
             raise self._silence("MISSION_REQUEST_LIST")
-        items: list[MissionItem] = []
+        items: dict[int, MissionItem] = {}
+        asked: dict[int, tuple[float, int]] = {}  # seq -> (when last asked, retries so far)
         while len(items) < count:
-            seq = len(items)
-            for _ in range(RETRIES + 1):
-                mav.mission_request_int_send(*self.target, seq, 0)
-                deadline = time.monotonic() + ITEM_TIMEOUT * 2
-                got = None
-                while time.monotonic() < deadline:
-                    msg = self._recv(["MISSION_ITEM_INT", "MISSION_ITEM"], ITEM_TIMEOUT)
-                    if msg is not None and int(msg.seq) == seq:
-                        got = msg
-                        break
-                if got is not None:
-                    items.append(item_from_message(got))
-                    break
-            else:
-                raise self._silence(f"the request for item {seq}")
+            now = time.monotonic()
+            low = min(seq for seq in range(count) if seq not in items)
+            for seq in range(low, min(count, low + DOWNLOAD_WINDOW)):
+                if seq in items:
+                    continue
+                when, tries = asked.get(seq, (-math.inf, -1))
+                if now - when < ITEM_TIMEOUT:
+                    continue
+                if tries >= RETRIES:
+                    raise self._silence(f"the request for item {seq}")
+                for _ in range(1 if tries < 0 else 2):  # after a loss, ask twice: either answer will do
+                    mav.mission_request_int_send(*self.target, seq, 0)
+                asked[seq] = (now, tries + 1)
+            msg = self._recv(["MISSION_ITEM_INT", "MISSION_ITEM"], 0.02)
+            if msg is not None and 0 <= int(msg.seq) < count and getattr(msg, "mission_type", 0) == 0:
+                items.setdefault(int(msg.seq), item_from_message(msg))
         mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, 0)
-        return items
+        return [items[seq] for seq in range(count)]
 
     def start(self) -> None:
         mu = mavutil()

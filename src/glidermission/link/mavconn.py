@@ -53,12 +53,6 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
     except OSError as exc:
         raise LinkError(f"cannot open {url}: {exc.strerror or exc}; is the port already in use?") from None
     if key is not None:
-        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=None)
+        # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
+        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
     return conn
-
-
-def send_to(conn: Any, address: Any, build) -> None:
-    """Send one message to a given peer of a listening (udpin) connection, which otherwise answers the last."""
-    if address is not None and hasattr(conn, "last_address"):
-        conn.last_address = address
-    build(conn.mav)

@@ -23,7 +23,7 @@ from ..sim.kinematics import OUTCOMES, SURFACED, fly_cycle
 from ..sim.planned import PlannedMission
 from ..sim.run import Commander
 from .items import item_from_message, send_item, valid_item
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil, send_to
+from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
 
 FIRST_TIMEOUT = 1.5
 ITEM_TIMEOUT = 0.25
@@ -35,7 +35,6 @@ TELEMETRY_PERIOD = 0.5
 @dataclass
 class Upload:
     peer: tuple[int, int]
-    address: Any
     count: int
     items: list[MissionItem] = field(default_factory=list)
     asked_at: float = 0.0
@@ -107,13 +106,13 @@ class SimulatedGlider:
         self.mode = mode
         self.mission: list[MissionItem] = []
         self.upload: Upload | None = None
-        self.completed: tuple[tuple[int, int], int, Any] | None = None
-        self.peers: dict[tuple[int, int], Any] = {}
+        self.completed: tuple[tuple[int, int], int] | None = None
         self.flight: Flight | None = None
         self.next_heartbeat = 0.0
         self.next_telemetry = 0.0
         self.last_wall = time.monotonic()
         self.errors = 0
+        self.running = True
         self.log = None
         if log_path is not None:
             from ..record.mcap_log import McapLog
@@ -123,16 +122,12 @@ class SimulatedGlider:
                                   ("/vehicle/commands", "glidermission.Command")):
                 self.log.topic(topic, schema)
 
-    # ---- sending -----------------------------------------------------------------------------------------
-    def _reply(self, address: Any, build) -> None:
-        send_to(self.conn, address, build)
-
-    def _broadcast(self, build) -> None:
-        for address in list(self.peers.values()):
-            self._reply(address, build)
+    # ---- sending: a listening pymavlink link writes to every peer it has heard; each reply names its target ----
+    def _send(self, build) -> None:
+        build(self.conn.mav)
 
     def status(self, text: str, severity: int = 6) -> None:
-        self._broadcast(lambda mav: mav.statustext_send(severity, text[:50].encode()))
+        self._send(lambda mav: mav.statustext_send(severity, text[:50].encode()))
         if self.log is not None:
             from ..record.mcap_log import stamp
 
@@ -141,19 +136,20 @@ class SimulatedGlider:
                                                    "message": text, "name": "vehicle", "file": "", "line": 0})
 
     # ---- the mission protocol ----------------------------------------------------------------------------
-    def _ack(self, address: Any, peer: tuple[int, int], result: int) -> None:
-        self._reply(address, lambda mav: mav.mission_ack_send(peer[0], peer[1], result, 0))
+    def _ack(self, peer: tuple[int, int], result: int) -> None:
+        self._send(lambda mav: mav.mission_ack_send(peer[0], peer[1], result, 0))
 
-    def _request(self) -> None:
+    def _request(self, copies: int = 1) -> None:
         up = self.upload
         seq = len(up.items)
-        self._reply(up.address, lambda mav: mav.mission_request_int_send(up.peer[0], up.peer[1], seq, 0))
+        for _ in range(copies):
+            self._send(lambda mav: mav.mission_request_int_send(up.peer[0], up.peer[1], seq, 0))
         up.asked_at = time.monotonic()
 
-    def _on_count(self, msg: Any, peer: tuple[int, int], address: Any) -> None:
+    def _on_count(self, msg: Any, peer: tuple[int, int]) -> None:
         count = int(msg.count)
         if self.upload is not None and self.upload.peer != peer:
-            self._ack(address, peer, self.ml.MAV_MISSION_DENIED)
+            self._ack(peer, self.ml.MAV_MISSION_DENIED)
             return
         if self.upload is not None and self.upload.count == count:
             self._request()  # a repeated or late MISSION_COUNT: ask again for what we need
@@ -161,21 +157,21 @@ class SimulatedGlider:
         if count == 0:
             self.mission = []
             self.upload = None
-            self._ack(address, peer, self.ml.MAV_MISSION_ACCEPTED)
+            self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)
             return
         if count > MAX_ITEMS:
-            self._ack(address, peer, self.ml.MAV_MISSION_NO_SPACE)
+            self._ack(peer, self.ml.MAV_MISSION_NO_SPACE)
             return
-        self.upload = Upload(peer=peer, address=address, count=count)
+        self.upload = Upload(peer=peer, count=count)
         self._request()
 
-    def _on_item(self, msg: Any, peer: tuple[int, int], address: Any) -> None:
+    def _on_item(self, msg: Any, peer: tuple[int, int]) -> None:
         up = self.upload
         seq = int(msg.seq)
         if up is None or up.peer != peer:
             done = self.completed
             if done is not None and done[0] == peer and seq == done[1] - 1:
-                self._ack(address, peer, self.ml.MAV_MISSION_ACCEPTED)  # our final ACK was lost
+                self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)  # our final ACK was lost
             return
         if seq != len(up.items):
             self._request()  # out of order or repeated: drop it and ask for the one we need
@@ -183,7 +179,7 @@ class SimulatedGlider:
         item = item_from_message(msg)
         if not valid_item(item):
             self.upload = None
-            self._ack(address, peer, self.ml.MAV_MISSION_UNSUPPORTED_FRAME if item.frame not in (0, 2, 3, 10)
+            self._ack(peer, self.ml.MAV_MISSION_UNSUPPORTED_FRAME if item.frame not in (0, 2, 3, 10)
                       else self.ml.MAV_MISSION_INVALID)
             return
         up.items.append(item)
@@ -193,31 +189,31 @@ class SimulatedGlider:
             return
         self.mission = up.items  # the new mission replaces the old one only now, whole
         self.upload = None
-        self.completed = (peer, up.count, address)
-        self._ack(address, peer, self.ml.MAV_MISSION_ACCEPTED)
+        self.completed = (peer, up.count)
+        self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)
         self.status(f"mission of {len(self.mission)} items accepted")
 
-    def _on_request(self, msg: Any, address: Any, as_int: bool) -> None:
+    def _on_request(self, msg: Any, as_int: bool) -> None:
         seq = int(msg.seq)
         if not 0 <= seq < len(self.mission):
             return
         item = self.mission[seq]
         peer = (msg.get_srcSystem(), msg.get_srcComponent())
         if as_int:
-            self._reply(address, lambda mav: send_item(mav, peer, item))
+            self._send(lambda mav: send_item(mav, peer, item))
         else:
-            self._reply(address, lambda mav: mav.mission_item_send(
+            self._send(lambda mav: mav.mission_item_send(
                 peer[0], peer[1], item.seq, item.frame, item.command, item.current, item.autocontinue, *item.params,
                 item.lat, item.lon, item.alt, 0))
 
-    def _on_command(self, msg: Any, peer: tuple[int, int], address: Any) -> None:
+    def _on_command(self, msg: Any, peer: tuple[int, int]) -> None:
         ml = self.ml
         if msg.command != ml.MAV_CMD_MISSION_START:
-            self._reply(address, lambda mav: mav.command_ack_send(msg.command, ml.MAV_RESULT_UNSUPPORTED))
+            self._send(lambda mav: mav.command_ack_send(msg.command, ml.MAV_RESULT_UNSUPPORTED, 0, 0, *peer))
             return
         ok = self.projection is not None and any(it.command == MAV_CMD_NAV_WAYPOINT for it in self.mission[1:])
         result = ml.MAV_RESULT_ACCEPTED if ok else ml.MAV_RESULT_DENIED
-        self._reply(address, lambda mav: mav.command_ack_send(ml.MAV_CMD_MISSION_START, result))
+        self._send(lambda mav: mav.command_ack_send(ml.MAV_CMD_MISSION_START, result, 0, 0, *peer))
         if ok:
             self._start_flight()
 
@@ -226,33 +222,31 @@ class SimulatedGlider:
         if kind == "BAD_DATA":
             return
         peer = (msg.get_srcSystem(), msg.get_srcComponent())
-        address = getattr(self.conn, "last_address", None)
         if peer[0] == VEHICLE_SYSTEM and peer[1] == VEHICLE_COMPONENT:
             return  # our own echo
-        self.peers[peer] = address
         target = getattr(msg, "target_system", 0)
         if target not in (0, VEHICLE_SYSTEM):
             return  # for another system
         if getattr(msg, "mission_type", 0) not in (0,) and kind.startswith("MISSION"):
             return
         if kind == "MISSION_COUNT":
-            self._on_count(msg, peer, address)
+            self._on_count(msg, peer)
         elif kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):
-            self._on_item(msg, peer, address)
+            self._on_item(msg, peer)
         elif kind == "MISSION_REQUEST_LIST":
             n = len(self.mission)
-            self._reply(address, lambda mav: mav.mission_count_send(peer[0], peer[1], n, 0))
+            self._send(lambda mav: mav.mission_count_send(peer[0], peer[1], n, 0))
         elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
             if self.upload is None or self.upload.peer != peer:
-                self._on_request(msg, address, kind == "MISSION_REQUEST_INT")
+                self._on_request(msg, kind == "MISSION_REQUEST_INT")
         elif kind == "MISSION_CLEAR_ALL":
             if self.upload is not None and self.upload.peer != peer:
-                self._ack(address, peer, self.ml.MAV_MISSION_DENIED)
+                self._ack(peer, self.ml.MAV_MISSION_DENIED)
             else:
                 self.mission = []
-                self._ack(address, peer, self.ml.MAV_MISSION_ACCEPTED)
+                self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)
         elif kind == "COMMAND_LONG":
-            self._on_command(msg, peer, address)
+            self._on_command(msg, peer)
 
     # ---- flying --------------------------------------------------------------------------------------------
     def _start_flight(self) -> None:
@@ -274,7 +268,7 @@ class SimulatedGlider:
         if f.command is None:
             f.done = True
             last = len(self.mission) - 1
-            self._broadcast(lambda mav: mav.mission_current_send(last, len(self.mission), 5, 0))
+            self._send(lambda mav: mav.mission_current_send(last, len(self.mission), 5, 0))
             reason = getattr(f.commander, "stopped_because", None)
             self.status(f"mission stopped: {reason}" if reason else "mission complete", severity=3 if reason else 6)
             return
@@ -310,9 +304,9 @@ class SimulatedGlider:
         error = math.hypot(f.x - f.plan.x_m[j], f.y - f.plan.y_m[j])
         self._send_position(depth=0.0)
         seq = f.surfacing_seqs[j]
-        self._broadcast(lambda mav: mav.mission_item_reached_send(seq))
+        self._send(lambda mav: mav.mission_item_reached_send(seq))
         nxt = min(seq + 1, len(self.mission) - 1)
-        self._broadcast(lambda mav: mav.mission_current_send(nxt, len(self.mission), 2, 0))
+        self._send(lambda mav: mav.mission_current_send(nxt, len(self.mission), 2, 0))
         self.status(f"surfaced for wp {j}/{len(f.plan) - 1} err {error:.0f} m")
         if self.log is not None:
             from ..record.mcap_log import stamp
@@ -333,10 +327,10 @@ class SimulatedGlider:
         f = self.flight
         lat, lon = f.fix  # under water there is no new fix: the last one stands
         t_ms = int(f.t * 1000) & 0xFFFFFFFF
-        self._broadcast(lambda mav: mav.global_position_int_send(
+        self._send(lambda mav: mav.global_position_int_send(
             t_ms, int(lat * 1e7), int(lon * 1e7), int(-depth * 1000), int(-depth * 1000), 0, 0, 0, 65535))
         fix_type = 3 if depth <= 0.0 else 0
-        self._broadcast(lambda mav: mav.gps_raw_int_send(t_ms * 1000, fix_type, int(lat * 1e7), int(lon * 1e7),
+        self._send(lambda mav: mav.gps_raw_int_send(t_ms * 1000, fix_type, int(lat * 1e7), int(lon * 1e7),
                                                         int(-depth * 1000), 65535, 65535, 0, 65535,
                                                         10 if fix_type else 0))
 
@@ -345,7 +339,7 @@ class SimulatedGlider:
         now = time.monotonic()
         if now >= self.next_heartbeat:
             status = self.ml.MAV_STATE_ACTIVE if self.flight and not self.flight.done else self.ml.MAV_STATE_STANDBY
-            self._broadcast(lambda mav: mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE,
+            self._send(lambda mav: mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE,
                                                            self.ml.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0, status))
             self.next_heartbeat = now + 1.0
         up = self.upload
@@ -353,9 +347,9 @@ class SimulatedGlider:
             up.retries += 1
             if up.retries > RETRIES:
                 self.upload = None  # abandoned: the old mission stays
-                self._ack(up.address, up.peer, self.ml.MAV_MISSION_OPERATION_CANCELLED)
+                self._ack(up.peer, self.ml.MAV_MISSION_OPERATION_CANCELLED)
             else:
-                self._request()
+                self._request(copies=2)  # silence means a loss: ask twice, either copy will do
         wall_dt = now - self.last_wall
         self.last_wall = now
         self._advance(wall_dt)
@@ -366,7 +360,7 @@ class SimulatedGlider:
     def serve(self, until: float | None = None) -> None:
         """Run until `until` (monotonic seconds) or forever; KeyboardInterrupt ends it cleanly."""
         try:
-            while until is None or time.monotonic() < until:
+            while self.running and (until is None or time.monotonic() < until):
                 try:
                     msg = self.conn.recv_match(blocking=True, timeout=0.01)
                     if msg is not None:
@@ -378,6 +372,10 @@ class SimulatedGlider:
             if self.log is not None:
                 self.log.finish()
             self.conn.close()
+
+    def stop(self) -> None:
+        """Ask serve() to return (from another thread or a signal handler)."""
+        self.running = False
 
     @property
     def rejected(self) -> int:

@@ -1,0 +1,153 @@
+"""Test-side MAVLink helpers: free ports, a vehicle in a thread, a lossy relay, an independent vehicle."""
+
+from __future__ import annotations
+
+import os
+import random
+import socket
+import threading
+import time
+from contextlib import contextmanager
+
+os.environ["MAVLINK20"] = "1"
+
+from pymavlink import mavutil  # noqa: E402
+
+from glidermission.export.mavlink_items import MissionItem  # noqa: E402
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def vehicle_thread(world, port: int, key: bytes | None = None, seconds: float = 120.0, **kw):
+    from glidermission.link.vehicle import SimulatedGlider
+
+    glider = SimulatedGlider(f"udpin:127.0.0.1:{port}", world, key=key, **kw)
+    stop = time.monotonic() + seconds
+    thread = threading.Thread(target=glider.serve, kwargs={"until": stop}, daemon=True)
+    thread.start()
+    try:
+        yield glider
+    finally:
+        glider.stop()
+        thread.join(timeout=5)
+
+
+def synthetic_items(n: int, lat0: float = 22.0, lon0: float = 123.0) -> list[MissionItem]:
+    """Home, a speed change, then alternating deepest points and surfacings: n items in all."""
+    items = [MissionItem(0, 16, 3, (0.0, 0.0, 0.0, float("nan")), lat0, lon0, 0.0, current=1),
+             MissionItem(1, 178, 3, (0.0, 0.3, -1.0, 0.0), 0.0, 0.0, 0.0)]
+    k = 0
+    while len(items) < n:
+        deep = len(items) % 2 == 0
+        k += 1
+        items.append(MissionItem(len(items), 16, 3, (0.0, 0.0, 0.0, 45.0 if deep else float("nan")),
+                                 lat0 + 0.01 * k, lon0 + 0.01 * k, -200.0 if deep else 0.0))
+    return items[:n]
+
+
+class LossyRelay:
+    """A UDP relay between a client and a vehicle that drops, duplicates and reorders packets each way."""
+
+    def __init__(self, vehicle_port: int, drop: float = 0.2, duplicate: float = 0.05, reorder: float = 0.1,
+                 seed: int = 1):
+        self.listen = free_port()
+        self.vehicle = ("127.0.0.1", vehicle_port)
+        self.drop, self.duplicate, self.reorder = drop, duplicate, reorder
+        self.rng = random.Random(seed)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", self.listen))
+        self.up = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)  # to the vehicle, from one port
+        self.up.bind(("127.0.0.1", 0))
+        self.client = None
+        self.held: list[tuple[socket.socket, bytes, tuple]] = []
+        self.running = True
+        self.stats = {"dropped": 0, "duplicated": 0, "reordered": 0, "passed": 0}
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _send(self, sock, data, address):
+        if self.rng.random() < self.drop:
+            self.stats["dropped"] += 1
+            return
+        copies = 2 if self.rng.random() < self.duplicate else 1
+        self.stats["duplicated"] += copies - 1
+        for _ in range(copies):
+            if self.rng.random() < self.reorder:
+                self.held.append((sock, data, address))  # goes out after the next packet
+                self.stats["reordered"] += 1
+            else:
+                sock.sendto(data, address)
+                self.stats["passed"] += 1
+                while self.held:
+                    s, d, a = self.held.pop(0)
+                    s.sendto(d, a)
+
+    def _run(self):
+        import select
+
+        while self.running:
+            ready, _, _ = select.select([self.sock, self.up], [], [], 0.05)
+            for s in ready:
+                data, address = s.recvfrom(65535)
+                if s is self.sock:
+                    self.client = address
+                    self._send(self.up, data, self.vehicle)
+                elif self.client is not None:
+                    self._send(self.sock, data, self.client)
+
+    def close(self):
+        self.running = False
+        self.thread.join(timeout=2)
+        self.sock.close()
+        self.up.close()
+
+
+class MinimalVehicle:
+    """An independent mission store written with raw pymavlink, to test our client against."""
+
+    def __init__(self, port: int):
+        self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=1, source_component=1)
+        self.items: dict[int, object] = {}
+        self.count = 0
+        self.running = True
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        mav = self.conn.mav
+        last_hb = 0.0
+        while self.running:
+            if time.monotonic() - last_hb > 0.5 and self.conn.clients:
+                mav.heartbeat_send(12, 3, 0, 0, 3)
+                last_hb = time.monotonic()
+            msg = self.conn.recv_match(blocking=True, timeout=0.05)
+            if msg is None:
+                continue
+            t = msg.get_type()
+            if t == "MISSION_COUNT":
+                self.count = msg.count
+                self.items = {}
+                mav.mission_request_int_send(msg.get_srcSystem(), msg.get_srcComponent(), 0, 0)
+            elif t == "MISSION_ITEM_INT":
+                self.items[msg.seq] = msg
+                if len(self.items) == self.count:
+                    mav.mission_ack_send(msg.get_srcSystem(), msg.get_srcComponent(), 0, 0)
+                else:
+                    mav.mission_request_int_send(msg.get_srcSystem(), msg.get_srcComponent(), msg.seq + 1, 0)
+            elif t == "MISSION_REQUEST_LIST":
+                mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), self.count, 0)
+            elif t == "MISSION_REQUEST_INT":
+                m = self.items[msg.seq]
+                mav.mission_item_int_send(msg.get_srcSystem(), msg.get_srcComponent(), m.seq, m.frame, m.command,
+                                          m.current, m.autocontinue, m.param1, m.param2, m.param3, m.param4, m.x,
+                                          m.y, m.z, 0)
+
+    def close(self):
+        self.running = False
+        self.thread.join(timeout=2)
+        self.conn.close()

@@ -1,0 +1,267 @@
+"""MAVLink on real UDP sockets on 127.0.0.1: our client, our vehicle, MAVProxy, loss, strangers and signing."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import random
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import linkkit
+import pytest
+from conftest import run_cli
+
+from glidermission import pipeline
+from glidermission.export.mission_files import read_waypoints, waypoints_text
+from glidermission.link.client import GroundStation, verify
+from glidermission.settings import load_mission
+
+
+@pytest.fixture(scope="module")
+def world():
+    return pipeline.load_environment(load_mission(pipeline.demo_mission()))
+
+
+@pytest.fixture(scope="module")
+def demo_plan(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan") / "out"
+    assert run_cli("plan", "--out", out, "--formats", "json,waypoints,plan").returncode == 0
+    return out
+
+
+def start_vehicle_process(port: int, *extra: str) -> subprocess.Popen:
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--listen",
+                             f"udpin:127.0.0.1:{port}", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    assert "simulated glider" in proc.stdout.readline()
+    return proc
+
+
+def stop(proc: subprocess.Popen) -> str:
+    proc.terminate()
+    out, err = proc.communicate(timeout=20)
+    return out + err
+
+
+@pytest.mark.parametrize("n", [3, 500])
+def test_round_trip_through_the_cli(tmp_path, n):
+    path = tmp_path / "m.waypoints"
+    path.write_text(waypoints_text(linkkit.synthetic_items(n)))
+    port = linkkit.free_port()
+    proc = start_vehicle_process(port)
+    try:
+        result = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}")
+    finally:
+        stop(proc)
+    assert result.returncode == 0, result.stderr
+    assert f"holds exactly the mission: {n} items" in result.stdout
+
+
+def test_planned_mission_uploads_and_reads_back_identical(world, demo_plan):
+    port = linkkit.free_port()
+    items = read_waypoints(demo_plan / "mission.waypoints")
+    with linkkit.vehicle_thread(world, port, seconds=20) as glider:
+        gs = GroundStation(f"udpout:127.0.0.1:{port}")
+        gs.wait_vehicle()
+        gs.upload(items)
+        held = gs.download()
+        gs.close()
+    verify(items, held)
+    assert all(a.same_as(b) for a, b in zip(items, glider.mission))
+
+
+def test_a_lossy_link_still_uploads_200_items(world):
+    port = linkkit.free_port()
+    items = linkkit.synthetic_items(200)
+    with linkkit.vehicle_thread(world, port, seconds=90):
+        relay = linkkit.LossyRelay(port)
+        try:
+            gs = GroundStation(f"udpout:127.0.0.1:{relay.listen}")
+            gs.wait_vehicle()
+            gs.upload(items)
+            verify(items, gs.download())
+            gs.close()
+        finally:
+            relay.close()
+    assert relay.stats["dropped"] > 50 and relay.stats["duplicated"] > 5 and relay.stats["reordered"] > 5
+
+
+def test_our_client_against_an_independent_vehicle():
+    port = linkkit.free_port()
+    vehicle = linkkit.MinimalVehicle(port)
+    items = linkkit.synthetic_items(40)
+    try:
+        gs = GroundStation(f"udpout:127.0.0.1:{port}")
+        gs.wait_vehicle()
+        gs.upload(items)
+        held = gs.download()
+        gs.close()
+    finally:
+        vehicle.close()
+    verify(items, held)
+    stored = vehicle.items
+    assert len(stored) == 40 and stored[5].frame == 6 and stored[5].x == round(items[5].lat * 1e7)
+
+
+@pytest.mark.skipif(shutil.which("mavproxy.py") is None and not Path(sys.executable).with_name("mavproxy.py").exists(),
+                    reason="MAVProxy is installed with the test extra")
+def test_mavproxy_uploads_our_mission_to_our_vehicle(world, demo_plan, tmp_path):
+    port = linkkit.free_port()
+    exe = shutil.which("mavproxy.py") or str(Path(sys.executable).with_name("mavproxy.py"))
+    with linkkit.vehicle_thread(world, port, seconds=40) as glider:
+        proc = subprocess.Popen([exe, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
+                                 "--target-component=1", "--no-state", "--non-interactive", "--default-modules=wp",
+                                 f"--cmd=wp load {demo_plan / 'mission.waypoints'}"], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
+        output = []
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            output.append(line)
+            if "Got MISSION_ACK: TYPE_MISSION: ACCEPTED" in line or not line:
+                break
+        proc.kill()
+        proc.wait()
+    assert any("ACCEPTED" in line for line in output), "".join(output)
+    verify(read_waypoints(demo_plan / "mission.waypoints"), glider.mission)
+
+
+def raw_link(port: int, system: int):
+    conn = linkkit.mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=system,
+                                              source_component=190)
+    conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+    assert conn.recv_match(type="HEARTBEAT", blocking=True, timeout=5) is not None
+    return conn
+
+
+def test_an_abandoned_upload_leaves_the_old_mission(world):
+    port = linkkit.free_port()
+    old = linkkit.synthetic_items(10)
+    with linkkit.vehicle_thread(world, port, seconds=30) as glider:
+        gs = GroundStation(f"udpout:127.0.0.1:{port}")
+        gs.wait_vehicle()
+        gs.upload(old)
+        quitter = raw_link(port, 200)
+        quitter.mav.mission_count_send(1, 1, 20, 0)
+        new = linkkit.synthetic_items(20, lat0=10.0)
+        for _ in range(10):  # answer half of the requests, then walk away
+            msg = quitter.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=3)
+            linkkit_send = new[msg.seq]
+            from glidermission.link.items import send_item
+
+            send_item(quitter.mav, (1, 1), linkkit_send)
+        assert glider.upload is not None
+        cancelled = quitter.recv_match(type="MISSION_ACK", blocking=True, timeout=10)
+        assert cancelled is not None and cancelled.type == 15  # OPERATION_CANCELLED after the retries
+        verify(old, gs.download())
+        gs.close()
+        quitter.close()
+
+
+def test_a_second_uploader_is_denied(world):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=20):
+        first = raw_link(port, 201)
+        second = raw_link(port, 202)
+        first.mav.mission_count_send(1, 1, 5, 0)
+        assert first.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=3) is not None
+        second.mav.mission_count_send(1, 1, 3, 0)
+        ack = second.recv_match(type="MISSION_ACK", blocking=True, timeout=3)
+        assert ack is not None and ack.type == 14  # DENIED
+        first.close()
+        second.close()
+
+
+def test_garbage_for_ten_seconds_leaves_the_vehicle_answering(world):
+    port = linkkit.free_port()
+    rng = random.Random(7)
+    with linkkit.vehicle_thread(world, port, seconds=40) as glider:
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        mav = linkkit.mavutil.mavlink.MAVLink(None, srcSystem=77, srcComponent=1)
+        good = mav.mission_count_encode(99, 1, 3, 0).pack(mav)  # for another system, should any survive
+        end = time.monotonic() + 10
+        sent = 0
+        while time.monotonic() < end:
+            kind = rng.random()
+            if kind < 0.4:
+                data = bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 300)))
+            elif kind < 0.7:
+                data = bytearray(good)
+                data[rng.randrange(len(data))] ^= 0xFF  # a flipped byte: bad CRC
+                data = bytes(data)
+            elif kind < 0.85:
+                data = good[: rng.randint(1, len(good) - 1)]  # truncated
+            else:
+                data = b"\xfd" + bytes([rng.randint(0, 255)]) + bytes(rng.getrandbits(8) for _ in range(40))
+            sock.sendto(data, ("127.0.0.1", port))
+            sent += 1
+            if sent % 200 == 0:
+                time.sleep(0.01)
+        sock.close()
+        gs = GroundStation(f"udpout:127.0.0.1:{port}")
+        gs.wait_vehicle(timeout=5)  # still answering heartbeats
+        items = linkkit.synthetic_items(12)
+        gs.upload(items)
+        verify(items, gs.download())
+        gs.close()
+        assert glider.conn is not None
+    assert sent > 1000
+
+
+def test_signing_rejects_strangers_and_admits_the_key(world, tmp_path):
+    port = linkkit.free_port()
+    key = hashlib.sha256(b"correct horse").digest()
+    path = tmp_path / "m.waypoints"
+    items = linkkit.synthetic_items(8)
+    path.write_text(waypoints_text(items))
+    with linkkit.vehicle_thread(world, port, key=key, seconds=60) as glider:
+        unsigned = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--timeout", "5")
+        assert unsigned.returncode == 2
+        assert "sign" in unsigned.stderr and len(unsigned.stderr.strip().splitlines()) == 1
+        wrong = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase", "wrong",
+                        "--timeout", "5")
+        assert wrong.returncode == 2
+        signed = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase",
+                         "correct horse")
+        assert signed.returncode == 0, signed.stderr
+        assert glider.rejected > 0
+    verify(items, glider.mission)
+
+
+def test_upload_refuses_a_malformed_mission_file(tmp_path):
+    bad = tmp_path / "bad.waypoints"
+    bad.write_text("QGC WPL 110\n0\t1\t3\t16\t0\t0\n")
+    result = run_cli("upload", bad, "--to", "udpout:127.0.0.1:9")
+    assert result.returncode == 2 and "bad.waypoints:2" in result.stderr and "12" in result.stderr
+
+
+def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
+    port = linkkit.free_port()
+    proc = start_vehicle_process(port, "--speedup", "100000", "--log", str(tmp_path / "vehicle.mcap"))
+    try:
+        result = run_cli("upload", demo_plan, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+                         tmp_path / "telemetry.mcap", timeout=120)
+    finally:
+        stop(proc)
+    assert result.returncode == 0, result.stderr
+    assert "mission complete" in result.stdout
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "telemetry.mcap", "rb") as f:
+        messages = [(c.topic, json.loads(m.data)) for _, c, m in make_reader(f).iter_messages()]
+    depths = [m["altitude"] for t, m in messages if t == "/vehicle/position"]
+    assert min(depths) < -100 and max(depths) == 0.0  # diving reports depth, surfacing reports a fix
+    plan = json.loads((demo_plan / "plan.json").read_text())
+    surfaced = sum(1 for t, m in messages if t == "/vehicle/status" and m["message"].startswith("surfaced"))
+    assert len(plan["waypoints"]) - 1 <= surfaced <= len(plan["waypoints"]) + 5
+    assert math.isfinite(depths[-1])
+    with open(tmp_path / "vehicle.mcap", "rb") as f:
+        assert any(c.topic == "/vehicle/fixes" for _, c, _ in make_reader(f).iter_messages())
+    os.environ.pop("MAVLINK20", None)
