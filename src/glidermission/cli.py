@@ -413,6 +413,27 @@ def review(
     typer.echo(open_or_explain(path))
 
 
+experiment_app = typer.Typer(help="Reproduce published experiments.", no_args_is_help=True)
+app.add_typer(experiment_app, name="experiment")
+
+
+@experiment_app.command("paper")
+@user_errors
+def experiment_paper(
+    out: Annotated[Path, typer.Option(help="Folder for report.md, results.json and the figures.")] = Path(
+        "experiment"),
+    repeats: Annotated[int, typer.Option(help="Repetitions of each planning-time measurement.")] = 5,
+) -> None:
+    """The paper's ten maps: planning time, three current modes, Table 1 and the 71x158 waypoints."""
+    from .errors import OptionError
+    from .experiment.paper import run
+
+    if repeats < 1:
+        raise OptionError("--repeats must be at least 1")
+    run(out, repeats=repeats, log=typer.echo)
+    typer.echo(f"wrote {out}/report.md, results.json and four figures")
+
+
 def main() -> None:
     app(prog_name="glidermission")
 

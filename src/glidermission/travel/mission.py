@@ -145,7 +145,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         f = length / n
         for k in range(n):
             kind = "start" if i == 0 and k == 0 else ("turn" if k == 0 else "surfacing")
-            rows.append((along_at_cell[a] + k * f, glide.glide_ratio * f, i, kind))
+            rows.append((along_at_cell[a] + k * f, min(glide.glide_ratio * f, limit[i]), i, kind))
     rows.append((along_at_cell[-1], 0.0, max(len(legs.bounds) - 1, 0), "goal"))
     along = np.array([r[0] for r in rows])
 

@@ -1,0 +1,72 @@
+"""`glidermission experiment paper`: the files it writes and numbers checked independently."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import oracle
+import pytest
+from conftest import run_cli
+
+from glidermission.ocean import read_grid
+from glidermission.settings import load_mission
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory):
+    out = tmp_path_factory.mktemp("exp") / "paper"
+    result = run_cli("experiment", "paper", "--out", out, "--repeats", "1", timeout=600)
+    assert result.returncode == 0, result.stderr
+    assert "Planning time" in result.stdout
+    return out, json.loads((out / "results.json").read_text())
+
+
+def test_writes_the_report_results_and_figures(experiment):
+    out, results = experiment
+    for name in ("report.md", "results.json", "planning_time.png", "travel_time.png", "table1_routes.png",
+                 "sawtooth_71x158.png"):
+        assert (out / name).stat().st_size > 0
+    for png in out.glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(results["planning_time"]) == 10 and results["machine"]["numpy"]
+    report = (out / "report.md").read_text()
+    assert "| 71x158 |" in report and results["machine"]["platform"] in report
+
+
+def test_travel_times_match_an_independent_dijkstra(experiment):
+    import glidermission
+
+    _, results = experiment
+    folder = __import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper"
+    modes = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
+    for row in results["travel_time"][::3]:
+        s = load_mission(folder / f"{row['map']}.toml")
+        g = read_grid(s.grid)
+        peak = np.hypot(g.u, g.v)[g.water].max()
+        for mode, ratio in modes.items():
+            k = ratio * s.speed_mps / peak
+            best = oracle.solve(g.u * k, g.v * k, g.depth, s.speed_mps, g.cell_size_m, s.start.cell, s.goal.cell)
+            got = row[mode]["astar_s"]
+            assert (got is None and not np.isfinite(best)) or got == pytest.approx(best, rel=1e-9)
+            assert row[mode]["neural_s"] == got
+
+
+def test_table1_compares_three_routes(experiment):
+    _, results = experiment
+    rows = results["table1"]
+    assert [r["start"] for r in rows] == [[0, 0], [25, 7], [0, 16]]
+    for r in rows:
+        assert r["improved_s"] > 0
+        if r["traditional_feasible"]:
+            assert r["improved_s"] <= r["traditional_s"]
+        assert r["traditional_km"] <= r["improved_km"] + 1e-9
+
+
+def test_waypoint_counts_follow_from_the_path(experiment):
+    _, results = experiment
+    w = results["waypoints"]
+    assert 200.0 - 1e-6 <= w["min_dive_depth_m"] <= w["max_dive_depth_m"] <= 1000.0
+    assert w["waypoints"] >= w["inflection_points"]
+    assert math.isfinite(w["travel_time_s"])
