@@ -103,7 +103,8 @@ def main() -> None:
         print(f"| {r['map']} | {r['astar']:.4f} | {r['neural']:.4f} | {r['astar-distance']:.4f} | "
               f"{r['scipy']:.4f} | {r['astar'] / r['scipy']:.2f} | {r['neural'] / r['scipy']:.2f} |", flush=True)
     if not args.quick:
-        print(f"\npeak memory of `glidermission plan` on 2000x2000: {peak_memory_of_plan(2000, 2000):.0f} MB")
+        print(f"\npeak memory of `glidermission plan` on 2000x2000: {peak_memory_of_plan(2000, 2000):.0f} MB "
+              "(target: under 1536 MB)")
 
 
 if __name__ == "__main__":
