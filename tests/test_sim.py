@@ -178,3 +178,51 @@ def test_simulate_bad_input(tmp_path):
     assert result.returncode == 2 and "plan.json" in result.stderr
     result = run_cli("simulate", "--replay", tmp_path / "none.json")
     assert result.returncode == 2 and "no such" in result.stderr
+
+
+def test_a_current_changing_in_time_is_interpolated_linearly():
+    n, cell, span = 100, 1000.0, 20000.0
+    x = (np.arange(n) - n // 2) * cell
+    u = np.stack([np.full((n, n), 0.1), np.full((n, n), 0.3)])[:, None]
+    flow = FlowField(x0=float(x[0]), y0=float(x[0]), cell=cell, times_s=np.array([0.0, span]),
+                     depths_m=np.array([0.0]), u=u, v=np.zeros_like(u), depth=np.full((n, n), 5000.0))
+    s = drift(flow, 0.0, 0.0, dive=400.0, ratio=0.2)
+    t = s[:, 0]
+    assert t[-1] < span
+    np.testing.assert_allclose(s[:, 1], 0.1 * t + 0.5 * (0.2 / span) * t**2, rtol=1e-6, atol=1e-6)
+
+
+def test_a_current_changing_with_depth_is_felt_on_the_dive():
+    n, cell = 100, 1000.0
+    x = (np.arange(n) - n // 2) * cell
+    u = np.stack([np.full((n, n), 0.2), np.full((n, n), 0.6)])[None]  # 0.2 m/s at the surface, 0.6 at 1000 m
+    flow = FlowField(x0=float(x[0]), y0=float(x[0]), cell=cell, times_s=np.array([0.0]),
+                     depths_m=np.array([0.0, 1000.0]), u=u, v=np.zeros_like(u), depth=np.full((n, n), 5000.0))
+    dive, ratio = 500.0, 0.2
+    s = drift(flow, 0.0, 0.0, dive=dive, ratio=ratio)
+    # down and up at dz/ds = 2·ratio through u(z) = 0.2 + 0.0004 z: T = 2 ∫ dz / (2·ratio·u(z))
+    expected = 2 * math.log((0.2 + 0.0004 * dive) / 0.2) / (0.0004 * 2 * ratio)
+    assert s[-1, 0] == pytest.approx(expected, rel=1e-4)
+    assert s[-1, 1] == pytest.approx(dive / ratio, rel=1e-9)
+
+
+def test_simulate_flies_through_every_snapshot_of_the_truth_file(tmp_path):
+    import layouts
+
+    def changing(lat, lon, i):
+        return 0.05 + 0.2 * i + 0 * lat, 0.0 * lat
+
+    currents = layouts.copernicus(tmp_path / "c.nc", changing, lambda z: np.ones_like(z), lat=(22.0, 24.0),
+                                  lon=(122.0, 124.5), hours=(579144.0, 579168.0, 579192.0, 579216.0))
+    bathy = layouts.gebco(tmp_path / "g.nc", lambda la, lo: 3000.0 + 0 * la, lat=(21.5, 24.5), lon=(121.5, 125.0))
+    env = ["--currents", currents, "--bathymetry", bathy, "--bbox", "122.2,22.5,124.2,23.5", "--cell-size", "2000"]
+    assert run_cli("plan", *env, "--start", "23.0,122.4", "--goal", "23.0,124.0", "--speed", "0.4", "--out",
+                   tmp_path / "p", "--formats", "json").returncode == 0
+    moving = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--out", tmp_path / "moving")
+    pinned = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--time", "2016-01-26T00:00:00Z",
+                     "--out", tmp_path / "pinned")
+    assert moving.returncode == 0 and pinned.returncode == 0, moving.stderr + pinned.stderr
+    a = json.loads((tmp_path / "moving" / "sim.json").read_text())
+    b = json.loads((tmp_path / "pinned" / "sim.json").read_text())
+    assert b["final_error_m"] < 1000.0  # the plan's own snapshot: open loop lands
+    assert a["duration_s"] < 0.8 * b["duration_s"]  # the eastward current grew day by day: sooner there

@@ -230,6 +230,8 @@ def simulate(
                               ] = None,
     current_noise: Annotated[float, typer.Option(help="Smooth random error added to the truth, m/s.")] = 0.0,
     seed: Annotated[int, typer.Option(help="Seed of --current-noise.")] = 0,
+    truth_depths: Annotated[Opt[str], typer.Option(
+        help="Depth levels (m, comma-separated) of a 3-D truth product the vehicle flies through.")] = None,
     grid: GridOpt = None,
     currents: CurrentsOpt = None,
     bathymetry: BathyOpt = None,
@@ -250,8 +252,16 @@ def simulate(
     env = environment_options(grid, currents, bathymetry, bbox, cell_size, time, time_interp, current_depth, crs,
                               None)
     env.pop("current_ratio")
+    try:
+        depths = tuple(float(d) for d in truth_depths.split(",")) if truth_depths else ()
+    except ValueError:
+        raise OptionError(f"--truth-depths '{truth_depths}' must be metres separated by commas, e.g. 0,100,500") \
+            from None
+    if any(d < 0 for d in depths) or list(depths) != sorted(depths):
+        raise OptionError("--truth-depths must be zero or more metres, shallowest first")
     request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, environment=env,
-                         truth_currents=truth_currents, current_noise=current_noise, seed=seed)
+                         truth_currents=truth_currents, current_noise=current_noise, seed=seed,
+                         truth_depths=depths)
     with progress_bar(1000, "flying") as bar:
         shown = [0]
 

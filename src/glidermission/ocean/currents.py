@@ -98,3 +98,24 @@ def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.nd
         with np.errstate(invalid="ignore", divide="ignore"):
             data = np.where(norm > 0, total / norm, np.nan)
     return data
+
+
+def snapshot_times(path: Path) -> list[str]:
+    """The times (UTC ISO 8601) of every snapshot in a currents file, in file order; [] when it has no time."""
+    import cftime
+
+    from .select import _iso
+
+    path = Path(path)
+    with open_netcdf(path, "currents") as ds:
+        ds = index_dims(ds)
+        east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
+        if east is None:
+            return []
+        axes = find_axes(ds, east, path)
+        if axes.time is None:
+            return []
+        coord = ds[axes.time]
+        dates = cftime.num2date(np.asarray(coord.values, dtype=float), str(coord.attrs.get("units", "")),
+                                str(coord.attrs.get("calendar", "standard")))
+        return [_iso(d) for d in np.atleast_1d(dates)]

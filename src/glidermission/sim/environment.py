@@ -57,11 +57,44 @@ def truth_grid(plan: PlannedMission, forecast: GridMap, overrides: dict, truth_c
     return truth
 
 
-def flows(plan: PlannedMission, overrides: dict, truth_currents: Path | None, noise: float, seed: int
-          ) -> tuple[FlowField, FlowField]:
+def _spanning(offsets: list[float], horizon: float) -> list[int]:
+    """Snapshots from the last at or before the start to the first at or after the horizon, in time order."""
+    order = sorted(range(len(offsets)), key=lambda i: offsets[i])
+    first = max((i for i in order if offsets[i] <= 0.0), key=lambda i: offsets[i], default=order[0])
+    last = min((i for i in order if offsets[i] >= horizon), key=lambda i: offsets[i], default=order[-1])
+    return [i for i in order if offsets[first] <= offsets[i] <= offsets[last]]
+
+
+def truth_flow(plan: PlannedMission, forecast: GridMap, overrides: dict, truth_currents: Path | None,
+               depths: list[float] | None) -> FlowField:
+    """The truth in time and depth: every snapshot of its currents file that a mission of up to three planned
+    durations meets (unless --time pins one), at each of `depths` (else the plan's current depth)."""
+    from ..export.timing import mission_start
+    from ..ocean.currents import snapshot_times
+
+    settings = plan_settings(plan).override(**{k: v for k, v in overrides.items() if v is not None})
+    source = truth_currents or (settings.currents if settings.grid is None else None)
+    times = snapshot_times(source) if source is not None and overrides.get("time") is None else []
+    start = mission_start(plan.start_time, None)
+    offsets = [(mission_start(t, None) - start).total_seconds() for t in times]
+    chosen = _spanning(offsets, 3.0 * plan.travel_time_s) if len(times) > 1 else []
+    if len(chosen) <= 1 and not depths:
+        return FlowField.from_grid(truth_grid(plan, forecast, overrides, truth_currents))
+    snapshots = [times[i] for i in chosen] if len(chosen) > 1 else [None]
+    grids = []
+    for when in snapshots:
+        for level in depths or [None]:
+            extra = {"time": when, "current_depth": None if level is None else f"{level:g}"}
+            grids.append(truth_grid(plan, forecast, {**overrides, **extra}, truth_currents))
+    return FlowField.from_grids(grids, times_s=[offsets[i] for i in chosen] if len(chosen) > 1 else [0.0],
+                                depths_m=[float(d) for d in depths] if depths else [0.0])
+
+
+def flows(plan: PlannedMission, overrides: dict, truth_currents: Path | None, noise: float, seed: int,
+          depths: list[float] | None = None) -> tuple[FlowField, FlowField]:
     """(forecast, truth) flow fields."""
     forecast = forecast_grid(plan)
-    truth = FlowField.from_grid(truth_grid(plan, forecast, overrides, truth_currents))
+    truth = truth_flow(plan, forecast, overrides, truth_currents, depths)
     if noise < 0:
         raise OptionError(f"--current-noise must be zero or more m/s; got {noise}")
     if noise > 0:

@@ -130,9 +130,11 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
         step = dt
         mark = 0.5 * f if s < 0.5 * f else f  # end the step exactly at the deepest point and at the surface
         if ns >= mark:
-            frac = (mark - s) / (ns - s) if ns > s else 1.0
-            step = dt * frac
-            nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope)
+            for _ in range(4):  # secant steps onto the mark: ground speed changes with depth along the step
+                step = step * (mark - s) / (ns - s) if ns > s else step
+                nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope)
+                if abs(ns - mark) <= 1e-9 * max(mark, 1.0):
+                    break
             ns = mark
         z = dive_m - abs(slope * ns - dive_m)
         floor = _seabed(seabed, x0, y0, cell, nx_, ny_)

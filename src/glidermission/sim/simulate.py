@@ -26,13 +26,15 @@ class SimRequest:
     truth_currents: Path | None = None
     current_noise: float = 0.0
     seed: int = 0
+    truth_depths: tuple[float, ...] = ()
 
     def record(self) -> dict[str, Any]:
         env = {k: (str(v) if isinstance(v, Path) else v) for k, v in (self.environment or {}).items()
                if v is not None}
         return {"plan": str(Path(self.plan).resolve()), "mode": self.mode, "dt_s": self.dt, "environment": env,
                 "truth_currents": None if self.truth_currents is None else str(Path(self.truth_currents).resolve()),
-                "current_noise_mps": self.current_noise, "seed": self.seed}
+                "current_noise_mps": self.current_noise, "seed": self.seed,
+                "truth_depths_m": list(self.truth_depths)}
 
     @staticmethod
     def from_record(record: dict[str, Any]) -> SimRequest:
@@ -45,7 +47,8 @@ class SimRequest:
         truth = record.get("truth_currents")
         return SimRequest(plan=Path(record["plan"]), mode=record["mode"], dt=float(record["dt_s"]), environment=env,
                           truth_currents=None if truth is None else Path(truth),
-                          current_noise=float(record["current_noise_mps"]), seed=int(record["seed"]))
+                          current_noise=float(record["current_noise_mps"]), seed=int(record["seed"]),
+                          truth_depths=tuple(float(d) for d in record.get("truth_depths_m", [])))
 
 
 def run_simulation(request: SimRequest, replay: Path | None = None,
@@ -62,7 +65,7 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
         raise OptionError(f"--dt must be a positive number of seconds; got {request.dt}")
     plan = read_planned(request.plan)
     forecast, truth = flows(plan, request.environment or {}, request.truth_currents, request.current_noise,
-                            request.seed)
+                            request.seed, list(request.truth_depths) or None)
     if commands is not None:
         commander = Replay(commands)
     elif request.mode == "open-loop":
