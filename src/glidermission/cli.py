@@ -58,6 +58,12 @@ class _Quiet:
         return None
 
 
+def stage(text: str) -> None:
+    """Say what a long run is doing, on a terminal only (pipes and logs get the results alone)."""
+    if sys.stderr.isatty():
+        typer.echo(f"… {text}", err=True)
+
+
 def progress_bar(length: int, label: str):
     if sys.stderr.isatty():
         return typer.progressbar(length=length, label=label, file=sys.stderr, show_eta=True)
@@ -164,8 +170,8 @@ def plan(
         neural_gamma=neural_gamma, neural_beta=neural_beta, neural_v=neural_v, out=out,
         formats=None if formats is None else parse_formats(formats),
     )
-    result = pipeline.plan(settings)
-    written = pipeline.write_outputs(result, settings.out)
+    result = pipeline.plan(settings, progress=stage)
+    written = pipeline.write_outputs(result, settings.out, progress=stage)
     path = result.path
     typer.echo(f"{path.algorithm}: {len(path.cells)} cells on a {result.grid.cols}x{result.grid.rows} grid "
                f"from {result.start[0]},{result.start[1]} to {result.goal[0]},{result.goal[1]}")

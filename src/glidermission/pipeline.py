@@ -46,6 +46,10 @@ def sources(settings: Settings) -> Sources:
                    current_depth=settings.current_depth, crs=settings.crs)
 
 
+def _silent(stage: str) -> None:
+    return None
+
+
 def load_environment(settings: Settings) -> GridMap:
     """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode."""
     from .ocean.build import build_grid
@@ -85,21 +89,24 @@ def glide_settings(settings: Settings) -> GlideSettings:
                          min_dive_depth_m=settings.min_dive_depth_m)
 
 
-def plan(settings: Settings) -> PlanResult:
+def plan(settings: Settings, progress: Callable[[str], None] = _silent) -> PlanResult:
     """Load the environment and plan the path; raises GlidermissionError on bad input."""
     params = neural_params(settings)
     params.check()
+    glide = glide_settings(settings)
+    glide.check()
+    progress("reading the environment")
     grid = load_environment(settings)
     start = resolve_endpoint(grid, settings.start, "start")
     goal = resolve_endpoint(grid, settings.goal, "goal")
-    glide = glide_settings(settings)
-    glide.check()
+    progress(f"planning on {grid.cols}x{grid.rows} cells with {settings.algorithm}")
     path = plan_path(grid, start, goal, settings.speed_mps, settings.algorithm, params)
+    progress("cutting the path into glide cycles")
     mission = plan_mission(grid, path, glide) if path.feasible else None
     return PlanResult(settings=settings, grid=grid, start=start, goal=goal, path=path, mission=mission)
 
 
-def write_outputs(result: PlanResult, out: Path) -> list[Path]:
+def write_outputs(result: PlanResult, out: Path, progress: Callable[[str], None] = _silent) -> list[Path]:
     """Write the requested formats into `out`, each to a temporary name renamed on success."""
     from .export.geojson import plan_geojson
     from .export.plan_json import plan_document
@@ -136,6 +143,7 @@ def write_outputs(result: PlanResult, out: Path) -> list[Path]:
             from .record.plan_rrd import write_plan_rrd
 
             jobs.append(("plan.rrd", lambda p: write_plan_rrd(result, p)))
+    progress(f"writing {', '.join(name for name, _ in jobs)}")
     return write_all(out, jobs)
 
 
