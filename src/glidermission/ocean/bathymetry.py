@@ -4,12 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import InputFileError
 from .fields import GeoField
 from .netcdf import find_axes, index_dims, open_netcdf
-from .select import Extent, lat_indices, lon_indices, read_window
+from .select import Extent, find_window, read_window
 
 # standard_name -> sign that turns the variable into depth positive down
 STANDARD_SIGN = {
@@ -56,14 +54,6 @@ def read_bathymetry(path: Path, extent: Extent) -> GeoField:
         if units not in METRES:
             raise InputFileError(f"{path}: bathymetry '{name}' is in '{units}', not metres; convert the file first")
         axes = find_axes(ds, name, path)
-        lat_all = np.asarray(ds[axes.lat].values, dtype=float)
-        lon_all = np.asarray(ds[axes.lon].values, dtype=float)
-        lat_idx = lat_indices(lat_all, extent)
-        lon_idx, lon = lon_indices(lon_all, extent)
-        if lat_idx.size < 2 or lon_idx.size < 2:
-            raise InputFileError(
-                f"{path}: the box {extent.south:g}..{extent.north:g}°N, {extent.west:g}..{extent.east:g}°E is "
-                f"outside the bathymetry ({lat_all.min():g}..{lat_all.max():g}°N)"
-            )
-        data = read_window(var, axes.lat, axes.lon, lat_idx, lon_idx)
-    return GeoField(lat=lat_all[lat_idx], lon=lon, values=(sign * data,))
+        window = find_window(ds, axes.lat, axes.lon, extent, path, "bathymetry")
+        data = read_window(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx)
+    return GeoField(lat=window.lat, lon=window.lon, values=(sign * data,))

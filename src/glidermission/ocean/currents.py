@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InputFileError
 from .fields import GeoField
 from .netcdf import find_axes, find_variable, index_dims, open_netcdf
-from .select import Extent, lat_indices, lon_indices, pick_depth, pick_time, read_window
+from .select import Extent, find_window, pick_depth, pick_time, read_window
 
 EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "sea_water_x_velocity",
                  "eastward_sea_water_velocity_assuming_no_tide")
@@ -52,15 +52,7 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
                                  f"{(EAST_STANDARD if east is None else NORTH_STANDARD)[0]} and the names "
                                  f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents file?")
         axes = find_axes(ds, east, path)
-        lat_all = np.asarray(ds[axes.lat].values, dtype=float)
-        lon_all = np.asarray(ds[axes.lon].values, dtype=float)
-        lat_idx = lat_indices(lat_all, extent)
-        lon_idx, lon = lon_indices(lon_all, extent)
-        if lat_idx.size < 2 or lon_idx.size < 2:
-            raise InputFileError(
-                f"{path}: the box {extent.south:g}..{extent.north:g}°N, {extent.west:g}..{extent.east:g}°E is "
-                f"outside the data ({lat_all.min():g}..{lat_all.max():g}°N, {lon_all.min():g}..{lon_all.max():g}°E)"
-            )
+        window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
         picks = []
         tpick = None
         if axes.time is not None:
@@ -74,11 +66,10 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         for name in (east, north):
             var = ds[name]
             factor = unit_factor(var.attrs.get("units", ""), name, path)
-            out.append(_reduce(var, axes.lat, axes.lon, lat_idx, lon_idx, picks) * factor)
+            out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, picks) * factor)
     if not np.isfinite(out[0]).any():
         raise InputFileError(f"{path}: every current in the box is missing (NaN/fill); the box may be on land")
-    note = " ".join(p for p in (f"depth {dpick.label}" if dpick else "",) if p)
-    return GeoField(lat=lat_all[lat_idx], lon=lon, values=tuple(out), time=tpick.iso if tpick else None, note=note)
+    return GeoField(lat=window.lat, lon=window.lon, values=tuple(out), time=tpick.iso if tpick else None)
 
 
 def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,

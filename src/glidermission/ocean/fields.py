@@ -15,7 +15,6 @@ class GeoField:
     lon: np.ndarray
     values: tuple[np.ndarray, ...]
     time: str | None = None
-    note: str = ""
 
 
 def bilinear(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat: np.ndarray,

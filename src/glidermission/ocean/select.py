@@ -48,6 +48,31 @@ def lon_indices(lon: np.ndarray, extent: Extent) -> tuple[np.ndarray, np.ndarray
     return keep, wrapped[keep]
 
 
+@dataclass(frozen=True)
+class Window:
+    """Where the extent lies in a file: indices along its lat and lon dims and the coordinates they give."""
+
+    lat_idx: np.ndarray
+    lon_idx: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+
+
+def find_window(ds, lat_dim: str, lon_dim: str, extent: Extent, path, what: str) -> Window:
+    """The samples covering the extent; refuse a box that the file does not cover."""
+    lat_all = np.asarray(ds[lat_dim].values, dtype=float)
+    lon_all = np.asarray(ds[lon_dim].values, dtype=float)
+    lat_idx = lat_indices(lat_all, extent)
+    lon_idx, lon = lon_indices(lon_all, extent)
+    if lat_idx.size < 2 or lon_idx.size < 2:
+        raise InputFileError(
+            f"{path}: the box {extent.south:g}..{extent.north:g}°N, {extent.west:g}..{extent.east:g}°E is outside "
+            f"the {what} ({lat_all.min():g}..{lat_all.max():g}°N, {lon_all.min():g}..{lon_all.max():g}°E); "
+            "move --bbox or use a file that covers it"
+        )
+    return Window(lat_idx=lat_idx, lon_idx=lon_idx, lat=lat_all[lat_idx], lon=lon)
+
+
 def read_window(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray):
     """Load only the window: sorted indices for the file, then reordered in memory."""
     lat_sorted = np.sort(lat_idx)
@@ -117,7 +142,6 @@ class DepthPick:
 
     indices: tuple[int, ...]
     weights: tuple[float, ...]
-    label: str
 
 
 def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
@@ -125,7 +149,7 @@ def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
     levels = np.abs(np.asarray(levels, dtype=float))
     order = np.argsort(levels)
     if request is None:
-        return DepthPick((int(order[0]),), (1.0,), f"surface ({levels[order[0]]:g} m)")
+        return DepthPick((int(order[0]),), (1.0,))
     text = request.strip().lower()
     mean = text.startswith("mean:")
     try:
@@ -141,11 +165,10 @@ def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
     if not mean or target <= sorted_levels[0]:
         pos = int(np.searchsorted(sorted_levels, target))
         if pos == 0 or sorted_levels[pos] == target:
-            label = f"{sorted_levels[pos]:g} m" if not mean else f"mean to {target:g} m"
-            return DepthPick((int(order[pos]),), (1.0,), label)
+            return DepthPick((int(order[pos]),), (1.0,))
         d0, d1 = sorted_levels[pos - 1], sorted_levels[pos]
         w1 = (target - d0) / (d1 - d0)
-        return DepthPick((int(order[pos - 1]), int(order[pos])), (1.0 - w1, w1), f"{target:g} m")
+        return DepthPick((int(order[pos - 1]), int(order[pos])), (1.0 - w1, w1))
     # Piecewise-linear profile, constant above the first level, integrated from 0 to target.
     knots = np.concatenate([[0.0], sorted_levels[sorted_levels < target], [target]])
     weights = np.zeros(levels.size)
@@ -160,5 +183,4 @@ def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
                 weights[order[pos - 1]] += share * (b - a) * (1 - w1)
                 weights[order[min(pos, levels.size - 1)]] += share * (b - a) * w1
     used = np.flatnonzero(weights > 0)
-    return DepthPick(tuple(int(i) for i in used), tuple(float(w) for w in weights[used] / target),
-                     f"mean 0-{target:g} m")
+    return DepthPick(tuple(int(i) for i in used), tuple(float(w) for w in weights[used] / target))
