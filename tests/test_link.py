@@ -265,3 +265,31 @@ def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
     with open(tmp_path / "vehicle.mcap", "rb") as f:
         assert any(c.topic == "/vehicle/fixes" for _, c, _ in make_reader(f).iter_messages())
     os.environ.pop("MAVLINK20", None)
+
+
+def test_deprecated_mission_item_float_upload_and_clear(world):
+    port = linkkit.free_port()
+    items = linkkit.synthetic_items(6)
+    with linkkit.vehicle_thread(world, port, seconds=20) as glider:
+        link = raw_link(port, 210)
+        link.mav.mission_count_send(1, 1, len(items), 0)
+        while True:
+            msg = link.recv_match(type=["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], blocking=True,
+                                  timeout=3)
+            assert msg is not None
+            if msg.get_type() == "MISSION_ACK":
+                assert msg.type == 0
+                break
+            it = items[msg.seq]
+            link.mav.mission_item_send(1, 1, it.seq, it.frame, it.command, it.current, it.autocontinue, *it.params,
+                                       it.lat, it.lon, it.alt, 0)  # float degrees, frame 3
+        # MISSION_ITEM carries float32 degrees: about 1e-6° is all it can hold
+        assert len(glider.mission) == len(items)
+        assert all(a.same_as(b, degrees=5e-6) for a, b in zip(items, glider.mission))
+        link.mav.mission_request_send(1, 1, 2, 0)  # the deprecated request gets the float item back
+        back = link.recv_match(type="MISSION_ITEM", blocking=True, timeout=3)
+        assert back is not None and back.x == pytest.approx(items[2].lat, abs=1e-6)
+        link.mav.mission_clear_all_send(1, 1, 0)
+        ack = link.recv_match(type="MISSION_ACK", blocking=True, timeout=3)
+        assert ack is not None and ack.type == 0 and glider.mission == []
+        link.close()

@@ -195,3 +195,39 @@ def test_grid_command_writes_a_native_file_with_lat_lon_crs(tmp_path, files):
     a = json.loads((plan_dir / "plan.json").read_text())
     b = json.loads((tmp_path / "q" / "plan.json").read_text())
     assert a["path_cells"] == b["path_cells"] and a["travel_time_s"] == pytest.approx(b["travel_time_s"])
+
+
+def test_cm_per_second_is_converted(tmp_path, files):
+    import shutil
+
+    path = tmp_path / "cms.nc"
+    shutil.copy(files["oscar_v2"], path)
+    with netCDF4.Dataset(path, "a") as ds:
+        for name in ("u", "v"):
+            ds[name].set_auto_maskandscale(False)
+            data = ds[name][:]
+            ds[name][:] = np.where(data == -999.0, data, data * 100.0)
+            ds[name].units = "cm/s"
+    metres = build_grid(Sources(files["oscar_v2"], files["gebco"], BBOX, cell_size_m=4000.0))
+    centis = build_grid(Sources(path, files["gebco"], BBOX, cell_size_m=4000.0))
+    w = metres.water
+    np.testing.assert_allclose(centis.u[w], metres.u[w], rtol=1e-5, atol=1e-7)
+
+
+def test_cf_depth_positive_down_needs_no_sign_flip(tmp_path, files):
+    path = tmp_path / "depth.nc"
+    lat = np.arange(21.5, 24.5, 0.02)
+    lon = np.arange(121.5, 124.5, 0.02)
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("lat", lat.size)
+        ds.createDimension("lon", lon.size)
+        ds.createVariable("lat", "f8", ("lat",))[:] = lat
+        ds["lat"].units = "degrees_north"
+        ds.createVariable("lon", "f8", ("lon",))[:] = lon
+        ds["lon"].units = "degrees_east"
+        var = ds.createVariable("sea_floor", "f4", ("lat", "lon"))
+        var.standard_name = "sea_floor_depth_below_sea_surface"
+        var.units = "m"
+        var[:] = np.full((lat.size, lon.size), 1234.0)
+    grid = build_grid(Sources(files["oscar_v2"], path, BBOX, cell_size_m=4000.0))
+    assert np.allclose(grid.depth[grid.water], 1234.0) and grid.water.mean() > 0.9

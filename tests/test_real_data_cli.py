@@ -34,11 +34,17 @@ def test_plan_with_no_argument_plans_the_demo_in_water_all_the_way(tmp_path):
         lat = ds["lat"][:]
         lon = ds["lon"][:]
         elevation = ds["elevation"][:]
-    for plat, plon in doc["path_latlon"]:
+    points = [tuple(p) for p in doc["path_latlon"]] + [(w["lat"], w["lon"]) for w in doc["waypoints"]]
+    for plat, plon in points:
         i = np.abs(lat - plat).argmin()
         j = np.abs(lon - plon).argmin()
         window = elevation[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
         assert (window < 0).all(), (plat, plon)
+    # and every dive clears the source seabed under its deepest point
+    for w in doc["waypoints"][:-1]:
+        i = np.abs(lat - w["lat"]).argmin()
+        j = np.abs(lon - w["lon"]).argmin()
+        assert w["dive_depth_m"] <= -elevation[max(i - 2, 0):i + 3, max(j - 2, 0):j + 3].max()
 
 
 def test_paper_mission_runs(tmp_path):
