@@ -5,7 +5,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import random
 import shutil
 import socket
@@ -264,7 +263,6 @@ def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
     assert math.isfinite(depths[-1])
     with open(tmp_path / "vehicle.mcap", "rb") as f:
         assert any(c.topic == "/vehicle/fixes" for _, c, _ in make_reader(f).iter_messages())
-    os.environ.pop("MAVLINK20", None)
 
 
 def test_deprecated_mission_item_float_upload_and_clear(world):

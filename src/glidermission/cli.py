@@ -390,22 +390,14 @@ def upload(
         if monitor:
             surfacings = sum(1 for it in items[1:] if it.command == 16 and it.alt == 0)
             target = record or (mission if mission.is_dir() else mission.parent) / "telemetry.mcap"
-            from .record.mcap_log import McapLog
+            with progress_bar(surfacings, "surfacings") as bar:
+                shown = [0]
 
-            log = McapLog(target)
-            log.topic("/vehicle/position", "foxglove.LocationFix")
-            log.topic("/vehicle/status", "foxglove.Log")
-            try:
-                with progress_bar(surfacings, "surfacings") as bar:
-                    shown = [0]
+                def on_progress(done: int, text: str) -> None:
+                    bar.update(done - shown[0])
+                    shown[0] = done
 
-                    def on_progress(done: int, text: str) -> None:
-                        bar.update(done - shown[0])
-                        shown[0] = done
-
-                    last = follow(gs, surfacings, log, on_progress)
-            finally:
-                log.finish()
+                last = follow(gs, surfacings, target, on_progress)
             typer.echo(f"vehicle: {last}")
             typer.echo(f"  telemetry recorded to {target}")
     finally:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from ..export.mavlink_items import MissionItem
@@ -173,9 +174,23 @@ def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
                             f"{b.lon:.7f} alt {b.alt:.3f}")
 
 
-def monitor(gs: GroundStation, surfacings: int, record: Any | None, on_progress: Callable[[int, str], None],
+def monitor(gs: GroundStation, surfacings: int, record_path: Path, on_progress: Callable[[int, str], None],
             idle_timeout: float = 60.0) -> str:
-    """Follow a flying vehicle until it reports the mission complete (or stopped); return its last word."""
+    """Follow a flying vehicle until it reports the mission complete (or stopped), recording its telemetry to an
+    MCAP file; return the vehicle's last word."""
+    from ..record.mcap_log import McapLog
+
+    record = McapLog(record_path)
+    record.topic("/vehicle/position", "foxglove.LocationFix")
+    record.topic("/vehicle/status", "foxglove.Log")
+    try:
+        return _follow(gs, surfacings, record, on_progress, idle_timeout)
+    finally:
+        record.finish()
+
+
+def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callable[[int, str], None],
+            idle_timeout: float) -> str:
     from ..record.mcap_log import stamp
 
     done = 0
@@ -189,7 +204,7 @@ def monitor(gs: GroundStation, surfacings: int, record: Any | None, on_progress:
         last_heard = time.monotonic()
         ns = time.time_ns()
         kind = msg.get_type()
-        if kind == "GLOBAL_POSITION_INT" and record is not None:
+        if kind == "GLOBAL_POSITION_INT":
             record.write("/vehicle/position", ns, {
                 "timestamp": stamp(ns), "frame_id": "wgs84", "latitude": msg.lat / 1e7, "longitude": msg.lon / 1e7,
                 "altitude": msg.relative_alt / 1000.0, "position_covariance": [0.0] * 9,
@@ -197,9 +212,8 @@ def monitor(gs: GroundStation, surfacings: int, record: Any | None, on_progress:
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             text = text.rstrip("\x00")
-            if record is not None:
-                record.write("/vehicle/status", ns, {"timestamp": stamp(ns), "level": 2 if msg.severity >= 6 else 3,
-                                                     "message": text, "name": "vehicle", "file": "", "line": 0})
+            record.write("/vehicle/status", ns, {"timestamp": stamp(ns), "level": 2 if msg.severity >= 6 else 3,
+                                                 "message": text, "name": "vehicle", "file": "", "line": 0})
             on_progress(done, text)
             if text.startswith("mission complete") or msg.severity <= 3:
                 return text
