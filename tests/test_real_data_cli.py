@@ -100,6 +100,8 @@ def test_bad_real_data_input_is_one_line_exit_2_nothing_written(tmp_path):
                          "outside"),
         "start on land": (["--currents", DEMO_CURRENTS, "--bathymetry", DEMO_BATHY, "--bbox", "120.5,22,122.5,24",
                            "--start", "23.5,120.9", "--goal", "23.0,122.2"], "land"),
+        "depth on a surface product": (["--currents", DEMO_CURRENTS, "--bathymetry", DEMO_BATHY, *env,
+                                        "--current-depth", "100"], "no depth levels"),
         "bad bbox": (["--currents", DEMO_CURRENTS, "--bathymetry", DEMO_BATHY, "--bbox", "122,24,124"], "box"),
         "wrong type in mission": ([_mission(tmp_path, '[vehicle]\nspeed_mps = "fast"\n')], "bad.toml:2"),
         "unknown key in mission": ([_mission(tmp_path, '[vehicle]\nspeed_mps = 0.3\n\n[route]\nstrat = 1\n',

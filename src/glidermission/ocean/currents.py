@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputFileError
+from ..errors import InputFileError, OptionError
 from .fields import GeoField
 from .netcdf import find_axes, find_variable, index_dims, open_netcdf
 from .select import Extent, find_window, pick_depth, pick_time, read_window
@@ -59,6 +59,8 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
             tpick = pick_time(ds[axes.time], time, time_interp, path)
             picks.append((axes.time, tpick.indices, tpick.weights))
         dpick = None
+        if axes.depth is None and current_depth is not None:
+            raise OptionError(f"{path}: this product has no depth levels (a surface field); leave out --current-depth")
         if axes.depth is not None:
             dpick = pick_depth(ds[axes.depth].values, current_depth, path)
             picks.append((axes.depth, dpick.indices, dpick.weights))
