@@ -6,8 +6,7 @@ import json
 import os
 import re
 import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -20,18 +19,6 @@ def _temporary(target: Path) -> Path:
     os.umask(mask)
     os.chmod(tmp, 0o666 & ~mask)
     return Path(tmp)
-
-
-@contextmanager
-def atomic_path(target: Path) -> Iterator[Path]:
-    """Yield a temporary path next to `target`; rename it onto `target` only on success."""
-    target = Path(target)
-    tmp_path = _temporary(target)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, target)
-    finally:
-        tmp_path.unlink(missing_ok=True)
 
 
 def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]]) -> list[Path]:
@@ -55,11 +42,6 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]]) -> l
     return [target for _, target in done]
 
 
-def write_text(target: Path, text: str) -> None:
-    with atomic_path(target) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-
-
 _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]*?)\s*\]")
 
 
@@ -68,13 +50,3 @@ def dumps(obj: object) -> str:
     text = json.dumps(obj, indent=1, allow_nan=False)
     return _NUMBER_LIST.sub(lambda m: "[" + ", ".join(p.strip() for p in m.group(1).split(",") if p.strip()) + "]",
                             text)
-
-
-def write_json(target: Path, obj: object) -> None:
-    write_text(target, dumps(obj) + "\n")
-
-
-def write_with(target: Path, writer: Callable[[Path], None]) -> None:
-    """Run `writer(tmp)` and move the result onto `target`."""
-    with atomic_path(target) as tmp:
-        writer(tmp)

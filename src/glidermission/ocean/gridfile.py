@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputFileError
-from ..files import write_with
+from ..files import write_all
 from .gridmap import GridMap
 
 REQUIRED = ("u", "v", "depth")
@@ -107,4 +107,6 @@ def write_grid(grid: GridMap, path: str | Path) -> None:
     """Write the grid-map file atomically."""
     ds = to_dataset(grid)
     encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
-    write_with(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding))
+    path = Path(path)
+    write_all(path.parent, [(path.name, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4",
+                                                                  encoding=encoding))])
