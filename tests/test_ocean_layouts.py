@@ -231,3 +231,13 @@ def test_cf_depth_positive_down_needs_no_sign_flip(tmp_path, files):
         var[:] = np.full((lat.size, lon.size), 1234.0)
     grid = build_grid(Sources(files["oscar_v2"], path, BBOX, cell_size_m=4000.0))
     assert np.allclose(grid.depth[grid.water], 1234.0) and grid.water.mean() > 0.9
+
+
+def test_another_projection_rotates_the_currents_by_its_convergence(files):
+    grid = build_grid(Sources(files["oscar_v2"], files["gebco"], BBOX, cell_size_m=4000.0, crs="EPSG:32651"))
+    assert grid.crs == "EPSG:32651"
+    gx, gy = expected_grid_current(grid)
+    w = grid.water
+    assert np.abs(grid.u[w] - gx[w]).max() < 1e-5 and np.abs(grid.v[w] - gy[w]).max() < 1e-5
+    gamma = pyproj.Proj(grid.crs).get_factors(grid.lon, grid.lat).meridian_convergence
+    assert np.abs(gamma).max() > 0.3  # UTM 51N is off true north here (0.4°): the rotation matters at 1e-5
