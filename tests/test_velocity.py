@@ -1,0 +1,33 @@
+"""The velocity model against the paper's quadratic solved by numpy, and the heading it implies."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from glidermission.plan.velocity import MOVE_DX, MOVE_DY, ground_speed, through_water_heading
+
+speeds = st.floats(min_value=0.0, max_value=3.0, allow_nan=False)
+angles = st.floats(min_value=0.0, max_value=2 * math.pi, allow_nan=False)
+
+
+@settings(max_examples=400, deadline=None)
+@given(current=speeds, theta_c=angles, vg=st.floats(min_value=0.05, max_value=1.5), k=st.integers(0, 7))
+def test_ground_speed_is_the_larger_positive_root(current, theta_c, vg, k):
+    theta = math.radians(45 * k)
+    roots = np.roots([1.0, -2.0 * current * math.cos(theta_c - theta), current**2 - vg**2])
+    real = [r.real for r in roots if abs(r.imag) < 1e-9 and r.real > 1e-12]
+    u, v = current * math.cos(theta_c), current * math.sin(theta_c)
+    length = math.hypot(MOVE_DX[k], MOVE_DY[k])
+    got = ground_speed(u, v, MOVE_DX[k] / length, MOVE_DY[k] / length, vg)
+    tangent = abs(abs(current * math.sin(theta_c - theta)) - vg) < 1e-9  # rounding may go either way here
+    if not real or got < 0:
+        assert (not real and got < 0) or tangent
+        return
+    assert math.isclose(got, max(real), rel_tol=1e-7, abs_tol=1e-9)
+    heading = math.radians(through_water_heading(u, v, MOVE_DX[k] / length, MOVE_DY[k] / length, vg))
+    ground = np.array([vg * math.sin(heading) + u, vg * math.cos(heading) + v])
+    assert np.allclose(ground, got * np.array([MOVE_DX[k], MOVE_DY[k]]) / length, atol=1e-9)
