@@ -16,6 +16,7 @@ from numba import njit
 MOVE_DX = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
 MOVE_DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
 MOVE_LEN = np.hypot(MOVE_DX, MOVE_DY).astype(np.float64)
+MIN_SPEED = 1e-9  # m/s; a "root" below this is rounding of a zero root, not a way to travel
 
 
 @njit(cache=True)
@@ -26,7 +27,7 @@ def ground_speed(u: float, v: float, ex: float, ey: float, vg: float) -> float:
     if disc < 0.0:
         return -1.0
     speed = along + math.sqrt(disc)
-    return speed if speed > 0.0 else -1.0
+    return speed if speed > MIN_SPEED else -1.0
 
 
 @njit(cache=True)
