@@ -109,6 +109,10 @@ def test_mcap_reads_back_and_every_message_validates(demo):
         on_disk = json.loads((SCHEMAS / "mcap" / f"{schema.name}.json").read_text())
         assert json.loads(schema.data) == on_disk
         validators.setdefault(schema.name, Draft202012Validator(on_disk)).validate(json.loads(message.data))
+    from datetime import datetime, timezone
+
+    currents_time = datetime(2016, 1, 26, tzinfo=timezone.utc)  # the demo currents' snapshot: the default start
+    assert min(m.log_time for _, _, m in messages) == int(currents_time.timestamp()) * 1_000_000_000
     fixes = [json.loads(m.data) for _, c, m in messages if c.topic == "/plan/waypoints"]
     assert len(fixes) == len(plan["waypoints"])
     start_ns = messages[0][2].log_time
@@ -193,6 +197,18 @@ def test_rrd_verifies_and_reads_back(demo):
     assert deepest == pytest.approx(plan["summary"]["max_dive_depth_m"], rel=1e-5)
     route = column("/map/route", "strips")
     assert len(route[0][0]) == len(plan["path_cells"])
+
+
+def test_start_time_moves_every_stamp(tmp_path):
+    result = run_cli("plan", "--out", tmp_path / "o", "--formats", "json,mcap", "--start-time",
+                     "2024-06-01T12:00:00Z", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    plan = json.loads((tmp_path / "o" / "plan.json").read_text())
+    assert plan["start_time"] == "2024-06-01T12:00:00.000Z" and plan["waypoints"][0]["eta_utc"].startswith("2024-06-01")
+    _, messages = _messages(tmp_path / "o" / "plan.mcap")
+    assert min(m.log_time for _, _, m in messages) == 1717243200 * 1_000_000_000
+    bad = run_cli("plan", "--out", tmp_path / "b", "--start-time", "noon", cwd=tmp_path)
+    assert bad.returncode == 2 and "--start-time" in bad.stderr and not (tmp_path / "b").exists()
 
 
 def test_formats_choose_a_subset(tmp_path):
