@@ -109,9 +109,9 @@ def test_mcap_reads_back_and_every_message_validates(demo):
         on_disk = json.loads((SCHEMAS / "mcap" / f"{schema.name}.json").read_text())
         assert json.loads(schema.data) == on_disk
         validators.setdefault(schema.name, Draft202012Validator(on_disk)).validate(json.loads(message.data))
-    from datetime import datetime, timezone
+    from datetime import UTC, datetime
 
-    currents_time = datetime(2016, 1, 26, tzinfo=timezone.utc)  # the demo currents' snapshot: the default start
+    currents_time = datetime(2016, 1, 26, tzinfo=UTC)  # the demo currents' snapshot: the default start
     assert min(m.log_time for _, _, m in messages) == int(currents_time.timestamp()) * 1_000_000_000
     fixes = [json.loads(m.data) for _, c, m in messages if c.topic == "/plan/waypoints"]
     assert len(fixes) == len(plan["waypoints"])
