@@ -87,7 +87,7 @@ def root(
 
 
 # Options shared by every command that builds an environment.
-GridOpt = Annotated[Opt[Path], typer.Option("--grid", help="Grid-map NetCDF file (see DESIGN.md).")]
+GridOpt = Annotated[Opt[Path], typer.Option("--grid", help="Grid-map NetCDF file (see the README).")]
 CurrentsOpt = Annotated[Opt[Path], typer.Option("--currents", help="Currents NetCDF (OSCAR, Copernicus, HYCOM, CF).")]
 BathyOpt = Annotated[Opt[Path], typer.Option("--bathymetry", help="Bathymetry NetCDF (GEBCO, ETOPO, CF depth).")]
 BboxOpt = Annotated[Opt[str], typer.Option("--bbox", help="W,S,E,N in degrees (any longitude convention).")]

@@ -1,4 +1,4 @@
-"""The native grid-map NetCDF file (DESIGN.md): a GridMap as it is, read and written with xarray."""
+"""The native grid-map NetCDF file (README, "Conventions"): a GridMap as it is, read and written with xarray."""
 
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def _spacing(x: np.ndarray, y: np.ndarray, attr: float | None, path: Path) -> fl
 
 
 def read_grid(path: str | Path) -> GridMap:
-    """Read a grid-map file, checking it against the layout in DESIGN.md."""
+    """Read a grid-map file, checking it against the documented layout."""
     path = Path(path)
     with _open(path) as ds:
         for name in REQUIRED:
