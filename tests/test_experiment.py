@@ -65,8 +65,26 @@ def test_table1_compares_three_routes(experiment):
 
 
 def test_waypoint_counts_follow_from_the_path(experiment):
+    """Recount turns, cycles and dive depths from the neural path with the paper's rule (h/f = 1/5, λ = 1000 m
+    in deep water), written here with plain numpy."""
+    import glidermission
+    from glidermission.pipeline import load_environment
+    from glidermission.plan import plan_path
+
     _, results = experiment
     w = results["waypoints"]
-    assert 200.0 - 1e-6 <= w["min_dive_depth_m"] <= w["max_dive_depth_m"] <= 1000.0
-    assert w["waypoints"] >= w["inflection_points"]
+    s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" /
+                     "71x158.toml")
+    grid = load_environment(s)
+    assert grid.depth[grid.water].min() > 1010.0  # deep everywhere: ε = λ on every leg
+    cells = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural").cells
+    steps = np.diff(cells, axis=0)
+    turns = [0] + [i + 1 for i in range(len(steps) - 1) if tuple(steps[i]) != tuple(steps[i + 1])] + [len(cells) - 1]
+    lengths = [grid.cell_size_m * math.hypot(*(cells[b] - cells[a])) for a, b in zip(turns[:-1], turns[1:])]
+    cycles = [math.ceil(length / 5000.0 - 1e-9) for length in lengths]
+    dives = [0.2 * length / n for length, n in zip(lengths, cycles)]
+    assert w["inflection_points"] == len(turns)
+    assert w["waypoints"] == sum(cycles) + 1
+    assert w["max_dive_depth_m"] == pytest.approx(max(dives), rel=1e-12)
+    assert w["min_dive_depth_m"] == pytest.approx(min(dives), rel=1e-12)
     assert math.isfinite(w["travel_time_s"])

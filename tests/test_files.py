@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from glidermission.files import write_all
@@ -26,4 +28,6 @@ def test_an_existing_folder_keeps_its_other_files(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.txt"]
     written = write_all(tmp_path, [("a.json", lambda p: p.write_text("{}"))])
     assert written == [tmp_path / "a.json"] and (tmp_path / "a.json").read_text() == "{}"
-    assert oct((tmp_path / "a.json").stat().st_mode & 0o777) != "0o600"
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~mask  # as a plain open() makes it

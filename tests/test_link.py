@@ -20,6 +20,7 @@ from conftest import run_cli
 from glidermission import pipeline
 from glidermission.export.mission_files import read_waypoints, waypoints_text
 from glidermission.link.client import GroundStation, verify
+from glidermission.link.items import send_item
 from glidermission.settings import load_mission
 
 
@@ -152,10 +153,7 @@ def test_an_abandoned_upload_leaves_the_old_mission(world):
         new = linkkit.synthetic_items(20, lat0=10.0)
         for _ in range(10):  # answer half of the requests, then walk away
             msg = quitter.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=3)
-            linkkit_send = new[msg.seq]
-            from glidermission.link.items import send_item
-
-            send_item(quitter.mav, (1, 1), linkkit_send)
+            send_item(quitter.mav, (1, 1), new[msg.seq])
         assert glider.upload is not None
         cancelled = quitter.recv_match(type="MISSION_ACK", blocking=True, timeout=10)
         assert cancelled is not None and cancelled.type == 15  # OPERATION_CANCELLED after the retries
@@ -290,4 +288,16 @@ def test_deprecated_mission_item_float_upload_and_clear(world):
         link.mav.mission_clear_all_send(1, 1, 0)
         ack = link.recv_match(type="MISSION_ACK", blocking=True, timeout=3)
         assert ack is not None and ack.type == 0 and glider.mission == []
+        link.close()
+
+
+def test_a_cut_off_frame_does_not_swallow_the_next_datagram(world):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=20):
+        link = raw_link(port, 211)
+        # a frame header claiming a 255-byte payload, alone in its datagram, then a good frame in the next
+        link.write(b"\xfd\xff\x00\x00\x00\xd3\xbe\x00\x00\x00")
+        link.mav.mission_count_send(1, 1, 4, 0)
+        request = link.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=1.0)
+        assert request is not None and request.seq == 0
         link.close()

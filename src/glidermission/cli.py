@@ -359,6 +359,8 @@ def upload(
     timeout: Annotated[float, typer.Option(help="Seconds to wait for the vehicle's heartbeat.")] = 10.0,
 ) -> None:
     """Upload a mission over MAVLink, download it back and check it item by item."""
+    import time
+
     from .export.mission_files import read_mission_file
     from .link.client import GroundStation, verify
     from .link.client import monitor as follow
@@ -378,12 +380,12 @@ def upload(
                 bar.update(done - sent[0])
                 sent[0] = done
 
-            began = clock_now()
+            began = time.perf_counter()
             gs.upload(items, progress)
         held = gs.download()
         verify(items, held)
         typer.echo(f"the vehicle holds exactly the mission: {len(items)} items, uploaded in "
-                   f"{clock_now() - began:.2f} s and read back")
+                   f"{time.perf_counter() - began:.2f} s and read back")
         if start or monitor:
             gs.start()
             typer.echo("mission started")
@@ -402,12 +404,6 @@ def upload(
             typer.echo(f"  telemetry recorded to {target}")
     finally:
         gs.close()
-
-
-def clock_now() -> float:
-    import time as clock
-
-    return clock.perf_counter()
 
 
 @app.command()

@@ -116,12 +116,11 @@ def write_outputs(result: PlanResult, out: Path, progress: Callable[[str], None]
     formats = result.settings.formats
     start = mission_start(result.settings.start_time, result.grid.time)
     mission = result.mission
-    geographic = mission is not None and mission.waypoints.lat is not None
     jobs: list[tuple[str, Callable[[Path], None]]] = []
     if "json" in formats:
         text = dumps(plan_document(result, start)) + "\n"
         jobs.append(("plan.json", lambda p: p.write_text(text, encoding="utf-8")))
-    if mission is not None and geographic:
+    if _why_no_mission_outputs(result) is None:
         geojson = plan_geojson(mission, start)
         if "geojson" in formats:
             jobs.append(("plan.geojson", lambda p: p.write_text(dumps(geojson) + "\n", encoding="utf-8")))
@@ -147,13 +146,19 @@ def write_outputs(result: PlanResult, out: Path, progress: Callable[[str], None]
     return write_all(out, jobs)
 
 
+MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd")  # they need waypoints with lat/lon
+
+
+def _why_no_mission_outputs(result: PlanResult) -> str | None:
+    if result.mission is None:
+        return "the path cannot be travelled, so it has no mission"
+    if result.mission.waypoints.lat is None:
+        return "the grid has no crs, so waypoints have no latitude/longitude"
+    return None
+
+
 def skipped_formats(result: PlanResult) -> list[str]:
     """Requested outputs that this plan cannot have, and why (printed by the CLI)."""
-    mission = result.mission
-    geographic = ("geojson", "waypoints", "plan", "mcap", "rrd")
-    wanted = [f for f in result.settings.formats if f in geographic]
-    if mission is None:
-        return [f"{', '.join(wanted)}: the path cannot be travelled, so it has no mission"] if wanted else []
-    if mission.waypoints.lat is None:
-        return [f"{', '.join(wanted)}: the grid has no crs, so waypoints have no latitude/longitude"] if wanted else []
-    return []
+    wanted = [f for f in result.settings.formats if f in MISSION_FORMATS]
+    reason = _why_no_mission_outputs(result)
+    return [f"{', '.join(wanted)}: {reason}"] if wanted and reason else []

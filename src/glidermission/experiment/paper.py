@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import statistics
-from dataclasses import replace
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -13,6 +14,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import PlanningError
+from ..ocean.gridmap import GridMap
 from ..pipeline import load_environment
 from ..plan import plan_path
 from ..settings import CURRENT_MODES, Settings, load_mission
@@ -25,23 +27,33 @@ TABLE1_ROUTES = [((0, 0), (19, 16)), ((25, 7), (14, 7)), ((0, 16), (19, 16))]
 WAYPOINT_MAP = "71x158"
 
 
-def paper_missions() -> list[tuple[str, Settings]]:
+@dataclass(frozen=True)
+class Scenario:
+    """One of the paper's maps: its mission settings and its grid (strong mode), read once."""
+
+    name: str
+    settings: Settings
+    grid: GridMap
+
+
+def paper_scenarios() -> list[Scenario]:
     folder = resources.files("glidermission").joinpath("missions/paper")
     found = []
     for entry in folder.iterdir():
         if entry.name.endswith(".toml"):
-            found.append((entry.name[:-5], load_mission(Path(str(entry)))))
-    return sorted(found, key=lambda item: np.prod([int(v) for v in item[0].split("x")]))
+            settings = load_mission(Path(str(entry)))
+            found.append(Scenario(entry.name[:-5], settings, load_environment(settings)))
+    return sorted(found, key=lambda sc: sc.grid.rows * sc.grid.cols)
 
 
 def _timings(grid, start, goal, speed, algorithm: str, repeats: int) -> list[float]:
     return [plan_path(grid, start, goal, speed, algorithm).runtime_s for _ in range(repeats)]
 
 
-def planning_times(missions, repeats: int) -> list[dict[str, Any]]:
+def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, Any]]:
     rows = []
-    for name, s in missions:
-        grid = load_environment(s)
+    for sc in scenarios:
+        name, s, grid = sc.name, sc.settings, sc.grid
         start, goal = s.start.cell, s.goal.cell
         astar = _timings(grid, start, goal, s.speed_mps, "astar", repeats)
         neural = _timings(grid, start, goal, s.speed_mps, "neural", repeats)
@@ -56,12 +68,13 @@ def planning_times(missions, repeats: int) -> list[dict[str, Any]]:
     return rows
 
 
-def travel_times(missions) -> list[dict[str, Any]]:
+def travel_times(scenarios: list[Scenario]) -> list[dict[str, Any]]:
     rows = []
-    for name, s in missions:
+    for sc in scenarios:
+        name, s = sc.name, sc.settings
         row: dict[str, Any] = {"map": name}
         for mode, ratio in CURRENT_MODES.items():
-            grid = load_environment(replace(s, current_ratio=ratio))
+            grid = sc.grid.with_current_ratio(ratio, s.speed_mps)
             try:
                 a = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "astar").travel_time_s
                 n = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural").travel_time_s
@@ -75,9 +88,13 @@ def travel_times(missions) -> list[dict[str, Any]]:
     return rows
 
 
-def table1(missions) -> list[dict[str, Any]]:
-    s = dict(missions)[TABLE1_MAP]
-    grid = load_environment(s)
+def _named(scenarios: list[Scenario], name: str) -> Scenario:
+    return next(sc for sc in scenarios if sc.name == name)
+
+
+def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
+    sc = _named(scenarios, TABLE1_MAP)
+    s, grid = sc.settings, sc.grid
     rows = []
     for start, goal in TABLE1_ROUTES:
         improved = plan_path(grid, start, goal, s.speed_mps, "astar")
@@ -89,9 +106,9 @@ def table1(missions) -> list[dict[str, Any]]:
     return rows
 
 
-def waypoints(missions):
-    s = dict(missions)[WAYPOINT_MAP]
-    grid = load_environment(s)
+def waypoints(scenarios: list[Scenario]):
+    sc = _named(scenarios, WAYPOINT_MAP)
+    s, grid = sc.settings, sc.grid
     path = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural")
     mission = plan_mission(grid, path, GlideSettings(speed_mps=s.speed_mps, max_depth_m=1000.0))
     dives = mission.waypoints.dive_depth_m[:-1]
@@ -108,7 +125,7 @@ def machine() -> dict[str, str]:
     import scipy
 
     return {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.machine(),
-            "cpus": str(__import__("os").cpu_count()), "glidermission": __version__, "numpy": np.__version__,
+            "cpus": str(os.cpu_count()), "glidermission": __version__, "numpy": np.__version__,
             "scipy": scipy.__version__, "numba": numba.__version__}
 
 
@@ -117,18 +134,18 @@ def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
     from . import figures
     from .report import markdown
 
-    missions = paper_missions()
-    log(f"planning times on {len(missions)} maps, {repeats} repetitions ...")
-    timing = planning_times(missions, repeats)
+    scenarios = paper_scenarios()
+    log(f"planning times on {len(scenarios)} maps, {repeats} repetitions ...")
+    timing = planning_times(scenarios, repeats)
     log("travel times in the strong, middle and weak current modes ...")
-    travel = travel_times(missions)
+    travel = travel_times(scenarios)
     log("traditional vs improved A* (Table 1) ...")
-    t1 = table1(missions)
+    t1 = table1(scenarios)
     log("waypoints on the 71x158 map ...")
-    wp, wp_grid, wp_mission = waypoints(missions)
+    wp, wp_grid, wp_mission = waypoints(scenarios)
     results = {"machine": machine(), "repeats": repeats, "planning_time": timing, "travel_time": travel,
                "table1": t1, "waypoints": wp}
-    table1_grid = load_environment(dict(missions)[TABLE1_MAP])
+    table1_grid = _named(scenarios, TABLE1_MAP).grid
     text = markdown(results)
     jobs = [("results.json", lambda p: p.write_text(dumps(results) + "\n", encoding="utf-8")),
             ("report.md", lambda p: p.write_text(text, encoding="utf-8")),

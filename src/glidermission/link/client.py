@@ -61,7 +61,7 @@ class GroundStation:
             hint = "; check that both ends use the same signing key"
         return LinkError(f"the vehicle did not answer {what} after {RETRIES} retries{hint}")
 
-    def _recv(self, types: list[str], timeout: float) -> Any:
+    def recv(self, types: list[str], timeout: float) -> Any:
         """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers)."""
         msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
         if msg is None or msg.get_srcSystem() != self.target[0]:
@@ -81,7 +81,7 @@ class GroundStation:
         timeout = FIRST_TIMEOUT
         highest = -1
         while True:
-            msg = self._recv(["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout)
+            msg = self.recv(["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], timeout)
             if msg is None:
                 retries += 1
                 if retries > RETRIES:
@@ -123,7 +123,7 @@ class GroundStation:
         count = None
         for _ in range(RETRIES + 1):
             mav.mission_request_list_send(*self.target, 0)
-            msg = self._recv(["MISSION_COUNT"], FIRST_TIMEOUT)
+            msg = self.recv(["MISSION_COUNT"], FIRST_TIMEOUT)
             if msg is not None and getattr(msg, "mission_type", 0) == 0:
                 count = int(msg.count)
                 break
@@ -145,7 +145,7 @@ class GroundStation:
                 for _ in range(1 if tries < 0 else 2):  # after a loss, ask twice: either answer will do
                     mav.mission_request_int_send(*self.target, seq, 0)
                 asked[seq] = (now, tries + 1)
-            msg = self._recv(["MISSION_ITEM_INT", "MISSION_ITEM"], 0.02)
+            msg = self.recv(["MISSION_ITEM_INT", "MISSION_ITEM"], 0.02)
             if msg is not None and 0 <= int(msg.seq) < count and getattr(msg, "mission_type", 0) == 0:
                 items.setdefault(int(msg.seq), item_from_message(msg))
         mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, 0)
@@ -155,7 +155,7 @@ class GroundStation:
         mu = mavutil()
         for _ in range(RETRIES + 1):
             self.conn.mav.command_long_send(*self.target, mu.mavlink.MAV_CMD_MISSION_START, 0, 0, 0, 0, 0, 0, 0, 0)
-            msg = self._recv(["COMMAND_ACK"], FIRST_TIMEOUT)
+            msg = self.recv(["COMMAND_ACK"], FIRST_TIMEOUT)
             if msg is not None and msg.command == mu.mavlink.MAV_CMD_MISSION_START:
                 if msg.result != mu.mavlink.MAV_RESULT_ACCEPTED:
                     raise LinkError(f"the vehicle refused to start the mission (result {msg.result})")
@@ -196,7 +196,7 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
     done = 0
     last_heard = time.monotonic()
     while True:
-        msg = gs._recv(["MISSION_ITEM_REACHED", "STATUSTEXT", "GLOBAL_POSITION_INT", "MISSION_CURRENT"], 1.0)
+        msg = gs.recv(["MISSION_ITEM_REACHED", "STATUSTEXT", "GLOBAL_POSITION_INT", "MISSION_CURRENT"], 1.0)
         if msg is None:
             if time.monotonic() - last_heard > idle_timeout:
                 raise LinkError(f"the vehicle went silent for {idle_timeout:g} s during the mission")

@@ -56,3 +56,32 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
         # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
     return conn
+
+
+def datagram_messages(conn: Any, timeout: float) -> list[Any]:
+    """Every MAVLink frame of the next UDP datagram (waiting up to `timeout` s for one).
+
+    A datagram carries whole frames, so a frame cut off at its end is garbage and is dropped here; left in
+    pymavlink's stream parser it would swallow the start of the next, good datagram.
+    """
+    import select
+    import sys
+
+    ready, _, _ = select.select([conn.port], [], [], timeout)
+    if not ready:
+        return []
+    data = conn.recv()
+    if not data:
+        return []
+    mav = conn.mav
+    messages = []
+    msg = mav.parse_char(data)
+    while msg is not None:
+        messages.append(msg)
+        msg = mav.parse_char(b"")
+    mav.buf = bytearray()
+    mav.buf_index = 0
+    mav.expected_length = sys.modules[type(mav).__module__].HEADER_LEN_V1 + 2
+    for msg in messages:
+        conn.post_message(msg)
+    return messages

@@ -23,7 +23,7 @@ from ..sim.kinematics import OUTCOMES, SURFACED, fly_cycle
 from ..sim.planned import PlannedMission
 from ..sim.run import Commander
 from .items import item_from_message, send_item, valid_item
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
+from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, datagram_messages, mavutil
 
 FIRST_TIMEOUT = 1.5
 ITEM_TIMEOUT = 0.25
@@ -227,7 +227,7 @@ class SimulatedGlider:
         target = getattr(msg, "target_system", 0)
         if target not in (0, VEHICLE_SYSTEM):
             return  # for another system
-        if getattr(msg, "mission_type", 0) not in (0,) and kind.startswith("MISSION"):
+        if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION"):  # fences and rally points
             return
         if kind == "MISSION_COUNT":
             self._on_count(msg, peer)
@@ -259,8 +259,8 @@ class SimulatedGlider:
         self._next_cycle()
 
     def _latlon(self, x: float, y: float) -> tuple[float, float]:
-        lon, lat = self.projection.inverse(np.array([x]), np.array([y]))
-        return float(lat[0]), float((lon[0] + 180.0) % 360.0 - 180.0)
+        lat, lon = self.projection.latlon([x], [y])
+        return float(lat[0]), float(lon[0])
 
     def _next_cycle(self) -> None:
         f = self.flight
@@ -362,8 +362,7 @@ class SimulatedGlider:
         try:
             while self.running and (until is None or time.monotonic() < until):
                 try:
-                    msg = self.conn.recv_match(blocking=True, timeout=0.01)
-                    if msg is not None:
+                    for msg in datagram_messages(self.conn, 0.01):
                         self.handle(msg)
                 except Exception:  # a hostile or broken peer must never stop the vehicle
                     self.errors += 1

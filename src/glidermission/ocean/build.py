@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import InputFileError
 from .bathymetry import read_bathymetry
 from .currents import read_currents
-from .geo import Projection, aeqd_crs
+from .geo import Projection, aeqd_crs, normal_lon
 from .gridmap import GridMap
 from .regrid import grid_frame, regrid_currents, regrid_depth
 
@@ -36,7 +36,7 @@ def build_grid(src: Sources) -> GridMap:
     bathymetry = read_bathymetry(src.bathymetry, frame.extent)
     u, v = regrid_currents(frame, currents)
     depth = regrid_depth(frame, bathymetry)
-    lon = (frame.lon + 180.0) % 360.0 - 180.0
+    lon = normal_lon(frame.lon)
     grid = GridMap(x=frame.x, y=frame.y, u=u, v=v, depth=depth, cell_size_m=float(src.cell_size_m),
                    lat=frame.lat, lon=lon, crs=projection.text, time=currents.time)
     if not grid.water.any():

@@ -19,18 +19,25 @@ def wrap_to(lon: np.ndarray, west: float) -> np.ndarray:
     return (np.asarray(lon, dtype=float) - west) % 360.0 + west
 
 
+def normal_lon(lon: np.ndarray) -> np.ndarray:
+    """Longitudes in −180..180, the convention of every output."""
+    return (np.asarray(lon, dtype=float) + 180.0) % 360.0 - 180.0
+
+
 def box_centre(bbox: tuple[float, float, float, float]) -> tuple[float, float]:
     w, s, e, n = bbox
     w, e = box_span(w, e)
-    lon = (w + e) / 2.0
-    lon = (lon + 180.0) % 360.0 - 180.0
-    return (s + n) / 2.0, lon
+    return (s + n) / 2.0, float(normal_lon((w + e) / 2.0))
+
+
+def aeqd_at(lat: float, lon: float) -> str:
+    """Azimuthal equidistant centred on a point: true distances from it, small distortion nearby."""
+    return f"+proj=aeqd +lat_0={lat:.6f} +lon_0={lon:.6f} +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
 
 
 def aeqd_crs(bbox: tuple[float, float, float, float]) -> str:
-    """Azimuthal equidistant centred on the box: true distances from the centre, small distortion."""
-    lat, lon = box_centre(bbox)
-    return f"+proj=aeqd +lat_0={lat:.6f} +lon_0={lon:.6f} +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
+    """The default projection of a mission: azimuthal equidistant centred on its box."""
+    return aeqd_at(*box_centre(bbox))
 
 
 class Projection:
@@ -57,6 +64,11 @@ class Projection:
 
     def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self._inv.transform(x, y)
+
+    def latlon(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grid metres to (lat, lon) arrays, longitudes in −180..180."""
+        lon, lat = self.inverse(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        return np.asarray(lat, dtype=float), normal_lon(lon)
 
     def rotate_to_grid(self, lon: np.ndarray, lat: np.ndarray, east: np.ndarray,
                        north: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
+
+from ..errors import OptionError
 
 
 @dataclass(frozen=True)
@@ -39,9 +42,9 @@ class GridMap:
     def cols(self) -> int:
         return self.u.shape[1]
 
-    @property
+    @cached_property
     def water(self) -> np.ndarray:
-        """Cells the vehicle may enter."""
+        """Cells the vehicle may enter (computed once per grid: every stage asks for it)."""
         finite = np.isfinite(self.u) & np.isfinite(self.v) & np.isfinite(self.depth)
         return finite & (np.where(finite, self.depth, 0.0) > 0.0)
 
@@ -56,8 +59,6 @@ class GridMap:
         """Rescale the currents so that max|Vc| = ratio · speed (the paper's current modes)."""
         peak = self.max_current()
         if peak == 0.0:
-            from ..errors import OptionError
-
             raise OptionError("--current-ratio cannot rescale a map with no current; leave it out")
         k = ratio * speed / peak
         return replace(self, u=self.u * k, v=self.v * k)

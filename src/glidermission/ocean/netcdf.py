@@ -34,20 +34,21 @@ def _units(var) -> str:
     return str(var.attrs.get("units", "")).strip().lower().replace("-", "_")
 
 
-def _is_lat(name: str, var) -> bool:
+def _is_axis(name: str, var, standard: str, toward: str, other: str, names: tuple[str, ...]) -> bool:
+    """By standard_name, then CF units (degrees_north/_east in their spellings), then the usual names."""
     units = _units(var)
-    if var.attrs.get("standard_name") == "latitude" or units in ("degrees_north", "degree_north", "degrees_n",
-                                                                  "degree_n"):
+    if var.attrs.get("standard_name") == standard or units in (f"degrees_{toward}", f"degree_{toward}",
+                                                                f"degrees_{toward[0]}", f"degree_{toward[0]}"):
         return True
-    return name.lower() in LAT_NAMES and "east" not in units
+    return name.lower() in names and other not in units
+
+
+def _is_lat(name: str, var) -> bool:
+    return _is_axis(name, var, "latitude", "north", "east", LAT_NAMES)
 
 
 def _is_lon(name: str, var) -> bool:
-    units = _units(var)
-    if var.attrs.get("standard_name") == "longitude" or units in ("degrees_east", "degree_east", "degrees_e",
-                                                                   "degree_e"):
-        return True
-    return name.lower() in LON_NAMES and "north" not in units
+    return _is_axis(name, var, "longitude", "east", "north", LON_NAMES)
 
 
 def index_dims(ds):

@@ -80,10 +80,10 @@ def synthetic_grid(rows: int, cols: int, *, seed: int = 0, islands: str = "few",
 
 def georeference(grid: GridMap, lat: float, lon: float) -> GridMap:
     """Place a synthetic grid on the globe: an azimuthal equidistant frame centred on (lat, lon)."""
-    from .geo import Projection
+    from .geo import Projection, aeqd_at
 
-    crs = f"+proj=aeqd +lat_0={lat:.6f} +lon_0={lon:.6f} +x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs"
+    crs = aeqd_at(lat, lon)
     x = grid.x - (grid.x[0] + grid.x[-1]) / 2
     y = grid.y - (grid.y[0] + grid.y[-1]) / 2
-    glon, glat = Projection(crs).inverse(*np.meshgrid(x, y))
-    return replace(grid, x=x, y=y, lat=np.asarray(glat), lon=np.asarray(glon), crs=crs)
+    glat, glon = Projection(crs).latlon(*np.meshgrid(x, y))
+    return replace(grid, x=x, y=y, lat=glat, lon=glon, crs=crs)

@@ -71,11 +71,8 @@ def _astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
-    if by_time:
-        water_speed = np.hypot(grid.u, grid.v)[water].max() + speed
-        h_scale = grid.cell_size_m / water_speed
-    else:
-        h_scale = grid.cell_size_m
+    # the heuristic: distance at the best speed any move can have (time), or distance itself
+    h_scale = grid.cell_size_m / (grid.max_current() + speed) if by_time else grid.cell_size_m
     u = np.nan_to_num(grid.u)
     v = np.nan_to_num(grid.v)
     parent, expanded = astar_kernel(u, v, water, s, g, speed, grid.cell_size_m, by_time, h_scale)

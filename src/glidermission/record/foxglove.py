@@ -19,6 +19,13 @@ def identity_pose(x: float = 0.0, y: float = 0.0, z: float = 0.0, yaw: float = 0
             "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}}
 
 
+def enu_transform(ns: int) -> dict[str, Any]:
+    """foxglove.FrameTransform placing the plan's local ENU frame (metres from the start) in the world."""
+    pose = identity_pose()
+    return {"timestamp": stamp(ns), "parent_frame_id": "world", "child_frame_id": ENU_FRAME,
+            "translation": pose["position"], "rotation": pose["orientation"]}
+
+
 def color(r: float, g: float, b: float, a: float = 1.0) -> dict[str, float]:
     return {"r": r, "g": g, "b": b, "a": a}
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..pipeline import PlanResult
-from .foxglove import ENU_FRAME, arrows, color, entity, grid_message, line_strip, spheres, subsample
+from .foxglove import arrows, color, entity, enu_transform, grid_message, line_strip, spheres, subsample
 from .mcap_log import McapLog, ns_at, stamp
 
 ARROWS_ACROSS = 40
@@ -44,9 +44,7 @@ def write_plan_mcap(result: PlanResult, start: datetime, geojson: dict, path: Pa
     # the local ENU frame: metres east/north of the start, up positive
     w = mission.waypoints
     ox, oy = float(w.x_m[0]), float(w.y_m[0])
-    log.write("/tf", t0, {"timestamp": stamp(t0), "parent_frame_id": "world", "child_frame_id": ENU_FRAME,
-                          "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
-                          "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}})
+    log.write("/tf", t0, enu_transform(t0))
     t = mission.trajectory
     rows, cols = subsample(grid.shape, ARROWS_ACROSS)
     gx, gy = np.meshgrid(grid.x[cols] - ox, grid.y[rows] - oy)

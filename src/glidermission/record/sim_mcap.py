@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..sim.planned import PlannedMission
 from ..sim.run import SimRun
-from .foxglove import ENU_FRAME, color, entity, line_strip
+from .foxglove import color, entity, enu_transform, line_strip
 from .mcap_log import McapLog, ns_at, stamp
 
 LEVELS = {"grounded": 4, "beached": 4, "left_grid": 4, "timed_out": 3, "stopped": 3}
@@ -22,9 +22,7 @@ def write_sim_mcap(plan: PlannedMission, run: SimRun, document: dict, start: dat
         log.topic(topic, schema)
     t0 = ns_at(start, 0.0)
     ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
-    log.write("/tf", t0, {"timestamp": stamp(t0), "parent_frame_id": "world", "child_frame_id": ENU_FRAME,
-                          "translation": {"x": 0.0, "y": 0.0, "z": 0.0},
-                          "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}})
+    log.write("/tf", t0, enu_transform(t0))
     p = plan.trajectory
     t = run.trace
     end = ns_at(start, run.duration_s)

@@ -19,8 +19,8 @@ def _latlon(plan: PlannedMission, x: np.ndarray, y: np.ndarray) -> tuple[list | 
         return None, None
     from ..ocean.geo import Projection
 
-    lon, lat = Projection(plan.crs).inverse(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-    return np.atleast_1d(lat).tolist(), ((np.atleast_1d(lon) + 180.0) % 360.0 - 180.0).tolist()
+    lat, lon = Projection(plan.crs).latlon(x, y)
+    return np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist()
 
 
 def sim_document(plan: PlannedMission, run: SimRun, inputs: dict[str, Any]) -> dict[str, Any]:

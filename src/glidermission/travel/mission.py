@@ -100,8 +100,7 @@ def _geographic(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray
         return None, None
     from ..ocean.geo import Projection
 
-    lon, lat = Projection(grid.crs).inverse(x, y)
-    return np.asarray(lat, dtype=float), (np.asarray(lon, dtype=float) + 180.0) % 360.0 - 180.0
+    return Projection(grid.crs).latlon(x, y)
 
 
 def _leg_limit(grid: GridMap, legs: Legs, cells: np.ndarray, glide: GlideSettings) -> np.ndarray:
