@@ -17,9 +17,10 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 
 import linkkit  # noqa: E402
 
-from glidermission import pipeline  # noqa: E402
 from glidermission.link.client import GroundStation, verify  # noqa: E402
-from glidermission.settings import load_mission  # noqa: E402
+from glidermission.ocean.build import load_environment  # noqa: E402
+from glidermission.resources import demo_mission  # noqa: E402
+from glidermission.usecases.spec import load_mission  # noqa: E402
 
 
 def transfer(world, n: int, lossy: bool) -> tuple[float, float]:
@@ -43,7 +44,8 @@ def transfer(world, n: int, lossy: bool) -> tuple[float, float]:
 
 
 def main() -> None:
-    world = pipeline.load_environment(load_mission(pipeline.demo_mission()))
+    spec = load_mission(demo_mission())
+    world = load_environment(spec.environment, spec.vehicle.speed_mps)
     for n, lossy in ((500, False), (200, True)):
         up, down = transfer(world, n, lossy)
         label = "20% loss each way, 5% duplicates, reordering" if lossy else "no loss"

@@ -24,7 +24,7 @@ import oracle
 from glidermission.errors import PlanningError
 from glidermission.ocean import write_grid
 from glidermission.ocean.synthetic import synthetic_grid
-from glidermission.plan import plan_path
+from glidermission.plan import PlannerSpec, plan_path
 
 PAPER = [(14, 25), (18, 38), (19, 34), (21, 47), (32, 70), (46, 104), (47, 104), (70, 156), (71, 158), (106, 237)]
 LARGE = [(500, 500), (1000, 1000), (2000, 2000)]
@@ -48,7 +48,7 @@ def reachable_map(rows: int, cols: int):
     for seed in range(100):
         grid = synthetic_grid(rows, cols, seed=seed, islands="many", ratio=2.5, speed=SPEED, keep=[start, goal])
         try:
-            plan_path(grid, start, goal, SPEED, "astar")
+            plan_path(grid, start, goal, SPEED, PlannerSpec("astar"))
         except PlanningError:
             continue
         return grid, start, goal
@@ -59,7 +59,8 @@ def run(rows: int, cols: int) -> dict:
     grid, start, goal = reachable_map(rows, cols)
     row = {"map": f"{rows}x{cols}"}
     for algorithm in ("astar", "neural", "astar-distance"):
-        best = min(plan_path(grid, start, goal, SPEED, algorithm).runtime_s for _ in range(3 if rows < 1000 else 1))
+        spec = PlannerSpec(algorithm)
+        best = min(plan_path(grid, start, goal, SPEED, spec).runtime_s for _ in range(3 if rows < 1000 else 1))
         row[algorithm] = best
     row["scipy"] = min(scipy_reference(grid, start, goal) for _ in range(3 if rows < 1000 else 1))
     return row

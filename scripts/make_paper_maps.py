@@ -16,7 +16,7 @@ from pathlib import Path
 from glidermission.errors import PlanningError
 from glidermission.ocean import write_grid
 from glidermission.ocean.synthetic import georeference, synthetic_grid
-from glidermission.plan import plan_path
+from glidermission.plan import PlannerSpec, plan_path
 
 OUT = Path(__file__).resolve().parents[1] / "src" / "glidermission" / "missions" / "paper"
 CENTRE = (22.0, 125.0)  # the maps are placed in the Philippine Sea so that every output has lat/lon
@@ -63,7 +63,7 @@ def main() -> None:
             grid = synthetic_grid(rows, cols, seed=seed, islands=islands, ratio=2.5, speed=speed, keep=keep)
             try:
                 for start, goal in routes:
-                    plan_path(grid, start, goal, speed, "astar")
+                    plan_path(grid, start, goal, speed, PlannerSpec("astar"))
             except PlanningError:
                 continue
             break

@@ -11,7 +11,7 @@ import pytest
 from conftest import run_cli
 
 from glidermission.ocean import read_grid
-from glidermission.settings import load_mission
+from glidermission.usecases.spec import load_mission
 
 
 @pytest.fixture(scope="module")
@@ -43,11 +43,13 @@ def test_travel_times_match_an_independent_dijkstra(experiment):
     modes = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
     for row in results["travel_time"][::3]:
         s = load_mission(folder / f"{row['map']}.toml")
-        g = read_grid(s.grid)
+        g = read_grid(s.environment.grid)
+        speed = s.vehicle.speed_mps
         peak = np.hypot(g.u, g.v)[g.water].max()
         for mode, ratio in modes.items():
-            k = ratio * s.speed_mps / peak
-            best = oracle.solve(g.u * k, g.v * k, g.depth, s.speed_mps, g.cell_size_m, s.start.cell, s.goal.cell)
+            k = ratio * speed / peak
+            best = oracle.solve(g.u * k, g.v * k, g.depth, speed, g.cell_size_m, s.route.start.cell,
+                                s.route.goal.cell)
             got = row[mode]["astar_s"]
             assert (got is None and not np.isfinite(best)) or got == pytest.approx(best, rel=1e-9)
             assert row[mode]["neural_s"] == got
@@ -68,16 +70,16 @@ def test_waypoint_counts_follow_from_the_path(experiment):
     """Recount turns, cycles and dive depths from the neural path with the paper's rule (h/f = 1/5, λ = 1000 m
     in deep water), written here with plain numpy."""
     import glidermission
-    from glidermission.pipeline import load_environment
-    from glidermission.plan import plan_path
+    from glidermission.ocean.build import load_environment
+    from glidermission.plan import PlannerSpec, plan_path
 
     _, results = experiment
     w = results["waypoints"]
     s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" /
                      "71x158.toml")
-    grid = load_environment(s)
+    grid = load_environment(s.environment, s.vehicle.speed_mps)
     assert grid.depth[grid.water].min() > 1010.0  # deep everywhere: ε = λ on every leg
-    cells = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural").cells
+    cells = plan_path(grid, s.route.start.cell, s.route.goal.cell, s.vehicle.speed_mps, PlannerSpec("neural")).cells
     steps = np.diff(cells, axis=0)
     turns = [0] + [i + 1 for i in range(len(steps) - 1) if tuple(steps[i]) != tuple(steps[i + 1])] + [len(cells) - 1]
     lengths = [grid.cell_size_m * math.hypot(*(cells[b] - cells[a])) for a, b in zip(turns[:-1], turns[1:])]

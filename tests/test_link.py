@@ -17,16 +17,18 @@ import linkkit
 import pytest
 from conftest import run_cli
 
-from glidermission import pipeline
 from glidermission.export.mission_files import read_waypoints, waypoints_text
 from glidermission.link.client import GroundStation, verify
 from glidermission.link.items import send_item
-from glidermission.settings import load_mission
+from glidermission.ocean.build import load_environment
+from glidermission.resources import demo_mission
+from glidermission.usecases.spec import load_mission
 
 
 @pytest.fixture(scope="module")
 def world():
-    return pipeline.load_environment(load_mission(pipeline.demo_mission()))
+    spec = load_mission(demo_mission())
+    return load_environment(spec.environment, spec.vehicle.speed_mps)
 
 
 @pytest.fixture(scope="module")
@@ -154,7 +156,7 @@ def test_an_abandoned_upload_leaves_the_old_mission(world):
         for _ in range(10):  # answer half of the requests, then walk away
             msg = quitter.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=3)
             send_item(quitter.mav, (1, 1), new[msg.seq])
-        assert glider.upload is not None
+        assert glider.server.upload is not None
         cancelled = quitter.recv_match(type="MISSION_ACK", blocking=True, timeout=10)
         assert cancelled is not None and cancelled.type == 15  # OPERATION_CANCELLED after the retries
         verify(old, gs.download())

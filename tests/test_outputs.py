@@ -30,7 +30,8 @@ def demo(tmp_path_factory):
 def test_all_formats_are_written(demo):
     out, _ = demo
     names = {p.name for p in out.iterdir()}
-    assert names == {"plan.json", "plan.geojson", "mission.waypoints", "mission.plan", "plan.mcap", "plan.rrd"}
+    assert names == {"plan.json", "grid.nc", "plan.geojson", "mission.waypoints", "mission.plan", "plan.mcap",
+                     "plan.rrd"}
 
 
 def test_waypoints_file_reads_back_through_mavwp(demo):
@@ -49,7 +50,7 @@ def test_waypoints_file_reads_back_through_mavwp(demo):
     assert (home.x, home.y, home.z) == (pytest.approx(waypoints[0]["lat"], abs=1e-7),
                                         pytest.approx(waypoints[0]["lon"], abs=1e-7), 0)
     speed = loader.wp(1)
-    assert speed.command == 178 and speed.param2 == pytest.approx(plan["inputs"]["speed_mps"])
+    assert speed.command == 178 and speed.param2 == pytest.approx(plan["vehicle"]["speed_mps"])
     for k in range(len(waypoints) - 1):
         deep = loader.wp(2 + 2 * k)
         surf = loader.wp(3 + 2 * k)
@@ -214,7 +215,7 @@ def test_start_time_moves_every_stamp(tmp_path):
 def test_formats_choose_a_subset(tmp_path):
     result = run_cli("plan", "--out", tmp_path / "o", "--formats", "waypoints,json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert {p.name for p in (tmp_path / "o").iterdir()} == {"plan.json", "mission.waypoints"}
+    assert {p.name for p in (tmp_path / "o").iterdir()} == {"plan.json", "grid.nc", "mission.waypoints"}
 
 
 def test_review_without_a_display_prints_the_command(demo):

@@ -8,7 +8,7 @@ import pytest
 from conftest import make_grid, random_field
 
 from glidermission.errors import PlanningError
-from glidermission.plan import NeuralParams, plan_path
+from glidermission.plan import PlannerSpec, plan_path
 from glidermission.plan.velocity import ground_speed, through_water_heading
 
 SPEED = 0.4
@@ -36,9 +36,9 @@ def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
     for algorithm in ("astar", "neural"):
         if not np.isfinite(best):
             with pytest.raises(PlanningError):
-                plan_path(grid, start, goal, SPEED, algorithm)
+                plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm))
             continue
-        path = plan_path(grid, start, goal, SPEED, algorithm)
+        path = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm))
         assert path.travel_time_s == pytest.approx(best, rel=1e-9)
         assert oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) == pytest.approx(best, rel=1e-9)
         assert tuple(path.cells[0]) == start and tuple(path.cells[-1]) == goal
@@ -63,10 +63,10 @@ def still(ny, nx, depth=100.0):
 @pytest.mark.parametrize("algorithm", ["astar", "neural", "astar-distance"])
 def test_still_water_straight_and_diagonal(algorithm):
     grid = make_grid(*still(6, 10))
-    straight = plan_path(grid, (0, 2), (9, 2), 0.5, algorithm)
+    straight = plan_path(grid, (0, 2), (9, 2), 0.5, PlannerSpec(algorithm))
     assert straight.travel_time_s == pytest.approx(9 * 1000.0 / 0.5, rel=1e-12)
     assert straight.distance_m == pytest.approx(9000.0)
-    diagonal = plan_path(grid, (0, 0), (5, 5), 0.5, algorithm)
+    diagonal = plan_path(grid, (0, 0), (5, 5), 0.5, PlannerSpec(algorithm))
     assert diagonal.travel_time_s == pytest.approx(5 * np.sqrt(2) * 1000.0 / 0.5, rel=1e-12)
     assert len(diagonal.cells) == 6
 
@@ -75,7 +75,7 @@ def test_still_water_straight_and_diagonal(algorithm):
 def test_uniform_current_along_the_move_adds_to_speed(algorithm):
     u, v, depth = still(3, 12)
     u[:] = 0.25
-    path = plan_path(make_grid(u, v, depth), (0, 1), (11, 1), 0.3, algorithm)
+    path = plan_path(make_grid(u, v, depth), (0, 1), (11, 1), 0.3, PlannerSpec(algorithm))
     assert path.travel_time_s == pytest.approx(11 * 1000.0 / 0.55, rel=1e-12)
 
 
@@ -85,7 +85,7 @@ def test_cross_current_stronger_than_vehicle_makes_move_infeasible():
     u, v, depth = still(1, 6)
     v[:] = 0.5  # northward everywhere, the corridor runs east and has no room to drift
     with pytest.raises(PlanningError, match="currents"):
-        plan_path(make_grid(u, v, depth), (0, 0), (5, 0), 0.3, "astar")
+        plan_path(make_grid(u, v, depth), (0, 0), (5, 0), 0.3, PlannerSpec("astar"))
 
 
 def test_heading_makes_good_the_move_against_a_cross_current():
@@ -101,7 +101,7 @@ def test_direct_line_blocked_by_current_forces_a_detour(algorithm):
     u, v, depth = still(11, 21)
     v[5, 4:17] = -0.5  # a narrow southward jet across the direct line, stronger than the vehicle
     grid = make_grid(u, v, depth)
-    path = plan_path(grid, (0, 5), (20, 5), 0.3, algorithm)
+    path = plan_path(grid, (0, 5), (20, 5), 0.3, PlannerSpec(algorithm))
     best = oracle.solve(u, v, depth, 0.3, 1000.0, (0, 5), (20, 5))
     assert path.travel_time_s == pytest.approx(best, rel=1e-9)
     assert path.travel_time_s > 20 * 1000 / 0.3
@@ -117,7 +117,7 @@ def test_neural_finds_the_optimum_on_a_month_long_corridor():
     best = oracle.solve(u, v, depth, 0.15, 1000.0, (0, 1), (449, 2))
     assert best > 30 * 86400
     assert np.exp(-0.0005 * best) == 0.0  # the literal activity would underflow to nothing
-    path = plan_path(make_grid(u, v, depth), (0, 1), (449, 2), 0.15, "neural")
+    path = plan_path(make_grid(u, v, depth), (0, 1), (449, 2), 0.15, PlannerSpec("neural"))
     assert path.travel_time_s == pytest.approx(best, rel=1e-9)
 
 
@@ -126,12 +126,13 @@ def test_neural_beta_below_one_is_a_per_hop_penalty():
     rng = np.random.default_rng(3)
     u, v, depth = random_field(rng, 20, 30, 1.5, SPEED, 0.1)
     start, goal = random_endpoints(rng, depth)
-    params = NeuralParams(beta=0.5, gamma=0.0005)
-    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, hop_penalty=params.kappa)
+    kappa = -np.log(0.5) / 0.0005  # written from the paper's g with β = 0.5 and γ = 0.0005
+    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, hop_penalty=kappa)
     if not np.isfinite(best):
         pytest.skip("endpoints unreachable for this seed")
-    path = plan_path(make_grid(u, v, depth), start, goal, SPEED, "neural", params)
-    cost = oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) + params.kappa * (len(path.cells) - 1)
+    spec = PlannerSpec("neural", neural_gamma=0.0005, neural_beta=0.5)
+    path = plan_path(make_grid(u, v, depth), start, goal, SPEED, spec)
+    cost = oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) + kappa * (len(path.cells) - 1)
     assert cost == pytest.approx(best, rel=1e-9)
 
 
@@ -143,7 +144,7 @@ def test_distance_astar_finds_shortest_path_ignoring_currents():
         shortest = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, cost="distance")
         if not np.isfinite(shortest):
             continue
-        path = plan_path(make_grid(u, v, depth), start, goal, SPEED, "astar-distance")
+        path = plan_path(make_grid(u, v, depth), start, goal, SPEED, PlannerSpec("astar-distance"))
         assert path.distance_m == pytest.approx(shortest, rel=1e-12)
 
 
@@ -151,10 +152,10 @@ def test_distance_astar_reports_a_step_against_the_current_infeasible():
     u, v, depth = still(3, 11)
     u[0, 5] = -0.5  # one cell of strong westward current on the straight line
     grid = make_grid(u, v, depth)
-    traditional = plan_path(grid, (0, 0), (10, 0), 0.3, "astar-distance")
+    traditional = plan_path(grid, (0, 0), (10, 0), 0.3, PlannerSpec("astar-distance"))
     assert not traditional.feasible and traditional.travel_time_s is None
     assert traditional.infeasible_step == 5
-    improved = plan_path(grid, (0, 0), (10, 0), 0.3, "astar")
+    improved = plan_path(grid, (0, 0), (10, 0), 0.3, PlannerSpec("astar"))
     assert improved.feasible and all(tuple(c) != (5, 0) for c in improved.cells)
 
 
@@ -167,11 +168,11 @@ def test_improved_astar_beats_traditional_on_a_strong_current_map():
         start, goal = random_endpoints(rng, depth)
         grid = make_grid(u, v, depth)
         try:
-            improved = plan_path(grid, start, goal, 0.4107, "astar")
+            improved = plan_path(grid, start, goal, 0.4107, PlannerSpec("astar"))
         except PlanningError:
             continue
         compared += 1
-        traditional = plan_path(grid, start, goal, 0.4107, "astar-distance")
+        traditional = plan_path(grid, start, goal, 0.4107, PlannerSpec("astar-distance"))
         if traditional.feasible:
             assert improved.travel_time_s <= traditional.travel_time_s * (1 + 1e-12)
             strictly_faster += improved.travel_time_s < 0.99 * traditional.travel_time_s
@@ -183,7 +184,7 @@ def test_improved_astar_beats_traditional_on_a_strong_current_map():
 def test_start_equals_goal_is_a_zero_length_plan():
     grid = make_grid(*still(3, 3))
     for algorithm in ("astar", "neural", "astar-distance"):
-        path = plan_path(grid, (1, 1), (1, 1), 0.3, algorithm)
+        path = plan_path(grid, (1, 1), (1, 1), 0.3, PlannerSpec(algorithm))
         assert path.travel_time_s == 0.0 and len(path.cells) == 1
 
 
@@ -191,4 +192,4 @@ def test_no_corner_cutting_past_land():
     u, v, depth = still(2, 2)
     depth[0, 1] = depth[1, 0] = -5.0
     with pytest.raises(PlanningError, match="land"):
-        plan_path(make_grid(u, v, depth), (0, 0), (1, 1), 0.3, "astar")
+        plan_path(make_grid(u, v, depth), (0, 0), (1, 1), 0.3, PlannerSpec("astar"))

@@ -52,7 +52,7 @@ def test_paper_mission_runs(tmp_path):
     assert result.returncode == 0, result.stderr
     doc = json.loads((tmp_path / "o" / "plan.json").read_text())
     assert doc["path_cells"][0] == [1, 30] and doc["path_cells"][-1] == [65, 10]
-    assert doc["inputs"]["speed_mps"] == 0.2865
+    assert doc["vehicle"]["speed_mps"] == 0.2865
 
 
 def test_command_line_overrides_the_mission_file(tmp_path):
@@ -63,7 +63,7 @@ def test_command_line_overrides_the_mission_file(tmp_path):
                      "--formats", "json")
     assert result.returncode == 0, result.stderr
     doc = json.loads((tmp_path / "o" / "plan.json").read_text())
-    assert doc["algorithm"] == "neural" and doc["inputs"]["speed_mps"] == 0.5
+    assert doc["algorithm"] == "neural" and doc["vehicle"]["speed_mps"] == 0.5
 
 
 def _bad_files(tmp: Path) -> dict[str, Path]:

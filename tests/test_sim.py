@@ -218,9 +218,10 @@ def test_simulate_flies_through_every_snapshot_of_the_truth_file(tmp_path):
     env = ["--currents", currents, "--bathymetry", bathy, "--bbox", "122.2,22.5,124.2,23.5", "--cell-size", "2000"]
     assert run_cli("plan", *env, "--start", "23.0,122.4", "--goal", "23.0,124.0", "--speed", "0.4", "--out",
                    tmp_path / "p", "--formats", "json").returncode == 0
-    moving = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--out", tmp_path / "moving")
-    pinned = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--time", "2016-01-26T00:00:00Z",
-                     "--out", tmp_path / "pinned")
+    moving = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--truth-currents", currents,
+                     "--out", tmp_path / "moving")
+    pinned = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--truth-currents", currents,
+                     "--time", "2016-01-26T00:00:00Z", "--out", tmp_path / "pinned")
     assert moving.returncode == 0 and pinned.returncode == 0, moving.stderr + pinned.stderr
     a = json.loads((tmp_path / "moving" / "sim.json").read_text())
     b = json.loads((tmp_path / "pinned" / "sim.json").read_text())

@@ -11,7 +11,7 @@ from conftest import make_grid, random_field, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 
 from glidermission.errors import PlanningError
-from glidermission.plan import plan_path
+from glidermission.plan import PlannerSpec, plan_path
 from glidermission.plan.cellpath import timed
 from glidermission.travel import GlideSettings, plan_mission
 from glidermission.travel.legs import inflection_indices
@@ -91,7 +91,7 @@ def test_no_point_of_any_v_lies_below_the_seabed(seed):
     u, v, _ = random_field(rng, 30, 40, 0.8, 0.3, 0.0)
     depth = rng.uniform(60.0, 1500.0, (30, 40))
     grid = make_grid(u, v, depth)
-    path = plan_path(grid, (1, 1), (38, 28), 0.3, "astar")
+    path = plan_path(grid, (1, 1), (38, 28), 0.3, PlannerSpec("astar"))
     glide = GlideSettings(speed_mps=0.3, max_depth_m=600.0, bottom_clearance_m=25.0)
     mission = plan_mission(grid, path, glide)
     w = mission.waypoints
@@ -118,7 +118,7 @@ def test_heading_commands_hold_the_track_in_a_uniform_current():
     u[:] = 0.12
     v[:] = -0.07
     grid = make_grid(u, v, depth)
-    path = plan_path(grid, (2, 17), (27, 3), 0.3, "astar")
+    path = plan_path(grid, (2, 17), (27, 3), 0.3, PlannerSpec("astar"))
     mission = plan_mission(grid, path, GlideSettings(speed_mps=0.3))
     w = mission.waypoints
     assert len(w) > 3
@@ -143,7 +143,7 @@ def test_infeasible_path_has_no_mission():
     u, v, depth = deep_still(3, 11)
     u[0, 5] = -0.5
     grid = make_grid(u, v, depth)
-    path = plan_path(grid, (0, 0), (10, 0), 0.3, "astar-distance")
+    path = plan_path(grid, (0, 0), (10, 0), 0.3, PlannerSpec("astar-distance"))
     with pytest.raises(PlanningError):
         plan_mission(grid, path, GlideSettings(speed_mps=0.3))
 

@@ -6,7 +6,6 @@ import os
 import platform
 import statistics
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -14,12 +13,13 @@ import numpy as np
 
 from .. import __version__
 from ..errors import PlanningError
+from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
-from ..pipeline import load_environment
-from ..plan import plan_path
-from ..settings import CURRENT_MODES, Settings, load_mission
+from ..plan import PlannerSpec, plan_path
+from ..resources import bundled
 from ..travel import GlideSettings, plan_mission
 from ..travel.legs import inflection_indices
+from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
 from .reference import dijkstra_time
 
 TABLE1_MAP = "18x38"
@@ -32,32 +32,45 @@ class Scenario:
     """One of the paper's maps: its mission settings and its grid (strong mode), read once."""
 
     name: str
-    settings: Settings
+    spec: MissionSpec
     grid: GridMap
+
+    @property
+    def speed(self) -> float:
+        return self.spec.vehicle.speed_mps
+
+    @property
+    def start(self) -> tuple[int, int]:
+        return self.spec.route.start.cell
+
+    @property
+    def goal(self) -> tuple[int, int]:
+        return self.spec.route.goal.cell
 
 
 def paper_scenarios() -> list[Scenario]:
-    folder = resources.files("glidermission").joinpath("missions/paper")
     found = []
-    for entry in folder.iterdir():
-        if entry.name.endswith(".toml"):
-            settings = load_mission(Path(str(entry)))
-            found.append(Scenario(entry.name[:-5], settings, load_environment(settings)))
+    for entry in sorted(bundled("paper").glob("*.toml")):
+        spec = load_mission(entry)
+        found.append(Scenario(entry.stem, spec, load_environment(spec.environment, spec.vehicle.speed_mps)))
     return sorted(found, key=lambda sc: sc.grid.rows * sc.grid.cols)
 
 
+def _plan(grid, start, goal, speed, algorithm: str):
+    return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm))
+
+
 def _timings(grid, start, goal, speed, algorithm: str, repeats: int) -> list[float]:
-    return [plan_path(grid, start, goal, speed, algorithm).runtime_s for _ in range(repeats)]
+    return [_plan(grid, start, goal, speed, algorithm).runtime_s for _ in range(repeats)]
 
 
 def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, Any]]:
     rows = []
     for sc in scenarios:
-        name, s, grid = sc.name, sc.settings, sc.grid
-        start, goal = s.start.cell, s.goal.cell
-        astar = _timings(grid, start, goal, s.speed_mps, "astar", repeats)
-        neural = _timings(grid, start, goal, s.speed_mps, "neural", repeats)
-        reference = [dijkstra_time(grid, start, goal, s.speed_mps)[1] for _ in range(repeats)]
+        name, grid, start, goal, speed = sc.name, sc.grid, sc.start, sc.goal, sc.speed
+        astar = _timings(grid, start, goal, speed, "astar", repeats)
+        neural = _timings(grid, start, goal, speed, "neural", repeats)
+        reference = [dijkstra_time(grid, start, goal, speed)[1] for _ in range(repeats)]
         rows.append({"map": name, "cells": grid.rows * grid.cols,
                      **{f"{label}_median_s": statistics.median(v) for label, v in
                         (("astar", astar), ("neural", neural), ("scipy", reference))},
@@ -71,14 +84,14 @@ def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, An
 def travel_times(scenarios: list[Scenario]) -> list[dict[str, Any]]:
     rows = []
     for sc in scenarios:
-        name, s = sc.name, sc.settings
+        name = sc.name
         row: dict[str, Any] = {"map": name}
         for mode, ratio in CURRENT_MODES.items():
-            grid = sc.grid.with_current_ratio(ratio, s.speed_mps)
+            grid = sc.grid.with_current_ratio(ratio, sc.speed)
             try:
-                a = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "astar").travel_time_s
-                n = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural").travel_time_s
-                best, _ = dijkstra_time(grid, s.start.cell, s.goal.cell, s.speed_mps)
+                a = _plan(grid, sc.start, sc.goal, sc.speed, "astar").travel_time_s
+                n = _plan(grid, sc.start, sc.goal, sc.speed, "neural").travel_time_s
+                best, _ = dijkstra_time(grid, sc.start, sc.goal, sc.speed)
             except PlanningError:
                 a = n = best = None
             if a is not None and not (abs(a - n) <= 1e-9 * a and abs(a - best) <= 1e-9 * a):
@@ -94,11 +107,10 @@ def _named(scenarios: list[Scenario], name: str) -> Scenario:
 
 def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
     sc = _named(scenarios, TABLE1_MAP)
-    s, grid = sc.settings, sc.grid
     rows = []
     for start, goal in TABLE1_ROUTES:
-        improved = plan_path(grid, start, goal, s.speed_mps, "astar")
-        traditional = plan_path(grid, start, goal, s.speed_mps, "astar-distance")
+        improved = _plan(sc.grid, start, goal, sc.speed, "astar")
+        traditional = _plan(sc.grid, start, goal, sc.speed, "astar-distance")
         rows.append({"start": list(start), "goal": list(goal), "improved_s": improved.travel_time_s,
                      "improved_km": improved.distance_m / 1000, "traditional_s": traditional.travel_time_s,
                      "traditional_km": traditional.distance_m / 1000, "traditional_feasible": traditional.feasible,
@@ -108,9 +120,9 @@ def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
 
 def waypoints(scenarios: list[Scenario]):
     sc = _named(scenarios, WAYPOINT_MAP)
-    s, grid = sc.settings, sc.grid
-    path = plan_path(grid, s.start.cell, s.goal.cell, s.speed_mps, "neural")
-    mission = plan_mission(grid, path, GlideSettings(speed_mps=s.speed_mps, max_depth_m=1000.0))
+    grid = sc.grid
+    path = _plan(grid, sc.start, sc.goal, sc.speed, "neural")
+    mission = plan_mission(grid, path, GlideSettings(speed_mps=sc.speed, max_depth_m=1000.0))
     dives = mission.waypoints.dive_depth_m[:-1]
     result = {"map": WAYPOINT_MAP, "inflection_points": len(inflection_indices(path.cells)),
               "waypoints": len(mission.waypoints), "max_dive_depth_m": float(dives.max()),

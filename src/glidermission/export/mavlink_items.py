@@ -8,10 +8,13 @@ next surfacing waypoint (altitude 0). Depth is negated only here (ArduSub: depth
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from ..errors import OptionError
-from ..travel import Mission
+import numpy as np
+
+from ..errors import OptionError, PlanningError
+from ..travel.legs import Legs
+from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
 
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_DO_CHANGE_SPEED = 178
@@ -66,3 +69,70 @@ def mission_items(mission: Mission) -> list[MissionItem]:
         items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, nan),
                                  float(w.lat[k + 1]), float(w.lon[k + 1]), 0.0))
     return items
+
+
+def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str) -> tuple[Mission, list[int]]:
+    """The glider encoding read back into a Mission, and the item index of each surfacing (home first).
+
+    A vehicle knows only what the items say: the surfacings, each cycle's dive depth and heading, and
+    the speed (DO_CHANGE_SPEED wins over the vehicle's own); ETAs are the still-water estimate along the
+    straight route and there are no legs (no cell path). A surfacing with no dive before it, or a dive
+    with no surfacing after it, cannot be flown and is refused by item number.
+    """
+    from ..ocean.geo import Projection
+
+    speed = glide.speed_mps
+    lats, lons, seqs, dives, headings, apex_lat, apex_lon = [items[0].lat], [items[0].lon], [0], [], [], [], []
+    apex: MissionItem | None = None
+    for item in items[1:]:
+        if item.command == MAV_CMD_DO_CHANGE_SPEED:
+            speed = float(item.params[1])
+        elif item.command != MAV_CMD_NAV_WAYPOINT:
+            continue
+        elif item.alt < 0:
+            if apex is not None:
+                raise PlanningError(f"item {item.seq}: a second dive before surfacing (item {apex.seq} dives "
+                                    "already)")
+            apex = item
+        else:
+            if apex is None:
+                raise PlanningError(f"item {item.seq}: a surfacing with no dive before it; a glide cycle is a "
+                                    "dive item (altitude below 0) then a surfacing (altitude 0)")
+            dives.append(-float(apex.alt))
+            headings.append(float(apex.params[3]))
+            apex_lat.append(apex.lat)
+            apex_lon.append(apex.lon)
+            lats.append(item.lat)
+            lons.append(item.lon)
+            seqs.append(item.seq)
+            apex = None
+    if apex is not None:
+        raise PlanningError(f"item {apex.seq}: a dive with no surfacing after it")
+    if not dives:
+        raise PlanningError("the mission has no glide cycle (a dive item followed by a surfacing)")
+    if not (speed > 0 and math.isfinite(speed)):
+        raise PlanningError(f"the mission's speed {speed:g} m/s is not a positive number")
+    projection = Projection(crs)
+    x, y = (np.asarray(c, dtype=float) for c in projection.forward(np.array(lons), np.array(lats)))
+    ax, ay = (np.asarray(c, dtype=float) for c in projection.forward(np.array(apex_lon), np.array(apex_lat)))
+    course = np.degrees(np.arctan2(np.diff(x), np.diff(y))) % 360.0
+    heading = np.array(headings)
+    heading = np.where(np.isfinite(heading), heading, course)
+    length = np.hypot(np.diff(x), np.diff(y))
+    eta = np.concatenate([[0.0], np.cumsum(length / speed)])
+    n = len(x)
+    waypoints = Waypoints(x_m=x, y_m=y, lat=np.array(lats), lon=np.array(lons),
+                          dive_depth_m=np.append(np.array(dives), 0.0), heading_deg=np.append(heading, heading[-1]),
+                          course_deg=np.append(course, course[-1]), eta_s=eta, leg=np.zeros(n, dtype=np.int64),
+                          kind=("start",) + ("surfacing",) * (n - 2) + ("goal",))
+    mid = (eta[:-1] + eta[1:]) / 2.0
+    apexes = Apexes(x_m=ax, y_m=ay, lat=np.array(apex_lat), lon=np.array(apex_lon), t_s=mid)
+    zig = np.stack([eta[:-1], mid], axis=1).ravel()
+    trajectory = Trajectory(t_s=np.append(zig, eta[-1]), x_m=np.append(np.stack([x[:-1], ax], 1).ravel(), x[-1]),
+                            y_m=np.append(np.stack([y[:-1], ay], 1).ravel(), y[-1]),
+                            z_m=np.append(np.stack([np.zeros(n - 1), dives], 1).ravel(), 0.0), lat=None, lon=None)
+    mission = Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory,
+                      legs=Legs(bounds=np.zeros((0, 2), dtype=np.int64), shallowest_m=np.zeros(0)),
+                      leg_limit_m=np.zeros(0), glide=replace(glide, speed_mps=speed), travel_time_s=float(eta[-1]),
+                      crs=crs)
+    return mission, seqs

@@ -103,7 +103,7 @@ def read_plan(path: Path) -> list[MissionItem]:
         raise InputFileError(f"{path}: not a readable QGroundControl plan ({exc})") from None
     from jsonschema import Draft202012Validator
 
-    from ..settings import schema_text
+    from ..resources import schema_text
 
     errors = list(Draft202012Validator(json.loads(schema_text("qgc-plan.schema.json"))).iter_errors(doc))
     if errors:

@@ -1,7 +1,15 @@
-"""plan.json: the plan as data, described by schemas/plan.schema.json."""
+"""plan.json, the codec of the travel stage's result: one writer and one reader, side by side.
+
+A plan folder is a mission package: plan.json holds the path, the mission (waypoints, deepest points,
+legs, sawtooth and the vehicle's glide settings), the planner and the route, and names the grid the plan
+was made on (a grid-map file beside it) by a relative path. Input paths are kept as provenance only.
+Numbers are written with Python's shortest round-trip repr, so reading gives back exactly what was written.
+"""
 
 from __future__ import annotations
 
+import json
+from dataclasses import asdict, dataclass, fields
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -9,41 +17,73 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..pipeline import PlanResult
-from ..travel import Mission
-from .timing import iso
+from ..errors import InputFileError
+from ..ocean.gridfile import read_grid
+from ..ocean.gridmap import GridMap
+from ..ocean.spec import EnvironmentSpec
+from ..plan.cellpath import CellPath
+from ..plan.spec import PlannerSpec
+from ..resources import schema_text
+from ..travel.legs import Legs
+from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
+from .timing import iso, mission_start
+
+GRID_FILE = "grid.nc"
+PLAN_FILE = "plan.json"
 
 
-def _floats(values: np.ndarray | None, digits: int | None = None) -> list[float] | None:
-    if values is None:
-        return None
-    array = np.asarray(values, dtype=float)
-    return (np.round(array, digits) if digits is not None else array).tolist()
+@dataclass(frozen=True)
+class PlanPackage:
+    """A plan as a whole: the grid it was made on, the path, the mission and how it was asked for."""
+
+    grid: GridMap
+    path: CellPath
+    mission: Mission | None  # None when the path cannot be travelled (traditional A* against the current)
+    start_cell: tuple[int, int]
+    goal_cell: tuple[int, int]
+    start_time: datetime
+    vehicle: GlideSettings
+    planner: PlannerSpec
+    environment: EnvironmentSpec  # provenance: what was read to make the grid
+    mission_file: Path | None = None
+    grid_file: str = GRID_FILE
 
 
-def _absolute(path) -> str | None:
-    return None if path is None else str(Path(path).resolve())
+def _list(values: np.ndarray | None) -> list | None:
+    return None if values is None else np.asarray(values).tolist()
 
 
-def waypoint_records(mission: Mission, start) -> list[dict[str, Any]]:
+def _array(values: list | None, dtype=float) -> np.ndarray | None:
+    return None if values is None else np.asarray(values, dtype=dtype)
+
+
+def _provenance(env: EnvironmentSpec, mission_file: Path | None) -> dict[str, Any]:
+    record = {f.name: getattr(env, f.name) for f in fields(env)}
+    for key in ("grid", "currents", "bathymetry"):
+        if record[key] is not None:
+            record[key] = str(Path(record[key]).resolve())
+    if record["bbox"] is not None:
+        record["bbox"] = list(record["bbox"])
+    record["mission"] = None if mission_file is None else str(Path(mission_file).resolve())
+    return record
+
+
+def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
     w = mission.waypoints
-    records = []
-    for i in range(len(w)):
-        records.append({
-            "index": i,
-            "kind": w.kind[i],
-            "lat": None if w.lat is None else float(w.lat[i]),
-            "lon": None if w.lon is None else float(w.lon[i]),
-            "x_m": float(w.x_m[i]),
-            "y_m": float(w.y_m[i]),
-            "dive_depth_m": float(w.dive_depth_m[i]),
-            "heading_deg": float(w.heading_deg[i]),
-            "course_deg": float(w.course_deg[i]),
-            "eta_s": float(w.eta_s[i]),
-            "eta_utc": iso(start, w.eta_s[i]),
-            "leg": int(w.leg[i]),
-        })
-    return records
+    return [{
+        "index": i,
+        "kind": w.kind[i],
+        "lat": None if w.lat is None else float(w.lat[i]),
+        "lon": None if w.lon is None else float(w.lon[i]),
+        "x_m": float(w.x_m[i]),
+        "y_m": float(w.y_m[i]),
+        "dive_depth_m": float(w.dive_depth_m[i]),
+        "heading_deg": float(w.heading_deg[i]),
+        "course_deg": float(w.course_deg[i]),
+        "eta_s": float(w.eta_s[i]),
+        "eta_utc": iso(start, w.eta_s[i]),
+        "leg": int(w.leg[i]),
+    } for i in range(len(w))]
 
 
 def mission_summary(mission: Mission) -> dict[str, Any]:
@@ -56,17 +96,14 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
         "max_dive_depth_m": float(dives.max()) if dives.size else 0.0,
         "min_dive_depth_m": float(dives.min()) if dives.size else 0.0,
         "travel_time_s": mission.travel_time_s,
-        "max_depth_m": mission.glide.max_depth_m,
-        "bottom_clearance_m": mission.glide.bottom_clearance_m,
-        "glide_ratio": mission.glide.glide_ratio,
     }
 
 
-def plan_document(result: PlanResult, start: datetime) -> dict[str, Any]:
-    s = result.settings
-    path = result.path
-    grid = result.grid
-    planner: dict[str, Any] = {"runtime_s": path.runtime_s, "expanded": int(path.expanded)}
+def plan_document(package: PlanPackage) -> dict[str, Any]:
+    """plan.json as data (schemas/plan.schema.json)."""
+    path, grid, start = package.path, package.grid, package.start_time
+    planner: dict[str, Any] = {"runtime_s": path.runtime_s, "expanded": int(path.expanded),
+                               "spec": asdict(package.planner)}
     if path.iterations is not None:
         planner["iterations"] = int(path.iterations)
     cells = [(int(x), int(y)) for x, y in path.cells]
@@ -82,34 +119,111 @@ def plan_document(result: PlanResult, start: datetime) -> dict[str, Any]:
         "path_xy_m": [list(grid.cell_xy(c)) for c in cells],
         "path_latlon": None if grid.lat is None else [list(grid.cell_latlon(c)) for c in cells],
         "planner": planner,
-        "grid": {"rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m, "crs": grid.crs,
-                 "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time},
-        "inputs": {
-            "grid": _absolute(s.grid),
-            "currents": _absolute(s.currents),
-            "bathymetry": _absolute(s.bathymetry),
-            "bbox": None if s.bbox is None else list(s.bbox),
-            "cell_size_m": s.cell_size_m,
-            "time": s.time,
-            "time_interp": s.time_interp,
-            "current_depth": s.current_depth,
-            "crs": s.crs,
-            "mission": None if s.source is None else str(s.source),
-            "start_cell": list(result.start),
-            "goal_cell": list(result.goal),
-            "speed_mps": s.speed_mps,
-            "current_ratio": s.current_ratio,
-            "neural": {"beta": s.neural_beta, "gamma": s.neural_gamma, "v": s.neural_v, "r": s.neural_r},
-        },
+        "grid": {"file": package.grid_file, "rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m,
+                 "crs": grid.crs, "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time},
+        "route": {"start_cell": list(package.start_cell), "goal_cell": list(package.goal_cell)},
+        "vehicle": asdict(package.vehicle),
+        "inputs": _provenance(package.environment, package.mission_file),
         "summary": None,
         "waypoints": None,
+        "apexes": None,
+        "legs": None,
         "trajectory": None,
     }
-    mission = result.mission
+    mission = package.mission
     if mission is not None:
-        t = mission.trajectory
+        a, t = mission.apexes, mission.trajectory
         doc["summary"] = mission_summary(mission)
         doc["waypoints"] = waypoint_records(mission, start)
-        doc["trajectory"] = {"t_s": _floats(t.t_s, 3), "x_m": _floats(t.x_m, 3), "y_m": _floats(t.y_m, 3),
-                             "z_m": _floats(t.z_m, 4), "lat": _floats(t.lat, 8), "lon": _floats(t.lon, 8)}
+        doc["apexes"] = {"t_s": _list(a.t_s), "x_m": _list(a.x_m), "y_m": _list(a.y_m), "lat": _list(a.lat),
+                         "lon": _list(a.lon)}
+        doc["legs"] = {"bounds": _list(mission.legs.bounds), "shallowest_m": _list(mission.legs.shallowest_m),
+                       "dive_limit_m": _list(mission.leg_limit_m)}
+        doc["trajectory"] = {"t_s": _list(t.t_s), "x_m": _list(t.x_m), "y_m": _list(t.y_m), "z_m": _list(t.z_m),
+                             "lat": _list(t.lat), "lon": _list(t.lon)}
     return doc
+
+
+def _validate(doc: Any, where: Path) -> None:
+    from jsonschema import Draft202012Validator
+
+    errors = sorted(Draft202012Validator(json.loads(schema_text("plan.schema.json"))).iter_errors(doc),
+                    key=lambda e: list(e.absolute_path))
+    if errors:
+        at = "/".join(str(p) for p in errors[0].absolute_path) or "(top level)"
+        raise InputFileError(f"{where}: {at}: {errors[0].message}; this is not a plan.json of this version of "
+                             "glidermission: re-run 'glidermission plan'")
+
+
+def _mission(doc: dict[str, Any], vehicle: GlideSettings, crs: str | None) -> Mission | None:
+    records = doc["waypoints"]
+    if records is None:
+        return None
+
+    def column(key: str, dtype=float) -> np.ndarray | None:
+        values = [r[key] for r in records]
+        return None if values[0] is None else np.asarray(values, dtype=dtype)
+
+    waypoints = Waypoints(x_m=column("x_m"), y_m=column("y_m"), lat=column("lat"), lon=column("lon"),
+                          dive_depth_m=column("dive_depth_m"), heading_deg=column("heading_deg"),
+                          course_deg=column("course_deg"), eta_s=column("eta_s"), leg=column("leg", np.int64),
+                          kind=tuple(r["kind"] for r in records))
+    a, t, legs = doc["apexes"], doc["trajectory"], doc["legs"]
+    apexes = Apexes(x_m=_array(a["x_m"]), y_m=_array(a["y_m"]), lat=_array(a["lat"]), lon=_array(a["lon"]),
+                    t_s=_array(a["t_s"]))
+    trajectory = Trajectory(t_s=_array(t["t_s"]), x_m=_array(t["x_m"]), y_m=_array(t["y_m"]), z_m=_array(t["z_m"]),
+                            lat=_array(t["lat"]), lon=_array(t["lon"]))
+    bounds = np.asarray(legs["bounds"], dtype=np.int64).reshape(-1, 2)
+    return Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory,
+                   legs=Legs(bounds=bounds, shallowest_m=_array(legs["shallowest_m"])),
+                   leg_limit_m=_array(legs["dive_limit_m"]), glide=vehicle,
+                   travel_time_s=float(doc["summary"]["travel_time_s"]), crs=crs)
+
+
+def _path(value: str | None) -> Path | None:
+    return None if value is None else Path(value)
+
+
+def plan_json_path(where: Path) -> Path:
+    where = Path(where)
+    return where / PLAN_FILE if where.is_dir() else where
+
+
+def read_plan_package(where: Path) -> PlanPackage:
+    """A plan folder (or its plan.json) and the grid it names, as written by plan_document."""
+    path = plan_json_path(where)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: no plan.json here; run 'glidermission plan --out DIR' first") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputFileError(f"{path}: not a readable plan.json ({exc})") from None
+    _validate(doc, path)
+    grid_path = path.parent / doc["grid"]["file"]
+    if not grid_path.is_file():
+        raise InputFileError(f"{path}: the plan's grid {doc['grid']['file']} is missing beside it; copy the whole "
+                             "plan folder, or re-run 'glidermission plan'")
+    grid = read_grid(grid_path)
+    if grid.shape != (doc["grid"]["rows"], doc["grid"]["cols"]):
+        raise InputFileError(f"{grid_path}: a {grid.cols}x{grid.rows} grid, but {path.name} was planned on "
+                             f"{doc['grid']['cols']}x{doc['grid']['rows']}; re-run 'glidermission plan'")
+    vehicle = GlideSettings(**doc["vehicle"])
+    i = doc["inputs"]
+    env = EnvironmentSpec(grid=_path(i.get("grid")), currents=_path(i.get("currents")),
+                          bathymetry=_path(i.get("bathymetry")),
+                          bbox=None if i.get("bbox") is None else tuple(i["bbox"]),
+                          cell_size_m=float(i.get("cell_size_m", grid.cell_size_m)), time=i.get("time"),
+                          time_interp=i.get("time_interp", "nearest"), current_depth=i.get("current_depth"),
+                          current_ratio=i.get("current_ratio"), crs=i.get("crs"))
+    p = doc["planner"]
+    cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
+    cell_path = CellPath(algorithm=doc["algorithm"], cells=cells, travel_time_s=doc["travel_time_s"],
+                         distance_m=float(doc["distance_m"]), runtime_s=float(p["runtime_s"]),
+                         expanded=int(p["expanded"]), iterations=p.get("iterations"),
+                         infeasible_step=doc["infeasible_step"])
+    return PlanPackage(grid=grid, path=cell_path, mission=_mission(doc, vehicle, grid.crs),
+                       start_cell=tuple(doc["route"]["start_cell"]), goal_cell=tuple(doc["route"]["goal_cell"]),
+                       start_time=mission_start(doc["start_time"], None), vehicle=vehicle,
+                       planner=PlannerSpec(**p["spec"]), environment=env,
+                       mission_file=_path(i.get("mission")),
+                       grid_file=doc["grid"]["file"])

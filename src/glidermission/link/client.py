@@ -9,17 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from ..export.mavlink_items import MissionItem
+from ..record.foxglove import INFO, WARNING, location_fix, log_entry
+from ..record.mcap_log import McapLog
 from .items import item_from_message, send_item
 from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
+from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result
 
-FIRST_TIMEOUT = 1.5
-ITEM_TIMEOUT = 0.25
-RETRIES = 5
 DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
-RESULTS = {0: "ACCEPTED", 1: "ERROR", 2: "UNSUPPORTED_FRAME", 3: "UNSUPPORTED", 4: "NO_SPACE", 5: "INVALID",
-           6: "INVALID_PARAM1", 7: "INVALID_PARAM2", 8: "INVALID_PARAM3", 9: "INVALID_PARAM4",
-           10: "INVALID_PARAM5_X", 11: "INVALID_PARAM6_Y", 12: "INVALID_PARAM7", 13: "INVALID_SEQUENCE",
-           14: "DENIED", 15: "OPERATION_CANCELLED"}
 
 
 class GroundStation:
@@ -98,8 +94,9 @@ class GroundStation:
                     return
                 if msg.type == mu.mavlink.MAV_MISSION_ACCEPTED:
                     continue  # a late acknowledgement of an earlier upload
-                raise LinkError(f"the vehicle refused the mission: {RESULTS.get(msg.type, msg.type)}"
-                                + (" (another upload is under way)" if msg.type == 14 else ""))
+                busy = msg.type == mu.mavlink.MAV_MISSION_DENIED
+                raise LinkError(f"the vehicle refused the mission: {mission_result(msg.type)}"
+                                + (" (another upload is under way)" if busy else ""))
             seq = int(msg.seq)
             if getattr(msg, "mission_type", 0) != 0 or not 0 <= seq < count:
                 continue
@@ -152,15 +149,25 @@ class GroundStation:
         return [items[seq] for seq in range(count)]
 
     def start(self) -> None:
+        """MAV_CMD_MISSION_START; a refusal names the vehicle's reason when it sends one."""
         mu = mavutil()
         for _ in range(RETRIES + 1):
             self.conn.mav.command_long_send(*self.target, mu.mavlink.MAV_CMD_MISSION_START, 0, 0, 0, 0, 0, 0, 0, 0)
             msg = self.recv(["COMMAND_ACK"], FIRST_TIMEOUT)
-            if msg is not None and msg.command == mu.mavlink.MAV_CMD_MISSION_START:
-                if msg.result != mu.mavlink.MAV_RESULT_ACCEPTED:
-                    raise LinkError(f"the vehicle refused to start the mission (result {msg.result})")
+            if msg is None or msg.command != mu.mavlink.MAV_CMD_MISSION_START:
+                continue
+            if msg.result == mu.mavlink.MAV_RESULT_ACCEPTED:
                 return
+            why = self.recv(["STATUSTEXT"], FIRST_TIMEOUT)
+            text = "" if why is None else status_text(why)
+            raise LinkError(f"the vehicle refused to start the mission: {command_result(msg.result)}"
+                            + (f" ({text})" if text else ""))
         raise self._silence("MAV_CMD_MISSION_START")
+
+
+def status_text(msg: Any) -> str:
+    text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
+    return text.rstrip("\x00")
 
 
 def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
@@ -178,8 +185,6 @@ def monitor(gs: GroundStation, surfacings: int, record_path: Path, on_progress: 
             idle_timeout: float = 60.0) -> str:
     """Follow a flying vehicle until it reports the mission complete (or stopped), recording its telemetry to an
     MCAP file; return the vehicle's last word."""
-    from ..record.mcap_log import McapLog
-
     record = McapLog(record_path)
     record.topic("/vehicle/position", "foxglove.LocationFix")
     record.topic("/vehicle/status", "foxglove.Log")
@@ -191,8 +196,6 @@ def monitor(gs: GroundStation, surfacings: int, record_path: Path, on_progress: 
 
 def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callable[[int, str], None],
             idle_timeout: float) -> str:
-    from ..record.mcap_log import stamp
-
     done = 0
     last_heard = time.monotonic()
     while True:
@@ -205,15 +208,11 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
         ns = time.time_ns()
         kind = msg.get_type()
         if kind == "GLOBAL_POSITION_INT":
-            record.write("/vehicle/position", ns, {
-                "timestamp": stamp(ns), "frame_id": "wgs84", "latitude": msg.lat / 1e7, "longitude": msg.lon / 1e7,
-                "altitude": msg.relative_alt / 1000.0, "position_covariance": [0.0] * 9,
-                "position_covariance_type": 0})
+            record.write("/vehicle/position", ns, location_fix(ns, msg.lat / 1e7, msg.lon / 1e7,
+                                                               msg.relative_alt / 1000.0))
         elif kind == "STATUSTEXT":
-            text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
-            text = text.rstrip("\x00")
-            record.write("/vehicle/status", ns, {"timestamp": stamp(ns), "level": 2 if msg.severity >= 6 else 3,
-                                                 "message": text, "name": "vehicle", "file": "", "line": 0})
+            text = status_text(msg)
+            record.write("/vehicle/status", ns, log_entry(ns, text, INFO if msg.severity >= 6 else WARNING, "vehicle"))
             on_progress(done, text)
             if text.startswith("mission complete") or msg.severity <= 3:
                 return text

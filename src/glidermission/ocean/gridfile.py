@@ -103,10 +103,23 @@ def to_dataset(grid: GridMap):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+def save_grid(grid: GridMap, path: str | Path) -> None:
+    """Write the grid-map file to `path` as it is (callers make it atomic)."""
+    ds = to_dataset(grid)
+    encoding = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.data_vars}
+    ds.to_netcdf(path, engine="netcdf4", format="NETCDF4", encoding=encoding)
+
+
 def write_grid(grid: GridMap, path: str | Path) -> None:
     """Write the grid-map file atomically."""
-    ds = to_dataset(grid)
-    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
     path = Path(path)
-    write_all(path.parent, [(path.name, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4",
-                                                                  encoding=encoding))])
+    write_all(path.parent, [(path.name, lambda tmp: save_grid(grid, tmp))])
+
+
+def is_grid_file(path: str | Path) -> bool:
+    """A grid-map file (u, v and depth over metric x, y) rather than a product on latitude and longitude."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    with _open(path) as ds:
+        return all(name in ds.data_vars for name in REQUIRED) and "x" in ds.variables and "y" in ds.variables

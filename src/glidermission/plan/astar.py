@@ -1,4 +1,7 @@
-"""A* on the 8-connected grid: the improved (time-cost) variant and the traditional (distance) one."""
+"""A* on the 8-connected grid with the paper's velocity model: the improved (time-cost) planner.
+
+The same search with distance as the cost is the traditional A* (astar_distance.py).
+"""
 
 from __future__ import annotations
 
@@ -7,44 +10,10 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ocean.gridmap import GridMap
+from .heap import heap_pop, heap_push
+from .spec import PlannerSpec, Search
 from .velocity import MOVE_DX, MOVE_DY, MOVE_LEN, move_allowed, move_time
-
-
-@njit(cache=True)
-def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
-    i = size
-    keys[i] = key
-    items[i] = item
-    while i > 0:
-        parent = (i - 1) >> 1
-        if keys[parent] <= keys[i]:
-            break
-        keys[parent], keys[i] = keys[i], keys[parent]
-        items[parent], items[i] = items[i], items[parent]
-        i = parent
-    return size + 1
-
-
-@njit(cache=True)
-def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> int:
-    """Remove the root (read it before calling); return the new size."""
-    size -= 1
-    keys[0] = keys[size]
-    items[0] = items[size]
-    i = 0
-    while True:
-        left = 2 * i + 1
-        if left >= size:
-            break
-        child = left
-        if left + 1 < size and keys[left + 1] < keys[left]:
-            child = left + 1
-        if keys[i] <= keys[child]:
-            break
-        keys[child], keys[i] = keys[i], keys[child]
-        items[child], items[i] = items[i], items[child]
-        i = child
-    return size
 
 
 @njit(cache=True)
@@ -66,11 +35,11 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
     gx = goal % nx
     gy = goal // nx
     g[start] = 0.0
-    size = _heap_push(keys, items, 0, 0.0, start)
+    size = heap_push(keys, items, 0, 0.0, start)
     expanded = 0
     while size > 0:
         node = items[0]
-        size = _heap_pop(keys, items, size)
+        size = heap_pop(keys, items, size)
         if closed[node]:
             continue
         closed[node] = True
@@ -101,7 +70,7 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
                     items = np.concatenate((items, np.empty(cap - size, dtype=np.int64)))
                 mx = m % nx
                 my = m // nx
-                size = _heap_push(keys, items, size, candidate + h_scale * math.hypot(mx - gx, my - gy), m)
+                size = heap_push(keys, items, size, candidate + h_scale * math.hypot(mx - gx, my - gy), m)
     return parent, expanded
 
 
@@ -120,3 +89,29 @@ def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
         if i > 0:
             node = parent[node]
     return out
+
+
+def warm_up() -> None:
+    """Load the compiled kernels once so that planner timings exclude loading them."""
+    z = np.zeros((2, 2))
+    astar_kernel(z, z, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, 1.0)
+    walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
+
+
+def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool) -> Search:
+    """A* by time (heuristic: distance at the best speed any move can have) or by distance."""
+    water = grid.water
+    nx = grid.cols
+    s = start[1] * nx + start[0]
+    g = goal[1] * nx + goal[0]
+    h_scale = grid.cell_size_m / (grid.max_current() + speed) if by_time else grid.cell_size_m
+    parent, expanded = astar_kernel(np.nan_to_num(grid.u), np.nan_to_num(grid.v), water, s, g, speed,
+                                    grid.cell_size_m, by_time, h_scale)
+    if s != g and parent[g] < 0:
+        return Search(None, int(expanded))
+    chain = walk_parents(parent, s, g)
+    return Search(np.stack([chain % nx, chain // nx], axis=1), int(expanded))
+
+
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
+    return run_astar(grid, start, goal, speed, by_time=True)

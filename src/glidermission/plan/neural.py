@@ -2,7 +2,8 @@
 
 The paper's neuron i has activity x_i = g(max_j w_ij·x_j + I_i) with w_ij = exp(−γ·t_ij), t_ij the
 travel time of the move i → j, I = +v at the goal and −v at obstacles, and g(a) = 1 for a ≥ 1,
-β·a for 0 < a < 1, 0 otherwise. For v ≥ 1 the goal is pinned at 1 and obstacles at 0.
+β·a for 0 < a < 1, 0 otherwise. For any v ≥ 1 the goal is pinned at 1 and obstacles at 0, so v changes
+nothing and is not an option; the neighbourhood radius r is the move set of the edge model.
 
 Write x_i = exp(−γ·τ_i). Because exp is monotone, max_j exp(−γ t_ij)·exp(−γ τ_j) is
 exp(−γ · min_j (t_ij + τ_j)), and β·a becomes a shift of −ln(β)/γ. So the update is exactly
@@ -21,10 +22,42 @@ changes no neuron.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 from numba import njit
 
+from ..errors import OptionError
+from ..ocean.gridmap import GridMap
+from .spec import PlannerSpec, Search
 from .velocity import MOVE_DX, MOVE_DY, move_allowed, move_time
+
+
+@dataclass(frozen=True)
+class NeuralParams:
+    """The paper's γ (weights exp(−γ·t)) and β (slope of g); its defaults γ = 0.0005, β = 1."""
+
+    beta: float = 1.0
+    gamma: float = 0.0005
+    max_sweeps: int = 100_000
+
+    @staticmethod
+    def of(spec: PlannerSpec) -> NeuralParams:
+        params = NeuralParams(beta=spec.neural_beta, gamma=spec.neural_gamma)
+        params.check()
+        return params
+
+    def check(self) -> None:
+        if not (0.0 < self.beta <= 1.0):
+            raise OptionError(f"--neural-beta must be in (0, 1] so that activity stays in [0, 1]; got {self.beta}")
+        if not (self.gamma > 0.0 and math.isfinite(self.gamma)):
+            raise OptionError(f"--neural-gamma must be a positive number; got {self.gamma}")
+
+    @property
+    def kappa(self) -> float:
+        """Per-hop shift of the log-activity (seconds) that β < 1 adds."""
+        return -math.log(self.beta) / self.gamma
 
 
 @njit(cache=True)
@@ -117,3 +150,19 @@ def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, g
         x += MOVE_DX[k]
         y += MOVE_DY[k]
     return out[:n].copy()
+
+
+def warm_up() -> None:
+    """Load the compiled kernels once so that planner timings exclude loading them."""
+    z = np.zeros((2, 2))
+    _, stim, _, _ = neural_kernel(edge_times(z, z, np.ones((2, 2), dtype=np.bool_), 1.0, 1.0), 1, 1, 0.0, 10)
+    follow_stimulus(stim, 0, 0, 1, 1)
+
+
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
+    params = NeuralParams.of(spec)
+    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, speed, grid.cell_size_m)
+    tau, stim, sweeps, updates = neural_kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps)
+    if not np.isfinite(tau[start[1], start[0]]):
+        return Search(None, int(updates), int(sweeps))
+    return Search(follow_stimulus(stim, start[0], start[1], goal[0], goal[1]), int(updates), int(sweeps))

@@ -79,3 +79,30 @@ def subsample(shape: tuple[int, int], target: int) -> tuple[np.ndarray, np.ndarr
     ny, nx = shape
     step = max(1, math.ceil(max(ny, nx) / target))
     return np.arange(step // 2, ny, step), np.arange(step // 2, nx, step)
+
+
+INFO, WARNING, ERROR = 2, 3, 4  # foxglove.Log levels
+
+
+def location_fix(ns: int, lat: float, lon: float, altitude: float = 0.0,
+                 heading_deg: float | None = None) -> dict[str, Any]:
+    """foxglove.LocationFix in WGS 84 (altitude negative below the surface; heading from north)."""
+    fix: dict[str, Any] = {"timestamp": stamp(ns), "frame_id": "wgs84", "latitude": float(lat),
+                           "longitude": float(lon), "altitude": float(altitude), "position_covariance": [0.0] * 9,
+                           "position_covariance_type": 0}
+    if heading_deg is not None:
+        fix["heading"] = math.radians(float(heading_deg))
+    return fix
+
+
+def log_entry(ns: int, message: str, level: int = INFO, name: str = "glidermission") -> dict[str, Any]:
+    """foxglove.Log."""
+    return {"timestamp": stamp(ns), "level": level, "name": name, "file": "", "line": 0, "message": message}
+
+
+def command_message(ns: int, waypoint: int, target: int, heading_deg: float, dive_depth_m: float, eta_s: float,
+                    lat: float | None, lon: float | None) -> dict[str, Any]:
+    """glidermission.Command: what the vehicle is told at a surfacing."""
+    return {"timestamp": stamp(ns), "waypoint": int(waypoint), "target": int(target),
+            "heading_deg": float(heading_deg), "dive_depth_m": float(dive_depth_m), "eta_s": float(eta_s),
+            "latitude": 0.0 if lat is None else float(lat), "longitude": 0.0 if lon is None else float(lon)}

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..settings import schema_text
+from ..resources import schema_text
 
 CHUNK_SIZE = 64 * 1024
 

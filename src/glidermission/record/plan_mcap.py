@@ -9,19 +9,31 @@ from pathlib import Path
 
 import numpy as np
 
-from ..pipeline import PlanResult
-from .foxglove import arrows, color, entity, enu_transform, grid_message, line_strip, spheres, subsample
+from ..export.plan_json import mission_summary
+from ..ocean.gridmap import GridMap
+from ..plan.cellpath import CellPath
+from ..travel.mission import Mission
+from .foxglove import (
+    arrows,
+    color,
+    command_message,
+    entity,
+    enu_transform,
+    grid_message,
+    line_strip,
+    location_fix,
+    log_entry,
+    spheres,
+    subsample,
+)
 from .mcap_log import McapLog, ns_at, stamp
 
 ARROWS_ACROSS = 40
 
 
-def write_plan_mcap(result: PlanResult, start: datetime, geojson: dict, path: Path) -> None:
+def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start: datetime, geojson: dict,
+                    path: Path) -> None:
     """Write the plan log; every message uses one of the schemas in schemas/mcap/."""
-    from ..export.plan_json import mission_summary
-
-    mission = result.mission
-    grid = result.grid
     t0 = ns_at(start, 0.0)
     log = McapLog(path)
     for topic, schema in (("/plan/summary", "glidermission.Summary"), ("/plan/route", "foxglove.GeoJSON"),
@@ -32,15 +44,14 @@ def write_plan_mcap(result: PlanResult, start: datetime, geojson: dict, path: Pa
         log.topic(topic, schema)
     summary = mission_summary(mission)
     log.write("/plan/summary", t0, {
-        "timestamp": stamp(t0), "algorithm": result.path.algorithm, "travel_time_s": mission.travel_time_s,
-        "distance_m": result.path.distance_m, "waypoints": summary["waypoints"], "legs": summary["legs"],
+        "timestamp": stamp(t0), "algorithm": cell_path.algorithm, "travel_time_s": mission.travel_time_s,
+        "distance_m": cell_path.distance_m, "waypoints": summary["waypoints"], "legs": summary["legs"],
         "max_dive_depth_m": summary["max_dive_depth_m"], "min_dive_depth_m": summary["min_dive_depth_m"],
         "speed_mps": mission.glide.speed_mps, "start_time": start.isoformat().replace("+00:00", "Z")})
     log.write("/plan/route", t0, {"geojson": json.dumps(geojson)})
-    log.write("/log", t0, {"timestamp": stamp(t0), "level": 2, "name": "glidermission", "file": "", "line": 0,
-                           "message": f"{result.path.algorithm}: {summary['waypoints']} waypoints, travel time "
-                                      f"{mission.travel_time_s:.0f} s, dives {summary['min_dive_depth_m']:.1f}-"
-                                      f"{summary['max_dive_depth_m']:.1f} m"})
+    log.write("/log", t0, log_entry(t0, f"{cell_path.algorithm}: {summary['waypoints']} waypoints, travel time "
+                                        f"{mission.travel_time_s:.0f} s, dives {summary['min_dive_depth_m']:.1f}-"
+                                        f"{summary['max_dive_depth_m']:.1f} m"))
     # the local ENU frame: metres east/north of the start, up positive
     w = mission.waypoints
     ox, oy = float(w.x_m[0]), float(w.y_m[0])
@@ -65,15 +76,10 @@ def write_plan_mcap(result: PlanResult, start: datetime, geojson: dict, path: Pa
                                                           {"depth": grid.depth}))
     for i in range(len(w)):
         ns = ns_at(start, w.eta_s[i])
-        log.write("/plan/waypoints", ns, {
-            "timestamp": stamp(ns), "frame_id": "wgs84", "latitude": float(w.lat[i]), "longitude": float(w.lon[i]),
-            "altitude": 0.0, "position_covariance": [0.0] * 9, "position_covariance_type": 0,
-            "heading": math.radians(float(w.heading_deg[i]))})
+        log.write("/plan/waypoints", ns, location_fix(ns, w.lat[i], w.lon[i], heading_deg=w.heading_deg[i]))
         if i < len(w) - 1:
-            log.write("/plan/commands", ns, {
-                "timestamp": stamp(ns), "waypoint": i, "target": i + 1, "heading_deg": float(w.heading_deg[i]),
-                "dive_depth_m": float(w.dive_depth_m[i]), "eta_s": float(w.eta_s[i]),
-                "latitude": float(w.lat[i]), "longitude": float(w.lon[i])})
+            log.write("/plan/commands", ns, command_message(ns, i, i + 1, w.heading_deg[i], w.dive_depth_m[i],
+                                                            w.eta_s[i], w.lat[i], w.lon[i]))
     log.finish()
 
 

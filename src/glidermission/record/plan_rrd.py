@@ -6,7 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..pipeline import PlanResult
+from ..ocean.gridmap import GridMap
+from ..plan.cellpath import CellPath
+from ..travel.mission import Mission
 from .colors import ramp
 from .foxglove import subsample
 
@@ -51,11 +53,9 @@ def bathymetry_mesh(grid, ox: float, oy: float):
                      vertex_colors=ramp(deepest - shade, 0.0, deepest))
 
 
-def write_plan_rrd(result: PlanResult, path: Path) -> None:
+def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: Path) -> None:
     import rerun as rr
 
-    grid = result.grid
-    mission = result.mission
     w = mission.waypoints
     t = mission.trajectory
     ox, oy = float(w.x_m[0]), float(w.y_m[0])
@@ -75,7 +75,7 @@ def write_plan_rrd(result: PlanResult, path: Path) -> None:
     rec.log("/map/currents", rr.Arrows2D(origins=to_px(cc.ravel(), rr_.ravel())[keep],
                                          vectors=np.stack([su, -sv], axis=-1)[keep] * k,
                                          colors=[200, 220, 255]), static=True)
-    cells = result.path.cells
+    cells = cell_path.cells
     rec.log("/map/route", rr.LineStrips2D([to_px(cells[:, 0], cells[:, 1])], colors=[255, 80, 80]), static=True)
     wx = (w.x_m - grid.x[0]) / grid.cell_size_m
     wy = (w.y_m - grid.y[0]) / grid.cell_size_m

@@ -2,56 +2,59 @@
 
 from __future__ import annotations
 
-import math
 from datetime import datetime
 from pathlib import Path
 
-from ..sim.planned import PlannedMission
 from ..sim.run import SimRun
-from .foxglove import color, entity, enu_transform, line_strip
-from .mcap_log import McapLog, ns_at, stamp
+from ..travel.mission import Mission
+from .foxglove import (
+    ERROR,
+    INFO,
+    WARNING,
+    color,
+    command_message,
+    entity,
+    enu_transform,
+    line_strip,
+    location_fix,
+    log_entry,
+)
+from .mcap_log import McapLog, ns_at
 
-LEVELS = {"grounded": 4, "beached": 4, "left_grid": 4, "timed_out": 3, "stopped": 3}
+LEVELS = {"grounded": ERROR, "beached": ERROR, "left_grid": ERROR, "timed_out": WARNING, "stopped": WARNING}
 
 
-def write_sim_mcap(plan: PlannedMission, run: SimRun, document: dict, start: datetime, path: Path) -> None:
+def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetime, path: Path) -> None:
     log = McapLog(path)
     for topic, schema in (("/sim/fixes", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
                           ("/sim/track", "foxglove.SceneUpdate"), ("/sim/commands", "glidermission.Command"),
                           ("/log", "foxglove.Log")):
         log.topic(topic, schema)
     t0 = ns_at(start, 0.0)
+    plan = mission.waypoints
     ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
     log.write("/tf", t0, enu_transform(t0))
-    p = plan.trajectory
+    p = mission.trajectory
     t = run.trace
     end = ns_at(start, run.duration_s)
     log.write("/sim/track", end, {"deletions": [], "entities": [
-        entity(end, "planned", lines=[line_strip(p["x_m"] - ox, p["y_m"] - oy, -p["z_m"], color(0.6, 0.6, 0.6, 0.7))]),
+        entity(end, "planned", lines=[line_strip(p.x_m - ox, p.y_m - oy, -p.z_m, color(0.6, 0.6, 0.6, 0.7))]),
         entity(end, "flown", lines=[line_strip(t.x_m - ox, t.y_m - oy, -t.z_m, color(1.0, 0.3, 0.2))]),
     ]})
     for s in document["surfacings"]:
         ns = ns_at(start, s["t_s"])
+        c = s["command"]
         if s["actual"]["lat"] is not None:
-            c = s["command"]
-            fix = {"timestamp": stamp(ns), "frame_id": "wgs84", "latitude": s["actual"]["lat"],
-                   "longitude": s["actual"]["lon"], "altitude": 0.0, "position_covariance": [0.0] * 9,
-                   "position_covariance_type": 0}
-            if c is not None:
-                fix["heading"] = math.radians(c["heading_deg"])
-            log.write("/sim/fixes", ns, fix)
-        if s["command"] is not None:
-            c = s["command"]
-            log.write("/sim/commands", ns, {
-                "timestamp": stamp(ns), "waypoint": s["index"], "target": c["target"], "heading_deg": c["heading_deg"],
-                "dive_depth_m": c["dive_depth_m"], "eta_s": s["t_s"],
-                "latitude": s["actual"]["lat"] if s["actual"]["lat"] is not None else 0.0,
-                "longitude": s["actual"]["lon"] if s["actual"]["lon"] is not None else 0.0})
+            log.write("/sim/fixes", ns, location_fix(ns, s["actual"]["lat"], s["actual"]["lon"],
+                                                     heading_deg=None if c is None else c["heading_deg"]))
+        if c is not None:
+            log.write("/sim/commands", ns, command_message(ns, s["index"], c["target"], c["heading_deg"],
+                                                           c["dive_depth_m"], s["t_s"], s["actual"]["lat"],
+                                                           s["actual"]["lon"]))
     for event in run.events:
         ns = ns_at(start, event["t_s"])
-        log.write("/log", ns, {"timestamp": stamp(ns), "level": LEVELS.get(event["kind"], 2), "name": "simulate",
-                               "file": "", "line": 0, "message": event["message"]})
-    log.write("/log", end, {"timestamp": stamp(end), "level": 2, "name": "simulate", "file": "", "line": 0,
-                            "message": f"{run.outcome}: final error {run.final_error_m:.0f} m after "
-                                       f"{run.duration_s:.0f} s (plan {plan.travel_time_s:.0f} s)"})
+        log.write("/log", ns, log_entry(ns, event["message"], LEVELS.get(event["kind"], INFO), "simulate"))
+    log.write("/log", end, log_entry(end, f"{run.outcome}: final error {run.final_error_m:.0f} m after "
+                                          f"{run.duration_s:.0f} s (plan {mission.travel_time_s:.0f} s)",
+                                     INFO, "simulate"))
     log.finish()

@@ -6,15 +6,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sim.planned import PlannedMission
 from ..sim.run import SimRun
+from ..travel.mission import Mission
 from .plan_rrd import VERTICAL_EXAGGERATION
 
 
-def write_sim_rrd(plan: PlannedMission, run: SimRun, path: Path) -> None:
+def write_sim_rrd(mission: Mission, run: SimRun, path: Path) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
 
+    plan = mission.waypoints
     ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
 
     def km(x, y, z=None):
@@ -28,14 +29,14 @@ def write_sim_rrd(plan: PlannedMission, run: SimRun, path: Path) -> None:
         rrb.Spatial2DView(origin="/map", name="Planned vs flown (km)"),
         rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3-D (km, depth ×20)"),
                      rrb.TimeSeriesView(origin="/series", name="Depth and surfacing error")))))
-    p = plan.trajectory
+    p = mission.trajectory
     t = run.trace
     rec.log("/map/planned", rr.LineStrips2D([km(plan.x_m, plan.y_m) * [1, -1]], colors=[160, 160, 160]), static=True)
     rec.log("/map/flown", rr.LineStrips2D([km(t.x_m, t.y_m) * [1, -1]], colors=[255, 80, 50]), static=True)
     fixes = np.array([[s.x_m, s.y_m] for s in run.surfacings])
     rec.log("/map/fixes", rr.Points2D(km(fixes[:, 0], fixes[:, 1]) * [1, -1], radii=0.5, colors=[255, 210, 0]),
             static=True)
-    rec.log("/world/planned", rr.LineStrips3D([km(p["x_m"], p["y_m"], p["z_m"])], colors=[160, 160, 160]),
+    rec.log("/world/planned", rr.LineStrips3D([km(p.x_m, p.y_m, p.z_m)], colors=[160, 160, 160]),
             static=True)
     rec.log("/world/flown", rr.LineStrips3D([km(t.x_m, t.y_m, t.z_m)], colors=[255, 80, 50]), static=True)
     times = rr.TimeColumn("mission_time", duration=t.t_s)

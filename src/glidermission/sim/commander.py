@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..plan.velocity import compass_deg, through_water_heading
+from ..travel.mission import Mission
 from .flow import FlowField
 from .kinematics import current_at
-from .planned import PlannedMission
 
 
 @dataclass(frozen=True)
@@ -24,15 +24,16 @@ class Command:
 
 
 class OpenLoop:
-    """Issue exactly the planned commands of plan.json, one per surfacing, whatever the vehicle's position."""
+    """Issue exactly the planned commands, one per surfacing, whatever the vehicle's position."""
 
-    def __init__(self, plan: PlannedMission):
-        self.plan = plan
+    def __init__(self, mission: Mission):
+        self.waypoints = mission.waypoints
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
-        if k >= len(self.plan) - 1:
+        w = self.waypoints
+        if k >= len(w) - 1:
             return None
-        return Command(float(self.plan.heading_deg[k]), float(self.plan.dive_depth_m[k]), k + 1)
+        return Command(float(w.heading_deg[k]), float(w.dive_depth_m[k]), k + 1)
 
 
 class Replay:
@@ -47,16 +48,16 @@ class Replay:
 
 class ClosedLoop:
     """From the actual fix, steer for the next waypoint through the forecast current (the velocity triangle),
-    with a dive that clears the forecast seabed along the new track; skip waypoints already passed."""
+    with a dive that clears the forecast seabed along the new track and is never shallower than the vehicle's
+    minimum dive depth; skip waypoints already passed."""
 
-    def __init__(self, plan: PlannedMission, forecast: FlowField, acceptance_m: float, min_dive_m: float = 10.0,
-                 max_surfacings: int | None = None):
-        self.plan = plan
+    def __init__(self, mission: Mission, forecast: FlowField, acceptance_m: float, max_surfacings: int | None = None):
+        self.plan = mission.waypoints
+        self.glide = mission.glide
         self.forecast = forecast
         self.acceptance = acceptance_m
-        self.min_dive = min_dive_m
         self.target = 1
-        self.max_surfacings = max_surfacings or 5 * len(plan) + 20
+        self.max_surfacings = max_surfacings or 5 * len(self.plan) + 20
         self.stopped_because: str | None = None
 
     def _passed(self, j: int, x: float, y: float) -> bool:
@@ -81,7 +82,7 @@ class ClosedLoop:
                 cx = np.clip(np.floor((px - f.x0) / f.cell + 0.5 + ox).astype(int), 0, nx - 1)
                 cy = np.clip(np.floor((py - f.y0) / f.cell + 0.5 + oy).astype(int), 0, ny - 1)
                 shallowest = min(shallowest, float(f.depth[cy, cx].min()))
-        return min(self.plan.max_depth_m, shallowest - self.plan.bottom_clearance_m)
+        return min(self.glide.max_depth_m, shallowest - self.glide.bottom_clearance_m)
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         p = self.plan
@@ -100,12 +101,12 @@ class ClosedLoop:
         cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t)
         note = ""
         try:
-            heading = through_water_heading(cu, cv, ex, ey, p.speed_mps)
+            heading = through_water_heading(cu, cv, ex, ey, self.glide.speed_mps)
         except ValueError:
             heading = compass_deg(ex, ey)
             note = "current stronger than the vehicle across the track; heading straight for the waypoint"
         limit = self.safe_depth(x, y, p.x_m[j], p.y_m[j])
-        dive = min(max(p.glide_ratio * distance, self.min_dive), limit)
+        dive = min(max(self.glide.glide_ratio * distance, self.glide.min_dive_depth_m), limit)
         if dive <= 0:
             self.stopped_because = f"no safe dive toward waypoint {j}: the forecast seabed is too shallow"
             return None

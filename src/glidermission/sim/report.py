@@ -9,24 +9,25 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputFileError
+from ..ocean.geo import Projection
+from ..travel.mission import Mission
 from .commander import Command
-from .planned import PlannedMission
 from .run import SimRun
 
 
-def _latlon(plan: PlannedMission, x: np.ndarray, y: np.ndarray) -> tuple[list | None, list | None]:
-    if plan.crs is None:
+def _latlon(crs: str | None, x: np.ndarray, y: np.ndarray) -> tuple[list | None, list | None]:
+    if crs is None:
         return None, None
-    from ..ocean.geo import Projection
-
-    lat, lon = Projection(plan.crs).latlon(x, y)
+    lat, lon = Projection(crs).latlon(x, y)
     return np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist()
 
 
-def sim_document(plan: PlannedMission, run: SimRun, inputs: dict[str, Any]) -> dict[str, Any]:
+def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any]) -> dict[str, Any]:
+    """sim.json as data: every surfacing against the plan, the commands, the events and the 3-D track."""
+    plan = mission.waypoints
     xs = np.array([s.x_m for s in run.surfacings])
     ys = np.array([s.y_m for s in run.surfacings])
-    lat, lon = _latlon(plan, xs, ys)
+    lat, lon = _latlon(mission.crs, xs, ys)
     surfacings = []
     for i, s in enumerate(run.surfacings):
         j = s.planned_index
@@ -51,7 +52,7 @@ def sim_document(plan: PlannedMission, run: SimRun, inputs: dict[str, Any]) -> d
         "outcome": run.outcome,
         "final_error_m": run.final_error_m,
         "duration_s": run.duration_s,
-        "planned_travel_time_s": plan.travel_time_s,
+        "planned_travel_time_s": mission.travel_time_s,
         "surfacings": surfacings,
         "events": run.events,
         "inputs": inputs,

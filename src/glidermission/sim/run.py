@@ -9,10 +9,10 @@ from typing import Protocol
 
 import numpy as np
 
+from ..travel.mission import Mission
 from .commander import Command
 from .flow import FlowField
 from .kinematics import OUTCOMES, SURFACED, fly_cycle
-from .planned import PlannedMission
 
 
 @dataclass(frozen=True)
@@ -54,10 +54,15 @@ class Commander(Protocol):
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None: ...
 
 
-def fly(plan: PlannedMission, truth: FlowField, commander: Commander, dt: float = 10.0,
+def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10.0,
         arrival_m: float | None = None, progress: Callable[[int, float], None] | None = None) -> SimRun:
-    """Fly from the plan's start until the commander has nothing more to say or the vehicle is stopped."""
-    arrival = plan.cell_size_m if arrival_m is None else arrival_m
+    """Fly from the mission's start until the commander has nothing more to say or the vehicle is stopped.
+
+    A run arrives when it ends within `arrival_m` of the goal (default: one cell of the truth's grid).
+    """
+    plan = mission.waypoints
+    glide = mission.glide
+    arrival = truth.cell if arrival_m is None else arrival_m
     gx, gy = float(plan.x_m[-1]), float(plan.y_m[-1])
     x, y, t = float(plan.x_m[0]), float(plan.y_m[0]), 0.0
     pieces: list[np.ndarray] = [np.array([[t, x, y, 0.0]])]
@@ -65,7 +70,7 @@ def fly(plan: PlannedMission, truth: FlowField, commander: Commander, dt: float 
     events: list[dict] = []
     planned_index = 0
     outcome = "completed"
-    max_cycle = 50.0 * max(plan.travel_time_s, 3600.0) / max(len(plan) - 1, 1) + 3600.0
+    max_cycle = 50.0 * max(mission.travel_time_s, 3600.0) / max(len(plan) - 1, 1) + 3600.0
     k = 0
     while True:
         error = math.hypot(x - plan.x_m[planned_index], y - plan.y_m[planned_index])
@@ -81,7 +86,7 @@ def fly(plan: PlannedMission, truth: FlowField, commander: Commander, dt: float 
             break
         samples, code = fly_cycle(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
                                   truth.depth, x, y, t, math.radians(command.heading_deg), command.dive_depth_m,
-                                  plan.glide_ratio, plan.speed_mps, dt, max_cycle)
+                                  glide.glide_ratio, glide.speed_mps, dt, max_cycle)
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target

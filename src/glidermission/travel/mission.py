@@ -20,7 +20,7 @@ SAMPLES_PER_HALF_CYCLE = 8
 class GlideSettings:
     """The vehicle's glide limits: λ, clearance over the seabed, h/f, and the shallowest useful dive."""
 
-    speed_mps: float
+    speed_mps: float = 0.3
     max_depth_m: float = 1000.0
     bottom_clearance_m: float = 10.0
     glide_ratio: float = 0.2

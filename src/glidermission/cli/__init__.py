@@ -1,0 +1,362 @@
+"""The `glidermission` command: parses options, calls a use case, prints, sets exit codes."""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import signal
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any, Optional
+
+import typer
+
+from ..errors import GlidermissionError
+from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
+
+app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True,
+                  help="Plan time-optimal glider missions through real currents and bathymetry.")
+Opt = Optional
+Given = dict[tuple[str, str], Any]
+
+
+def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
+    """Print a GlidermissionError on one line and exit 2; never a traceback for bad input."""
+
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except GlidermissionError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(2) from None
+        except KeyboardInterrupt:
+            typer.echo("interrupted; nothing was written", err=True)
+            raise typer.Exit(130) from None
+
+    return wrapper
+
+
+def format_duration(seconds: float) -> str:
+    days, rest = divmod(seconds, 86400.0)
+    hours = rest / 3600.0
+    return f"{int(days)} d {hours:.1f} h" if days else f"{hours:.2f} h"
+
+
+class _Quiet:
+    """Stands in for a progress bar when stderr is not a terminal (logs and pipes stay clean)."""
+
+    def __enter__(self) -> _Quiet:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def update(self, n: int) -> None:
+        return None
+
+
+def stage(text: str) -> None:
+    """Say what a long run is doing, on a terminal only (pipes and logs get the results alone)."""
+    if sys.stderr.isatty():
+        typer.echo(f"… {text}", err=True)
+
+
+def progress_bar(length: int, label: str):
+    if sys.stderr.isatty():
+        return typer.progressbar(length=length, label=label, file=sys.stderr, show_eta=True)
+    return _Quiet()
+
+
+def _version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"glidermission {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def root(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """Plan time-optimal glider missions through real currents and bathymetry."""
+
+
+@app.command()
+@user_errors
+@with_options(ENVIRONMENT, ROUTE, VEHICLE, PLANNER, OUTPUT)
+def plan(
+    mission: Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")] = None,
+    *,
+    given: Given,
+) -> None:
+    """Plan a time-optimal mission and write it into the output folder."""
+    from ..resources import demo_mission
+    from ..usecases.planning import plan as make_plan
+    from ..usecases.planning import skipped_formats, write_package
+    from ..usecases.spec import MissionSpec, load_mission, resolve
+
+    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents",
+                                                                                       "bathymetry"))
+    if mission is not None:
+        base = load_mission(mission)
+    elif environment_given:
+        base = MissionSpec()
+    else:
+        base = load_mission(demo_mission())
+    spec = resolve(base, given)
+    package = make_plan(spec, progress=stage)
+    written = write_package(package, spec.output.formats, spec.output.dir, progress=stage)
+    path, grid = package.path, package.grid
+    typer.echo(f"{path.algorithm}: {len(path.cells)} cells on a {grid.cols}x{grid.rows} grid "
+               f"from {package.start_cell[0]},{package.start_cell[1]} to {package.goal_cell[0]},{package.goal_cell[1]}")
+    if path.feasible:
+        typer.echo(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
+                   f"distance {path.distance_m / 1000:.1f} km")
+    else:
+        x, y = path.cells[path.infeasible_step]
+        typer.echo(f"  NOT FEASIBLE: step {path.infeasible_step} from cell {x},{y} cannot be travelled against "
+                   f"the current; distance {path.distance_m / 1000:.1f} km")
+    extra = f", {path.iterations} sweeps" if path.iterations is not None else ""
+    typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
+    if package.mission is not None:
+        m = package.mission
+        dives = m.waypoints.dive_depth_m[:-1]
+        typer.echo(f"  {len(m.waypoints)} surfacing waypoints on {len(m.legs.bounds)} legs, dive depth "
+                   f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m")
+    for target in written:
+        typer.echo(f"  wrote {target}")
+    for note in skipped_formats(package, spec.output.formats):
+        typer.echo(f"  not written: {note}")
+
+
+GRID_OPTIONS = tuple(o for o in ENVIRONMENT if o.key not in ("grid", "current_ratio"))
+
+
+@app.command("grid")
+@user_errors
+@with_options(GRID_OPTIONS)
+def grid_command(
+    out: Annotated[Path, typer.Option(help="Grid-map file to write.")] = Path("grid.nc"),
+    *,
+    given: Given,
+) -> None:
+    """Bring currents and bathymetry onto a metric grid and write the grid-map file."""
+    from ..ocean.build import build_grid
+    from ..ocean.gridfile import write_grid
+    from ..usecases.spec import MissionSpec, resolve
+
+    grid = build_grid(resolve(MissionSpec(), given).environment)
+    write_grid(grid, out)
+    typer.echo(f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
+               f"max current {grid.max_current():.2f} m/s, time {grid.time or 'n/a'}")
+    typer.echo(f"  wrote {out}")
+
+
+@app.command()
+@user_errors
+def simulate(
+    plan_dir: Annotated[Opt[Path], typer.Argument(help="A plan folder (holding plan.json and its grid).")] = None,
+    replay: Annotated[Opt[Path], typer.Option(help="Re-issue the commands recorded in a sim.json.")] = None,
+    mode: Annotated[str, typer.Option(help="closed-loop (steer from each fix) or open-loop.")] = "closed-loop",
+    dt: Annotated[float, typer.Option(help="Integration step, s.")] = 10.0,
+    truth_currents: Annotated[Opt[Path], typer.Option(
+        help="Currents the vehicle really meets: a product file (every snapshot the mission meets) or a grid-map "
+             "file.")] = None,
+    grid: Annotated[Opt[Path], typer.Option(help="A grid-map file of the plan's cells the vehicle really meets "
+                                                 "(currents and seabed).")] = None,
+    bathymetry: Annotated[Opt[Path], typer.Option(help="The seabed the vehicle really meets (a product file).")
+                          ] = None,
+    time: Annotated[Opt[str], typer.Option(help="Pin one snapshot of --truth-currents (ISO 8601).")] = None,
+    time_interp: Annotated[str, typer.Option(help="nearest or linear, for --time.")] = "nearest",
+    current_depth: Annotated[Opt[str], typer.Option(help="Depth M or mean:M of --truth-currents.")] = None,
+    truth_depths: Annotated[Opt[str], typer.Option(
+        help="Depth levels (m, comma-separated) of a 3-D --truth-currents product flown through.")] = None,
+    current_noise: Annotated[float, typer.Option(help="Smooth random error added to the truth, m/s.")] = 0.0,
+    seed: Annotated[int, typer.Option(help="Seed of --current-noise.")] = 0,
+    out: Annotated[Opt[Path], typer.Option(help="Output folder (default: the plan folder, or DIR/replay).")] = None,
+) -> None:
+    """Fly a plan's commands through the currents (or other currents) and record the run."""
+    from ..errors import OptionError
+    from ..usecases.simulation import SimRequest, TruthSpec, run_simulation, write_simulation
+
+    if plan_dir is None and replay is None:
+        raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
+    try:
+        depths = tuple(float(d) for d in truth_depths.split(",")) if truth_depths else ()
+    except ValueError:
+        raise OptionError(f"--truth-depths '{truth_depths}' must be metres separated by commas, e.g. 0,100,500") \
+            from None
+    if any(d < 0 for d in depths) or list(depths) != sorted(depths):
+        raise OptionError("--truth-depths must be zero or more metres, shallowest first")
+    truth = TruthSpec(currents=truth_currents, grid=grid, bathymetry=bathymetry, time=time, time_interp=time_interp,
+                      current_depth=current_depth, depths_m=depths, current_noise_mps=current_noise, seed=seed)
+    request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, truth=truth)
+    with progress_bar(1000, "flying") as bar:
+        shown = [0]
+
+        def progress(fraction: float) -> None:
+            step = int(1000 * min(fraction, 1.0)) - shown[0]
+            if step > 0:
+                bar.update(step)
+                shown[0] += step
+
+        package, run, document = run_simulation(request, replay=replay, progress=progress)
+        progress(1.0)
+    plan_folder = Path(document["inputs"]["plan"]).parent
+    target = out or ((replay.parent / "replay") if replay is not None else plan_folder)
+    written = write_simulation(package, run, document, target)
+    typer.echo(f"{run.outcome}: {'arrived' if run.arrived else 'did not arrive'}, final error "
+               f"{run.final_error_m:.0f} m, {len(run.surfacings)} surfacings, flown {format_duration(run.duration_s)} "
+               f"vs planned {format_duration(package.mission.travel_time_s)}")
+    for event in run.events:
+        typer.echo(f"  event: {event['message']}")
+    for path in written:
+        typer.echo(f"  wrote {path}")
+
+
+KeyOpt = Annotated[Opt[str], typer.Option("--signing-key", help="MAVLink 2 signing key, 64 hex digits.")]
+PassOpt = Annotated[Opt[str], typer.Option("--signing-passphrase", help="Signing key as sha256(passphrase).")]
+VEHICLE_ENVIRONMENT = tuple(o for o in ENVIRONMENT if o.key not in ("time_interp", "crs", "current_ratio"))
+
+
+@app.command()
+@user_errors
+@with_options(VEHICLE_ENVIRONMENT, VEHICLE)
+def vehicle(
+    listen: Annotated[str, typer.Option(help="Where to listen (loopback by default).")] = "udpin:127.0.0.1:14550",
+    plan: Annotated[Opt[Path], typer.Option("--plan", help="Fly in this plan folder's grid with its vehicle "
+                                                           "settings.")] = None,
+    speedup: Annotated[float, typer.Option(help="Simulated seconds per wall-clock second.")] = 1.0,
+    signing_key: KeyOpt = None,
+    signing_passphrase: PassOpt = None,
+    log: Annotated[Opt[Path], typer.Option(help="Record the vehicle's telemetry to this MCAP file.")] = None,
+    mode: Annotated[str, typer.Option(help="closed-loop: steer for each waypoint from the fix; open-loop: hold the "
+                                           "mission's headings.")] = "closed-loop",
+    duration: Annotated[Opt[float], typer.Option(help="Stop after this many wall-clock seconds.")] = None,
+    *,
+    given: Given,
+) -> None:
+    """Run a simulated glider that speaks MAVLink 2 and flies the missions it is given."""
+    import time as clock
+
+    from ..errors import OptionError
+    from ..link.flight import MODES
+    from ..link.mavconn import check_url
+    from ..link.mavconn import signing_key as derive
+    from ..link.vehicle import SimulatedGlider
+    from ..usecases.flying import vehicle_world
+
+    check_url(listen, "udpin")
+    key = derive(signing_key, signing_passphrase)
+    if not speedup > 0:
+        raise OptionError(f"--speedup must be positive; got {speedup}")
+    if mode not in MODES:
+        raise OptionError(f"--mode must be closed-loop or open-loop; got '{mode}'")
+    if plan is not None and any(k[0] == "environment" for k in given):
+        raise OptionError("--plan brings its own grid; leave out --grid, --currents and the other environment options")
+    world, glide = vehicle_world(plan, given)
+    glider = SimulatedGlider(listen, world, glide, speedup=speedup, key=key, log_path=log, mode=mode)
+    typer.echo(f"simulated glider on {listen} (system 1, component 1), {world.cols}x{world.rows} cells, "
+               f"speedup {speedup:g}{', signing on' if key else ''}; Ctrl-C stops it")
+    signal.signal(signal.SIGTERM, lambda *_: glider.stop())  # finish the log on a plain kill too
+    with contextlib.suppress(KeyboardInterrupt):
+        glider.serve(until=None if duration is None else clock.monotonic() + duration)
+    if key:
+        typer.echo(f"rejected {glider.rejected} unsigned or wrongly signed messages")
+
+
+@app.command()
+@user_errors
+def upload(
+    mission: Annotated[Path, typer.Argument(help="A plan folder, mission.waypoints or mission.plan.")],
+    to: Annotated[str, typer.Option(help="The vehicle's address.")] = "udpout:127.0.0.1:14550",
+    signing_key: KeyOpt = None,
+    signing_passphrase: PassOpt = None,
+    start: Annotated[bool, typer.Option(help="Start the mission once it is verified.")] = False,
+    monitor: Annotated[bool, typer.Option(help="Follow the mission to its end (implies --start).")] = False,
+    record: Annotated[Opt[Path], typer.Option(help="Telemetry MCAP file for --monitor.")] = None,
+    timeout: Annotated[float, typer.Option(help="Seconds to wait for the vehicle's heartbeat.")] = 10.0,
+) -> None:
+    """Upload a mission over MAVLink, download it back and check it item by item."""
+    from ..export.mission_files import read_mission_file
+    from ..link.client import GroundStation
+    from ..link.client import monitor as follow
+    from ..link.mavconn import check_url
+    from ..link.mavconn import signing_key as derive
+    from ..usecases.flying import surfacings, upload_verified
+
+    check_url(to, "udpout")
+    items = read_mission_file(mission)
+    key = derive(signing_key, signing_passphrase)
+    gs = GroundStation(to, key)
+    try:
+        gs.wait_vehicle(timeout)
+        with progress_bar(len(items), "uploading") as bar:
+            sent = [0]
+
+            def progress(done: int, total: int) -> None:
+                bar.update(done - sent[0])
+                sent[0] = done
+
+            done = upload_verified(gs, items, progress)
+        typer.echo(f"the vehicle holds exactly the mission: {done.items} items, uploaded in {done.seconds:.2f} s "
+                   "and read back")
+        if start or monitor:
+            gs.start()
+            typer.echo("mission started")
+        if monitor:
+            cycles = surfacings(items)
+            target = record or (mission if mission.is_dir() else mission.parent) / "telemetry.mcap"
+            with progress_bar(cycles, "surfacings") as bar:
+                shown = [0]
+
+                def on_progress(reached: int, text: str) -> None:
+                    bar.update(reached - shown[0])
+                    shown[0] = reached
+
+                last = follow(gs, cycles, target, on_progress)
+            typer.echo(f"vehicle: {last}")
+            typer.echo(f"  telemetry recorded to {target}")
+    finally:
+        gs.close()
+
+
+@app.command()
+@user_errors
+def review(
+    path: Annotated[Path, typer.Argument(help="A .rrd recording or an output folder holding one.")],
+) -> None:
+    """Open a recording in the Rerun viewer, or print the command that opens it elsewhere."""
+    from ..record.review import open_or_explain
+
+    typer.echo(open_or_explain(path))
+
+
+experiment_app = typer.Typer(help="Reproduce published experiments.", no_args_is_help=True)
+app.add_typer(experiment_app, name="experiment")
+
+
+@experiment_app.command("paper")
+@user_errors
+def experiment_paper(
+    out: Annotated[Path, typer.Option(help="Folder for report.md, results.json and the figures.")] = Path(
+        "experiment"),
+    repeats: Annotated[int, typer.Option(help="Repetitions of each planning-time measurement.")] = 5,
+) -> None:
+    """The paper's ten maps: planning time, three current modes, Table 1 and the 71x158 waypoints."""
+    from ..errors import OptionError
+    from ..experiment.paper import run
+
+    if repeats < 1:
+        raise OptionError("--repeats must be at least 1")
+    run(out, repeats=repeats, log=typer.echo)
+    typer.echo(f"wrote {out}/report.md, results.json and four figures")
+
+
+def main() -> None:
+    app(prog_name="glidermission")
+

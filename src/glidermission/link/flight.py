@@ -1,0 +1,96 @@
+"""Flying an uploaded mission: the surfacing loop of sim/, paced by the wall clock and a speed-up."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..export.mavlink_items import MissionItem, mission_from_items
+from ..sim.commander import ClosedLoop, Command, OpenLoop
+from ..sim.flow import FlowField
+from ..sim.kinematics import OUTCOMES, SURFACED, fly_cycle
+from ..sim.run import Commander
+from ..travel.mission import GlideSettings
+
+MODES = ("closed-loop", "open-loop")
+MAX_CYCLE_S = 30 * 86400.0
+
+
+@dataclass(frozen=True)
+class Surfaced:
+    """The vehicle came up: where, against which planned waypoint, and the mission item it reached."""
+
+    waypoint: int
+    of: int
+    item: int
+    lat: float
+    lon: float
+    error_m: float
+
+
+class Flight:
+    """One mission in the air: the commander issues a cycle at each surfacing, fly_cycle flies it."""
+
+    def __init__(self, items: list[MissionItem], glide: GlideSettings, world: FlowField, crs: str, mode: str,
+                 dt: float):
+        from ..ocean.geo import Projection
+
+        self.mission, self.surfacing_items = mission_from_items(items, glide, crs)
+        self.projection = Projection(crs)
+        self.world = world
+        self.dt = dt
+        w = self.mission.waypoints
+        self.commander: Commander = (ClosedLoop(self.mission, world, acceptance_m=0.5 * world.cell)
+                                     if mode == "closed-loop" else OpenLoop(self.mission))
+        self.x, self.y, self.t = float(w.x_m[0]), float(w.y_m[0]), 0.0
+        self.fix = (float(w.lat[0]), float(w.lon[0]))
+        self.cycles = 0
+        self.command: Command | None = None
+        self.samples: np.ndarray | None = None
+        self.outcome = SURFACED
+        self.done = False
+        self.stopped_because: str | None = None
+
+    @property
+    def waypoints(self) -> int:
+        return len(self.mission.waypoints) - 1
+
+    def next_cycle(self) -> Command | None:
+        """The command for the cycle from here, flown ahead of time; None when the mission is over."""
+        self.command = self.commander.issue(self.cycles, self.x, self.y, self.t)
+        if self.command is None:
+            self.done = True
+            self.stopped_because = getattr(self.commander, "stopped_because", None)
+            return None
+        c, f, g = self.command, self.world, self.mission.glide
+        self.samples, self.outcome = fly_cycle(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, f.depth,
+                                               self.x, self.y, self.t, math.radians(c.heading_deg), c.dive_depth_m,
+                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S)
+        return self.command
+
+    def depth_now(self) -> float:
+        if self.done or self.samples is None:
+            return 0.0
+        return float(np.interp(self.t, self.samples[:, 0], self.samples[:, 3]))
+
+    def advance(self, seconds: float) -> Surfaced | str | None:
+        """Move the clock on; a Surfaced at the end of a cycle, the outcome's name when it ended otherwise."""
+        if self.done or self.samples is None:
+            return None
+        self.t += seconds
+        end = self.samples[-1]
+        if self.t < end[0]:
+            return None
+        self.x, self.y, self.t = float(end[1]), float(end[2]), float(end[0])
+        self.cycles += 1
+        if self.outcome != SURFACED:
+            self.done = True
+            return f"{OUTCOMES[self.outcome]} in cycle {self.cycles}"
+        j = self.command.target
+        lat, lon = self.projection.latlon([self.x], [self.y])
+        self.fix = (float(lat[0]), float(lon[0]))
+        w = self.mission.waypoints
+        return Surfaced(waypoint=j, of=self.waypoints, item=self.surfacing_items[j], lat=self.fix[0],
+                        lon=self.fix[1], error_m=math.hypot(self.x - w.x_m[j], self.y - w.y_m[j]))

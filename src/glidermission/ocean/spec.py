@@ -1,0 +1,22 @@
+"""What the ocean stage is asked to read: the `[environment]` section of a mission."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """A grid-map file, or real currents and bathymetry with the box, cell size, snapshot and depth to read."""
+
+    grid: Path | None = None
+    currents: Path | None = None
+    bathymetry: Path | None = None
+    bbox: tuple[float, float, float, float] | None = None
+    cell_size_m: float = 1000.0
+    time: str | None = None
+    time_interp: str = "nearest"
+    current_depth: str | None = None
+    current_ratio: float | None = None
+    crs: str | None = None

@@ -1,0 +1,25 @@
+"""What the planning stage is asked to do: the `[planner]` section of a mission."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """The algorithm and its parameters (the neural grid's γ and β; see plan/neural.py)."""
+
+    algorithm: str = "astar"
+    neural_gamma: float = 0.0005
+    neural_beta: float = 1.0
+
+
+@dataclass(frozen=True)
+class Search:
+    """What a planner found: the cells from start to goal (None: unreachable) and its effort."""
+
+    cells: np.ndarray | None  # (n, 2) int, (x, y) from start to goal
+    expanded: int
+    iterations: int | None = None

@@ -1,0 +1,52 @@
+"""Flying over MAVLink: the simulated vehicle's world and settings, and the ground station's upload."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..export.mavlink_items import MAV_CMD_NAV_WAYPOINT, MissionItem
+from ..export.plan_json import read_plan_package
+from ..ocean.build import load_environment
+from ..ocean.gridmap import GridMap
+from ..resources import demo_mission
+from ..travel.mission import GlideSettings
+from .spec import MissionSpec, load_mission, resolve
+
+
+def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> tuple[GridMap, GlideSettings]:
+    """Where a simulated vehicle flies and how it glides: a plan folder's own grid and vehicle settings, or the
+    environment and vehicle options given (the bundled demo's sea when none is), options winning."""
+    if plan_dir is not None:
+        package = read_plan_package(plan_dir)
+        spec = resolve(MissionSpec(vehicle=package.vehicle), {k: v for k, v in given.items() if k[0] == "vehicle"})
+        return package.grid, spec.vehicle
+    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents"))
+    spec = resolve(MissionSpec() if environment_given else load_mission(demo_mission()), given)
+    spec.vehicle.check()
+    return load_environment(spec.environment, spec.vehicle.speed_mps), spec.vehicle
+
+
+def surfacings(items: list[MissionItem]) -> int:
+    """Glide cycles in a mission: its surfacing waypoints after home."""
+    return sum(1 for it in items[1:] if it.command == MAV_CMD_NAV_WAYPOINT and it.alt == 0)
+
+
+@dataclass(frozen=True)
+class Uploaded:
+    items: int
+    seconds: float
+
+
+def upload_verified(station: Any, items: list[MissionItem],
+                    progress: Callable[[int, int], None] | None = None) -> Uploaded:
+    """Upload, read back and compare item by item: the vehicle must hold exactly the mission."""
+    from ..link.client import verify
+
+    began = time.perf_counter()
+    station.upload(items, progress)
+    verify(items, station.download())
+    return Uploaded(items=len(items), seconds=time.perf_counter() - began)

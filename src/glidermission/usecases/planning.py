@@ -1,0 +1,105 @@
+"""`plan` as a library call: a MissionSpec in, a PlanPackage out, and the package written as a plan folder."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from ..errors import OptionError
+from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
+from ..export.timing import mission_start
+from ..ocean.build import load_environment, nearest_water_cell
+from ..ocean.gridmap import GridMap
+from ..plan import plan_path
+from ..plan.planners import check_spec
+from ..travel import plan_mission
+from .spec import Endpoint, MissionSpec
+
+MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd")  # they need waypoints with lat/lon
+
+
+def _silent(stage: str) -> None:
+    return None
+
+
+def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str) -> tuple[int, int]:
+    """A cell as given, or the water cell nearest to a lat/lon."""
+    if endpoint is None:
+        raise OptionError(f"no {what} given; pass --{what} LAT,LON or --{what}-cell X,Y")
+    if endpoint.cell is not None:
+        return endpoint.cell
+    return nearest_water_cell(grid, endpoint.latlon[0], endpoint.latlon[1], what)
+
+
+def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPackage:
+    """Load the environment, plan the path and cut it into glide cycles; raises GlidermissionError on bad input."""
+    check_spec(spec.planner)
+    spec.vehicle.check()
+    start_time = mission_start(spec.output.start_time, None) if spec.output.start_time else None
+    progress("reading the environment")
+    grid = load_environment(spec.environment, spec.vehicle.speed_mps)
+    start = resolve_endpoint(grid, spec.route.start, "start")
+    goal = resolve_endpoint(grid, spec.route.goal, "goal")
+    progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}")
+    path = plan_path(grid, start, goal, spec.vehicle.speed_mps, spec.planner)
+    progress("cutting the path into glide cycles")
+    mission = plan_mission(grid, path, spec.vehicle) if path.feasible else None
+    return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal,
+                       start_time=start_time or mission_start(None, grid.time), vehicle=spec.vehicle,
+                       planner=spec.planner, environment=spec.environment, mission_file=spec.source)
+
+
+def _why_no_mission_outputs(package: PlanPackage) -> str | None:
+    if package.mission is None:
+        return "the path cannot be travelled, so it has no mission"
+    if package.mission.waypoints.lat is None:
+        return "the grid has no crs, so waypoints have no latitude/longitude"
+    return None
+
+
+def skipped_formats(package: PlanPackage, formats: tuple[str, ...]) -> list[str]:
+    """Requested outputs that this plan cannot have, and why (printed by the CLI)."""
+    wanted = [f for f in formats if f in MISSION_FORMATS]
+    reason = _why_no_mission_outputs(package)
+    return [f"{', '.join(wanted)}: {reason}"] if wanted and reason else []
+
+
+def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
+                  progress: Callable[[str], None] = _silent) -> list[Path]:
+    """Write the plan folder: plan.json with the grid it names, and the requested formats, all or nothing."""
+    from ..export.geojson import plan_geojson
+    from ..export.plan_json import plan_document
+    from ..files import dumps, write_all
+    from ..ocean.gridfile import save_grid
+
+    mission, start = package.mission, package.start_time
+    jobs: list[tuple[str, Callable[[Path], None]]] = []
+    if "json" in formats:
+        text = dumps(plan_document(package)) + "\n"
+        jobs.append((PLAN_FILE, lambda p: p.write_text(text, encoding="utf-8")))
+        jobs.append((GRID_FILE, lambda p: save_grid(package.grid, p)))
+    if _why_no_mission_outputs(package) is None:
+        geojson = plan_geojson(mission, start)
+        if "geojson" in formats:
+            jobs.append(("plan.geojson", lambda p: p.write_text(dumps(geojson) + "\n", encoding="utf-8")))
+        if "waypoints" in formats or "plan" in formats:
+            from ..export.mavlink_items import mission_items
+            from ..export.mission_files import plan_file, waypoints_text
+
+            items = mission_items(mission)
+            if "waypoints" in formats:
+                jobs.append(("mission.waypoints", lambda p: p.write_text(waypoints_text(items), encoding="utf-8")))
+            if "plan" in formats:
+                qgc = dumps(plan_file(items, mission.glide.speed_mps)) + "\n"
+                jobs.append(("mission.plan", lambda p: p.write_text(qgc, encoding="utf-8")))
+        if "mcap" in formats:
+            from ..record.plan_mcap import write_plan_mcap
+
+            jobs.append(("plan.mcap", lambda p: write_plan_mcap(package.grid, package.path, mission, start, geojson,
+                                                                p)))
+        if "rrd" in formats:
+            from ..record.plan_rrd import write_plan_rrd
+
+            jobs.append(("plan.rrd", lambda p: write_plan_rrd(package.grid, package.path, mission, p)))
+    progress(f"writing {', '.join(name for name, _ in jobs)}")
+    return write_all(out, jobs)

@@ -1,0 +1,159 @@
+"""`simulate` as a library call: a plan folder in, a run through the truth out, written beside the plan.
+
+The forecast is the grid inside the plan folder; the truth is that grid unless other currents (a product
+or a grid-map file, read onto the plan's cells), another seabed, or noise are asked for.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import OptionError
+from ..export.plan_json import PlanPackage, plan_json_path, read_plan_package
+from ..ocean.build import bathymetry_onto, currents_onto
+from ..ocean.gridfile import is_grid_file, read_grid
+from ..ocean.gridmap import GridMap
+from ..sim.commander import ClosedLoop, OpenLoop, Replay
+from ..sim.flow import FlowField
+from ..sim.report import read_replay, sim_document
+from ..sim.run import SimRun, fly
+
+MODES = ("closed-loop", "open-loop")
+
+
+@dataclass(frozen=True)
+class TruthSpec:
+    """What the vehicle really meets, where it is not the plan's own grid."""
+
+    currents: Path | None = None  # a currents product (all its snapshots the mission meets) or a grid-map file
+    grid: Path | None = None  # a grid-map file: currents and seabed
+    bathymetry: Path | None = None  # a bathymetry product: the seabed
+    time: str | None = None  # pin one snapshot of `currents`
+    time_interp: str = "nearest"
+    current_depth: str | None = None
+    depths_m: tuple[float, ...] = ()  # depth levels of a 3-D product to fly through
+    current_noise_mps: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class SimRequest:
+    plan: Path
+    mode: str = "closed-loop"
+    dt: float = 10.0
+    truth: TruthSpec = field(default_factory=TruthSpec)
+
+    def record(self) -> dict[str, Any]:
+        truth = {k: (str(Path(v).resolve()) if isinstance(v, Path) else v) for k, v in asdict(self.truth).items()}
+        truth["depths_m"] = list(self.truth.depths_m)
+        return {"plan": str(plan_json_path(self.plan).resolve()), "mode": self.mode, "dt_s": self.dt, "truth": truth}
+
+    @staticmethod
+    def from_record(record: dict[str, Any]) -> SimRequest:
+        t = dict(record["truth"])
+        for key in ("currents", "grid", "bathymetry"):
+            t[key] = None if t.get(key) is None else Path(t[key])
+        t["depths_m"] = tuple(float(d) for d in t.get("depths_m", ()))
+        return SimRequest(plan=Path(record["plan"]), mode=record["mode"], dt=float(record["dt_s"]),
+                          truth=TruthSpec(**t))
+
+
+def _same_cells(truth: GridMap, forecast: GridMap, name: Path) -> None:
+    if truth.shape != forecast.shape or abs(truth.cell_size_m - forecast.cell_size_m) > 1e-6:
+        raise OptionError(f"{name}: a {truth.cols}x{truth.rows} grid of {truth.cell_size_m:g} m, but the plan's is "
+                          f"{forecast.cols}x{forecast.rows} of {forecast.cell_size_m:g} m; give a grid-map file of "
+                          "the plan's cells or a product file")
+
+
+def _spanning(offsets: list[float], horizon: float) -> list[int]:
+    """Snapshots from the last at or before the start to the first at or after the horizon, in time order."""
+    order = sorted(range(len(offsets)), key=lambda i: offsets[i])
+    first = max((i for i in order if offsets[i] <= 0.0), key=lambda i: offsets[i], default=order[0])
+    last = min((i for i in order if offsets[i] >= horizon), key=lambda i: offsets[i], default=order[-1])
+    return [i for i in order if offsets[first] <= offsets[i] <= offsets[last]]
+
+
+def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
+    """The truth in time and depth: every snapshot of its currents product that a mission of up to three planned
+    durations meets (unless `time` pins one), at each of `depths_m` (else the one depth asked for)."""
+    from ..export.timing import mission_start
+    from ..ocean.currents import snapshot_times
+
+    base = package.grid
+    if truth.grid is not None:
+        base = read_grid(truth.grid)
+        _same_cells(base, package.grid, truth.grid)
+    if truth.bathymetry is not None:
+        base = bathymetry_onto(base, truth.bathymetry)
+    source = truth.currents
+    if source is not None and is_grid_file(source):
+        other = read_grid(source)
+        _same_cells(other, package.grid, source)
+        base, source = replace(base, u=other.u, v=other.v, time=other.time), None
+    if source is None:
+        if truth.time is not None or truth.current_depth is not None or truth.depths_m:
+            raise OptionError("--time, --current-depth and --truth-depths choose from a currents product; give it "
+                              "with --truth-currents FILE")
+        flow = FlowField.from_grid(base)
+    else:
+        times = snapshot_times(source) if truth.time is None else []
+        start = package.start_time
+        offsets = [(mission_start(t, None) - start).total_seconds() for t in times]
+        horizon = 3.0 * (package.path.travel_time_s or 0.0)
+        chosen = _spanning(offsets, horizon) if len(times) > 1 else []
+        snapshots = [times[i] for i in chosen] if len(chosen) > 1 else [truth.time]
+        levels = [f"{d:g}" for d in truth.depths_m] or [truth.current_depth]
+        grids = [currents_onto(base, source, when, truth.time_interp, level) for when in snapshots for level in levels]
+        flow = FlowField.from_grids(grids, times_s=[offsets[i] for i in chosen] if len(chosen) > 1 else [0.0],
+                                    depths_m=list(truth.depths_m) or [0.0])
+    if truth.current_noise_mps < 0:
+        raise OptionError(f"--current-noise must be zero or more m/s; got {truth.current_noise_mps}")
+    if truth.current_noise_mps > 0:
+        flow = flow.with_noise(truth.current_noise_mps, truth.seed)
+    return flow
+
+
+def run_simulation(request: SimRequest, replay: Path | None = None,
+                   progress: Callable[[float], None] | None = None
+                   ) -> tuple[PlanPackage, SimRun, dict[str, Any]]:
+    """Fly a plan (or replay a recorded run's commands) and return the plan, the run and its sim.json."""
+    commands = None
+    if replay is not None:
+        record, commands = read_replay(replay)
+        request = SimRequest.from_record(record)
+    if request.mode not in MODES:
+        raise OptionError(f"--mode must be one of {', '.join(MODES)}; got '{request.mode}'")
+    if not request.dt > 0:
+        raise OptionError(f"--dt must be a positive number of seconds; got {request.dt}")
+    package = read_plan_package(request.plan)
+    mission = package.mission
+    if mission is None:
+        raise OptionError(f"{request.plan}: this plan has no waypoints (its path cannot be travelled); nothing to fly")
+    truth = truth_flow(package, request.truth)
+    if commands is not None:
+        commander = Replay(commands)
+    elif request.mode == "open-loop":
+        commander = OpenLoop(mission)
+    else:
+        commander = ClosedLoop(mission, FlowField.from_grid(package.grid), acceptance_m=0.5 * package.grid.cell_size_m)
+    report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
+    run = fly(mission, truth, commander, dt=request.dt, progress=report)
+    document = sim_document(mission, run, request.record())
+    if replay is not None:
+        document["replay_of"] = str(Path(replay).resolve())
+    return package, run, document
+
+
+def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path) -> list[Path]:
+    from ..files import dumps, write_all
+    from ..record.sim_mcap import write_sim_mcap
+    from ..record.sim_rrd import write_sim_rrd
+
+    mission = package.mission
+    text = dumps(document) + "\n"
+    return write_all(out, [("sim.json", lambda p: p.write_text(text, encoding="utf-8")),
+                           ("sim.mcap", lambda p: write_sim_mcap(mission, run, document, package.start_time, p)),
+                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, p))])

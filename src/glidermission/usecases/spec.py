@@ -1,0 +1,211 @@
+"""A mission as its stages ask for it: vehicle, environment, route, planner and output, from a TOML mission file
+and the command line (which wins), by one precedence rule for every command."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputFileError, OptionError
+from ..ocean.spec import EnvironmentSpec
+from ..plan.spec import PlannerSpec
+from ..resources import schema_text
+from ..travel.mission import GlideSettings
+
+CURRENT_MODES = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
+FORMATS = ("json", "geojson", "waypoints", "plan", "mcap", "rrd")
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A start or goal: a grid cell (x, y), or a geographic position snapped to the nearest water cell."""
+
+    cell: tuple[int, int] | None = None
+    latlon: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class RouteSpec:
+    start: Endpoint | None = None
+    goal: Endpoint | None = None
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    dir: Path = Path("out")
+    formats: tuple[str, ...] = FORMATS
+    start_time: str | None = None
+
+
+@dataclass(frozen=True)
+class MissionSpec:
+    """Field names of each section are the mission file's keys (schemas/mission.schema.json)."""
+
+    vehicle: GlideSettings = field(default_factory=GlideSettings)
+    environment: EnvironmentSpec = field(default_factory=EnvironmentSpec)
+    route: RouteSpec = field(default_factory=RouteSpec)
+    planner: PlannerSpec = field(default_factory=PlannerSpec)
+    output: OutputSpec = field(default_factory=OutputSpec)
+    source: Path | None = None  # the mission file it was read from
+
+
+SECTIONS = tuple(f.name for f in fields(MissionSpec) if f.name != "source")
+SOURCES = ("grid", "currents", "bathymetry")  # an environment on the command line replaces the file's
+
+
+def resolve(base: MissionSpec, given: dict[tuple[str, str], Any]) -> MissionSpec:
+    """The one precedence rule: values given (section, key) → value win over `base`; None means not given."""
+    given = {k: v for k, v in given.items() if v is not None}
+    env = base.environment
+    if any(("environment", key) in given for key in ("grid", "currents")):
+        env = replace(env, grid=None, currents=None, bathymetry=None)
+    sections = {name: getattr(base, name) for name in SECTIONS}
+    sections["environment"] = env
+    for (section, key), value in given.items():
+        sections[section] = replace(sections[section], **{key: value})
+    return replace(base, **sections)
+
+
+# ---- parsing values, from the command line (text) or the mission file (TOML values) --------------------------
+
+def parse_cell(text: str, what: str) -> Endpoint:
+    match = re.fullmatch(r"\s*(-?\d+)\s*,\s*(-?\d+)\s*", text or "")
+    if not match:
+        raise OptionError(f"{what} '{text}' is not a cell; write it as X,Y (0-based column,row), e.g. 3,7")
+    return Endpoint(cell=(int(match.group(1)), int(match.group(2))))
+
+
+def parse_latlon(text: str, what: str) -> Endpoint:
+    parts = (text or "").split(",")
+    try:
+        lat, lon = (float(p) for p in parts)
+    except ValueError:
+        raise OptionError(f"{what} '{text}' is not a position; write it as LAT,LON in degrees, e.g. 23.5,122.1") \
+            from None
+    if not (-90.0 <= lat <= 90.0) or not math.isfinite(lon):
+        raise OptionError(f"{what} '{text}': latitude must be within -90..90 degrees")
+    return Endpoint(latlon=(lat, lon))
+
+
+def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, float, float]:
+    parts = value.split(",") if isinstance(value, str) else value
+    try:
+        w, s, e, n = (float(p) for p in parts)
+    except (TypeError, ValueError):
+        raise OptionError(f"{what} '{value}' is not a box; write it as W,S,E,N in degrees, e.g. 121,21,125,26") \
+            from None
+    if not (-90.0 <= s < n <= 90.0):
+        raise OptionError(f"{what} '{value}': south must be below north, both within -90..90 degrees")
+    if not (math.isfinite(w) and math.isfinite(e)) or w == e:
+        raise OptionError(f"{what} '{value}': west and east must differ")
+    return w, s, e, n
+
+
+def parse_current_ratio(value: str | float, what: str = "--current-ratio") -> float:
+    if isinstance(value, str) and value.strip().lower() in CURRENT_MODES:
+        return CURRENT_MODES[value.strip().lower()]
+    try:
+        ratio = float(value)
+    except (TypeError, ValueError):
+        raise OptionError(f"{what} '{value}' is neither a number nor one of strong, middle, weak") from None
+    if not (ratio >= 0.0 and math.isfinite(ratio)):
+        raise OptionError(f"{what} must be zero or more; got {value}")
+    return ratio
+
+
+def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]:
+    items = [f.strip().lower() for f in (value.split(",") if isinstance(value, str) else value) if f.strip()]
+    bad = [f for f in items if f not in FORMATS]
+    if bad or not items:
+        raise OptionError(f"{what}: unknown format '{bad[0] if bad else value}'; choose from {', '.join(FORMATS)}")
+    return tuple(dict.fromkeys(items))
+
+
+def _file_endpoint(value: Any, what: str) -> Endpoint:
+    if isinstance(value, dict) and "cell" in value:
+        return Endpoint(cell=(int(value["cell"][0]), int(value["cell"][1])))
+    if isinstance(value, dict):
+        return Endpoint(latlon=(float(value["lat"]), float(value["lon"])))
+    raise OptionError(f"{what}: give {{lat = …, lon = …}} or {{cell = [x, y]}}")
+
+
+# How a mission file's value becomes a spec value; keys not listed are taken as they are.
+FILE_PARSERS = {
+    ("environment", "bbox"): parse_bbox,
+    ("environment", "current_ratio"): parse_current_ratio,
+    ("environment", "current_depth"): lambda value, what: str(value),
+    ("route", "start"): _file_endpoint,
+    ("route", "goal"): _file_endpoint,
+    ("output", "formats"): parse_formats,
+    ("output", "dir"): lambda value, what: Path(value),
+}
+
+
+def _line_of(text: str, section: str | None, key: str | None) -> int | None:
+    """Line number of `key` inside `[section]` (or of the section header) in the TOML text."""
+    current = None
+    for number, line in enumerate(text.splitlines(), start=1):
+        header = re.match(r"\s*\[([^\]]+)\]", line)
+        if header:
+            current = header.group(1).strip()
+            if key is None and current == section:
+                return number
+            continue
+        if key is not None and current == section and re.match(rf"\s*{re.escape(key)}\s*=", line):
+            return number
+    return None
+
+
+def _validate(path: Path, text: str, data: dict) -> None:
+    from jsonschema import Draft202012Validator
+
+    schema = json.loads(schema_text("mission.schema.json"))
+    errors = sorted(Draft202012Validator(schema).iter_errors(data), key=lambda e: list(e.path))
+    if not errors:
+        return
+    err = errors[0]
+    parts = [str(p) for p in err.path]
+    if err.validator == "additionalProperties":
+        unknown = sorted(set(err.instance) - set(err.schema.get("properties", {})))
+        parts.append(unknown[0])
+        message = f"unknown key '{unknown[0]}'"
+    else:
+        message = err.message
+    section = parts[0] if parts else None
+    key = parts[1] if len(parts) > 1 else None
+    line = _line_of(text, section, key) if section else None
+    if key is None and section is not None and section not in SECTIONS:
+        line = _line_of(text, section, None)
+    where = f"{path}" + (f":{line}" if line else "")
+    name = ".".join(parts) if parts else "(top level)"
+    raise InputFileError(f"{where}: {name}: {message}; see schemas/mission.schema.json for the keys and types")
+
+
+def load_mission(path: Path) -> MissionSpec:
+    """Read and validate a mission TOML file.
+
+    Input files are found relative to the mission file's folder; the output folder is relative to
+    where the command runs, so a bundled mission never writes into the installation.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputFileError(f"{path}: no such mission file")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputFileError(f"{path}: not valid TOML ({exc}); fix the syntax") from None
+    _validate(path, text, data)
+    values: dict[tuple[str, str], Any] = {}
+    for section in SECTIONS:
+        for key, value in data.get(section, {}).items():
+            parse = FILE_PARSERS.get((section, key))
+            if section == "environment" and key in SOURCES:
+                value = (path.parent / value).resolve()
+            values[(section, key)] = parse(value, f"{path}: {section}.{key}") if parse else value
+    return resolve(MissionSpec(source=path), values)

@@ -1,0 +1,103 @@
+"""The stages import one way only (README, "Architecture"), read from the source with ast, imports inside
+functions included."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import glidermission
+
+PACKAGE = Path(glidermission.__file__).parent
+# ocean → plan → travel → {export, sim} → record → link → use cases → experiment → cli; core is below them all.
+RANK = {"core": 0, "ocean": 1, "plan": 2, "travel": 3, "export": 4, "sim": 4, "record": 5, "link": 6,
+        "usecases": 7, "experiment": 8, "cli": 9}
+CORE = {"__init__", "errors", "files", "resources"}
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def stage(module: str) -> str:
+    parts = module.split(".")
+    if len(parts) == 1 or parts[1] in CORE:
+        return "core"
+    return "cli" if parts[1] == "__main__" else parts[1]
+
+
+def imports(path: Path, name: str | None = None) -> set[str]:
+    """Every glidermission module this file (module `name`) imports, anywhere in it."""
+    name = name or module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "glidermission"}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] != "glidermission":
+                continue
+            for alias in node.names:  # `from . import x` may name a module
+                candidate = f"{target}.{alias.name}"
+                found.add(candidate if candidate in MODULES else target)
+    return found
+
+
+MODULES = {module_name(p) for p in PACKAGE.rglob("*.py")}
+
+
+def test_every_stage_is_known():
+    assert {stage(m) for m in MODULES} <= set(RANK)
+
+
+def backward(path: Path, source: str) -> list[str]:
+    wrong = []
+    for target in imports(path, source):
+        a, b = stage(source), stage(target)
+        if RANK[b] > RANK[a] or (RANK[b] == RANK[a] and a != b):
+            wrong.append(f"{source} ({a}) imports {target} ({b})")
+    return wrong
+
+
+def test_no_module_imports_a_later_stage_or_a_sibling():
+    wrong = [line for path in PACKAGE.rglob("*.py") for line in backward(path, module_name(path))]
+    assert not wrong, "\n".join(sorted(wrong))
+
+
+def test_there_are_no_import_cycles():
+    graph = {module_name(p): {t for t in imports(p) if t in MODULES} for p in PACKAGE.rglob("*.py")}
+    state: dict[str, int] = {}
+    cycles = []
+
+    def visit(node: str, trail: list[str]) -> None:
+        state[node] = 1
+        for nxt in sorted(graph[node]):
+            if nxt == node:
+                continue
+            if state.get(nxt) == 1:
+                cycles.append(" → ".join(trail[trail.index(nxt):] + [nxt]))
+            elif nxt not in state:
+                visit(nxt, trail + [nxt])
+        state[node] = 2
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [module])
+    assert not cycles, "\n".join(cycles)
+
+
+def test_the_checker_sees_backward_imports_inside_functions(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text("import numpy\nfrom .gridmap import GridMap\n\n\ndef f():\n    from ..travel import Mission\n"
+                     "    import glidermission.sim.run\n")
+    assert sorted(backward(probe, "glidermission.ocean.probe")) == [
+        "glidermission.ocean.probe (ocean) imports glidermission.sim.run (sim)",
+        "glidermission.ocean.probe (ocean) imports glidermission.travel (travel)"]
