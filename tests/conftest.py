@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +71,28 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> subpro
     env = dict(os.environ, PYTHONWARNINGS="ignore")
     return subprocess.run([sys.executable, "-m", "glidermission", *map(str, args)], capture_output=True,
                           text=True, cwd=cwd, timeout=timeout, env=env)
+
+
+@dataclass(frozen=True)
+class Ran:
+    """A command run in this process: exit status, its two streams, and an exception that escaped the CLI."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    escaped: BaseException | None
+
+
+def invoke(*args: str, cwd: Path | None = None) -> Ran:
+    """The real CLI in-process (typer's CliRunner), for tables of cases that need no process of their own."""
+    from typer.testing import CliRunner
+
+    from glidermission.cli import app
+
+    with contextlib.chdir(cwd or Path.cwd()):
+        result = CliRunner().invoke(app, [str(a) for a in args], prog_name="glidermission")
+    escaped = None if result.exception is None or isinstance(result.exception, SystemExit) else result.exception
+    return Ran(result.exit_code, result.stdout, result.stderr, escaped)
 
 
 @pytest.fixture

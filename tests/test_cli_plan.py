@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import oracle
 import pytest
-from conftest import random_field, run_cli, write_grid_nc
+from conftest import invoke, random_field, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 
 SCHEMAS = Path(__file__).parents[1] / "schemas"
@@ -87,15 +87,41 @@ def test_every_error_is_one_line_exit_2_and_writes_nothing(tmp_path, grid_file):
     grid, _ = grid_file
     for name, (args, needle) in _error_cases(tmp_path, grid).items():
         out = tmp_path / f"out-{name.replace(' ', '-')}"
-        result = run_cli("plan", *args, "--out", out)
+        result = invoke("plan", *args, "--out", out)
+        assert result.escaped is None, (name, result.escaped)
         assert result.returncode == 2, (name, result.stdout, result.stderr)
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1, (name, result.stderr)
         assert needle in lines[0], (name, lines[0])
-        assert "Traceback" not in result.stderr + result.stdout
         assert not out.exists() or not any(out.iterdir()), name
 
 
+def test_an_error_through_the_real_process_has_no_traceback(tmp_path, grid_file):
+    grid, _ = grid_file
+    result = run_cli("plan", "--grid", grid, "--start-cell", "40,2", "--goal-cell", "27,17", "--out", tmp_path / "o")
+    assert result.returncode == 2 and result.stderr.startswith("error: ") and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+
+
+HEAVY = ("rerun", "mcap", "pymavlink", "matplotlib", "xarray", "numba", "scipy")
+PROBE = """
+import sys
+from glidermission.cli import main
+sys.argv = ["glidermission", "--help"]
+try:
+    main()
+except SystemExit:
+    pass
+print("LOADED", sorted(name for name in {heavy!r} if name in sys.modules))
+"""
+
+
 def test_help_is_quick_to_import():
-    result = run_cli("--help")
-    assert result.returncode == 0 and "plan" in result.stdout
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", PROBE.format(heavy=HEAVY)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "plan" in done.stdout and "simulate" in done.stdout
+    assert done.stdout.strip().splitlines()[-1] == "LOADED []"

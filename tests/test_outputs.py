@@ -89,6 +89,20 @@ def test_plan_file_follows_qgroundcontrol_rules_and_holds_the_same_items(demo):
     assert len(a) == len(b) and all(x.same_as(y) for x, y in zip(a, b))
 
 
+# From Foxglove's schema reference (docs.foxglove.dev/docs/visualization/message-schemas), written out here.
+FOXGLOVE_FIELDS = {
+    "foxglove.LocationFix": {"timestamp", "frame_id", "latitude", "longitude", "altitude", "position_covariance",
+                             "position_covariance_type"},
+    "foxglove.Log": {"timestamp", "level", "message", "name", "file", "line"},
+    "foxglove.GeoJSON": {"geojson"},
+    "foxglove.FrameTransform": {"timestamp", "parent_frame_id", "child_frame_id", "translation", "rotation"},
+    "foxglove.SceneUpdate": {"deletions", "entities"},
+    "foxglove.Grid": {"timestamp", "frame_id", "pose", "column_count", "cell_size", "row_stride", "cell_stride",
+                      "fields", "data"},
+}
+OPTIONAL = {"heading", "color"}  # LocationFix's newer optional fields
+
+
 def _messages(path):
     from mcap.reader import make_reader
 
@@ -107,9 +121,10 @@ def test_mcap_reads_back_and_every_message_validates(demo):
     validators = {}
     for schema, channel, message in messages:
         assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
-        on_disk = json.loads((SCHEMAS / "mcap" / f"{schema.name}.json").read_text())
-        assert json.loads(schema.data) == on_disk
-        validators.setdefault(schema.name, Draft202012Validator(on_disk)).validate(json.loads(message.data))
+        data = json.loads(message.data)
+        validators.setdefault(schema.name, Draft202012Validator(json.loads(schema.data))).validate(data)
+        if schema.name in FOXGLOVE_FIELDS:  # the fields Foxglove documents for its message, no more, no fewer
+            assert FOXGLOVE_FIELDS[schema.name] <= set(data) <= FOXGLOVE_FIELDS[schema.name] | OPTIONAL, schema.name
     from datetime import UTC, datetime
 
     currents_time = datetime(2016, 1, 26, tzinfo=UTC)  # the demo currents' snapshot: the default start
@@ -169,8 +184,9 @@ def test_a_killed_writer_loses_at_most_the_open_chunk(tmp_path):
                 recovered.append(message)
         except Exception:  # the unfinished chunk at the end of a killed file
             pass
+    # nothing lost beyond the open chunk; the writer may have added more after the 3000th line was read
     per_chunk = CHUNK_SIZE // 500 + 1
-    assert written - per_chunk - 2 <= len(recovered) <= written + 1
+    assert len(recovered) >= written - per_chunk - 2
     assert [m.sequence for m in recovered] == list(range(1, len(recovered) + 1))
 
 

@@ -10,7 +10,7 @@ import layouts
 import netCDF4
 import numpy as np
 import pytest
-from conftest import run_cli
+from conftest import invoke, run_cli
 
 import glidermission
 
@@ -109,16 +109,16 @@ def test_bad_real_data_input_is_one_line_exit_2_nothing_written(tmp_path):
     }
     for name, (args, needle) in cases.items():
         out = tmp_path / f"out-{name.replace(' ', '-')}"
-        result = run_cli("plan", *args, "--out", out)
+        result = invoke("plan", *args, "--out", out)
         lines = result.stderr.strip().splitlines()
+        assert result.escaped is None, (name, result.escaped)
         assert result.returncode == 2, (name, result.stderr)
         assert len(lines) == 1 and needle in lines[0], (name, result.stderr)
-        assert "Traceback" not in result.stderr
         assert not out.exists(), name
 
 
 @pytest.mark.parametrize("bad", ["speed_mps = -1", "max_depth_m = \"deep\""])
 def test_mission_schema_names_the_key(tmp_path, bad):
     path = _mission(tmp_path, f"[vehicle]\n{bad}\n")
-    result = run_cli("plan", path, "--out", tmp_path / "o")
+    result = invoke("plan", path, "--out", tmp_path / "o")
     assert result.returncode == 2 and f"vehicle.{bad.split()[0]}" in result.stderr

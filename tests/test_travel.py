@@ -151,12 +151,25 @@ def test_infeasible_path_has_no_mission():
 def test_plan_geojson_opens_as_geojson(tmp_path):
     result = run_cli("plan", "--out", tmp_path / "o", "--formats", "json,geojson", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+    from pyproj import Geod, Transformer
+
     gj = json.loads((tmp_path / "o" / "plan.geojson").read_text())
     plan = json.loads((tmp_path / "o" / "plan.json").read_text())
     assert gj["type"] == "FeatureCollection"
     route, *points = gj["features"]
     assert route["geometry"]["type"] == "LineString" and len(points) == len(plan["waypoints"])
-    assert points[0]["geometry"]["coordinates"] == pytest.approx([plan["waypoints"][0]["lon"],
-                                                                 plan["waypoints"][0]["lat"]], abs=1e-8)
     assert {"dive_depth_m", "heading_deg", "eta_s", "kind"} <= set(points[1]["properties"])
+    # RFC 7946 order (lon, lat): back in the plan's metric frame every point lies on the cell path's segments
+    lonlat = np.array(route["geometry"]["coordinates"])
+    assert np.all(np.abs(lonlat[:, 1]) <= 90) and lonlat[:, 0].mean() > 100  # east of Taiwan, not swapped
+    x, y = Transformer.from_crs("EPSG:4326", plan["grid"]["crs"], always_xy=True).transform(lonlat[:, 0], lonlat[:, 1])
+    g = plan["grid"]
+    cells = np.array(plan["path_cells"], dtype=float)
+    cx, cy = g["x0_m"] + cells[:, 0] * g["cell_size_m"], g["y0_m"] + cells[:, 1] * g["cell_size_m"]
+    for px, py in zip(x, y):
+        ax, ay, bx, by = cx[:-1], cy[:-1], cx[1:], cy[1:]
+        t = np.clip(((px - ax) * (bx - ax) + (py - ay) * (by - ay)) / ((bx - ax) ** 2 + (by - ay) ** 2), 0, 1)
+        assert np.hypot(ax + t * (bx - ax) - px, ay + t * (by - ay) - py).min() < 1e-3
+    length = Geod(ellps="WGS84").line_length(lonlat[:, 0], lonlat[:, 1])
+    assert length == pytest.approx(plan["distance_m"], rel=5e-3)  # the projection keeps distances near its centre
     assert "waypoints" in result.stdout and "dive depth" in result.stdout

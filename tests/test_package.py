@@ -1,0 +1,179 @@
+"""A plan folder is a mission package: plan.json reads back exactly, and a moved folder with its inputs gone is
+still simulated and flown, with the vehicle settings it was planned for."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from dataclasses import fields
+from pathlib import Path
+
+import linkkit
+import netCDF4
+import numpy as np
+import pytest
+from conftest import run_cli
+
+import glidermission
+from glidermission.export.plan_json import read_plan_package
+from glidermission.ocean import write_grid
+from glidermission.ocean.synthetic import georeference, synthetic_grid
+
+DATA = glidermission.__file__.replace("__init__.py", "missions/data")
+
+
+def _equal(a, b, where=""):
+    """Dataclasses equal field by field, arrays element by element (NaN equal to NaN)."""
+    if hasattr(a, "__dataclass_fields__"):
+        assert type(a) is type(b), where
+        for f in fields(a):
+            _equal(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True), where
+        assert np.asarray(a).dtype.kind == np.asarray(b).dtype.kind, where
+    else:
+        assert a == b, (where, a, b)
+
+
+@pytest.fixture(scope="module")
+def moved(tmp_path_factory):
+    """The demo planned from copies of its data files, the folder moved away and the copies deleted."""
+    base = tmp_path_factory.mktemp("package")
+    inputs = base / "inputs"
+    inputs.mkdir()
+    currents = Path(shutil.copy(f"{DATA}/oscar_currents_final_20160126.nc", inputs))
+    bathymetry = Path(shutil.copy(f"{DATA}/gebco_2024_n27.0_s20.0_w120.0_e126.0.nc", inputs))
+    result = run_cli("plan", "--currents", currents, "--bathymetry", bathymetry, "--bbox", "121,21,124.8,25.6",
+                     "--start", "21.5,122.8", "--goal", "24.1,123.3", "--speed", "0.3", "--min-dive-depth", "50",
+                     "--out", base / "made", "--formats", "json,waypoints")
+    assert result.returncode == 0, result.stderr
+    from glidermission.usecases.planning import plan
+    from glidermission.usecases.spec import Endpoint, MissionSpec, resolve
+
+    planned = plan(resolve(MissionSpec(), {
+        ("environment", "currents"): currents, ("environment", "bathymetry"): bathymetry,
+        ("environment", "bbox"): (121.0, 21.0, 124.8, 25.6), ("route", "start"): Endpoint(latlon=(21.5, 122.8)),
+        ("route", "goal"): Endpoint(latlon=(24.1, 123.3)), ("vehicle", "min_dive_depth_m"): 50.0}))
+    shutil.move(base / "made", base / "elsewhere")
+    shutil.rmtree(inputs)
+    return base / "elsewhere", planned
+
+
+def test_plan_json_reads_back_exactly_what_was_planned(moved):
+    folder, planned = moved
+    package = read_plan_package(folder)
+    _equal(package.mission, planned.mission, "mission")
+    _equal(package.path.cells, planned.path.cells, "path.cells")
+    assert package.path.travel_time_s == planned.path.travel_time_s
+    assert (package.start_cell, package.goal_cell) == (planned.start_cell, planned.goal_cell)
+    assert package.vehicle == planned.vehicle and package.vehicle.min_dive_depth_m == 50.0
+    assert package.planner == planned.planner and package.start_time == planned.start_time
+    assert package.environment == planned.environment
+    assert not package.environment.currents.exists()  # provenance only: the input is gone
+
+
+def test_the_folder_holds_the_grid_it_was_planned_on(moved):
+    folder, planned = moved
+    doc = json.loads((folder / "plan.json").read_text())
+    assert doc["grid"]["file"] == "grid.nc" and "/" not in doc["grid"]["file"]
+    with netCDF4.Dataset(folder / "grid.nc") as ds:  # read by another library
+        assert np.array_equal(np.ma.filled(ds["u"][:], np.nan), planned.grid.u, equal_nan=True)
+        assert np.array_equal(np.ma.filled(ds["depth"][:], np.nan), planned.grid.depth, equal_nan=True)
+        assert ds.crs == planned.grid.crs
+
+
+def test_a_moved_folder_without_its_inputs_is_simulated(moved, tmp_path):
+    folder, _ = moved
+    result = run_cli("simulate", folder, "--out", tmp_path / "sim")
+    assert result.returncode == 0, result.stderr
+    sim = json.loads((tmp_path / "sim" / "sim.json").read_text())
+    assert sim["arrived"] and sim["final_error_m"] < 1000.0
+
+
+def test_a_plan_folder_missing_its_grid_says_so(moved, tmp_path):
+    folder, _ = moved
+    broken = tmp_path / "broken"
+    shutil.copytree(folder, broken)
+    (broken / "grid.nc").unlink()
+    result = run_cli("simulate", broken)
+    assert result.returncode == 2 and "grid.nc is missing" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_moved_folder_without_its_inputs_is_flown_by_the_vehicle(moved, tmp_path):
+    folder, _ = moved
+    port = linkkit.free_port()
+    log = tmp_path / "vehicle.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--plan", str(folder), "--listen",
+                             f"udpin:127.0.0.1:{port}", "--speedup", "100000", "--log", str(log)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert "simulated glider" in proc.stdout.readline()
+        result = run_cli("upload", folder, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+                         tmp_path / "telemetry.mcap", timeout=180)
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    assert result.returncode == 0, result.stderr
+    assert "mission complete" in result.stdout
+    dives = _vehicle_dives(log)
+    assert dives and min(dives) >= 50.0 - 1e-9
+
+
+def _vehicle_dives(log) -> list[float]:
+    from mcap.reader import make_reader
+
+    with open(log, "rb") as f:
+        return [json.loads(m.data)["dive_depth_m"] for _, c, m in make_reader(f).iter_messages()
+                if c.topic == "/vehicle/commands"]
+
+
+@pytest.fixture(scope="module")
+def short_legs(tmp_path_factory):
+    """100 m cells among islands: legs of one or two cells plan dives of 20-40 m at h/f = 0.2."""
+    base = tmp_path_factory.mktemp("short")
+    grid = georeference(synthetic_grid(40, 50, seed=3, islands="many", ratio=0.3, speed=0.3, cell_size_m=100.0,
+                                       keep=[(2, 2), (47, 37)]), 24.0, 125.0)
+    write_grid(grid, base / "short.nc")
+    result = run_cli("plan", "--grid", base / "short.nc", "--start-cell", "2,2", "--goal-cell", "47,37", "--speed",
+                     "0.3", "--min-dive-depth", "50", "--bottom-clearance", "10", "--out", base / "plan",
+                     "--formats", "json,waypoints")
+    assert result.returncode == 0, result.stderr
+    plan = json.loads((base / "plan" / "plan.json").read_text())
+    assert min(w["dive_depth_m"] for w in plan["waypoints"][:-1]) < 50.0  # short legs: shallow planned dives
+    return base / "plan"
+
+
+def test_closed_loop_simulation_never_dives_shallower_than_the_minimum(short_legs, tmp_path):
+    result = run_cli("simulate", short_legs, "--out", tmp_path / "s")
+    assert result.returncode == 0, result.stderr
+    sim = json.loads((tmp_path / "s" / "sim.json").read_text())
+    commands = [s["command"] for s in sim["surfacings"] if s["command"] is not None]
+    assert commands and min(c["dive_depth_m"] for c in commands) >= 50.0 - 1e-9
+    # and the minimum did something: a dive of glide ratio × distance would have been shallower
+    fixes = [(s["actual"]["x_m"], s["actual"]["y_m"], s["command"]["target"]) for s in sim["surfacings"]
+             if s["command"] is not None]
+    plan = json.loads((short_legs / "plan.json").read_text())
+    w = plan["waypoints"]
+    natural = [0.2 * np.hypot(w[j]["x_m"] - x, w[j]["y_m"] - y) for x, y, j in fixes]
+    assert min(natural) < 50.0
+
+
+def test_the_vehicle_never_dives_shallower_than_the_plans_minimum(short_legs, tmp_path):
+    port = linkkit.free_port()
+    log = tmp_path / "vehicle.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--plan", str(short_legs), "--listen",
+                             f"udpin:127.0.0.1:{port}", "--speedup", "100000", "--log", str(log)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert "simulated glider" in proc.stdout.readline()
+        result = run_cli("upload", short_legs, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+                         tmp_path / "telemetry.mcap", timeout=180)
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    assert result.returncode == 0, result.stderr
+    dives = _vehicle_dives(log)
+    assert dives and min(dives) >= 50.0 - 1e-9
