@@ -13,12 +13,16 @@ from conftest import run_cli
 
 from glidermission.errors import GlidermissionError
 from glidermission.ocean.build import build_grid
-from glidermission.ocean.spec import EnvironmentSpec as Sources
 from glidermission.ocean.geo import aeqd_crs
+from glidermission.ocean.spec import EnvironmentSpec
 from glidermission.plan import PlannerSpec, plan_path
 
 BBOX = (122.0, 22.2, 124.0, 23.8)
 ISLAND = (23.3, 122.6, 0.15)
+
+
+def sources(currents, bathymetry, bbox, **options) -> EnvironmentSpec:
+    return EnvironmentSpec(currents=currents, bathymetry=bathymetry, bbox=bbox, **options)
 
 
 def east_north(lat, lon):
@@ -57,7 +61,7 @@ TOLERANCE = {"oscar_v1": 1e-6, "oscar_v2": 1e-6, "copernicus": 7e-4, "hycom": 1.
 
 @pytest.mark.parametrize("product", ["oscar_v1", "oscar_v2", "copernicus", "hycom"])
 def test_currents_layouts_come_back_on_the_grid(files, product):
-    grid = build_grid(Sources(currents=files[product], bathymetry=files["gebco"], bbox=BBOX, cell_size_m=2000.0))
+    grid = build_grid(sources(files[product], files["gebco"], BBOX, cell_size_m=2000.0))
     gx, gy = expected_grid_current(grid)
     water = grid.water
     assert water.mean() > 0.9
@@ -68,7 +72,7 @@ def test_currents_layouts_come_back_on_the_grid(files, product):
 def test_every_currents_layout_plans_the_same_path(files):
     paths = {}
     for product in TOLERANCE:
-        grid = build_grid(Sources(currents=files[product], bathymetry=files["gebco"], bbox=BBOX, cell_size_m=2000.0))
+        grid = build_grid(sources(files[product], files["gebco"], BBOX, cell_size_m=2000.0))
         paths[product] = plan_path(grid, (3, 3), (grid.cols - 4, grid.rows - 4), 0.35, PlannerSpec("astar"))
     reference = paths["oscar_v2"]
     for product, path in paths.items():
@@ -78,7 +82,7 @@ def test_every_currents_layout_plans_the_same_path(files):
 
 @pytest.mark.parametrize("product", ["gebco", "etopo2022", "etopo1"])
 def test_bathymetry_layouts_give_positive_down_depth_and_land(files, product):
-    grid = build_grid(Sources(currents=files["oscar_v2"], bathymetry=files[product], bbox=BBOX, cell_size_m=2000.0))
+    grid = build_grid(sources(files["oscar_v2"], files[product], BBOX, cell_size_m=2000.0))
     island = np.hypot(grid.lat - ISLAND[0], (grid.lon - ISLAND[1]) * np.cos(np.radians(23))) < ISLAND[2] * 0.7
     assert island.any() and not grid.water[island].any()
     clear = np.hypot(grid.lat - ISLAND[0], (grid.lon - ISLAND[1]) * np.cos(np.radians(23))) > ISLAND[2] + 0.15
@@ -97,7 +101,7 @@ def test_a_cell_with_any_land_sample_is_land(files, tmp_path):
         return np.where(hit, -5.0, 3000.0)
 
     bathy = layouts.gebco(tmp_path / "rock.nc", rock, lat=(21.5, 24.5), lon=(121.5, 124.5), arcsec=15)
-    grid = build_grid(Sources(currents=files["oscar_v2"], bathymetry=bathy, bbox=BBOX, cell_size_m=2000.0))
+    grid = build_grid(sources(files["oscar_v2"], bathy, BBOX, cell_size_m=2000.0))
     d = np.hypot(grid.lat - tiny[0], (grid.lon - tiny[1]) * np.cos(np.radians(23))) * 111.0
     assert (~grid.water).sum() >= 1
     assert not grid.water[np.unravel_index(np.argmin(d), d.shape)]
@@ -111,7 +115,7 @@ def test_oscar_v1_nan_land_is_land(tmp_path, files):
         return np.where(land, np.nan, e), np.where(land, np.nan, n)
 
     currents = layouts.oscar_v1(tmp_path / "oscar_vel.nc", with_land)
-    grid = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=2000.0))
+    grid = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=2000.0))
     deep_land = (grid.lat > 22.9 + 0.34) & (grid.lon < 122.9 - 0.34)
     assert deep_land.any() and not grid.water[deep_land].any()
 
@@ -122,7 +126,7 @@ def test_box_across_the_antimeridian(tmp_path):
     currents = layouts.oscar_v2(tmp_path / "o.nc", lambda la, lo: (0.2 + 0 * la, 0.1 + 0 * la), lat=lat, lon=lon)
     bathy = layouts.etopo1(tmp_path / "e.grd", lambda la, lo: 4000.0 + 0 * la)
     for bbox in ((178.0, -26.0, -178.0, -24.0), (178.0, -26.0, 182.0, -24.0)):
-        grid = build_grid(Sources(currents=currents, bathymetry=bathy, bbox=bbox, cell_size_m=5000.0))
+        grid = build_grid(sources(currents, bathy, bbox, cell_size_m=5000.0))
         assert grid.water.all()
         assert grid.cols > 70  # 4 degrees of longitude at 25°S is about 400 km
         assert np.nanmax(grid.lon) > 179 and np.nanmin(grid.lon) < -179
@@ -131,9 +135,9 @@ def test_box_across_the_antimeridian(tmp_path):
 def test_copernicus_depth_level_and_depth_mean(tmp_path, files):
     decay = 300.0
     currents = layouts.copernicus(tmp_path / "c.nc", east_north, lambda z: np.exp(-z / decay))
-    surface = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0))
-    at = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, current_depth="150"))
-    mean = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, current_depth="mean:400"))
+    surface = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0))
+    at = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, current_depth="150"))
+    mean = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, current_depth="mean:400"))
     w = surface.water
     ratio_at = np.median(at.u[w] / surface.u[w])
     ratio_mean = np.median(mean.u[w] / surface.u[w])
@@ -150,9 +154,9 @@ def test_time_selection_nearest_and_linear(tmp_path, files):
 
     currents = layouts.copernicus(tmp_path / "t.nc", changing, lambda z: np.ones_like(z),
                                   hours=(579144.0, 579168.0, 579192.0))
-    base = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0))
-    near = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, time="2016-01-27T05:00:00Z"))
-    lin = build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, time="2016-01-27T06:00:00Z",
+    base = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0))
+    near = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2016-01-27T05:00:00Z"))
+    lin = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2016-01-27T06:00:00Z",
                              time_interp="linear"))
     w = base.water
     east = lambda g: np.hypot(g.u, g.v)  # noqa: E731
@@ -160,7 +164,7 @@ def test_time_selection_nearest_and_linear(tmp_path, files):
     assert np.median(lin.u[w] - base.u[w]) == pytest.approx(0.125, abs=2e-3)
     assert np.median(east(near)[w]) > np.median(east(base)[w])
     with pytest.raises(GlidermissionError, match="outside"):
-        build_grid(Sources(currents=currents, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, time="2017-01-01"))
+        build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=4000.0, time="2017-01-01"))
 
 
 def test_the_reader_returns_just_the_window_south_first(files):
@@ -209,8 +213,8 @@ def test_cm_per_second_is_converted(tmp_path, files):
             data = ds[name][:]
             ds[name][:] = np.where(data == -999.0, data, data * 100.0)
             ds[name].units = "cm/s"
-    metres = build_grid(Sources(currents=files["oscar_v2"], bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0))
-    centis = build_grid(Sources(currents=path, bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0))
+    metres = build_grid(sources(files["oscar_v2"], files["gebco"], BBOX, cell_size_m=4000.0))
+    centis = build_grid(sources(path, files["gebco"], BBOX, cell_size_m=4000.0))
     w = metres.water
     np.testing.assert_allclose(centis.u[w], metres.u[w], rtol=1e-5, atol=1e-7)
 
@@ -230,12 +234,12 @@ def test_cf_depth_positive_down_needs_no_sign_flip(tmp_path, files):
         var.standard_name = "sea_floor_depth_below_sea_surface"
         var.units = "m"
         var[:] = np.full((lat.size, lon.size), 1234.0)
-    grid = build_grid(Sources(currents=files["oscar_v2"], bathymetry=path, bbox=BBOX, cell_size_m=4000.0))
+    grid = build_grid(sources(files["oscar_v2"], path, BBOX, cell_size_m=4000.0))
     assert np.allclose(grid.depth[grid.water], 1234.0) and grid.water.mean() > 0.9
 
 
 def test_another_projection_rotates_the_currents_by_its_convergence(files):
-    grid = build_grid(Sources(currents=files["oscar_v2"], bathymetry=files["gebco"], bbox=BBOX, cell_size_m=4000.0, crs="EPSG:32651"))
+    grid = build_grid(sources(files["oscar_v2"], files["gebco"], BBOX, cell_size_m=4000.0, crs="EPSG:32651"))
     assert grid.crs == "EPSG:32651"
     gx, gy = expected_grid_current(grid)
     w = grid.water

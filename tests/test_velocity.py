@@ -8,7 +8,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from glidermission.plan.velocity import MOVE_DX, MOVE_DY, ground_speed, through_water_heading
+from glidermission.plan.moves import neighbourhood
+from glidermission.plan.velocity import ground_speed, through_water_heading
+
+MOVE_DX, MOVE_DY = neighbourhood(8).dx, neighbourhood(8).dy
 
 speeds = st.floats(min_value=0.0, max_value=3.0, allow_nan=False)
 angles = st.floats(min_value=0.0, max_value=2 * math.pi, allow_nan=False)

@@ -73,6 +73,8 @@ ROUTE = (
 )
 PLANNER = (
     Option("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance."),
+    Option("--neighbours", "planner", "neighbours", int, "Moves per cell: 8 (default, the paper's model), 16 or 32 "
+           "(any heading, the piecewise model)."),
     Option("--neural-gamma", "planner", "neural_gamma", float, "Neural grid γ (weights exp(-γ·t)); default 0.0005."),
     Option("--neural-beta", "planner", "neural_beta", float, "Neural grid β of g, in (0, 1]; default 1."),
 )

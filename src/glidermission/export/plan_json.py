@@ -217,13 +217,14 @@ def read_plan_package(where: Path) -> PlanPackage:
                           current_ratio=i.get("current_ratio"), crs=i.get("crs"))
     p = doc["planner"]
     cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
-    cell_path = CellPath(algorithm=doc["algorithm"], cells=cells, travel_time_s=doc["travel_time_s"],
-                         distance_m=float(doc["distance_m"]), runtime_s=float(p["runtime_s"]),
-                         expanded=int(p["expanded"]), iterations=p.get("iterations"),
+    planner = PlannerSpec(**p["spec"])
+    cell_path = CellPath(algorithm=doc["algorithm"], neighbours=planner.neighbours, cells=cells,
+                         travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
+                         runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),
                          infeasible_step=doc["infeasible_step"])
     return PlanPackage(grid=grid, path=cell_path, mission=_mission(doc, vehicle, grid.crs),
                        start_cell=tuple(doc["route"]["start_cell"]), goal_cell=tuple(doc["route"]["goal_cell"]),
                        start_time=mission_start(doc["start_time"], None), vehicle=vehicle,
-                       planner=PlannerSpec(**p["spec"]), environment=env,
+                       planner=planner, environment=env,
                        mission_file=_path(i.get("mission")),
                        grid_file=doc["grid"]["file"])

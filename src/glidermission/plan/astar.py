@@ -1,28 +1,40 @@
-"""A* on the 8-connected grid with the paper's velocity model: the improved (time-cost) planner.
+"""A* with the paper's velocity model on any move set: the improved (time-cost) planner.
 
-The same search with distance as the cost is the traditional A* (astar_distance.py).
+The same search with distance as the cost is the traditional A* (astar_distance.py). The heuristic is the
+duality bound of heuristic.py; the search is exactly optimal with it.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from numba import njit
 
 from ..ocean.gridmap import GridMap
 from .heap import heap_pop, heap_push
+from .heuristic import move_costs, vertices
+from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
-from .velocity import MOVE_DX, MOVE_DY, MOVE_LEN, move_allowed, move_time
+from .velocity import move_allowed, move_time
+
+
+@njit(cache=True)
+def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
+    best = 0.0
+    for i in range(hx.size):
+        value = hx[i] * dx + hy[i] * dy
+        if value > best:
+            best = value
+    return best
 
 
 @njit(cache=True)
 def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, goal: int, vg: float,
-                 cell: float, by_time: bool, h_scale: float) -> tuple[np.ndarray, int]:
+                 cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
+                 count: int) -> tuple[np.ndarray, int]:
     """Search from start to goal (flat indices); return the predecessor array and the expansion count.
 
-    Cost is travel time when ``by_time`` (infeasible moves skipped), else distance. The heuristic is
-    ``h_scale · d(n, goal)`` in cells, admissible and consistent for either cost.
+    Cost is travel time when ``by_time`` (infeasible moves skipped), else distance; the heuristic is
+    max over the vertices (hx, hy) of their dot product with the displacement to the goal, in cells.
     """
     ny, nx = water.shape
     n = nx * ny
@@ -48,18 +60,18 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
             break
         x = node % nx
         y = node // nx
-        for k in range(8):
-            if not move_allowed(water, x, y, k):
+        for row in range(first, first + count):
+            if not move_allowed(water, x, y, row):
                 continue
-            m = node + MOVE_DY[k] * nx + MOVE_DX[k]
+            m = node + DY[row] * nx + DX[row]
             if closed[m]:
                 continue
             if by_time:
-                cost = move_time(u, v, x, y, k, vg, cell)
+                cost = move_time(u, v, water, x, y, row, vg, cell)
                 if cost < 0.0:
                     continue
             else:
-                cost = cell * MOVE_LEN[k]
+                cost = cell * LENGTH[row]
             candidate = g[node] + cost
             if candidate < g[m]:
                 g[m] = candidate
@@ -70,7 +82,7 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
                     items = np.concatenate((items, np.empty(cap - size, dtype=np.int64)))
                 mx = m % nx
                 my = m // nx
-                size = heap_push(keys, items, size, candidate + h_scale * math.hypot(mx - gx, my - gy), m)
+                size = heap_push(keys, items, size, candidate + _h(hx, hy, gx - mx, gy - my), m)
     return parent, expanded
 
 
@@ -94,19 +106,22 @@ def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     z = np.zeros((2, 2))
-    astar_kernel(z, z, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, 1.0)
+    h = np.zeros(1)
+    astar_kernel(z, z, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
     walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
 
 
-def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool) -> Search:
-    """A* by time (heuristic: distance at the best speed any move can have) or by distance."""
+def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool,
+              neighbours: int) -> Search:
+    """A* by time or by distance on the given move set."""
+    moves = neighbourhood(neighbours)
     water = grid.water
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
-    h_scale = grid.cell_size_m / (grid.max_current() + speed) if by_time else grid.cell_size_m
+    hx, hy = vertices(moves, move_costs(grid, moves, speed, by_time))
     parent, expanded = astar_kernel(np.nan_to_num(grid.u), np.nan_to_num(grid.v), water, s, g, speed,
-                                    grid.cell_size_m, by_time, h_scale)
+                                    grid.cell_size_m, by_time, hx, hy, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)
@@ -114,4 +129,4 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
 
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
-    return run_astar(grid, start, goal, speed, by_time=True)
+    return run_astar(grid, start, goal, speed, by_time=True, neighbours=spec.neighbours)

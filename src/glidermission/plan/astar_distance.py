@@ -9,4 +9,4 @@ from .spec import PlannerSpec, Search
 
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
-    return run_astar(grid, start, goal, speed, by_time=False)
+    return run_astar(grid, start, goal, speed, by_time=False, neighbours=spec.neighbours)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.gridmap import GridMap
+from .moves import neighbourhood
 from .velocity import path_step_times
 
 
@@ -18,6 +19,7 @@ class CellPath:
     """
 
     algorithm: str
+    neighbours: int  # the move set it was planned and is timed on
     cells: np.ndarray  # (n, 2) int, (x, y) from start to goal
     travel_time_s: float | None
     distance_m: float
@@ -31,9 +33,12 @@ class CellPath:
         return self.travel_time_s is not None
 
 
-def step_times(grid: GridMap, cells: np.ndarray, speed: float) -> np.ndarray:
+def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int = 8) -> np.ndarray:
     """Time of each step of a cell path (NaN where the step cannot be travelled)."""
-    return path_step_times(grid.u, grid.v, np.ascontiguousarray(cells, dtype=np.int64), speed, grid.cell_size_m)
+    moves = neighbourhood(neighbours)
+    return path_step_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water,
+                           np.ascontiguousarray(cells, dtype=np.int64), moves.first, moves.count, speed,
+                           grid.cell_size_m)
 
 
 def path_distance(grid: GridMap, cells: np.ndarray) -> float:
@@ -42,11 +47,11 @@ def path_distance(grid: GridMap, cells: np.ndarray) -> float:
 
 
 def timed(grid: GridMap, algorithm: str, cells: np.ndarray, speed: float, runtime: float, expanded: int,
-          iterations: int | None = None) -> CellPath:
+          iterations: int | None = None, neighbours: int = 8) -> CellPath:
     """Time a planned path under the velocity model, noting the first step that cannot be travelled."""
-    times = step_times(grid, cells, speed)
+    times = step_times(grid, cells, speed, neighbours)
     bad = np.flatnonzero(~np.isfinite(times))
     total = None if bad.size else float(times.sum())
-    return CellPath(algorithm=algorithm, cells=cells, travel_time_s=total, distance_m=path_distance(grid, cells),
-                    runtime_s=runtime, expanded=expanded, iterations=iterations,
+    return CellPath(algorithm=algorithm, neighbours=neighbours, cells=cells, travel_time_s=total,
+                    distance_m=path_distance(grid, cells), runtime_s=runtime, expanded=expanded, iterations=iterations,
                     infeasible_step=int(bad[0]) if bad.size else None)

@@ -3,7 +3,7 @@
 The paper's neuron i has activity x_i = g(max_j w_ij·x_j + I_i) with w_ij = exp(−γ·t_ij), t_ij the
 travel time of the move i → j, I = +v at the goal and −v at obstacles, and g(a) = 1 for a ≥ 1,
 β·a for 0 < a < 1, 0 otherwise. For any v ≥ 1 the goal is pinned at 1 and obstacles at 0, so v changes
-nothing and is not an option; the neighbourhood radius r is the move set of the edge model.
+nothing and is not an option; the paper's neighbourhood radius r is the move set, `--neighbours` 8, 16 or 32.
 
 Write x_i = exp(−γ·τ_i). Because exp is monotone, max_j exp(−γ t_ij)·exp(−γ τ_j) is
 exp(−γ · min_j (t_ij + τ_j)), and β·a becomes a shift of −ln(β)/γ. So the update is exactly
@@ -30,8 +30,9 @@ from numba import njit
 
 from ..errors import OptionError
 from ..ocean.gridmap import GridMap
+from .moves import neighbourhood
 from .spec import PlannerSpec, Search
-from .velocity import MOVE_DX, MOVE_DY, move_allowed, move_time
+from .velocity import move_time
 
 
 @dataclass(frozen=True)
@@ -61,41 +62,41 @@ class NeuralParams:
 
 
 @njit(cache=True)
-def edge_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, vg: float, cell: float) -> np.ndarray:
-    """t[k, y, x]: time of move k out of cell (x, y); -1 where the move is not possible."""
+def edge_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, first: int, count: int, vg: float,
+               cell: float) -> np.ndarray:
+    """t[k, y, x]: time of move k (table row first + k) out of cell (x, y); -1 where the move is not possible."""
     ny, nx = water.shape
-    out = np.full((8, ny, nx), -1.0)
+    out = np.full((count, ny, nx), -1.0)
     for y in range(ny):
         for x in range(nx):
             if not water[y, x]:
                 continue
-            for k in range(8):
-                if move_allowed(water, x, y, k):
-                    out[k, y, x] = move_time(u, v, x, y, k, vg, cell)
+            for k in range(count):
+                out[k, y, x] = move_time(u, v, water, x, y, first + k, vg, cell)
     return out
 
 
 @njit(cache=True)
-def _mark_sources(t: np.ndarray, dirty: np.ndarray, x: int, y: int) -> None:
+def _mark_sources(t: np.ndarray, dirty: np.ndarray, x: int, y: int, mdx: np.ndarray, mdy: np.ndarray) -> None:
     """Flag the neurons that a change at (x, y) can stimulate: those with a move into it."""
     ny, nx = dirty.shape
-    for k in range(8):
-        sx = x - MOVE_DX[k]
-        sy = y - MOVE_DY[k]
+    for k in range(mdx.size):
+        sx = x - mdx[k]
+        sy = y - mdy[k]
         if 0 <= sx < nx and 0 <= sy < ny and t[k, sy, sx] >= 0.0:
             dirty[sy, sx] = True
 
 
 @njit(cache=True)
-def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float,
-                  max_sweeps: int) -> tuple[np.ndarray, np.ndarray, int, int]:
+def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_sweeps: int, mdx: np.ndarray,
+                  mdy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     """Propagate activity (as τ) from the goal; return τ, the stimulating move, sweeps, updates."""
-    _, ny, nx = t.shape
+    count, ny, nx = t.shape
     tau = np.full((ny, nx), np.inf)
     stim = np.full((ny, nx), -1, dtype=np.int8)
     dirty = np.zeros((ny, nx), dtype=np.bool_)
     tau[goal_y, goal_x] = 0.0
-    _mark_sources(t, dirty, goal_x, goal_y)
+    _mark_sources(t, dirty, goal_x, goal_y, mdx, mdy)
     sweeps = 0
     updates = 0
     while sweeps < max_sweeps:
@@ -114,11 +115,11 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float,
                 updates += 1
                 best = np.inf
                 best_k = -1
-                for k in range(8):
+                for k in range(count):
                     step = t[k, y, x]
                     if step < 0.0:
                         continue
-                    c = step + tau[y + MOVE_DY[k], x + MOVE_DX[k]]
+                    c = step + tau[y + mdy[k], x + mdx[k]]
                     if c < best:
                         best = c
                         best_k = k
@@ -126,7 +127,7 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float,
                     tau[y, x] = best + kappa
                     stim[y, x] = best_k
                     changed += 1
-                    _mark_sources(t, dirty, x, y)
+                    _mark_sources(t, dirty, x, y, mdx, mdy)
         sweeps += 1
         if changed == 0:
             break
@@ -134,7 +135,8 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float,
 
 
 @njit(cache=True)
-def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, goal_y: int) -> np.ndarray:
+def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, goal_y: int, mdx: np.ndarray,
+                    mdy: np.ndarray) -> np.ndarray:
     """Cells from start to goal following each neuron's stimulating neighbour."""
     ny, nx = stim.shape
     out = np.empty((nx * ny, 2), dtype=np.int64)
@@ -147,22 +149,26 @@ def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, g
         if (x == goal_x and y == goal_y) or n == nx * ny:
             break
         k = stim[y, x]
-        x += MOVE_DX[k]
-        y += MOVE_DY[k]
+        x += mdx[k]
+        y += mdy[k]
     return out[:n].copy()
 
 
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     z = np.zeros((2, 2))
-    _, stim, _, _ = neural_kernel(edge_times(z, z, np.ones((2, 2), dtype=np.bool_), 1.0, 1.0), 1, 1, 0.0, 10)
-    follow_stimulus(stim, 0, 0, 1, 1)
+    m = neighbourhood(8)
+    t = edge_times(z, z, np.ones((2, 2), dtype=np.bool_), m.first, m.count, 1.0, 1.0)
+    _, stim, _, _ = neural_kernel(t, 1, 1, 0.0, 10, m.dx, m.dy)
+    follow_stimulus(stim, 0, 0, 1, 1, m.dx, m.dy)
 
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
     params = NeuralParams.of(spec)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, speed, grid.cell_size_m)
-    tau, stim, sweeps, updates = neural_kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps)
+    m = neighbourhood(spec.neighbours)
+    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, m.first, m.count, speed,
+                   grid.cell_size_m)
+    tau, stim, sweeps, updates = neural_kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps, m.dx, m.dy)
     if not np.isfinite(tau[start[1], start[0]]):
         return Search(None, int(updates), int(sweeps))
-    return Search(follow_stimulus(stim, start[0], start[1], goal[0], goal[1]), int(updates), int(sweeps))
+    return Search(follow_stimulus(stim, start[0], start[1], goal[0], goal[1], m.dx, m.dy), int(updates), int(sweeps))

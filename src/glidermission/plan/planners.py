@@ -12,6 +12,7 @@ from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from . import astar, astar_distance, neural
 from .cellpath import CellPath, timed
+from .moves import neighbourhood
 from .spec import PlannerSpec, Search
 
 
@@ -35,6 +36,7 @@ ALGORITHMS = tuple(PLANNERS)
 def check_spec(spec: PlannerSpec) -> None:
     if spec.algorithm not in PLANNERS:
         raise OptionError(f"unknown algorithm '{spec.algorithm}'; choose one of {', '.join(ALGORITHMS)}")
+    neighbourhood(spec.neighbours)
     if spec.algorithm == "neural":
         neural.NeuralParams.of(spec)
 
@@ -52,7 +54,7 @@ def check_cell(grid: GridMap, cell: tuple[int, int], what: str) -> None:
 def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
                  algorithm: str) -> PlanningError:
     where = f"from cell {start[0]},{start[1]} to cell {goal[0]},{goal[1]}"
-    if astar_distance.search(grid, start, goal, speed, PlannerSpec()).cells is None:
+    if astar_distance.search(grid, start, goal, speed, PlannerSpec(neighbours=32)).cells is None:
         return PlanningError(f"no path {where}: land separates them; choose a goal in the same body of water")
     return PlanningError(
         f"no feasible path {where} with {algorithm}: the currents are stronger than the vehicle's "
@@ -76,4 +78,5 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     runtime = time.perf_counter() - began
     if found.cells is None:
         raise _unreachable(grid, start, goal, speed, spec.algorithm)
-    return timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations)
+    return timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
+                 spec.neighbours)

@@ -9,9 +9,11 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PlannerSpec:
-    """The algorithm and its parameters (the neural grid's γ and β; see plan/neural.py)."""
+    """The algorithm, the move set (8: the paper's model; 16 or 32: the piecewise model; plan/moves.py) and the
+    neural grid's γ and β (plan/neural.py)."""
 
     algorithm: str = "astar"
+    neighbours: int = 8
     neural_gamma: float = 0.0005
     neural_beta: float = 1.0
 

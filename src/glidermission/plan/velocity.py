@@ -12,10 +12,8 @@ import math
 import numpy as np
 from numba import njit
 
-# The eight moves, counter-clockwise from east (the paper's θ_all = 0°, 45°, …, 315°).
-MOVE_DX = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
-MOVE_DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
-MOVE_LEN = np.hypot(MOVE_DX, MOVE_DY).astype(np.float64)
+from .moves import DX, DY, EX, EY, PIECE_LEN, PIECE_OX, PIECE_OY, PIECES, WATER_OX, WATER_OY, WATERS
+
 MIN_SPEED = 1e-9  # m/s; a "root" below this is rounding of a zero root, not a way to travel
 
 
@@ -31,28 +29,55 @@ def ground_speed(u: float, v: float, ex: float, ey: float, vg: float) -> float:
 
 
 @njit(cache=True)
-def move_allowed(water: np.ndarray, x: int, y: int, k: int) -> bool:
-    """A move stays on the grid, ends in water and cuts no corner past land."""
+def move_allowed(water: np.ndarray, x: int, y: int, row: int) -> bool:
+    """The move of table row `row` (plan/moves.py) from (x, y) stays on the grid and every cell it needs is water."""
     ny, nx = water.shape
-    dx = MOVE_DX[k]
-    dy = MOVE_DY[k]
-    tx = x + dx
-    ty = y + dy
-    if tx < 0 or ty < 0 or tx >= nx or ty >= ny or not water[ty, tx]:
-        return False
-    if dx != 0 and dy != 0:
-        return water[y, tx] and water[ty, x]
+    for i in range(WATERS[row]):
+        cx = x + WATER_OX[row, i]
+        cy = y + WATER_OY[row, i]
+        if cx < 0 or cy < 0 or cx >= nx or cy >= ny or not water[cy, cx]:
+            return False
     return True
 
 
 @njit(cache=True)
-def move_time(u: np.ndarray, v: np.ndarray, x: int, y: int, k: int, vg: float, cell: float) -> float:
-    """Travel time of move k from cell (x, y) with the current of the origin cell; -1.0 if infeasible."""
-    length = MOVE_LEN[k]
-    speed = ground_speed(u[y, x], v[y, x], MOVE_DX[k] / length, MOVE_DY[k] / length, vg)
-    if speed <= 0.0:
+def move_time(u: np.ndarray, v: np.ndarray, water: np.ndarray, x: int, y: int, row: int, vg: float,
+              cell: float) -> float:
+    """Travel time of the move of table row `row` from (x, y): Σ piece length / piece ground speed; -1.0 if it
+    cannot be made."""
+    if not move_allowed(water, x, y, row):
         return -1.0
-    return cell * length / speed
+    ex = EX[row]
+    ey = EY[row]
+    total = 0.0
+    for i in range(PIECES[row]):
+        cx = x + PIECE_OX[row, i]
+        cy = y + PIECE_OY[row, i]
+        speed = ground_speed(u[cy, cx], v[cy, cx], ex, ey, vg)
+        if speed <= 0.0:
+            return -1.0
+        total += PIECE_LEN[row, i] * cell / speed
+    return total
+
+
+@njit(cache=True)
+def path_step_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, cells: np.ndarray, first: int, count: int,
+                    vg: float, cell: float) -> np.ndarray:
+    """Time of each step of a cell path on table rows first .. first + count; NaN where a step is not one of
+    those moves or cannot be made."""
+    n = cells.shape[0] - 1
+    out = np.empty(max(n, 0))
+    for i in range(n):
+        x, y = cells[i, 0], cells[i, 1]
+        dx = cells[i + 1, 0] - x
+        dy = cells[i + 1, 1] - y
+        t = -1.0
+        for row in range(first, first + count):
+            if DX[row] == dx and DY[row] == dy:
+                t = move_time(u, v, water, x, y, row, vg, cell)
+                break
+        out[i] = t if t >= 0.0 else np.nan
+    return out
 
 
 def through_water_heading(u: float, v: float, ex: float, ey: float, vg: float) -> float:
@@ -75,18 +100,3 @@ def compass_deg(east: float, north: float) -> float:
 def course_deg(ex: float, ey: float) -> float:
     """Ground-track direction of (ex, ey) in degrees clockwise from north."""
     return compass_deg(ex, ey)
-
-
-@njit(cache=True)
-def path_step_times(u: np.ndarray, v: np.ndarray, cells: np.ndarray, vg: float, cell: float) -> np.ndarray:
-    """Time of each step of a cell path under the model; NaN where a step cannot be travelled."""
-    n = cells.shape[0] - 1
-    out = np.empty(max(n, 0))
-    for i in range(n):
-        x, y = cells[i, 0], cells[i, 1]
-        dx = cells[i + 1, 0] - x
-        dy = cells[i + 1, 1] - y
-        length = math.hypot(dx, dy)
-        speed = ground_speed(u[y, x], v[y, x], dx / length, dy / length, vg)
-        out[i] = cell * length / speed if speed > 0.0 else np.nan
-    return out

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.gridmap import GridMap
+from ..plan.moves import neighbourhood
 
 
 @dataclass(frozen=True)
@@ -26,24 +27,22 @@ def inflection_indices(cells: np.ndarray) -> np.ndarray:
     return np.concatenate([[0], turns, [len(cells) - 1]]).astype(np.int64)
 
 
-def touched_cells(cells: np.ndarray) -> np.ndarray:
-    """Cells a straight leg's ground track passes over or touches.
-
-    The track joins cell centres. Along a row or column it stays inside the path cells; a diagonal
-    goes through cell corners, which touch the two cells beside each step as well.
-    """
-    steps = np.diff(cells, axis=0)
-    diagonal = (steps[:, 0] != 0) & (steps[:, 1] != 0)
-    beside_x = np.stack([cells[:-1, 0] + steps[:, 0], cells[:-1, 1]], axis=1)[diagonal]
-    beside_y = np.stack([cells[:-1, 0], cells[:-1, 1] + steps[:, 1]], axis=1)[diagonal]
-    return np.concatenate([cells, beside_x, beside_y])
+def touched_cells(cells: np.ndarray, neighbours: int = 8) -> np.ndarray:
+    """Cells a straight leg's ground track passes over or touches: every cell each move needs to be water
+    (the cells it passes through, and those beside each cell corner it passes exactly through)."""
+    moves = neighbourhood(neighbours)
+    out = [cells]
+    for (x, y), (dx, dy) in zip(cells[:-1], np.diff(cells, axis=0)):
+        ox, oy = moves.water_cells(moves.index(int(dx), int(dy)))
+        out.append(np.stack([x + ox, y + oy], axis=1))
+    return np.concatenate(out)
 
 
-def cut_legs(grid: GridMap, cells: np.ndarray) -> Legs:
+def cut_legs(grid: GridMap, cells: np.ndarray, neighbours: int = 8) -> Legs:
     points = inflection_indices(cells)
     bounds = np.stack([points[:-1], points[1:]], axis=1) if len(points) > 1 else np.zeros((0, 2), np.int64)
     shallowest = np.empty(len(bounds))
     for i, (a, b) in enumerate(bounds):  # one entry per leg
-        touched = touched_cells(cells[a:b + 1])
+        touched = touched_cells(cells[a:b + 1], neighbours)
         shallowest[i] = grid.depth[touched[:, 1], touched[:, 0]].min()
     return Legs(bounds=bounds, shallowest_m=shallowest)

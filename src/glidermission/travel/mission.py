@@ -128,11 +128,11 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     if not path.feasible:
         raise PlanningError("the path cannot be travelled, so it has no waypoints; plan with astar or neural")
     cells = np.asarray(path.cells, dtype=np.int64)
-    legs = cut_legs(grid, cells)
+    legs = cut_legs(grid, cells, path.neighbours)
     limit = _leg_limit(grid, legs, cells, glide)
     px = grid.x[cells[:, 0]]
     py = grid.y[cells[:, 1]]
-    times = step_times(grid, cells, glide.speed_mps)
+    times = step_times(grid, cells, glide.speed_mps, path.neighbours)
     eta_at_cell = np.concatenate([[0.0], np.cumsum(times)])
     step_len = np.hypot(np.diff(px), np.diff(py))
     along_at_cell = np.concatenate([[0.0], np.cumsum(step_len)])
