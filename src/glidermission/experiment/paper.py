@@ -16,6 +16,7 @@ from ..errors import PlanningError
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
 from ..plan import PlannerSpec, plan_path
+from ..plan.moves import NEIGHBOURHOODS
 from ..resources import bundled
 from ..travel import GlideSettings, plan_mission
 from ..travel.legs import inflection_indices
@@ -56,8 +57,8 @@ def paper_scenarios() -> list[Scenario]:
     return sorted(found, key=lambda sc: sc.grid.rows * sc.grid.cols)
 
 
-def _plan(grid, start, goal, speed, algorithm: str):
-    return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm))
+def _plan(grid, start, goal, speed, algorithm: str, neighbours: int = 8):
+    return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm, neighbours=neighbours))
 
 
 def _timings(grid, start, goal, speed, algorithm: str, repeats: int) -> list[float]:
@@ -82,21 +83,26 @@ def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, An
 
 
 def travel_times(scenarios: list[Scenario]) -> list[dict[str, Any]]:
+    """Optimal travel time per map and current mode on 8, 16 and 32 moves; both planners and scipy's Dijkstra on
+    the same graph must agree on every one (the run stops if they do not)."""
     rows = []
     for sc in scenarios:
-        name = sc.name
-        row: dict[str, Any] = {"map": name}
+        row: dict[str, Any] = {"map": sc.name}
         for mode, ratio in CURRENT_MODES.items():
             grid = sc.grid.with_current_ratio(ratio, sc.speed)
-            try:
-                a = _plan(grid, sc.start, sc.goal, sc.speed, "astar").travel_time_s
-                n = _plan(grid, sc.start, sc.goal, sc.speed, "neural").travel_time_s
-                best, _ = dijkstra_time(grid, sc.start, sc.goal, sc.speed)
-            except PlanningError:
-                a = n = best = None
-            if a is not None and not (abs(a - n) <= 1e-9 * a and abs(a - best) <= 1e-9 * a):
-                raise AssertionError(f"{name} {mode}: astar {a}, neural {n} and Dijkstra {best} disagree")
-            row[mode] = {"astar_s": a, "neural_s": n}
+            by_moves: dict[str, float | None] = {}
+            for n in NEIGHBOURHOODS:
+                try:
+                    a = _plan(grid, sc.start, sc.goal, sc.speed, "astar", n).travel_time_s
+                    b = _plan(grid, sc.start, sc.goal, sc.speed, "neural", n).travel_time_s
+                    best, _ = dijkstra_time(grid, sc.start, sc.goal, sc.speed, n)
+                except PlanningError:
+                    a = b = best = None
+                if a is not None and not (abs(a - b) <= 1e-9 * a and abs(a - best) <= 1e-9 * a):
+                    raise AssertionError(f"{sc.name} {mode} {n} moves: astar {a}, neural {b} and Dijkstra {best} "
+                                         "disagree")
+                by_moves[str(n)] = a
+            row[mode] = {"astar_s": by_moves["8"], "neural_s": by_moves["8"], "by_moves": by_moves}
         rows.append(row)
     return rows
 

@@ -9,6 +9,14 @@ def _h(seconds: float | None) -> str:
     return "—" if seconds is None else f"{seconds / 3600:.2f} h"
 
 
+def _gain(base: float | None, other: float | None) -> str:
+    if other is None:
+        return "—"
+    if base is None:
+        return "feasible only here"
+    return f"{100 * (other - base) / base:+.1f} %"
+
+
 def markdown(r: dict[str, Any]) -> str:
     m = r["machine"]
     lines = ["# The paper's experiments on glidermission's maps", "",
@@ -35,6 +43,17 @@ def markdown(r: dict[str, Any]) -> str:
     for row in r["travel_time"]:
         lines.append(f"| {row['map']} | " + " | ".join(_h(row[mode]["astar_s"]) for mode in
                                                       ("strong", "middle", "weak")) + " |")
+    lines += ["", "### Any heading: 8, 16 and 32 moves", "",
+              "The same maps and modes with 16 and 32 moves (the piecewise edge model: each piece of a long move "
+              "flown with the current of the cell it crosses), and how much sooner they arrive than the paper's "
+              "8 moves. In strong currents only headings close to the current are feasible and the 45° grid often "
+              "misses them. Again astar, neural and scipy's Dijkstra agree on every entry.", "",
+              "| map | mode | 8 moves | 16 moves | 32 moves | 16 vs 8 | 32 vs 8 |", "|---|---|---|---|---|---|---|"]
+    for row in r["travel_time"]:
+        for mode in ("strong", "middle", "weak"):
+            m = row[mode]["by_moves"]
+            lines.append(f"| {row['map']} | {mode} | {_h(m['8'])} | {_h(m['16'])} | {_h(m['32'])} | "
+                         f"{_gain(m['8'], m['16'])} | {_gain(m['8'], m['32'])} |")
     lines += ["", "## Traditional vs improved A* (Table 1, Figure 7)", "",
               "Strong-current 18×38 map, Vg = 0.4107 m/s; cells 0-based (the paper's (1,1) is our 0,0).", "",
               "| route | improved A* | traditional A* | traditional feasible | distance improved / traditional |",

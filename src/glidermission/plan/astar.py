@@ -67,7 +67,7 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
             if closed[m]:
                 continue
             if by_time:
-                cost = move_time(u, v, water, x, y, row, vg, cell)
+                cost = move_time(u, v, x, y, row, vg, cell)
                 if cost < 0.0:
                     continue
             else:

@@ -32,7 +32,7 @@ from ..errors import OptionError
 from ..ocean.gridmap import GridMap
 from .moves import neighbourhood
 from .spec import PlannerSpec, Search
-from .velocity import move_time
+from .velocity import move_allowed, move_time
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,8 @@ def edge_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, first: int, coun
             if not water[y, x]:
                 continue
             for k in range(count):
-                out[k, y, x] = move_time(u, v, water, x, y, first + k, vg, cell)
+                if move_allowed(water, x, y, first + k):
+                    out[k, y, x] = move_time(u, v, x, y, first + k, vg, cell)
     return out
 
 

@@ -41,12 +41,12 @@ def move_allowed(water: np.ndarray, x: int, y: int, row: int) -> bool:
 
 
 @njit(cache=True)
-def move_time(u: np.ndarray, v: np.ndarray, water: np.ndarray, x: int, y: int, row: int, vg: float,
-              cell: float) -> float:
-    """Travel time of the move of table row `row` from (x, y): Σ piece length / piece ground speed; -1.0 if it
-    cannot be made."""
-    if not move_allowed(water, x, y, row):
-        return -1.0
+def move_time(u: np.ndarray, v: np.ndarray, x: int, y: int, row: int, vg: float, cell: float) -> float:
+    """Travel time of the move of table row `row` from (x, y), which move_allowed has let through: Σ piece length /
+    piece ground speed; -1.0 if a piece cannot be flown.
+
+    Kept apart from move_allowed: one compiled call doing both runs several times slower in the search loops.
+    """
     ex = EX[row]
     ey = EY[row]
     total = 0.0
@@ -74,7 +74,8 @@ def path_step_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, cells: np.n
         t = -1.0
         for row in range(first, first + count):
             if DX[row] == dx and DY[row] == dy:
-                t = move_time(u, v, water, x, y, row, vg, cell)
+                if move_allowed(water, x, y, row):
+                    t = move_time(u, v, x, y, row, vg, cell)
                 break
         out[i] = t if t >= 0.0 else np.nan
     return out
