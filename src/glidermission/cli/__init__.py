@@ -122,6 +122,26 @@ def plan(
                    f"the current; distance {path.distance_m / 1000:.1f} km")
     extra = f", {path.iterations} sweeps" if path.iterations is not None else ""
     typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
+    series = grid.series
+    if series is not None:
+        from ..export.timing import iso, mission_start
+
+        end = mission_start(series.t0, None)
+        typer.echo(f"  currents: {len(series)} snapshots from {series.t0} to {iso(end, series.end_s)}, departing "
+                   f"{iso(package.start_time)}")
+        if path.feasible and path.depart_s + path.travel_time_s > series.end_s:
+            typer.echo(f"  the mission outlasts the forecast by "
+                       f"{format_duration(path.depart_s + path.travel_time_s - series.end_s)}: the currents are held "
+                       "at the last snapshot")
+        if path.fifo is not None:
+            f = path.fifo
+            typer.echo(f"  FIFO holds on the {f.moves_checked} moves checked: the time-dependent A* is exact"
+                       if f.holds else
+                       f"  FIFO FAILS on {f.violations} of {f.moves_checked} moves checked (a later departure "
+                       "arrives earlier, or a move opens by waiting): a plan that waits could be sooner")
+    for when, seconds in package.departures:
+        typer.echo(f"  departure {when}: " + ("no way through" if seconds is None else
+                                              f"travel time {format_duration(seconds)}"))
     if package.mission is not None:
         m = package.mission
         dives = m.waypoints.dive_depth_m[:-1]
@@ -151,8 +171,14 @@ def grid_command(
 
     grid = build_grid(resolve(MissionSpec(), given).environment)
     write_grid(grid, out)
+    when = grid.time or "n/a"
+    if grid.series is not None:
+        from ..export.timing import iso, mission_start
+
+        last = iso(mission_start(grid.time, None), grid.series.end_s)
+        when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
     typer.echo(f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
-               f"max current {grid.max_current():.2f} m/s, time {grid.time or 'n/a'}")
+               f"max current {grid.max_current():.2f} m/s, time {when}")
     typer.echo(f"  wrote {out}")
 
 

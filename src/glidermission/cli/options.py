@@ -60,6 +60,8 @@ ENVIRONMENT = (
     Option("--current-depth", "environment", "current_depth", str,
            "Current at M metres, or mean:M (average 0..M m); default the surface."),
     Option("--crs", "environment", "crs", str, "Metric CRS (default: azimuthal equidistant on the box)."),
+    Option("--time-varying", "environment", "time_varying", bool, "Plan through every snapshot of the currents from "
+           "the mission start on (--time START/END bounds the window)."),
     Option("--current-ratio", "environment", "current_ratio", str,
            "Rescale currents to max|Vc| = R·Vg; or strong (2.5), middle (1.5), weak (0.5).",
            _spec("parse_current_ratio")),
@@ -70,6 +72,10 @@ ROUTE = (
     Option("--goal", "route", "goal", str, "Goal LAT,LON (snapped to the nearest water cell).", _spec("parse_latlon")),
     Option("--start-cell", "route", "start", str, "Start cell X,Y (0-based column,row).", _spec("parse_cell")),
     Option("--goal-cell", "route", "goal", str, "Goal cell X,Y (0-based column,row).", _spec("parse_cell")),
+    Option("--depart-window", "route", "depart_window", str, "START/END (ISO 8601): plan every departure in it and "
+           "keep the earliest arrival (time-varying currents)."),
+    Option("--depart-step", "route", "depart_step", str, "Step between departures of --depart-window, e.g. 6h "
+           "(default), 30m, 1d."),
 )
 PLANNER = (
     Option("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance."),

@@ -9,7 +9,7 @@ Numbers are written with Python's shortest round-trip repr, so reading gives bac
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -47,6 +47,7 @@ class PlanPackage:
     environment: EnvironmentSpec  # provenance: what was read to make the grid
     mission_file: Path | None = None
     grid_file: str = GRID_FILE
+    departures: tuple[tuple[str, float | None], ...] = ()  # (departure UTC, travel time s) of a departure sweep
 
 
 def _list(values: np.ndarray | None) -> list | None:
@@ -99,6 +100,19 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
     }
 
 
+def _currents(package: PlanPackage) -> dict[str, Any]:
+    """The forecast the plan flew through: one snapshot, or a series, and whether the mission outlasts it."""
+    grid, path = package.grid, package.path
+    series = grid.series
+    if series is None:
+        return {"time_varying": False, "snapshots": 1, "first_utc": grid.time, "last_utc": grid.time,
+                "outlasts_forecast_s": None}
+    t0 = mission_start(series.t0, None)
+    arrival = path.depart_s + (path.travel_time_s or 0.0)
+    return {"time_varying": True, "snapshots": len(series), "first_utc": iso(t0), "last_utc": iso(t0, series.end_s),
+            "depart_s": path.depart_s, "outlasts_forecast_s": max(0.0, arrival - series.end_s)}
+
+
 def plan_document(package: PlanPackage) -> dict[str, Any]:
     """plan.json as data (schemas/plan.schema.json)."""
     path, grid, start = package.path, package.grid, package.start_time
@@ -106,6 +120,9 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
                                "spec": asdict(package.planner)}
     if path.iterations is not None:
         planner["iterations"] = int(path.iterations)
+    if path.fifo is not None:
+        planner["fifo"] = {**asdict(path.fifo), "worst_gain_s": None if not np.isfinite(path.fifo.worst_gain_s)
+                           else path.fifo.worst_gain_s}
     cells = [(int(x), int(y)) for x, y in path.cells]
     doc: dict[str, Any] = {
         "glidermission_version": __version__,
@@ -124,6 +141,8 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
         "route": {"start_cell": list(package.start_cell), "goal_cell": list(package.goal_cell)},
         "vehicle": asdict(package.vehicle),
         "inputs": _provenance(package.environment, package.mission_file),
+        "currents": _currents(package),
+        "departures": [{"depart_utc": when, "travel_time_s": t} for when, t in package.departures],
         "summary": None,
         "waypoints": None,
         "apexes": None,
@@ -222,9 +241,11 @@ def read_plan_package(where: Path) -> PlanPackage:
                          travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
                          runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),
                          infeasible_step=doc["infeasible_step"])
-    return PlanPackage(grid=grid, path=cell_path, mission=_mission(doc, vehicle, grid.crs),
+    return PlanPackage(grid=grid, path=replace(cell_path, depart_s=float(doc["currents"].get("depart_s", 0.0))),
+                       mission=_mission(doc, vehicle, grid.crs),
                        start_cell=tuple(doc["route"]["start_cell"]), goal_cell=tuple(doc["route"]["goal_cell"]),
                        start_time=mission_start(doc["start_time"], None), vehicle=vehicle,
                        planner=planner, environment=env,
                        mission_file=_path(i.get("mission")),
-                       grid_file=doc["grid"]["file"])
+                       grid_file=doc["grid"]["file"],
+                       departures=tuple((d["depart_utc"], d["travel_time_s"]) for d in doc["departures"]))

@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from datetime import timedelta
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputFileError, OptionError, PlanningError
 from .bathymetry import read_bathymetry
-from .currents import read_currents
+from .currents import expand, read_currents, snapshot_index
 from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import read_grid
 from .gridmap import GridMap
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth
-from .select import Extent
+from .select import Extent, parse_time
+from .series import CurrentSeries
 from .spec import EnvironmentSpec
 
 
@@ -30,20 +32,81 @@ def check_sources(src: EnvironmentSpec) -> None:
         raise OptionError(f"--cell-size must be a positive number of metres; got {src.cell_size_m}")
 
 
+def window(text: str | None) -> tuple[str | None, str | None]:
+    """--time START/END of a time-varying read (either end may be empty)."""
+    if text is None:
+        return None, None
+    start, _, end = text.partition("/")
+    for value in (start, end):
+        if value:
+            parse_time(value)
+    return start or None, end or None
+
+
+def _snapshots(pattern: Path, span: tuple[str | None, str | None]) -> list[tuple[str, Path]]:
+    """The snapshots (time, file) from the last at or before START to the first at or after END."""
+    index = snapshot_index(pattern)
+    if not index:
+        return []
+    start, end = (None if t is None else parse_time(t) for t in span)
+    dates = [parse_time(t) for t, _ in index]
+    if start is not None and dates[-1] < start:
+        raise OptionError(f"--time {span[0]} is after the last snapshot of {pattern} ({index[-1][0]}); "
+                          "choose a window the currents cover")
+    first = 0 if start is None else max((i for i in range(len(index)) if dates[i] <= start), default=0)
+    last = len(index) - 1 if end is None else min((i for i in range(len(index)) if dates[i] >= end),
+                                                  default=len(index) - 1)
+    return index[first:last + 1]
+
+
+def _series(src: EnvironmentSpec, frame: GridFrame) -> CurrentSeries | None:
+    """Every snapshot in the window, read and regridded one at a time into float32 arrays (None: one snapshot)."""
+    snaps = _snapshots(src.currents, window(src.time))
+    if len(snaps) <= 1:
+        return None
+    ny, nx = frame.lat.shape
+    u = np.empty((len(snaps), ny, nx), dtype=np.float32)
+    v = np.empty((len(snaps), ny, nx), dtype=np.float32)
+    for i, (when, path) in enumerate(snaps):
+        u[i], v[i] = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", src.current_depth))
+    times = [t for t, _ in snaps]
+    t0 = parse_time(times[0])
+    seconds = np.array([(parse_time(t) - t0).total_seconds() for t in times])
+    return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v)
+
+
+def _one_file(src: EnvironmentSpec) -> tuple[Path, str | None]:
+    """The file (of a pattern) holding the snapshot asked for, nearest to --time (else the first), and the time."""
+    files = expand(src.currents)
+    if len(files) == 1:
+        return files[0], src.time.partition("/")[0] or None if src.time else None
+    index = snapshot_index(src.currents)
+    if src.time is None:
+        return index[0][1], index[0][0]
+    wanted = parse_time(src.time.partition("/")[0])
+    when, path = min(index, key=lambda tf: abs((parse_time(tf[0]) - wanted).total_seconds()))
+    return path, when
+
+
 def build_grid(src: EnvironmentSpec) -> GridMap:
     """Read the box of both products and bring them onto one metric grid."""
     check_sources(src)
     projection = Projection(src.crs or aeqd_crs(src.bbox))
     frame = grid_frame(src.bbox, src.cell_size_m, projection)
-    currents = read_currents(src.currents, frame.extent, src.time, src.time_interp, src.current_depth)
+    series = _series(src, frame) if src.time_varying else None
+    if series is not None:
+        u, v, when = series.u[0].astype(np.float64), series.v[0].astype(np.float64), series.t0
+    else:
+        source, time = _one_file(src)
+        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth)
+        (u, v), when = regrid_currents(frame, currents), currents.time
     bathymetry = read_bathymetry(src.bathymetry, frame.extent)
-    u, v = regrid_currents(frame, currents)
     depth = regrid_depth(frame, bathymetry)
     lon = normal_lon(frame.lon)
     grid = GridMap(x=frame.x, y=frame.y, u=u, v=v, depth=depth, cell_size_m=float(src.cell_size_m),
-                   lat=frame.lat, lon=lon, crs=projection.text, time=currents.time)
+                   lat=frame.lat, lon=lon, crs=projection.text, time=when, series=series)
     if not grid.water.any():
-        raise InputFileError(f"every cell of the box {src.bbox} is land or has no current in {src.currents.name} "
+        raise InputFileError(f"every cell of the box {src.bbox} is land or has no current in {Path(src.currents).name} "
                              f"and {src.bathymetry.name}; move the box over open water")
     return grid
 
@@ -66,10 +129,36 @@ def nearest_water_cell(grid: GridMap, lat: float, lon: float, what: str) -> tupl
     return int(xs[best]), int(ys[best])
 
 
+def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
+    """A grid-map file's snapshots as asked: all of them in the window when time-varying, else the one at `time`
+    (the first when none is given)."""
+    series = grid.series
+    if series is None:
+        return grid  # one snapshot: static, time-varying or not
+    t0 = parse_time(series.t0)
+    if not spec.time_varying:
+        offset = 0.0 if spec.time is None else (parse_time(spec.time) - t0).total_seconds()
+        i = int(np.argmin(np.abs(series.times_s - offset)))
+        when = (t0 + timedelta(seconds=float(series.times_s[i]))).strftime("%Y-%m-%dT%H:%M:%SZ")
+        return replace(grid, u=series.u[i].astype(np.float64), v=series.v[i].astype(np.float64), time=when,
+                       series=None)
+    start, end = window(spec.time)
+    a = 0.0 if start is None else (parse_time(start) - t0).total_seconds()
+    b = np.inf if end is None else (parse_time(end) - t0).total_seconds()
+    times = series.times_s
+    lo = int(np.searchsorted(times, a, side="right")) - 1
+    hi = int(np.searchsorted(times, b, side="left"))
+    keep = slice(max(lo, 0), min(hi + 1, len(times)))
+    shift = float(times[keep][0])
+    new_t0 = (t0 + timedelta(seconds=shift)).strftime("%Y-%m-%dT%H:%M:%SZ")
+    kept = CurrentSeries(t0=new_t0, times_s=times[keep] - shift, u=series.u[keep], v=series.v[keep])
+    return replace(grid, u=kept.u[0].astype(np.float64), v=kept.v[0].astype(np.float64), time=new_t0, series=kept)
+
+
 def load_environment(spec: EnvironmentSpec, speed_mps: float) -> GridMap:
     """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode."""
     if spec.grid is not None:
-        grid = read_grid(spec.grid)
+        grid = at_time(read_grid(spec.grid), spec)
     elif spec.currents is None and spec.bathymetry is None:
         raise OptionError("no environment given; pass --grid FILE, or --currents, --bathymetry and --bbox, "
                           "or a mission file")

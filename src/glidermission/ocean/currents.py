@@ -112,3 +112,26 @@ def snapshot_times(path: Path) -> list[str]:
         dates = cftime.num2date(np.asarray(coord.values, dtype=float), str(coord.attrs.get("units", "")),
                                 str(coord.attrs.get("calendar", "standard")))
         return [_iso(d) for d in np.atleast_1d(dates)]
+
+
+def expand(pattern: Path) -> list[Path]:
+    """The currents files of a path or a glob pattern (one file per day, as OSCAR ships them), sorted."""
+    text = str(pattern)
+    if not any(c in text for c in "*?["):
+        return [Path(pattern)]
+    import glob
+
+    found = sorted(Path(p) for p in glob.glob(text))
+    if not found:
+        raise InputFileError(f"{pattern}: no file matches this pattern; check the folder and the wildcard")
+    return found
+
+
+def snapshot_index(pattern: Path) -> list[tuple[str, Path]]:
+    """(time, file) of every snapshot in the files of a path or pattern, in time order."""
+    files = expand(pattern)
+    found = [(t, f) for f in files for t in snapshot_times(f)]
+    if len(files) > 1 and len(found) < len(files):
+        bad = next(f for f in files if not snapshot_times(f))
+        raise InputFileError(f"{bad}: a currents file without a time axis among several; each file must say its time")
+    return sorted(found, key=lambda tf: tf[0])

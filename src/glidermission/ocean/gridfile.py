@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import InputFileError
 from ..files import write_all
 from .gridmap import GridMap
+from .series import CurrentSeries
 
 REQUIRED = ("u", "v", "depth")
 
@@ -54,8 +55,31 @@ def _spacing(x: np.ndarray, y: np.ndarray, attr: float | None, path: Path) -> fl
     return size
 
 
+def _series(ds, path: Path) -> CurrentSeries:
+    """u, v over (time, y, x) with a CF time coordinate: the snapshots, seconds from the first."""
+    import cftime
+
+    from .select import iso_of
+
+    if "time" not in ds.variables:
+        raise InputFileError(f"{path}: u and v have a time dimension but there is no time coordinate")
+    coord = ds["time"]
+    units = str(coord.attrs.get("units", ""))
+    if " since " not in units:
+        raise InputFileError(f"{path}: time coordinate has units '{units}', expected '<unit> since <date>'")
+    values = np.asarray(coord.values, dtype=float)
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        raise InputFileError(f"{path}: the time coordinate must be ascending")
+    calendar = str(coord.attrs.get("calendar", "standard"))
+    dates = cftime.num2date(values, units, calendar)
+    seconds = np.array([(d - dates[0]).total_seconds() for d in np.atleast_1d(dates)])
+    u = np.asarray(ds["u"].values, dtype=np.float32)
+    v = np.asarray(ds["v"].values, dtype=np.float32)
+    return CurrentSeries(t0=iso_of(np.atleast_1d(dates)[0]), times_s=seconds, u=u, v=v)
+
+
 def read_grid(path: str | Path) -> GridMap:
-    """Read a grid-map file, checking it against the documented layout."""
+    """Read a grid-map file, checking it against the documented layout (static, or u, v over time)."""
     path = Path(path)
     with _open(path) as ds:
         for name in REQUIRED:
@@ -64,50 +88,77 @@ def read_grid(path: str | Path) -> GridMap:
                     f"{path}: variable '{name}' is missing; "
                     "a grid-map file needs u, v (m/s) and depth (m, positive down)"
                 )
-            if tuple(ds[name].dims) != ("y", "x"):
-                raise InputFileError(f"{path}: variable '{name}' has dims {tuple(ds[name].dims)}, expected ('y', 'x')")
+        dims = {name: tuple(ds[name].dims) for name in REQUIRED}
+        timed = dims["u"] == ("time", "y", "x") and dims["v"] == ("time", "y", "x")
+        for name in REQUIRED:
+            if dims[name] != ("y", "x") and not (timed and name != "depth"):
+                raise InputFileError(f"{path}: variable '{name}' has dims {dims[name]}, expected ('y', 'x')"
+                                     + ("" if name == "depth" else " or ('time', 'y', 'x')"))
         x = _axis(ds, "x", path)
         y = _axis(ds, "y", path)
         attr = ds.attrs.get("cell_size_m")
         cell = _spacing(x, y, None if attr is None else float(attr), path)
-        u, v, depth = (np.asarray(ds[n].values, dtype=np.float64) for n in REQUIRED)
+        series = _series(ds, path) if timed else None
+        if series is None:
+            u, v = (np.asarray(ds[n].values, dtype=np.float64) for n in ("u", "v"))
+        else:
+            u, v = series.u[0].astype(np.float64), series.v[0].astype(np.float64)
+        depth = np.asarray(ds["depth"].values, dtype=np.float64)
         lat = np.asarray(ds["lat"].values, dtype=np.float64) if "lat" in ds.variables else None
         lon = np.asarray(ds["lon"].values, dtype=np.float64) if "lon" in ds.variables else None
         crs = ds.attrs.get("crs")
-        time = ds.attrs.get("time")
-    if (lat is not None and lat.shape != u.shape) or (lon is not None and lon.shape != u.shape):
-        raise InputFileError(f"{path}: lat/lon must have dims ('y', 'x') like u and v")
+        time = series.t0 if series is not None else ds.attrs.get("time")
+    if (lat is not None and lat.shape != depth.shape) or (lon is not None and lon.shape != depth.shape):
+        raise InputFileError(f"{path}: lat/lon must have dims ('y', 'x') like depth")
     return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
-                   crs=None if crs is None else str(crs), time=None if time is None else str(time))
-
-
-def to_dataset(grid: GridMap):
-    import xarray as xr
-
-    data = {
-        "u": (("y", "x"), grid.u, {"units": "m s-1", "long_name": "eastward current along grid x"}),
-        "v": (("y", "x"), grid.v, {"units": "m s-1", "long_name": "northward current along grid y"}),
-        "depth": (("y", "x"), grid.depth, {"units": "m", "positive": "down", "long_name": "water depth"}),
-    }
-    if grid.lat is not None and grid.lon is not None:
-        data["lat"] = (("y", "x"), grid.lat, {"units": "degrees_north", "standard_name": "latitude"})
-        data["lon"] = (("y", "x"), grid.lon, {"units": "degrees_east", "standard_name": "longitude"})
-    attrs: dict[str, object] = {"cell_size_m": float(grid.cell_size_m), "Conventions": "CF-1.8",
-                                "title": "glidermission grid map"}
-    if grid.crs:
-        attrs["crs"] = grid.crs
-    if grid.time:
-        attrs["time"] = grid.time
-    coords = {"x": ("x", grid.x, {"units": "m", "long_name": "grid east"}),
-              "y": ("y", grid.y, {"units": "m", "long_name": "grid north"})}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+                   crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series)
 
 
 def save_grid(grid: GridMap, path: str | Path) -> None:
-    """Write the grid-map file to `path` as it is (callers make it atomic)."""
-    ds = to_dataset(grid)
-    encoding = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.data_vars}
-    ds.to_netcdf(path, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    """Write the grid-map file to `path` as it is (callers make it atomic); a series snapshot by snapshot."""
+    import netCDF4
+
+    compress = {"zlib": True, "complevel": 4, "shuffle": True}
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("y", grid.rows)
+        ds.createDimension("x", grid.cols)
+        for name, values, long_name in (("x", grid.x, "grid east"), ("y", grid.y, "grid north")):
+            var = ds.createVariable(name, "f8", (name,))
+            var[:] = values
+            var.units, var.long_name = "m", long_name
+        series = grid.series
+        if series is not None:
+            ds.createDimension("time", len(series))
+            t = ds.createVariable("time", "f8", ("time",))
+            t[:] = series.times_s
+            t.units = f"seconds since {series.t0.replace('T', ' ').rstrip('Z')}"
+            t.calendar, t.standard_name = "standard", "time"
+        dims = ("time", "y", "x") if series is not None else ("y", "x")
+        kind = "f4" if series is not None else "f8"
+        for name, long_name in (("u", "eastward current along grid x"), ("v", "northward current along grid y")):
+            var = ds.createVariable(name, kind, dims, fill_value=np.nan, **compress)
+            var.units, var.long_name = "m s-1", long_name
+            if series is None:
+                var[:] = getattr(grid, name)
+            else:
+                for i, snapshot in enumerate(getattr(series, name)):
+                    var[i] = snapshot
+        depth = ds.createVariable("depth", "f8", ("y", "x"), fill_value=np.nan, **compress)
+        depth[:] = grid.depth
+        depth.units, depth.positive, depth.long_name = "m", "down", "water depth"
+        if grid.lat is not None and grid.lon is not None:
+            for name, values, units, standard in (("lat", grid.lat, "degrees_north", "latitude"),
+                                                  ("lon", grid.lon, "degrees_east", "longitude")):
+                var = ds.createVariable(name, "f8", ("y", "x"), **compress)
+                var[:] = values
+                var.units, var.standard_name = units, standard
+        ds.cell_size_m = float(grid.cell_size_m)
+        ds.Conventions = "CF-1.8"
+        ds.title = "glidermission grid map"
+        if grid.crs:
+            ds.crs = grid.crs
+        if grid.time and series is None:
+            ds.time = grid.time
 
 
 def write_grid(grid: GridMap, path: str | Path) -> None:

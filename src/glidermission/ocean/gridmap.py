@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import OptionError
+from .series import CurrentSeries
 
 
 @dataclass(frozen=True)
@@ -17,6 +18,8 @@ class GridMap:
     Arrays are indexed ``[y, x]``; row 0 is the southernmost row, columns grow eastward.
     ``x``/``y`` are cell-centre coordinates in metres (east/north) of the mission's local frame.
     Depth is positive down; a cell with depth <= 0, or with a NaN current, is land.
+    With `series` (currents that change in time), u and v are its first snapshot and `time` its t0; a cell
+    is water only where every snapshot has a current.
     """
 
     x: np.ndarray
@@ -29,6 +32,7 @@ class GridMap:
     lon: np.ndarray | None = None
     crs: str | None = None
     time: str | None = None
+    series: CurrentSeries | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -46,13 +50,17 @@ class GridMap:
     def water(self) -> np.ndarray:
         """Cells the vehicle may enter (computed once per grid: every stage asks for it)."""
         finite = np.isfinite(self.u) & np.isfinite(self.v) & np.isfinite(self.depth)
+        if self.series is not None:
+            finite &= np.isfinite(self.series.u).all(axis=0) & np.isfinite(self.series.v).all(axis=0)
         return finite & (np.where(finite, self.depth, 0.0) > 0.0)
 
     def max_current(self) -> float:
-        """Largest current speed over water, in m/s."""
+        """Largest current speed over water (and over every snapshot), in m/s."""
         water = self.water
         if not water.any():
             return 0.0
+        if self.series is not None:
+            return float(max(np.hypot(u[water], v[water]).max() for u, v in zip(self.series.u, self.series.v)))
         return float(np.hypot(self.u[water], self.v[water]).max())
 
     def with_current_ratio(self, ratio: float, speed: float) -> GridMap:
@@ -61,7 +69,7 @@ class GridMap:
         if peak == 0.0:
             raise OptionError("--current-ratio cannot rescale a map with no current; leave it out")
         k = ratio * speed / peak
-        return replace(self, u=self.u * k, v=self.v * k)
+        return replace(self, u=self.u * k, v=self.v * k, series=None if self.series is None else self.series.scaled(k))
 
     def cell_xy(self, cell: tuple[int, int]) -> tuple[float, float]:
         """Metric coordinates of a cell centre."""

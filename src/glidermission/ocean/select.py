@@ -103,6 +103,11 @@ class TimePick:
     iso: str
 
 
+def iso_of(date) -> str:
+    """A cftime or datetime date as UTC ISO 8601 to the second."""
+    return _iso(date)
+
+
 def _iso(date) -> str:
     return f"{date.year:04d}-{date.month:02d}-{date.day:02d}T{date.hour:02d}:{date.minute:02d}:{date.second:02d}Z"
 

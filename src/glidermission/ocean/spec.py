@@ -8,7 +8,11 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class EnvironmentSpec:
-    """A grid-map file, or real currents and bathymetry with the box, cell size, snapshot and depth to read."""
+    """A grid-map file, or real currents and bathymetry with the box, cell size, snapshot and depth to read.
+
+    With `time_varying`, every snapshot of the currents in the window `time` = "START/END" (either end may be
+    left out) is kept; otherwise `time` picks one snapshot.
+    """
 
     grid: Path | None = None
     currents: Path | None = None
@@ -20,3 +24,4 @@ class EnvironmentSpec:
     current_depth: str | None = None
     current_ratio: float | None = None
     crs: str | None = None
+    time_varying: bool = False

@@ -10,11 +10,12 @@ import numpy as np
 from numba import njit
 
 from ..ocean.gridmap import GridMap
+from .cellpath import currents
 from .heap import heap_pop, heap_push
 from .heuristic import move_costs, vertices
 from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
-from .velocity import move_allowed, move_time
+from .velocity import bracket, move_allowed, move_time_at
 
 
 @njit(cache=True)
@@ -28,13 +29,15 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 
 
 @njit(cache=True)
-def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, goal: int, vg: float,
-                 cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
+def astar_kernel(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: float, water: np.ndarray, start: int,
+                 goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
                  count: int) -> tuple[np.ndarray, int]:
     """Search from start to goal (flat indices); return the predecessor array and the expansion count.
 
     Cost is travel time when ``by_time`` (infeasible moves skipped), else distance; the heuristic is
     max over the vertices (hx, hy) of their dot product with the displacement to the goal, in cells.
+    By time it is label-setting on arrival time: a node's label is its earliest arrival (from `depart`), and
+    each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`).
     """
     ny, nx = water.shape
     n = nx * ny
@@ -46,8 +49,8 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
     items = np.empty(cap, dtype=np.int64)
     gx = goal % nx
     gy = goal // nx
-    g[start] = 0.0
-    size = heap_push(keys, items, 0, 0.0, start)
+    g[start] = depart
+    size = heap_push(keys, items, 0, depart, start)
     expanded = 0
     while size > 0:
         node = items[0]
@@ -60,6 +63,7 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
             break
         x = node % nx
         y = node // nx
+        i, j, w = bracket(times, g[node])
         for row in range(first, first + count):
             if not move_allowed(water, x, y, row):
                 continue
@@ -67,7 +71,7 @@ def astar_kernel(u: np.ndarray, v: np.ndarray, water: np.ndarray, start: int, go
             if closed[m]:
                 continue
             if by_time:
-                cost = move_time(u, v, x, y, row, vg, cell)
+                cost = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
                 if cost < 0.0:
                     continue
             else:
@@ -105,28 +109,30 @@ def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
 
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
-    z = np.zeros((2, 2))
     h = np.zeros(1)
-    astar_kernel(z, z, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
+    for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.float32)):  # static grids and forecast series
+        astar_kernel(z, z, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
     walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
 
 
 def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool,
-              neighbours: int) -> Search:
-    """A* by time or by distance on the given move set."""
+              neighbours: int, depart_s: float = 0.0) -> Search:
+    """A* by time (time-dependent where the currents change) or by distance on the given move set."""
     moves = neighbourhood(neighbours)
     water = grid.water
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
     hx, hy = vertices(moves, move_costs(grid, moves, speed, by_time))
-    parent, expanded = astar_kernel(np.nan_to_num(grid.u), np.nan_to_num(grid.v), water, s, g, speed,
-                                    grid.cell_size_m, by_time, hx, hy, moves.first, moves.count)
+    us, vs, times = currents(grid)
+    parent, expanded = astar_kernel(us, vs, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time, hx, hy,
+                                    moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)
     return Search(np.stack([chain % nx, chain // nx], axis=1), int(expanded))
 
 
-def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
-    return run_astar(grid, start, goal, speed, by_time=True, neighbours=spec.neighbours)
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
+           depart_s: float = 0.0) -> Search:
+    return run_astar(grid, start, goal, speed, by_time=True, neighbours=spec.neighbours, depart_s=depart_s)

@@ -8,5 +8,6 @@ from .astar import warm_up as warm_up
 from .spec import PlannerSpec, Search
 
 
-def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
+           depart_s: float = 0.0) -> Search:
     return run_astar(grid, start, goal, speed, by_time=False, neighbours=spec.neighbours)

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..ocean.gridmap import GridMap
 from .moves import neighbourhood
+from .spec import FifoCheck
 from .velocity import path_step_times
 
 
@@ -27,18 +28,32 @@ class CellPath:
     expanded: int
     iterations: int | None = None
     infeasible_step: int | None = None
+    depart_s: float = 0.0  # departure, seconds after the first snapshot of time-varying currents
+    fifo: FifoCheck | None = None  # where the currents change in time
 
     @property
     def feasible(self) -> bool:
         return self.travel_time_s is not None
 
 
-def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int = 8) -> np.ndarray:
-    """Time of each step of a cell path (NaN where the step cannot be travelled)."""
+def currents(grid: GridMap) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(u[time, y, x], v[time, y, x], times_s): the snapshots the planners read, one when the field is static.
+
+    Only water cells are ever read (every cell a move needs is checked first), so land's NaN stays as it is.
+    """
+    if grid.series is not None:
+        return grid.series.u, grid.series.v, np.asarray(grid.series.times_s, dtype=np.float64)
+    return grid.u[None], grid.v[None], np.zeros(1)
+
+
+def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int = 8, depart_s: float = 0.0
+               ) -> np.ndarray:
+    """Time of each step of a cell path, each flown with the currents of its departure (NaN where a step cannot
+    be travelled)."""
     moves = neighbourhood(neighbours)
-    return path_step_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water,
-                           np.ascontiguousarray(cells, dtype=np.int64), moves.first, moves.count, speed,
-                           grid.cell_size_m)
+    us, vs, times = currents(grid)
+    return path_step_times(us, vs, times, depart_s, grid.water, np.ascontiguousarray(cells, dtype=np.int64),
+                           moves.first, moves.count, speed, grid.cell_size_m)
 
 
 def path_distance(grid: GridMap, cells: np.ndarray) -> float:
@@ -47,11 +62,11 @@ def path_distance(grid: GridMap, cells: np.ndarray) -> float:
 
 
 def timed(grid: GridMap, algorithm: str, cells: np.ndarray, speed: float, runtime: float, expanded: int,
-          iterations: int | None = None, neighbours: int = 8) -> CellPath:
+          iterations: int | None = None, neighbours: int = 8, depart_s: float = 0.0) -> CellPath:
     """Time a planned path under the velocity model, noting the first step that cannot be travelled."""
-    times = step_times(grid, cells, speed, neighbours)
+    times = step_times(grid, cells, speed, neighbours, depart_s)
     bad = np.flatnonzero(~np.isfinite(times))
     total = None if bad.size else float(times.sum())
     return CellPath(algorithm=algorithm, neighbours=neighbours, cells=cells, travel_time_s=total,
                     distance_m=path_distance(grid, cells), runtime_s=runtime, expanded=expanded, iterations=iterations,
-                    infeasible_step=int(bad[0]) if bad.size else None)
+                    infeasible_step=int(bad[0]) if bad.size else None, depart_s=depart_s)

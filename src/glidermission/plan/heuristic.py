@@ -19,15 +19,19 @@ SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the tru
 
 
 def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
-    """The largest ground speed along each move's direction over all water cells (≤ 0: never possible)."""
+    """The largest ground speed along each move's direction over all water cells and every snapshot (≤ 0: never
+    possible)."""
     water = grid.water
-    u, v = grid.u[water], grid.v[water]
-    out = np.empty(moves.count)
-    for k in range(moves.count):
-        along = u * moves.ex[k] + v * moves.ey[k]
-        disc = along * along - (u * u + v * v) + speed * speed
-        ok = disc >= 0.0
-        out[k] = float((along[ok] + np.sqrt(disc[ok])).max()) if ok.any() else 0.0
+    snapshots = zip(grid.series.u, grid.series.v) if grid.series is not None else [(grid.u, grid.v)]
+    out = np.zeros(moves.count)
+    for su, sv in snapshots:
+        u, v = su[water].astype(np.float64), sv[water].astype(np.float64)
+        for k in range(moves.count):
+            along = u * moves.ex[k] + v * moves.ey[k]
+            disc = along * along - (u * u + v * v) + speed * speed
+            ok = disc >= 0.0
+            if ok.any():
+                out[k] = max(out[k], float((along[ok] + np.sqrt(disc[ok])).max()))
     return out
 
 

@@ -164,7 +164,11 @@ def warm_up() -> None:
     follow_stimulus(stim, 0, 0, 1, 1, m.dx, m.dy)
 
 
-def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec) -> Search:
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
+           depart_s: float = 0.0) -> Search:
+    if grid.series is not None:
+        raise OptionError("the neural grid is the paper's static model and cannot plan through currents that change "
+                          "in time; use --algorithm astar with --time-varying")
     params = NeuralParams.of(spec)
     m = neighbourhood(spec.neighbours)
     t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, m.first, m.count, speed,

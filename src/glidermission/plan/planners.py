@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import ModuleType
 
 from ..errors import OptionError, PlanningError
@@ -20,7 +20,7 @@ from .spec import PlannerSpec, Search
 class Planner:
     """A search (grid, start, goal, speed, spec) → Search, and the loader of its compiled kernels."""
 
-    search: Callable[[GridMap, tuple[int, int], tuple[int, int], float, PlannerSpec], Search]
+    search: Callable[[GridMap, tuple[int, int], tuple[int, int], float, PlannerSpec, float], Search]
     warm_up: Callable[[], None]
 
 
@@ -63,8 +63,9 @@ def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
 
 
 def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
-              spec: PlannerSpec | None = None) -> CellPath:
-    """Plan from start to goal; raise PlanningError when no path exists, saying why."""
+              spec: PlannerSpec | None = None, depart_s: float = 0.0) -> CellPath:
+    """Plan from start to goal, departing `depart_s` after the first snapshot where the currents change in time;
+    raise PlanningError when no path exists, saying why."""
     spec = spec or PlannerSpec()
     check_spec(spec)
     if not (speed > 0.0 and math.isfinite(speed)):
@@ -74,9 +75,15 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     planner = PLANNERS[spec.algorithm]
     planner.warm_up()
     began = time.perf_counter()
-    found = planner.search(grid, start, goal, speed, spec)
+    found = planner.search(grid, start, goal, speed, spec, depart_s)
     runtime = time.perf_counter() - began
     if found.cells is None:
         raise _unreachable(grid, start, goal, speed, spec.algorithm)
-    return timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
-                 spec.neighbours)
+    path = timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
+                 spec.neighbours, depart_s)
+    if grid.series is not None and path.feasible:
+        from .fifo import check_fifo
+
+        arrive = depart_s + path.travel_time_s
+        path = replace(path, fifo=check_fifo(grid, path.cells, speed, spec.neighbours, depart_s, arrive))
+    return path

@@ -25,3 +25,17 @@ class Search:
     cells: np.ndarray | None  # (n, 2) int, (x, y) from start to goal
     expanded: int
     iterations: int | None = None
+
+
+@dataclass(frozen=True)
+class FifoCheck:
+    """Where the currents change in time: how many moves and times were checked for FIFO, and what failed."""
+
+    moves_checked: int
+    times_checked: int
+    violations: int
+    worst_gain_s: float  # how much sooner a later departure arrives, at worst (inf: a move opens by waiting)
+
+    @property
+    def holds(self) -> bool:
+        return self.violations == 0

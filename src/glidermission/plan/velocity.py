@@ -61,23 +61,65 @@ def move_time(u: np.ndarray, v: np.ndarray, x: int, y: int, row: int, vg: float,
 
 
 @njit(cache=True)
-def path_step_times(u: np.ndarray, v: np.ndarray, water: np.ndarray, cells: np.ndarray, first: int, count: int,
-                    vg: float, cell: float) -> np.ndarray:
-    """Time of each step of a cell path on table rows first .. first + count; NaN where a step is not one of
-    those moves or cannot be made."""
+def bracket(times: np.ndarray, t: float) -> tuple[int, int, float]:
+    """(i, j, w): the current at time t is (1 − w)·snapshot i + w·snapshot j; held at the ends."""
+    n = times.size
+    if n == 1 or t <= times[0]:
+        return 0, 0, 0.0
+    if t >= times[n - 1]:
+        return n - 1, n - 1, 0.0
+    i = np.searchsorted(times, t, side="right") - 1
+    return i, i + 1, (t - times[i]) / (times[i + 1] - times[i])
+
+
+@njit(cache=True)
+def move_time_at(us: np.ndarray, vs: np.ndarray, i: int, j: int, w: float, x: int, y: int, row: int, vg: float,
+                 cell: float) -> float:
+    """move_time with the currents of a departure time: snapshots i and j of us, vs[time, y, x] blended by w.
+
+    One snapshot (i = j, w = 0) gives exactly move_time: (1 − 0)·u + 0·u is u to the last bit.
+    """
+    ex = EX[row]
+    ey = EY[row]
+    total = 0.0
+    for p in range(PIECES[row]):
+        cx = x + PIECE_OX[row, p]
+        cy = y + PIECE_OY[row, p]
+        cu = (1.0 - w) * us[i, cy, cx] + w * us[j, cy, cx]
+        cv = (1.0 - w) * vs[i, cy, cx] + w * vs[j, cy, cx]
+        speed = ground_speed(cu, cv, ex, ey, vg)
+        if speed <= 0.0:
+            return -1.0
+        total += PIECE_LEN[row, p] * cell / speed
+    return total
+
+
+@njit(cache=True)
+def path_step_times(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: float, water: np.ndarray,
+                    cells: np.ndarray, first: int, count: int, vg: float, cell: float) -> np.ndarray:
+    """Time of each step of a cell path on table rows first .. first + count, each step flown with the currents
+    of the time it departs (the path departs at `depart`); NaN where a step is not one of those moves or cannot be
+    made, and every later step then too."""
     n = cells.shape[0] - 1
-    out = np.empty(max(n, 0))
-    for i in range(n):
-        x, y = cells[i, 0], cells[i, 1]
-        dx = cells[i + 1, 0] - x
-        dy = cells[i + 1, 1] - y
+    out = np.full(max(n, 0), np.nan)
+    t_now = depart
+    for s in range(n):
+        x, y = cells[s, 0], cells[s, 1]
+        dx = cells[s + 1, 0] - x
+        dy = cells[s + 1, 1] - y
         t = -1.0
         for row in range(first, first + count):
             if DX[row] == dx and DY[row] == dy:
                 if move_allowed(water, x, y, row):
-                    t = move_time(u, v, x, y, row, vg, cell)
+                    i, j, w = bracket(times, t_now)
+                    t = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
                 break
-        out[i] = t if t >= 0.0 else np.nan
+        if t < 0.0:
+            if times.size > 1:
+                break  # the later steps' departure times are unknown
+            continue
+        out[s] = t
+        t_now += t
     return out
 
 

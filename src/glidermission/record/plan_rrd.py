@@ -11,6 +11,7 @@ from ..plan.cellpath import CellPath
 from ..travel.mission import Mission
 from .colors import ramp
 from .foxglove import subsample
+from .snapshots import mission_snapshots
 
 VERTICAL_EXAGGERATION = 20.0  # the 3-D view's depth scale, so kilometres of water show beside 100s of km
 ARROWS_ACROSS = 100
@@ -63,18 +64,26 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     rec.save(str(path), default_blueprint=blueprint())
 
     # 2-D map in cell units, north up: image row 0 is the northernmost grid row
-    speed = np.where(grid.water, np.hypot(grid.u, grid.v), np.nan)
-    rec.log("/map/speed", rr.Image(ramp(speed[::-1], 0.0, grid.max_current())), static=True)
     to_px = lambda cx, cy: np.stack([cx + 0.5, grid.rows - 1 - cy + 0.5], axis=-1)  # noqa: E731
     rows, cols = subsample(grid.shape, ARROWS_ACROSS)
     cc, rr_ = np.meshgrid(cols, rows)
     step = max(1, int(np.ceil(max(grid.shape) / ARROWS_ACROSS)))
     k = 0.8 * step / max(grid.max_current(), 1e-9)
+    keep = grid.water[rr_, cc].ravel()
+    snapshots = mission_snapshots(grid, cell_path)
+    changing = len(snapshots) > 1
+    for offset, u, v in snapshots:  # with changing currents each snapshot appears at its time on mission_time
+        if changing:
+            rec.set_time("mission_time", duration=offset)
+        speed = np.where(grid.water, np.hypot(u, v), np.nan)
+        rec.log("/map/speed", rr.Image(ramp(speed[::-1], 0.0, grid.max_current())), static=not changing)
+        su, sv = u[rr_, cc].ravel(), v[rr_, cc].ravel()
+        rec.log("/map/currents", rr.Arrows2D(origins=to_px(cc.ravel(), rr_.ravel())[keep],
+                                             vectors=np.stack([su, -sv], axis=-1)[keep] * k, colors=[200, 220, 255]),
+                static=not changing)
+    if changing:
+        rec.reset_time()
     su, sv = grid.u[rr_, cc].ravel(), grid.v[rr_, cc].ravel()
-    keep = np.isfinite(su) & np.isfinite(sv) & grid.water[rr_, cc].ravel()
-    rec.log("/map/currents", rr.Arrows2D(origins=to_px(cc.ravel(), rr_.ravel())[keep],
-                                         vectors=np.stack([su, -sv], axis=-1)[keep] * k,
-                                         colors=[200, 220, 255]), static=True)
     cells = cell_path.cells
     rec.log("/map/route", rr.LineStrips2D([to_px(cells[:, 0], cells[:, 1])], colors=[255, 80, 80]), static=True)
     wx = (w.x_m - grid.x[0]) / grid.cell_size_m

@@ -24,8 +24,16 @@ class FlowField:
     depth: np.ndarray
 
     @staticmethod
-    def from_grid(grid: GridMap) -> FlowField:
-        return FlowField.from_grids([grid], times_s=[0.0], depths_m=[0.0])
+    def from_grid(grid: GridMap, depart_s: float = 0.0) -> FlowField:
+        """The grid's currents (all its snapshots, if they change in time) with times from a departure
+        `depart_s` after the first snapshot."""
+        series = grid.series
+        if series is None:
+            return FlowField.from_grids([grid], times_s=[0.0], depths_m=[0.0])
+        depth = np.where(grid.water, grid.depth, -1.0)
+        return FlowField(x0=float(grid.x[0]), y0=float(grid.y[0]), cell=float(grid.cell_size_m),
+                         times_s=np.asarray(series.times_s, dtype=float) - depart_s, depths_m=np.zeros(1),
+                         u=series.u[:, None], v=series.v[:, None], depth=np.ascontiguousarray(depth, dtype=np.float64))
 
     @staticmethod
     def from_grids(grids: list[GridMap], times_s: list[float], depths_m: list[float]) -> FlowField:

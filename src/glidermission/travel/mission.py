@@ -132,7 +132,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     limit = _leg_limit(grid, legs, cells, glide)
     px = grid.x[cells[:, 0]]
     py = grid.y[cells[:, 1]]
-    times = step_times(grid, cells, glide.speed_mps, path.neighbours)
+    times = step_times(grid, cells, glide.speed_mps, path.neighbours, path.depart_s)
     eta_at_cell = np.concatenate([[0.0], np.cumsum(times)])
     step_len = np.hypot(np.diff(px), np.diff(py))
     along_at_cell = np.concatenate([[0.0], np.cumsum(step_len)])
@@ -166,8 +166,10 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         k = int(step[j])
         ex, ey = px[k + 1] - px[k], py[k + 1] - py[k]
         norm = math.hypot(ex, ey)
-        cx, cy = cells[k]
-        heading[j] = through_water_heading(grid.u[cy, cx], grid.v[cy, cx], ex / norm, ey / norm, glide.speed_mps)
+        cx, cy = (int(c) for c in cells[k])
+        cu, cv = (grid.series.value(cx, cy, path.depart_s + eta[j]) if grid.series is not None
+                  else (grid.u[cy, cx], grid.v[cy, cx]))  # the current of the cycle's time
+        heading[j] = through_water_heading(cu, cv, ex / norm, ey / norm, glide.speed_mps)
         course[j] = course_deg(ex / norm, ey / norm)
     if len(along) > 1:
         heading[-1] = heading[-2]

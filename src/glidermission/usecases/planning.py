@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
+from datetime import datetime, timedelta
 from pathlib import Path
 
-from ..errors import OptionError
+from ..errors import OptionError, PlanningError
 from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
-from ..export.timing import mission_start
+from ..export.timing import iso, mission_start
 from ..ocean.build import load_environment, nearest_water_cell
 from ..ocean.gridmap import GridMap
-from ..plan import plan_path
+from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
 from ..travel import plan_mission
-from .spec import Endpoint, MissionSpec
+from .spec import Endpoint, MissionSpec, parse_duration
 
+MAX_DEPARTURES = 1000
 MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd")  # they need waypoints with lat/lon
 
 
@@ -31,22 +34,66 @@ def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str) -> tup
     return nearest_water_cell(grid, endpoint.latlon[0], endpoint.latlon[1], what)
 
 
+def departures(spec: MissionSpec, grid: GridMap, start_time: datetime | None) -> list[datetime]:
+    """The departures to plan: every step of --depart-window, else the mission start (default: the currents' time)."""
+    route = spec.route
+    if route.depart_window is None:
+        return [start_time or mission_start(None, grid.time)]
+    if grid.series is None:
+        raise OptionError("--depart-window needs currents that change in time; add --time-varying")
+    first, _, last = route.depart_window.partition("/")
+    if not first or not last:
+        raise OptionError(f"--depart-window '{route.depart_window}' must be START/END, e.g. "
+                          "2016-01-26T00:00Z/2016-01-28T00:00Z")
+    a, b = mission_start(first, None), mission_start(last, None)
+    if b < a:
+        raise OptionError(f"--depart-window '{route.depart_window}': the end is before the start")
+    step = parse_duration(route.depart_step)
+    count = int((b - a).total_seconds() // step) + 1
+    if count > MAX_DEPARTURES:
+        raise OptionError(f"--depart-window with --depart-step {route.depart_step} makes {count} departures; "
+                          f"at most {MAX_DEPARTURES}: take a longer step")
+    return [a + timedelta(seconds=i * step) for i in range(count)]
+
+
 def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPackage:
-    """Load the environment, plan the path and cut it into glide cycles; raises GlidermissionError on bad input."""
+    """Load the environment, plan the path (every departure of a window, keeping the earliest arrival) and cut it
+    into glide cycles; raises GlidermissionError on bad input."""
     check_spec(spec.planner)
     spec.vehicle.check()
     start_time = mission_start(spec.output.start_time, None) if spec.output.start_time else None
+    env = spec.environment
+    if env.time_varying and env.time is None and (start_time or spec.route.depart_window):
+        first = spec.route.depart_window.partition("/")[0] if spec.route.depart_window else spec.output.start_time
+        env = replace(env, time=f"{first}/")  # read the forecast from the (first) departure on
     progress("reading the environment")
-    grid = load_environment(spec.environment, spec.vehicle.speed_mps)
+    grid = load_environment(env, spec.vehicle.speed_mps)
     start = resolve_endpoint(grid, spec.route.start, "start")
     goal = resolve_endpoint(grid, spec.route.goal, "goal")
-    progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}")
-    path = plan_path(grid, start, goal, spec.vehicle.speed_mps, spec.planner)
+    t0 = mission_start(None, grid.time)
+    tried: list[tuple[datetime, CellPath | None]] = []
+    failure = None
+    for when in departures(spec, grid, start_time):
+        progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}, departing {iso(when)}")
+        depart_s = (when - t0).total_seconds() if grid.series is not None else 0.0
+        try:
+            tried.append((when, plan_path(grid, start, goal, spec.vehicle.speed_mps, spec.planner, depart_s)))
+        except PlanningError as exc:
+            if spec.route.depart_window is None:
+                raise
+            failure = exc
+            tried.append((when, None))
+    feasible = [(w, p) for w, p in tried if p is not None and p.feasible]
+    if not feasible and failure is not None:
+        raise PlanningError(f"no departure of --depart-window reaches the goal: {failure}")
+    when, path = min(feasible, key=lambda wp: wp[0] + timedelta(seconds=wp[1].travel_time_s)) if feasible \
+        else tried[0]
     progress("cutting the path into glide cycles")
     mission = plan_mission(grid, path, spec.vehicle) if path.feasible else None
-    return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal,
-                       start_time=start_time or mission_start(None, grid.time), vehicle=spec.vehicle,
-                       planner=spec.planner, environment=spec.environment, mission_file=spec.source)
+    table = tuple((iso(w), None if p is None else p.travel_time_s) for w, p in tried) if len(tried) > 1 else ()
+    return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal, start_time=when,
+                       vehicle=spec.vehicle, planner=spec.planner, environment=env, mission_file=spec.source,
+                       departures=table)
 
 
 def _why_no_mission_outputs(package: PlanPackage) -> str | None:

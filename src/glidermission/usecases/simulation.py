@@ -92,12 +92,12 @@ def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
     if source is not None and is_grid_file(source):
         other = read_grid(source)
         _same_cells(other, package.grid, source)
-        base, source = replace(base, u=other.u, v=other.v, time=other.time), None
+        base, source = replace(base, u=other.u, v=other.v, time=other.time, series=other.series), None
     if source is None:
         if truth.time is not None or truth.current_depth is not None or truth.depths_m:
             raise OptionError("--time, --current-depth and --truth-depths choose from a currents product; give it "
                               "with --truth-currents FILE")
-        flow = FlowField.from_grid(base)
+        flow = FlowField.from_grid(base, package.path.depart_s)
     else:
         times = snapshot_times(source) if truth.time is None else []
         start = package.start_time
@@ -138,7 +138,8 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
     elif request.mode == "open-loop":
         commander = OpenLoop(mission)
     else:
-        commander = ClosedLoop(mission, FlowField.from_grid(package.grid), acceptance_m=0.5 * package.grid.cell_size_m)
+        commander = ClosedLoop(mission, FlowField.from_grid(package.grid, package.path.depart_s),
+                               acceptance_m=0.5 * package.grid.cell_size_m)
     report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
     run = fly(mission, truth, commander, dt=request.dt, progress=report)
     document = sim_document(mission, run, request.record())

@@ -33,6 +33,8 @@ class Endpoint:
 class RouteSpec:
     start: Endpoint | None = None
     goal: Endpoint | None = None
+    depart_window: str | None = None  # "START/END": plan every departure in it (time-varying currents)
+    depart_step: str = "6h"
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,14 @@ def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]
     if bad or not items:
         raise OptionError(f"{what}: unknown format '{bad[0] if bad else value}'; choose from {', '.join(FORMATS)}")
     return tuple(dict.fromkeys(items))
+
+
+def parse_duration(text: str | float, what: str = "--depart-step") -> float:
+    """Seconds from 90, 90s, 30m, 6h or 1d."""
+    match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*([smhd]?)\s*", str(text))
+    if not match or float(match.group(1)) <= 0:
+        raise OptionError(f"{what} '{text}' is not a positive duration; write e.g. 30m, 6h or 1d")
+    return float(match.group(1)) * {"": 1, "s": 1, "m": 60, "h": 3600, "d": 86400}[match.group(2)]
 
 
 def _file_endpoint(value: Any, what: str) -> Endpoint:

@@ -1,0 +1,63 @@
+"""Is the time-dependent A* exact here? It is when a later departure never arrives earlier (FIFO).
+
+Checked on the field as the mission meets it: for every move out of every cell of the path and for a
+sample of moves elsewhere, at every snapshot time and half-way between (from the departure to the
+arrival), a later departure must not arrive earlier, and a move that cannot be made must not become
+possible by waiting. Where it fails, waiting somewhere could beat the plan, which the planner does not do.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..ocean.gridmap import GridMap
+from .cellpath import currents
+from .moves import neighbourhood
+from .spec import FifoCheck
+from .velocity import bracket, move_allowed, move_time_at
+
+SAMPLE = 20_000  # moves checked away from the path
+
+
+@njit(cache=True)
+def _check(us, vs, times, water, xs, ys, rows, samples, vg, cell):
+    violations = 0
+    worst = 0.0
+    for p in range(xs.size):
+        x, y, row = xs[p], ys[p], rows[p]
+        if not move_allowed(water, x, y, row):
+            continue
+        before = -2.0
+        for s in range(samples.size):
+            i, j, w = bracket(times, samples[s])
+            tau = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
+            if s > 0 and tau >= 0.0:
+                if before < 0.0:
+                    violations += 1
+                    worst = np.inf
+                elif samples[s] + tau < samples[s - 1] + before - 1e-6:
+                    violations += 1
+                    worst = max(worst, samples[s - 1] + before - samples[s] - tau)
+            before = tau
+    return violations, worst
+
+
+def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, depart_s: float,
+               arrive_s: float, seed: int = 0) -> FifoCheck:
+    us, vs, times = currents(grid)
+    inside = times[(times > depart_s) & (times < arrive_s)]
+    marks = np.unique(np.concatenate([[depart_s], inside, [min(arrive_s, times[-1])]]))
+    samples = np.unique(np.concatenate([marks, (marks[:-1] + marks[1:]) / 2.0]))
+    moves = neighbourhood(neighbours)
+    rng = np.random.default_rng(seed)
+    wy, wx = np.nonzero(grid.water)
+    pick = rng.choice(wx.size, size=min(SAMPLE // moves.count + 1, wx.size), replace=False)
+    px = np.concatenate([cells[:, 0], wx[pick]]).astype(np.int64)
+    py = np.concatenate([cells[:, 1], wy[pick]]).astype(np.int64)
+    xs = np.repeat(px, moves.count)
+    ys = np.repeat(py, moves.count)
+    rows = np.tile(np.arange(moves.first, moves.first + moves.count, dtype=np.int64), px.size)
+    violations, worst = _check(us, vs, times, grid.water, xs, ys, rows, samples, speed, grid.cell_size_m)
+    return FifoCheck(moves_checked=int(xs.size), times_checked=int(samples.size), violations=int(violations),
+                     worst_gain_s=float(worst))

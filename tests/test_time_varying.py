@@ -1,0 +1,257 @@
+"""Currents that change in time: the time-dependent A* against an independent label-setting search written
+here from the model, an analytic reversal, static files unchanged, grid-map files with time, departures."""
+
+from __future__ import annotations
+
+import heapq
+import json
+import math
+
+import netCDF4
+import numpy as np
+import oracle
+import pytest
+from conftest import invoke, make_grid, random_field, run_cli
+
+from glidermission.ocean.series import CurrentSeries
+from glidermission.plan import PlannerSpec, plan_path
+
+SPEED = 0.4
+
+
+def series_grid(u_snaps, v_snaps, depth, times, cell=1000.0):
+    """A GridMap whose currents change in time (float32 snapshots, as the package keeps them)."""
+    from dataclasses import replace
+
+    u = np.asarray(u_snaps, dtype=np.float32)
+    v = np.asarray(v_snaps, dtype=np.float32)
+    grid = make_grid(u[0].astype(float), v[0].astype(float), depth, cell)
+    return replace(grid, time="2020-01-01T00:00:00Z",
+                   series=CurrentSeries(t0="2020-01-01T00:00:00Z", times_s=np.asarray(times, float), u=u, v=v))
+
+
+def blended(u, v, times, t):
+    """The field at time t: linear between the bracketing snapshots, held at the ends (float64)."""
+    if t <= times[0]:
+        return u[0].astype(float), v[0].astype(float)
+    if t >= times[-1]:
+        return u[-1].astype(float), v[-1].astype(float)
+    i = int(np.searchsorted(times, t, side="right")) - 1
+    w = (t - times[i]) / (times[i + 1] - times[i])
+    return (1 - w) * u[i].astype(float) + w * u[i + 1].astype(float), \
+        (1 - w) * v[i].astype(float) + w * v[i + 1].astype(float)
+
+
+def move_cost(uc, vc, water, x, y, dx, dy, neighbours, vg, cell):
+    """One move at one time under the written model (8: origin's current; 16: the pieces); None if impossible."""
+    ny, nx = water.shape
+    if neighbours == 8:
+        tx, ty = x + dx, y + dy
+        if not (0 <= tx < nx and 0 <= ty < ny and water[ty, tx]):
+            return None
+        if dx and dy and not (water[y, tx] and water[ty, x]):
+            return None
+        pieces, beside = [(0, 0, math.hypot(dx, dy))], []
+    else:
+        pieces, beside = oracle.segment_pieces(dx, dy)
+    for ox, oy in [(p[0], p[1]) for p in pieces] + beside:
+        cx, cy = x + ox, y + oy
+        if not (0 <= cx < nx and 0 <= cy < ny and water[cy, cx]):
+            return None
+    ex, ey = dx / math.hypot(dx, dy), dy / math.hypot(dx, dy)
+    total = 0.0
+    for ox, oy, length in pieces:
+        s = oracle._speed(uc[y + oy, x + ox], vc[y + oy, x + ox], ex, ey, vg)
+        if not np.isfinite(s):
+            return None
+        total += length * cell / s
+    return total
+
+
+def earliest_arrival(u, v, depth, times, start, goal, depart, neighbours, vg=SPEED, cell=1000.0):
+    """Label-setting on arrival time with a binary heap: every move flown with the currents of its departure."""
+    water = (depth > 0) & np.all(np.isfinite(u), axis=0)
+    best = {start: depart}
+    heap = [(depart, start)]
+    done = set()
+    while heap:
+        t, node = heapq.heappop(heap)
+        if node in done:
+            continue
+        done.add(node)
+        if node == goal:
+            return t - depart
+        uc, vc = blended(u, v, times, t)
+        for dx, dy in oracle.move_set(neighbours):
+            cost = move_cost(uc, vc, water, node[0], node[1], dx, dy, neighbours, vg, cell)
+            if cost is None:
+                continue
+            nxt = (node[0] + dx, node[1] + dy)
+            if t + cost < best.get(nxt, np.inf):
+                best[nxt] = t + cost
+                heapq.heappush(heap, (t + cost, nxt))
+    return np.inf
+
+
+def moving_jet(rng, ny, nx, snapshots, ratio=1.2):
+    """A jet whose axis drifts north over the snapshots, on a random background, with islands."""
+    yy, xx = np.mgrid[0:ny, 0:nx]
+    base_u, base_v, depth = random_field(rng, ny, nx, 0.3, SPEED, 0.06)
+    us, vs = [], []
+    for k in range(snapshots):
+        axis = ny * (0.3 + 0.4 * k / max(snapshots - 1, 1))
+        core = np.exp(-((yy - axis) / 2.5) ** 2) * ratio * SPEED
+        us.append(base_u + core * np.cos(0.3 * k))
+        vs.append(base_v + core * np.sin(0.3 * k))
+    return np.array(us), np.array(vs), depth
+
+
+@pytest.mark.parametrize(("seed", "neighbours"), [(s, n) for n in (8, 16) for s in range(4)])
+def test_time_dependent_astar_matches_label_setting(seed, neighbours):
+    rng = np.random.default_rng(300 + seed)
+    ny, nx = rng.integers(10, 20, 2)
+    u, v, depth = moving_jet(rng, ny, nx, 4)
+    times = np.array([0.0, 20000.0, 45000.0, 90000.0])
+    grid = series_grid(u, v, depth, times)
+    water = np.argwhere(grid.water)
+    a, b = rng.choice(len(water), 2, replace=False)
+    start, goal = tuple(int(c) for c in water[a][::-1]), tuple(int(c) for c in water[b][::-1])
+    depart = 7000.0  # between snapshots
+    want = earliest_arrival(grid.series.u, grid.series.v, depth, times, start, goal, depart, neighbours)
+    if not np.isfinite(want):
+        pytest.skip("unreachable for this seed")
+    path = plan_path(grid, start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours), depart_s=depart)
+    assert path.travel_time_s == pytest.approx(want, rel=1e-9)
+    assert path.fifo is not None and path.fifo.moves_checked > 0
+
+
+def test_most_moving_jet_cases_are_reachable():
+    found = 0
+    for seed in range(4):
+        rng = np.random.default_rng(300 + seed)
+        ny, nx = rng.integers(10, 20, 2)
+        u, v, depth = moving_jet(rng, ny, nx, 4)
+        grid = series_grid(u, v, depth, [0.0, 20000.0, 45000.0, 90000.0])
+        water = np.argwhere(grid.water)
+        a, b = rng.choice(len(water), 2, replace=False)
+        start, goal = tuple(int(c) for c in water[a][::-1]), tuple(int(c) for c in water[b][::-1])
+        found += np.isfinite(earliest_arrival(grid.series.u, grid.series.v, depth, grid.series.times_s, start, goal,
+                                              7000.0, 8))
+    assert found >= 3
+
+
+def test_a_uniform_current_that_reverses_at_a_known_time():
+    """Vg = 0.5, an eastward 0.25 m/s until T, then westward 0.25: five moves at 0.75 m/s, then five at 0.25."""
+    vg, c, cell = 0.5, 0.25, 1000.0
+    reverse = 5 * cell / (vg + c) - 1.0  # just before the fifth move would depart
+    shape = (1, 11)
+    u = np.array([np.full(shape, c), np.full(shape, c), np.full(shape, -c)])
+    grid = series_grid(u, np.zeros_like(u), np.full(shape, 100.0), [0.0, reverse, reverse + 1e-3])
+    path = plan_path(grid, (0, 0), (10, 0), vg, PlannerSpec("astar"))
+    # moves 1-5 depart at 0, 1333.3, …, 5333.3 s, before T = 6665.7 s; moves 6-10 at 6666.7 s and later, after
+    expected = 5 * cell / (vg + c) + 5 * cell / (vg - c)
+    assert path.travel_time_s == pytest.approx(expected, rel=1e-12)
+    later = plan_path(grid, (0, 0), (10, 0), vg, PlannerSpec("astar"), depart_s=reverse + 10.0)
+    assert later.travel_time_s == pytest.approx(10 * cell / (vg - c), rel=1e-12)
+
+
+def write_series_file(path, u, v, depth, times, t0="2020-01-01 00:00:00", cell=1000.0):
+    """A grid-map file with u, v over time, written with netCDF4 directly."""
+    nt, ny, nx = u.shape
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("time", nt)
+        ds.createDimension("y", ny)
+        ds.createDimension("x", nx)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(nx) * cell
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(ny) * cell
+        t = ds.createVariable("time", "f8", ("time",))
+        t[:] = np.asarray(times) / 3600.0
+        t.units = f"hours since {t0}"
+        ds.createVariable("u", "f4", ("time", "y", "x"))[:] = u
+        ds.createVariable("v", "f4", ("time", "y", "x"))[:] = v
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = depth
+        ds.cell_size_m = cell
+    return path
+
+
+def test_plan_reads_a_grid_file_over_time_and_sweeps_departures(tmp_path):
+    rng = np.random.default_rng(9)
+    u, v, depth = moving_jet(rng, 14, 18, 5)
+    times = np.arange(5) * 6 * 3600.0
+    path = write_series_file(tmp_path / "tv.nc", u, v, depth, times)
+    water = np.argwhere(depth > 0)
+    start, goal = tuple(int(c) for c in water[0][::-1]), tuple(int(c) for c in water[-1][::-1])
+    out = tmp_path / "p"
+    result = invoke("plan", "--grid", path, "--time-varying", "--start-cell", f"{start[0]},{start[1]}",
+                    "--goal-cell", f"{goal[0]},{goal[1]}", "--speed", str(SPEED), "--depart-window",
+                    "2020-01-01T00:00:00Z/2020-01-01T12:00:00Z", "--depart-step", "3h", "--out", out,
+                    "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    doc = json.loads((out / "plan.json").read_text())
+    table = doc["departures"]
+    assert [d["depart_utc"][:13] for d in table] == ["2020-01-01T00", "2020-01-01T03", "2020-01-01T06",
+                                                     "2020-01-01T09", "2020-01-01T12"]
+    u32, v32 = u.astype(np.float32), v.astype(np.float32)
+    for i, d in enumerate(table):
+        want = earliest_arrival(u32, v32, depth, times, start, goal, i * 3 * 3600.0, 8)
+        assert d["travel_time_s"] == pytest.approx(want, rel=1e-9)
+    best = min(range(len(table)), key=lambda i: i * 3 * 3600.0 + table[i]["travel_time_s"])
+    assert doc["start_time"] == table[best]["depart_utc"]
+    assert doc["travel_time_s"] == pytest.approx(table[best]["travel_time_s"], rel=1e-12)
+    assert doc["currents"]["time_varying"] and doc["currents"]["snapshots"] == 5
+    assert "departure 2020-01-01T03" in result.stdout
+
+
+def test_a_static_file_gives_exactly_the_static_plan(tmp_path):
+    rng = np.random.default_rng(2)
+    u, v, depth = random_field(rng, 20, 30, 1.5, SPEED, 0.05)
+    depth[2, 2] = depth[17, 27] = 500.0
+    from conftest import write_grid_nc
+
+    grid = write_grid_nc(tmp_path / "g.nc", u, v, depth)
+    docs = []
+    for extra in ([], ["--time-varying"]):
+        out = tmp_path / f"o{len(extra)}"
+        result = invoke("plan", "--grid", grid, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", str(SPEED),
+                        *extra, "--out", out, "--formats", "json")
+        assert result.returncode == 0, result.stderr
+        docs.append(json.loads((out / "plan.json").read_text()))
+    assert docs[0]["travel_time_s"] == docs[1]["travel_time_s"]
+    assert docs[0]["waypoints"] == docs[1]["waypoints"]
+
+
+def test_the_neural_grid_refuses_changing_currents(tmp_path):
+    rng = np.random.default_rng(9)
+    u, v, depth = moving_jet(rng, 10, 12, 3)
+    path = write_series_file(tmp_path / "tv.nc", u, v, depth, [0.0, 3600.0, 7200.0])
+    water = np.argwhere(depth > 0)
+    result = invoke("plan", "--grid", path, "--time-varying", "--algorithm", "neural", "--start-cell",
+                    f"{water[0][1]},{water[0][0]}", "--goal-cell", f"{water[-1][1]},{water[-1][0]}",
+                    "--out", tmp_path / "o")
+    assert result.returncode == 2 and "static model" in result.stderr and not (tmp_path / "o").exists()
+
+
+def test_demo_dates_as_one_forecast_planned_and_flown(tmp_path):
+    """The demo's two OSCAR days as one time-varying forecast: a plan through it, flown by the simulator in the
+    same field, and the recordings showing both snapshots along mission_time."""
+    import glidermission
+
+    data = glidermission.__file__.replace("__init__.py", "missions/data")
+    env = ["--currents", f"{data}/oscar_currents_final_2016*.nc", "--bathymetry",
+           f"{data}/gebco_2024_n27.0_s20.0_w120.0_e126.0.nc", "--bbox", "121,21,124.8,25.6", "--start", "21.5,122.8",
+           "--goal", "24.1,123.3"]
+    static = run_cli("plan", *env, "--out", tmp_path / "static", "--formats", "json")
+    moving = run_cli("plan", *env, "--time-varying", "--out", tmp_path / "tv", "--formats", "json,mcap")
+    assert static.returncode == 0 and moving.returncode == 0, static.stderr + moving.stderr
+    a = json.loads((tmp_path / "static" / "plan.json").read_text())
+    b = json.loads((tmp_path / "tv" / "plan.json").read_text())
+    assert b["currents"]["snapshots"] == 2 and b["travel_time_s"] != a["travel_time_s"]
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "tv" / "plan.mcap", "rb") as f:
+        stamps = [m.log_time for _, c, m in make_reader(f).iter_messages() if c.topic == "/environment/currents"]
+    assert len(stamps) == 2 and stamps[1] - stamps[0] == 10 * 86400 * 10**9
+    flown = run_cli("simulate", tmp_path / "tv", "--out", tmp_path / "sim")
+    assert flown.returncode == 0, flown.stderr
+    sim = json.loads((tmp_path / "sim" / "sim.json").read_text())
+    assert sim["arrived"] and abs(sim["duration_s"] / b["travel_time_s"] - 1.0) < 0.03
