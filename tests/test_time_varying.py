@@ -19,15 +19,24 @@ from glidermission.plan import PlannerSpec, plan_path
 SPEED = 0.4
 
 
+STEP = 2e-4  # m/s per count: a forecast series is kept packed in int16 (README, "Currents that change in time")
+
+
+def packed(values):
+    """The currents as a series holds them: rounded to whole counts of 0.2 mm/s."""
+    return np.round(np.asarray(values, dtype=float) / STEP) * STEP
+
+
 def series_grid(u_snaps, v_snaps, depth, times, cell=1000.0):
-    """A GridMap whose currents change in time (float32 snapshots, as the package keeps them)."""
+    """A GridMap whose currents change in time."""
     from dataclasses import replace
 
-    u = np.asarray(u_snaps, dtype=np.float32)
-    v = np.asarray(v_snaps, dtype=np.float32)
-    grid = make_grid(u[0].astype(float), v[0].astype(float), depth, cell)
+    u = np.round(np.asarray(u_snaps, dtype=float) / STEP).astype(np.int16)
+    v = np.round(np.asarray(v_snaps, dtype=float) / STEP).astype(np.int16)
+    grid = make_grid(u[0] * STEP, v[0] * STEP, depth, cell)
     return replace(grid, time="2020-01-01T00:00:00Z",
-                   series=CurrentSeries(t0="2020-01-01T00:00:00Z", times_s=np.asarray(times, float), u=u, v=v))
+                   series=CurrentSeries(t0="2020-01-01T00:00:00Z", times_s=np.asarray(times, float), u=u, v=v,
+                                        scale=STEP))
 
 
 def blended(u, v, times, t):
@@ -117,7 +126,7 @@ def test_time_dependent_astar_matches_label_setting(seed, neighbours):
     a, b = rng.choice(len(water), 2, replace=False)
     start, goal = tuple(int(c) for c in water[a][::-1]), tuple(int(c) for c in water[b][::-1])
     depart = 7000.0  # between snapshots
-    want = earliest_arrival(grid.series.u, grid.series.v, depth, times, start, goal, depart, neighbours)
+    want = earliest_arrival(packed(u), packed(v), depth, times, start, goal, depart, neighbours)
     if not np.isfinite(want):
         pytest.skip("unreachable for this seed")
     path = plan_path(grid, start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours), depart_s=depart)
@@ -135,7 +144,7 @@ def test_most_moving_jet_cases_are_reachable():
         water = np.argwhere(grid.water)
         a, b = rng.choice(len(water), 2, replace=False)
         start, goal = tuple(int(c) for c in water[a][::-1]), tuple(int(c) for c in water[b][::-1])
-        found += np.isfinite(earliest_arrival(grid.series.u, grid.series.v, depth, grid.series.times_s, start, goal,
+        found += np.isfinite(earliest_arrival(packed(u), packed(v), depth, grid.series.times_s, start, goal,
                                               7000.0, 8))
     assert found >= 3
 
@@ -191,9 +200,9 @@ def test_plan_reads_a_grid_file_over_time_and_sweeps_departures(tmp_path):
     table = doc["departures"]
     assert [d["depart_utc"][:13] for d in table] == ["2020-01-01T00", "2020-01-01T03", "2020-01-01T06",
                                                      "2020-01-01T09", "2020-01-01T12"]
-    u32, v32 = u.astype(np.float32), v.astype(np.float32)
     for i, d in enumerate(table):
-        want = earliest_arrival(u32, v32, depth, times, start, goal, i * 3 * 3600.0, 8)
+        want = earliest_arrival(packed(u.astype(np.float32)), packed(v.astype(np.float32)), depth, times, start,
+                                goal, i * 3 * 3600.0, 8)
         assert d["travel_time_s"] == pytest.approx(want, rel=1e-9)
     best = min(range(len(table)), key=lambda i: i * 3 * 3600.0 + table[i]["travel_time_s"])
     assert doc["start_time"] == table[best]["depart_utc"]

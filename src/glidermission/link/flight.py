@@ -67,7 +67,7 @@ class Flight:
         c, f, g = self.command, self.world, self.mission.glide
         self.samples, self.outcome = fly_cycle(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, f.depth,
                                                self.x, self.y, self.t, math.radians(c.heading_deg), c.dive_depth_m,
-                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S)
+                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S, f.scale)
         return self.command
 
     def depth_now(self) -> float:

@@ -16,7 +16,7 @@ from .gridfile import read_grid
 from .gridmap import GridMap
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth
 from .select import Extent, parse_time
-from .series import CurrentSeries
+from .series import CurrentSeries, pack
 from .spec import EnvironmentSpec
 
 
@@ -65,10 +65,11 @@ def _series(src: EnvironmentSpec, frame: GridFrame) -> CurrentSeries | None:
     if len(snaps) <= 1:
         return None
     ny, nx = frame.lat.shape
-    u = np.empty((len(snaps), ny, nx), dtype=np.float32)
-    v = np.empty((len(snaps), ny, nx), dtype=np.float32)
-    for i, (when, path) in enumerate(snaps):
-        u[i], v[i] = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", src.current_depth))
+    u = np.empty((len(snaps), ny, nx), dtype=np.int16)
+    v = np.empty((len(snaps), ny, nx), dtype=np.int16)
+    for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
+        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", src.current_depth))
+        u[i], v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
     times = [t for t, _ in snaps]
     t0 = parse_time(times[0])
     seconds = np.array([(parse_time(t) - t0).total_seconds() for t in times])
@@ -95,7 +96,7 @@ def build_grid(src: EnvironmentSpec) -> GridMap:
     frame = grid_frame(src.bbox, src.cell_size_m, projection)
     series = _series(src, frame) if src.time_varying else None
     if series is not None:
-        u, v, when = series.u[0].astype(np.float64), series.v[0].astype(np.float64), series.t0
+        (u, v), when = series.snapshot(0), series.t0
     else:
         source, time = _one_file(src)
         currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth)
@@ -140,8 +141,8 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
         offset = 0.0 if spec.time is None else (parse_time(spec.time) - t0).total_seconds()
         i = int(np.argmin(np.abs(series.times_s - offset)))
         when = (t0 + timedelta(seconds=float(series.times_s[i]))).strftime("%Y-%m-%dT%H:%M:%SZ")
-        return replace(grid, u=series.u[i].astype(np.float64), v=series.v[i].astype(np.float64), time=when,
-                       series=None)
+        u, v = series.snapshot(i)
+        return replace(grid, u=u, v=v, time=when, series=None)
     start, end = window(spec.time)
     a = 0.0 if start is None else (parse_time(start) - t0).total_seconds()
     b = np.inf if end is None else (parse_time(end) - t0).total_seconds()
@@ -151,8 +152,9 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
     keep = slice(max(lo, 0), min(hi + 1, len(times)))
     shift = float(times[keep][0])
     new_t0 = (t0 + timedelta(seconds=shift)).strftime("%Y-%m-%dT%H:%M:%SZ")
-    kept = CurrentSeries(t0=new_t0, times_s=times[keep] - shift, u=series.u[keep], v=series.v[keep])
-    return replace(grid, u=kept.u[0].astype(np.float64), v=kept.v[0].astype(np.float64), time=new_t0, series=kept)
+    kept = replace(series.window(keep), t0=new_t0, times_s=times[keep] - shift)
+    u, v = kept.snapshot(0)
+    return replace(grid, u=u, v=v, time=new_t0, series=kept)
 
 
 def load_environment(spec: EnvironmentSpec, speed_mps: float) -> GridMap:

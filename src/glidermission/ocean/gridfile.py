@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import InputFileError
 from ..files import write_all
 from .gridmap import GridMap
-from .series import CurrentSeries
+from .series import LAND, CurrentSeries, pack
 
 REQUIRED = ("u", "v", "depth")
 
@@ -73,8 +73,11 @@ def _series(ds, path: Path) -> CurrentSeries:
     calendar = str(coord.attrs.get("calendar", "standard"))
     dates = cftime.num2date(values, units, calendar)
     seconds = np.array([(d - dates[0]).total_seconds() for d in np.atleast_1d(dates)])
-    u = np.asarray(ds["u"].values, dtype=np.float32)
-    v = np.asarray(ds["v"].values, dtype=np.float32)
+    u = np.empty((len(seconds), *ds["u"].shape[1:]), dtype=np.int16)
+    v = np.empty_like(u)
+    for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
+        u[i] = pack(np.asarray(ds["u"][i].values, dtype=np.float64), f"{path}: u")
+        v[i] = pack(np.asarray(ds["v"][i].values, dtype=np.float64), f"{path}: v")
     return CurrentSeries(t0=iso_of(np.atleast_1d(dates)[0]), times_s=seconds, u=u, v=v)
 
 
@@ -102,7 +105,7 @@ def read_grid(path: str | Path) -> GridMap:
         if series is None:
             u, v = (np.asarray(ds[n].values, dtype=np.float64) for n in ("u", "v"))
         else:
-            u, v = series.u[0].astype(np.float64), series.v[0].astype(np.float64)
+            u, v = series.snapshot(0)
         depth = np.asarray(ds["depth"].values, dtype=np.float64)
         lat = np.asarray(ds["lat"].values, dtype=np.float64) if "lat" in ds.variables else None
         lon = np.asarray(ds["lon"].values, dtype=np.float64) if "lon" in ds.variables else None
@@ -133,16 +136,17 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
             t[:] = series.times_s
             t.units = f"seconds since {series.t0.replace('T', ' ').rstrip('Z')}"
             t.calendar, t.standard_name = "standard", "time"
-        dims = ("time", "y", "x") if series is not None else ("y", "x")
-        kind = "f4" if series is not None else "f8"
         for name, long_name in (("u", "eastward current along grid x"), ("v", "northward current along grid y")):
-            var = ds.createVariable(name, kind, dims, fill_value=np.nan, **compress)
-            var.units, var.long_name = "m s-1", long_name
             if series is None:
+                var = ds.createVariable(name, "f8", ("y", "x"), fill_value=np.nan, **compress)
                 var[:] = getattr(grid, name)
-            else:
-                for i, snapshot in enumerate(getattr(series, name)):
-                    var[i] = snapshot
+            else:  # packed as kept (CF scale_factor), written as the counts themselves
+                var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=LAND, **compress)
+                var.scale_factor = series.scale
+                var.set_auto_maskandscale(False)
+                for i, counts in enumerate(getattr(series, name)):
+                    var[i] = counts
+            var.units, var.long_name = "m s-1", long_name
         depth = ds.createVariable("depth", "f8", ("y", "x"), fill_value=np.nan, **compress)
         depth[:] = grid.depth
         depth.units, depth.positive, depth.long_name = "m", "down", "water depth"

@@ -51,7 +51,7 @@ class GridMap:
         """Cells the vehicle may enter (computed once per grid: every stage asks for it)."""
         finite = np.isfinite(self.u) & np.isfinite(self.v) & np.isfinite(self.depth)
         if self.series is not None:
-            finite &= np.isfinite(self.series.u).all(axis=0) & np.isfinite(self.series.v).all(axis=0)
+            finite &= self.series.finite()
         return finite & (np.where(finite, self.depth, 0.0) > 0.0)
 
     def max_current(self) -> float:
@@ -60,7 +60,7 @@ class GridMap:
         if not water.any():
             return 0.0
         if self.series is not None:
-            return float(max(np.hypot(u[water], v[water]).max() for u, v in zip(self.series.u, self.series.v)))
+            return self.series.max_speed(water)
         return float(np.hypot(self.u[water], self.v[water]).max())
 
     def with_current_ratio(self, ratio: float, speed: float) -> GridMap:

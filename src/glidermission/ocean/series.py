@@ -1,25 +1,45 @@
 """Currents that change in time: snapshots of a forecast on the grid's cells.
 
 The current at time t is linear in time between the bracketing snapshots and held at the first before it
-begins and at the last after it ends. Snapshots are kept as float32 (about 0.03 mm/s at 1 m/s, far below
-any product's precision), so a 10-day hourly window of a 1000 × 1000 grid fits in 2 GB.
+begins and at the last after it ends. Snapshots are kept packed as the products themselves store them
+(CF: int16 counts × `scale` m/s; Copernicus packs at 0.61 mm/s, HYCOM at 1 mm/s): 0.2 mm/s steps up to
+±6.5 m/s, so a 10-day hourly window of a 1000 × 1000 grid takes under 1 GB.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+
+from ..errors import InputFileError
+
+SCALE = 2e-4  # m/s per count
+LAND = np.int16(-32768)  # no current (the packed _FillValue)
+LIMIT = 32767 * SCALE
+
+
+def pack(values: np.ndarray, what: str) -> np.ndarray:
+    """Float m/s to counts; NaN becomes LAND; refuses what does not fit."""
+    finite = np.isfinite(values)
+    if finite.any() and np.abs(values[finite]).max() > LIMIT:
+        raise InputFileError(f"{what}: a current of {np.abs(values[finite]).max():.1f} m/s, beyond the "
+                             f"±{LIMIT:.1f} m/s a forecast series holds; is the file in m/s?")
+    out = np.full(values.shape, LAND, dtype=np.int16)
+    out[finite] = np.round(values[finite] / SCALE).astype(np.int16)
+    return out
 
 
 @dataclass(frozen=True)
 class CurrentSeries:
-    """u, v[time, y, x] (m/s along the grid axes) at `times_s` seconds after `t0` (UTC ISO 8601), ascending."""
+    """Packed u, v[time, y, x] along the grid axes at `times_s` seconds after `t0` (UTC ISO 8601), ascending;
+    m/s = counts × scale."""
 
     t0: str
     times_s: np.ndarray
-    u: np.ndarray
+    u: np.ndarray  # int16 counts
     v: np.ndarray
+    scale: float = SCALE
 
     def __len__(self) -> int:
         return len(self.times_s)
@@ -27,6 +47,20 @@ class CurrentSeries:
     @property
     def end_s(self) -> float:
         return float(self.times_s[-1])
+
+    def snapshot(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Snapshot i in m/s, NaN where there is no current."""
+        return self._decode(self.u[i]), self._decode(self.v[i])
+
+    def _decode(self, counts: np.ndarray) -> np.ndarray:
+        return np.where(counts == LAND, np.nan, counts * self.scale)
+
+    def finite(self) -> np.ndarray:
+        """Cells with a current in every snapshot."""
+        return ~((self.u == LAND).any(axis=0) | (self.v == LAND).any(axis=0))
+
+    def max_speed(self, water: np.ndarray) -> float:
+        return float(max(np.hypot(*self.snapshot(i))[water].max() for i in range(len(self))))
 
     def bracket(self, t: float) -> tuple[int, float]:
         """(i, w): the current at t is (1 − w)·snapshot i + w·snapshot i + 1 (w = 0 when held)."""
@@ -38,20 +72,17 @@ class CurrentSeries:
         i = int(np.searchsorted(times, t, side="right")) - 1
         return i, float((t - times[i]) / (times[i + 1] - times[i]))
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The whole field at time t, float64."""
-        i, w = self.bracket(t)
-        if w == 0.0:
-            return self.u[i].astype(np.float64), self.v[i].astype(np.float64)
-        return ((1.0 - w) * self.u[i] + w * self.u[i + 1]).astype(np.float64), \
-            ((1.0 - w) * self.v[i] + w * self.v[i + 1]).astype(np.float64)
-
     def value(self, x: int, y: int, t: float) -> tuple[float, float]:
-        """The current of one cell at time t."""
+        """The current of one cell at time t, m/s (as the planners blend it)."""
         i, w = self.bracket(t)
         j = min(i + 1, len(self) - 1)
-        return (float((1.0 - w) * self.u[i, y, x] + w * self.u[j, y, x]),
-                float((1.0 - w) * self.v[i, y, x] + w * self.v[j, y, x]))
+        return (float(((1.0 - w) * self.u[i, y, x] + w * self.u[j, y, x]) * self.scale),
+                float(((1.0 - w) * self.v[i, y, x] + w * self.v[j, y, x]) * self.scale))
 
     def scaled(self, k: float) -> CurrentSeries:
-        return CurrentSeries(self.t0, self.times_s, (self.u * k).astype(np.float32), (self.v * k).astype(np.float32))
+        """Every current × k (exactly: only the scale changes)."""
+        return replace(self, scale=self.scale * k)
+
+    def window(self, keep: slice) -> CurrentSeries:
+        """The snapshots of `keep`, with the first of them as the new t0 (its ISO time given by the caller)."""
+        return replace(self, times_s=self.times_s[keep], u=self.u[keep], v=self.v[keep])

@@ -29,7 +29,8 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 
 
 @njit(cache=True)
-def astar_kernel(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: float, water: np.ndarray, start: int,
+def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
+                 start: int,
                  goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
                  count: int) -> tuple[np.ndarray, int]:
     """Search from start to goal (flat indices); return the predecessor array and the expansion count.
@@ -71,7 +72,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: floa
             if closed[m]:
                 continue
             if by_time:
-                cost = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
+                cost = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
                 if cost < 0.0:
                     continue
             else:
@@ -110,8 +111,8 @@ def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     h = np.zeros(1)
-    for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.float32)):  # static grids and forecast series
-        astar_kernel(z, z, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
+    for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.int16)):  # static grids and packed forecast series
+        astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
     walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
 
 
@@ -124,9 +125,9 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
     hx, hy = vertices(moves, move_costs(grid, moves, speed, by_time))
-    us, vs, times = currents(grid)
-    parent, expanded = astar_kernel(us, vs, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time, hx, hy,
-                                    moves.first, moves.count)
+    us, vs, scale, times = currents(grid)
+    parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
+                                    hx, hy, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)

@@ -36,14 +36,16 @@ class CellPath:
         return self.travel_time_s is not None
 
 
-def currents(grid: GridMap) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(u[time, y, x], v[time, y, x], times_s): the snapshots the planners read, one when the field is static.
+def currents(grid: GridMap) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """(u[time, y, x], v[time, y, x], scale, times_s): the snapshots the planners read (m/s = value × scale),
+    one when the field is static (float m/s, scale 1).
 
-    Only water cells are ever read (every cell a move needs is checked first), so land's NaN stays as it is.
+    Only water cells are ever read (every cell a move needs is checked first), so land's fill stays as it is.
     """
-    if grid.series is not None:
-        return grid.series.u, grid.series.v, np.asarray(grid.series.times_s, dtype=np.float64)
-    return grid.u[None], grid.v[None], np.zeros(1)
+    s = grid.series
+    if s is not None:
+        return s.u, s.v, float(s.scale), np.asarray(s.times_s, dtype=np.float64)
+    return grid.u[None], grid.v[None], 1.0, np.zeros(1)
 
 
 def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int = 8, depart_s: float = 0.0
@@ -51,8 +53,8 @@ def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int =
     """Time of each step of a cell path, each flown with the currents of its departure (NaN where a step cannot
     be travelled)."""
     moves = neighbourhood(neighbours)
-    us, vs, times = currents(grid)
-    return path_step_times(us, vs, times, depart_s, grid.water, np.ascontiguousarray(cells, dtype=np.int64),
+    us, vs, scale, times = currents(grid)
+    return path_step_times(us, vs, scale, times, depart_s, grid.water, np.ascontiguousarray(cells, dtype=np.int64),
                            moves.first, moves.count, speed, grid.cell_size_m)
 
 

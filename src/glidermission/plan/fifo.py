@@ -21,7 +21,7 @@ SAMPLE = 20_000  # moves checked away from the path
 
 
 @njit(cache=True)
-def _check(us, vs, times, water, xs, ys, rows, samples, vg, cell):
+def _check(us, vs, scale, times, water, xs, ys, rows, samples, vg, cell):
     violations = 0
     worst = 0.0
     for p in range(xs.size):
@@ -31,7 +31,7 @@ def _check(us, vs, times, water, xs, ys, rows, samples, vg, cell):
         before = -2.0
         for s in range(samples.size):
             i, j, w = bracket(times, samples[s])
-            tau = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
+            tau = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
             if s > 0 and tau >= 0.0:
                 if before < 0.0:
                     violations += 1
@@ -45,7 +45,7 @@ def _check(us, vs, times, water, xs, ys, rows, samples, vg, cell):
 
 def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, depart_s: float,
                arrive_s: float, seed: int = 0) -> FifoCheck:
-    us, vs, times = currents(grid)
+    us, vs, scale, times = currents(grid)
     inside = times[(times > depart_s) & (times < arrive_s)]
     marks = np.unique(np.concatenate([[depart_s], inside, [min(arrive_s, times[-1])]]))
     samples = np.unique(np.concatenate([marks, (marks[:-1] + marks[1:]) / 2.0]))
@@ -58,6 +58,6 @@ def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, 
     xs = np.repeat(px, moves.count)
     ys = np.repeat(py, moves.count)
     rows = np.tile(np.arange(moves.first, moves.first + moves.count, dtype=np.int64), px.size)
-    violations, worst = _check(us, vs, times, grid.water, xs, ys, rows, samples, speed, grid.cell_size_m)
+    violations, worst = _check(us, vs, scale, times, grid.water, xs, ys, rows, samples, speed, grid.cell_size_m)
     return FifoCheck(moves_checked=int(xs.size), times_checked=int(samples.size), violations=int(violations),
                      worst_gain_s=float(worst))

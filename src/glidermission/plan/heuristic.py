@@ -22,7 +22,8 @@ def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
     """The largest ground speed along each move's direction over all water cells and every snapshot (≤ 0: never
     possible)."""
     water = grid.water
-    snapshots = zip(grid.series.u, grid.series.v) if grid.series is not None else [(grid.u, grid.v)]
+    series = grid.series
+    snapshots = (series.snapshot(i) for i in range(len(series))) if series is not None else [(grid.u, grid.v)]
     out = np.zeros(moves.count)
     for su, sv in snapshots:
         u, v = su[water].astype(np.float64), sv[water].astype(np.float64)

@@ -73,11 +73,12 @@ def bracket(times: np.ndarray, t: float) -> tuple[int, int, float]:
 
 
 @njit(cache=True)
-def move_time_at(us: np.ndarray, vs: np.ndarray, i: int, j: int, w: float, x: int, y: int, row: int, vg: float,
-                 cell: float) -> float:
-    """move_time with the currents of a departure time: snapshots i and j of us, vs[time, y, x] blended by w.
+def move_time_at(us: np.ndarray, vs: np.ndarray, scale: float, i: int, j: int, w: float, x: int, y: int, row: int,
+                 vg: float, cell: float) -> float:
+    """move_time with the currents of a departure time: snapshots i and j of us, vs[time, y, x] blended by w
+    (m/s = value × scale).
 
-    One snapshot (i = j, w = 0) gives exactly move_time: (1 − 0)·u + 0·u is u to the last bit.
+    One float snapshot (i = j, w = 0, scale 1) gives exactly move_time: ((1 − 0)·u + 0·u)·1 is u to the last bit.
     """
     ex = EX[row]
     ey = EY[row]
@@ -85,8 +86,8 @@ def move_time_at(us: np.ndarray, vs: np.ndarray, i: int, j: int, w: float, x: in
     for p in range(PIECES[row]):
         cx = x + PIECE_OX[row, p]
         cy = y + PIECE_OY[row, p]
-        cu = (1.0 - w) * us[i, cy, cx] + w * us[j, cy, cx]
-        cv = (1.0 - w) * vs[i, cy, cx] + w * vs[j, cy, cx]
+        cu = ((1.0 - w) * us[i, cy, cx] + w * us[j, cy, cx]) * scale
+        cv = ((1.0 - w) * vs[i, cy, cx] + w * vs[j, cy, cx]) * scale
         speed = ground_speed(cu, cv, ex, ey, vg)
         if speed <= 0.0:
             return -1.0
@@ -95,7 +96,7 @@ def move_time_at(us: np.ndarray, vs: np.ndarray, i: int, j: int, w: float, x: in
 
 
 @njit(cache=True)
-def path_step_times(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: float, water: np.ndarray,
+def path_step_times(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                     cells: np.ndarray, first: int, count: int, vg: float, cell: float) -> np.ndarray:
     """Time of each step of a cell path on table rows first .. first + count, each step flown with the currents
     of the time it departs (the path departs at `depart`); NaN where a step is not one of those moves or cannot be
@@ -112,7 +113,7 @@ def path_step_times(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depart: f
             if DX[row] == dx and DY[row] == dy:
                 if move_allowed(water, x, y, row):
                     i, j, w = bracket(times, t_now)
-                    t = move_time_at(us, vs, i, j, w, x, y, row, vg, cell)
+                    t = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
                 break
         if t < 0.0:
             if times.size > 1:

@@ -24,5 +24,4 @@ def mission_snapshots(grid: GridMap, path: CellPath) -> list[tuple[float, np.nda
     chosen = np.arange(first, min(last, len(times) - 1) + 1)
     if chosen.size > MAX_FRAMES:
         chosen = chosen[np.unique(np.linspace(0, chosen.size - 1, MAX_FRAMES).round().astype(int))]
-    return [(max(float(times[i]) - depart, 0.0), series.u[i].astype(np.float64), series.v[i].astype(np.float64))
-            for i in chosen]
+    return [(max(float(times[i]) - depart, 0.0), *series.snapshot(int(i))) for i in chosen]

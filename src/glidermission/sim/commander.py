@@ -98,7 +98,7 @@ class ClosedLoop:
         distance = math.hypot(dx, dy)
         ex, ey = dx / distance, dy / distance
         f = self.forecast
-        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t)
+        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
         note = ""
         try:
             heading = through_water_heading(cu, cv, ex, ey, self.glide.speed_mps)

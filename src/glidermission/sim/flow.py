@@ -22,6 +22,7 @@ class FlowField:
     u: np.ndarray
     v: np.ndarray
     depth: np.ndarray
+    scale: float = 1.0  # m/s per value of u, v (a packed forecast series)
 
     @staticmethod
     def from_grid(grid: GridMap, depart_s: float = 0.0) -> FlowField:
@@ -33,7 +34,8 @@ class FlowField:
         depth = np.where(grid.water, grid.depth, -1.0)
         return FlowField(x0=float(grid.x[0]), y0=float(grid.y[0]), cell=float(grid.cell_size_m),
                          times_s=np.asarray(series.times_s, dtype=float) - depart_s, depths_m=np.zeros(1),
-                         u=series.u[:, None], v=series.v[:, None], depth=np.ascontiguousarray(depth, dtype=np.float64))
+                         u=series.u[:, None], v=series.v[:, None], depth=np.ascontiguousarray(depth, dtype=np.float64),
+                         scale=float(series.scale))
 
     @staticmethod
     def from_grids(grids: list[GridMap], times_s: list[float], depths_m: list[float]) -> FlowField:
@@ -60,5 +62,12 @@ class FlowField:
             return field * (sigma / max(field.std(), 1e-12))
 
         du, dv = smooth(), smooth()
-        return FlowField(self.x0, self.y0, self.cell, self.times_s, self.depths_m, self.u + du, self.v + dv,
-                         self.depth)
+        u, v = self.currents()
+        return FlowField(self.x0, self.y0, self.cell, self.times_s, self.depths_m, u + du, v + dv, self.depth)
+
+    def currents(self) -> tuple[np.ndarray, np.ndarray]:
+        """u, v in m/s (float, NaN on land), unpacked."""
+        if self.scale == 1.0 and self.u.dtype.kind == "f":
+            return self.u, self.v
+        land = (self.u == -32768) | (self.v == -32768)
+        return np.where(land, np.nan, self.u * self.scale), np.where(land, np.nan, self.v * self.scale)

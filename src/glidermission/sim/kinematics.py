@@ -32,9 +32,13 @@ def _bracket(axis: np.ndarray, value: float) -> tuple[int, float]:
     return i, (value - axis[i]) / (axis[i + 1] - axis[i])
 
 
+LAND = -32768  # no current in a packed forecast series (ocean/series.py)
+
+
 @njit(cache=True)
-def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float) -> float:
-    """Bilinear value at fractional cell coordinates; NaN (land) corners drop out."""
+def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float, scale: float) -> float:
+    """Bilinear value (× scale: m/s) at fractional cell coordinates; land corners (NaN, or LAND when packed) drop
+    out."""
     ny, nx = f.shape[2], f.shape[3]
     i = min(max(int(math.floor(fx)), 0), max(nx - 2, 0))
     j = min(max(int(math.floor(fy)), 0), max(ny - 2, 0))
@@ -48,15 +52,15 @@ def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float) -> float:
             if w == 0.0:
                 continue
             val = f[it, iz, min(j + dj, ny - 1), min(i + di, nx - 1)]
-            if not math.isnan(val):
+            if val != LAND and not math.isnan(val):
                 total += w * val
                 weight += w
-    return total / weight if weight > 0.0 else 0.0
+    return total / weight * scale if weight > 0.0 else 0.0
 
 
 @njit(cache=True)
 def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
-               cell: float, x: float, y: float, z: float, t: float) -> tuple[float, float]:
+               cell: float, x: float, y: float, z: float, t: float, scale: float = 1.0) -> tuple[float, float]:
     fx = (x - x0) / cell
     fy = (y - y0) / cell
     it, wt = _bracket(times, t)
@@ -69,29 +73,29 @@ def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarr
             w *= (wz if b else 1.0 - wz) if depths.size > 1 else 1.0
             if w == 0.0:
                 continue
-            cu += w * _plane(u, it + a, iz + b, fx, fy)
-            cv += w * _plane(v, it + a, iz + b, fx, fy)
+            cu += w * _plane(u, it + a, iz + b, fx, fy, scale)
+            cv += w * _plane(v, it + a, iz + b, fx, fy, scale)
     return cu, cv
 
 
 @njit(cache=True)
-def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope):
+def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale):
     z = h - abs(slope * s - h)
-    cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t)
+    cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t, scale)
     gx = vg * hx + cu
     gy = vg * hy + cv
     return gx, gy, math.hypot(gx, gy)
 
 
 @njit(cache=True)
-def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope):
-    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope)
+def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope, scale):
+    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale)
     k2x, k2y, k2s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k1x, y + 0.5 * dt * k1y,
-                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope)
+                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope, scale)
     k3x, k3y, k3s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k2x, y + 0.5 * dt * k2y,
-                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope)
+                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope, scale)
     k4x, k4y, k4s = _rate(u, v, times, depths, x0, y0, cell, x + dt * k3x, y + dt * k3y, s + dt * k3s, t + dt,
-                          hx, hy, vg, h, slope)
+                          hx, hy, vg, h, slope, scale)
     return (x + dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x), y + dt / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y),
             s + dt / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s))
 
@@ -109,7 +113,7 @@ def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: f
 
 @njit(cache=True)
 def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
-              max_time):
+              max_time, scale=1.0):
     """Fly one cycle from the surface at (x, y, t); return samples (t, x, y, z) and the outcome code."""
     hx = math.sin(heading_rad)
     hy = math.cos(heading_rad)
@@ -126,13 +130,14 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
     t_end = t + max_time
     code = TIMED_OUT
     while n < cap:
-        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope)
+        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope, scale)
         step = dt
         mark = 0.5 * f if s < 0.5 * f else f  # end the step exactly at the deepest point and at the surface
         if ns >= mark:
             for _ in range(4):  # secant steps onto the mark: ground speed changes with depth along the step
                 step = step * (mark - s) / (ns - s) if ns > s else step
-                nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope)
+                nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope,
+                                    scale)
                 if abs(ns - mark) <= 1e-9 * max(mark, 1.0):
                     break
             ns = mark
@@ -163,7 +168,8 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
         hi = 1.0
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            mx, my, ms = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * mid, hx, hy, vg, dive_m, slope)
+            mx, my, ms = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * mid, hx, hy, vg, dive_m, slope,
+                              scale)
             mz = dive_m - abs(slope * ms - dive_m)
             mf = _seabed(seabed, x0, y0, cell, mx, my)
             blocked = math.isnan(mf) or mf <= 0.0 or (code == GROUNDED and mz >= mf)
@@ -171,7 +177,7 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
                 hi = mid
             else:
                 lo = mid
-        x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope)
+        x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope, scale)
         t = t + step * lo
         out[n, 0] = t
         out[n, 1] = x
