@@ -1,9 +1,12 @@
-"""Peak memory of planning a 1000 km × 1000 km box at 1 km from a global-sized Copernicus-layout file.
+"""Peak memory of planning a 1000 km × 1000 km box at 1 km from Copernicus-layout files.
 
-Writes (once, into --work, default a temporary folder) a global 1/12° file in the Copernicus
-GLOBAL_ANALYSISFORECAST_PHY_001_024 layout — uo/vo packed int16, 50 depth levels, 2041 × 4320 —
-and a GEBCO-layout regional bathymetry, then runs `glidermission plan` on them as a user would and
-reads the child's own peak resident memory (VmHWM). Only the box may be read from disk.
+1. A global 1/12° file in the Copernicus GLOBAL_ANALYSISFORECAST_PHY_001_024 layout — uo/vo packed int16,
+   50 depth levels, 2041 × 4320 — with the depth average to 200 m: only the box may be read from disk.
+2. A regional hourly file in the same layout (surface, 241 snapshots over 10 days), planned with
+   --time-varying through the whole window: every snapshot regridded onto the 1 km cells.
+
+Writes the files once into --work (default a temporary folder), with a GEBCO-layout bathymetry, runs
+`glidermission plan` on them as a user would and reads the child's own peak resident memory (VmHWM).
 
     python bench/real_data_memory.py [--work DIR]
 """
@@ -67,6 +70,47 @@ def global_copernicus(path: Path) -> None:
                 var[0, k] = surface * np.exp(-z / 1000.0)
 
 
+def hourly_copernicus(path: Path, days: int = 10) -> None:
+    """Surface currents every hour for `days` days over 15–35°N, 120–140°E, a front drifting with time."""
+    lat = np.arange(15.0, 35.0 + 1e-6, 1 / 12)
+    lon = np.arange(120.0, 140.0 + 1e-6, 1 / 12)
+    hours = 579144.0 + np.arange(days * 24 + 1)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("time", hours.size), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
+            ds.createDimension(name, n)
+        ds.createVariable("time", "f8", ("time",))[:] = hours
+        ds["time"].units = "hours since 1950-01-01"
+        ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
+        ds["depth"].positive = "down"
+        ds["depth"].units = "m"
+        ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
+        ds["latitude"].units = "degrees_north"
+        ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
+        ds["longitude"].units = "degrees_east"
+        lon2, lat2 = np.meshgrid(lon, lat)
+        for name, std in (("uo", "eastward_sea_water_velocity"), ("vo", "northward_sea_water_velocity")):
+            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
+                                    zlib=True, complevel=1, chunksizes=(1, 1, lat.size, lon.size))
+            var.scale_factor = 0.0006103702
+            var.add_offset = 0.0
+            var.units = "m s-1"
+            var.standard_name = std
+            for i in range(hours.size):
+                front = 25.0 + 3.0 * np.sin(2 * np.pi * i / 240.0)
+                jet = np.exp(-((lat2 - front) / 1.5) ** 2)
+                var[i, 0] = (0.8 * jet + 0.1 * np.sin(np.radians(lon2) * 7)) if name == "uo" else \
+                    0.2 * jet * np.cos(np.radians(lon2) * 5)
+
+
+def _run(cmd: list[str]) -> tuple[float, float, str]:
+    began = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - began
+    if done.returncode != 0:
+        raise SystemExit(done.stdout + done.stderr)
+    return int(re.search(r"VmHWM (\d+)", done.stderr).group(1)) / 1024, elapsed, done.stdout.strip()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--work", type=Path, help="folder to keep the generated files in")
@@ -87,14 +131,20 @@ def main() -> None:
                "--bbox", ",".join(map(str, BBOX)), "--cell-size", "1000", "--current-depth", "mean:200",
                "--start", "21.0,125.5", "--goal", "29.0,134.5", "--speed", "0.5", "--out", str(work / "out"),
                "--formats", "json"]
-        began = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True)
-        elapsed = time.perf_counter() - began
-        if done.returncode != 0:
-            raise SystemExit(done.stdout + done.stderr)
-        peak = int(re.search(r"VmHWM (\d+)", done.stderr).group(1)) / 1024
-        print(done.stdout.strip())
-        print(f"peak memory {peak:.0f} MB, wall time {elapsed:.1f} s (target: under 2048 MB)")
+        peak, elapsed, said = _run(cmd)
+        print(said)
+        print(f"one snapshot of the global file: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
+              "(target: under 2048 MB)")
+        hourly = work / "cmems_hourly_10_days.nc"
+        if not hourly.exists():
+            hourly_copernicus(hourly)
+        cmd = [sys.executable, "-c", PROBE, "plan", "--currents", str(hourly), "--bathymetry", str(bathy),
+               "--bbox", ",".join(map(str, BBOX)), "--cell-size", "1000", "--time-varying", "--start", "21.0,125.5",
+               "--goal", "29.0,134.5", "--speed", "0.5", "--out", str(work / "out-tv"), "--formats", "json"]
+        peak, elapsed, said = _run(cmd)
+        print(said)
+        print(f"10 days hourly, time-varying: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
+              "(target: under 2048 MB)")
 
 
 if __name__ == "__main__":
