@@ -87,6 +87,7 @@ def test_waypoint_counts_follow_from_the_path(experiment):
     dives = [0.2 * length / n for length, n in zip(lengths, cycles)]
     assert w["inflection_points"] == len(turns)
     assert w["waypoints"] == sum(cycles) + 1
-    assert w["max_dive_depth_m"] == pytest.approx(max(dives), rel=1e-12)
-    assert w["min_dive_depth_m"] == pytest.approx(min(dives), rel=1e-12)
+    # each cycle's dive is solved by shooting (to 1e-6 of its length): h = γ × the distance between surfacings
+    assert w["max_dive_depth_m"] == pytest.approx(max(dives), rel=1e-5)
+    assert w["min_dive_depth_m"] == pytest.approx(min(dives), rel=1e-5)
     assert math.isfinite(w["travel_time_s"])

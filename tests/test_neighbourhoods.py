@@ -136,4 +136,6 @@ def test_travel_planning_on_long_moves_keeps_every_dive_above_the_seabed(neighbo
             cy = np.clip(np.floor(fy + oy).astype(int), 0, grid.rows - 1)
             under = np.minimum(under, grid.depth[cy, cx])
     assert np.all(t.z_m <= under - glide.bottom_clearance_m + 1e-9)
-    assert mission.waypoints.eta_s[-1] == pytest.approx(path.travel_time_s, rel=1e-12)
+    assert mission.waypoints.eta_s[-1] == pytest.approx(mission.travel_time_s, rel=1e-12)
+    # flown in the continuous field the mission takes about what the planner's cell model said
+    assert mission.travel_time_s == pytest.approx(path.travel_time_s, rel=0.05)

@@ -62,18 +62,24 @@ def test_waypoints_file_reads_back_through_mavwp(demo):
         assert surf.y == pytest.approx(waypoints[k + 1]["lon"], abs=1e-7)
 
 
-def test_deepest_point_is_the_cycle_midpoint(demo):
+def test_deepest_point_is_the_cycles_half_time(demo):
+    """At a fixed pitch the V is symmetric in time: the deepest item is where the vehicle is half-way through the
+    cycle, between the two surfacings."""
     from pyproj import Geod
 
     out, plan = demo
     rows = [line.split("\t") for line in (out / "mission.waypoints").read_text().splitlines()[1:]]
     geod = Geod(ellps="WGS84")
     w = plan["waypoints"]
-    for k in range(min(20, len(w) - 1)):
+    apexes = plan["apexes"]
+    for k in range(len(w) - 1):
         lat, lon = float(rows[2 + 2 * k][8]), float(rows[2 + 2 * k][9])
+        assert (lat, lon) == (pytest.approx(apexes["lat"][k], abs=1e-7), pytest.approx(apexes["lon"][k], abs=1e-7))
+        assert apexes["t_s"][k] == pytest.approx((w[k]["eta_s"] + w[k + 1]["eta_s"]) / 2, abs=10.0)
         _, _, a = geod.inv(w[k]["lon"], w[k]["lat"], lon, lat)
         _, _, b = geod.inv(lon, lat, w[k + 1]["lon"], w[k + 1]["lat"])
-        assert a == pytest.approx(b, rel=2e-3)
+        _, _, chord = geod.inv(w[k]["lon"], w[k]["lat"], w[k + 1]["lon"], w[k + 1]["lat"])
+        assert a < chord and b < chord
 
 
 def test_plan_file_follows_qgroundcontrol_rules_and_holds_the_same_items(demo):
@@ -133,7 +139,7 @@ def test_mcap_reads_back_and_every_message_validates(demo):
     assert len(fixes) == len(plan["waypoints"])
     start_ns = messages[0][2].log_time
     etas = [m.log_time - start_ns for _, c, m in messages if c.topic == "/plan/waypoints"]
-    assert etas[-1] == pytest.approx(plan["travel_time_s"] * 1e9, abs=1e3)
+    assert etas[-1] == pytest.approx(plan["summary"]["travel_time_s"] * 1e9, abs=1e3)
     grid = next(json.loads(m.data) for _, c, m in messages if c.topic == "/environment/bathymetry")
     import base64
 

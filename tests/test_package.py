@@ -7,19 +7,20 @@ import json
 import shutil
 import subprocess
 import sys
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import linkkit
 import netCDF4
 import numpy as np
 import pytest
-from conftest import run_cli
+from conftest import make_grid, run_cli
 
 import glidermission
 from glidermission.export.plan_json import read_plan_package
 from glidermission.ocean import write_grid
 from glidermission.ocean.synthetic import georeference, synthetic_grid
+from glidermission.travel import GlideSettings, plan_mission
 
 DATA = glidermission.__file__.replace("__init__.py", "missions/data")
 
@@ -132,44 +133,61 @@ def _vehicle_dives(log) -> list[float]:
 
 @pytest.fixture(scope="module")
 def short_legs(tmp_path_factory):
-    """100 m cells among islands: legs of one or two cells plan dives of 20-40 m at h/f = 0.2."""
+    """100 m cells among islands: legs of a cell or two, where h/f = 0.2 alone would give dives of 20-40 m."""
     base = tmp_path_factory.mktemp("short")
     grid = georeference(synthetic_grid(40, 50, seed=3, islands="many", ratio=0.3, speed=0.3, cell_size_m=100.0,
                                        keep=[(2, 2), (47, 37)]), 24.0, 125.0)
     write_grid(grid, base / "short.nc")
+    write_grid(replace(grid, u=0.7 * grid.u, v=0.7 * grid.v), base / "truth.nc")  # what the vehicle really meets
     result = run_cli("plan", "--grid", base / "short.nc", "--start-cell", "2,2", "--goal-cell", "47,37", "--speed",
                      "0.3", "--min-dive-depth", "50", "--bottom-clearance", "10", "--out", base / "plan",
                      "--formats", "json,waypoints")
     assert result.returncode == 0, result.stderr
     plan = json.loads((base / "plan" / "plan.json").read_text())
-    assert min(w["dive_depth_m"] for w in plan["waypoints"][:-1]) < 50.0  # short legs: shallow planned dives
-    return base / "plan"
+    assert min(w["dive_depth_m"] for w in plan["waypoints"][:-1]) >= 50.0 - 1e-9  # travel honours it too
+    return base
 
 
 def test_closed_loop_simulation_never_dives_shallower_than_the_minimum(short_legs, tmp_path):
-    result = run_cli("simulate", short_legs, "--out", tmp_path / "s")
+    result = run_cli("simulate", short_legs / "plan", "--truth-currents", short_legs / "truth.nc", "--out",
+                     tmp_path / "s")
     assert result.returncode == 0, result.stderr
     sim = json.loads((tmp_path / "s" / "sim.json").read_text())
     commands = [s["command"] for s in sim["surfacings"] if s["command"] is not None]
-    assert commands and min(c["dive_depth_m"] for c in commands) >= 50.0 - 1e-9
-    # and the minimum did something: a dive of glide ratio × distance would have been shallower
-    fixes = [(s["actual"]["x_m"], s["actual"]["y_m"], s["command"]["target"]) for s in sim["surfacings"]
-             if s["command"] is not None]
-    plan = json.loads((short_legs / "plan.json").read_text())
-    w = plan["waypoints"]
-    natural = [0.2 * np.hypot(w[j]["x_m"] - x, w[j]["y_m"] - y) for x, y, j in fixes]
-    assert min(natural) < 50.0
+    assert sim["arrived"] and commands and min(c["dive_depth_m"] for c in commands) >= 50.0 - 1e-9
 
 
-def test_the_vehicle_never_dives_shallower_than_the_plans_minimum(short_legs, tmp_path):
+@pytest.mark.parametrize(("minimum", "expected"), [(50.0, 50.0), (10.0, 0.2 * 100.0)])
+def test_the_closed_loop_pilot_keeps_the_missions_minimum_dive(minimum, expected):
+    """100 m short of the goal in still water, h/f = 0.2 alone would dive 20 m: the pilot dives the mission's
+    minimum when that is deeper (the simulator used to fall back to 10 m whatever the mission said)."""
+    from glidermission.ocean.flow import FlowField
+    from glidermission.plan.cellpath import timed
+    from glidermission.sim.commander import ClosedLoop
+
+    n = 20
+    still = make_grid(np.zeros((3, n)), np.zeros((3, n)), np.full((3, n), 2000.0))
+    glide = GlideSettings(speed_mps=0.3, min_dive_depth_m=minimum)
+    cells = np.array([[x, 1] for x in range(n)])
+    mission = plan_mission(still, timed(still, "astar", cells, 0.3, 0.0, 0), glide)
+    pilot = ClosedLoop(mission, FlowField.from_grid(still), acceptance_m=50.0)
+    goal_x, goal_y = mission.waypoints.x_m[-1], mission.waypoints.y_m[-1]
+    pilot.target = len(mission.waypoints) - 1
+    command = pilot.issue(1, goal_x - 100.0, goal_y, 0.0)
+    assert command is not None and command.target == len(mission.waypoints) - 1
+    assert command.dive_depth_m == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_vehicle_never_dives_shallower_than_its_minimum(short_legs, tmp_path):
+    """A vehicle set up with --min-dive-depth 50 in other currents than the plan's."""
     port = linkkit.free_port()
     log = tmp_path / "vehicle.mcap"
-    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--plan", str(short_legs), "--listen",
-                             f"udpin:127.0.0.1:{port}", "--speedup", "100000", "--log", str(log)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--grid", str(short_legs / "truth.nc"),
+                             "--min-dive-depth", "50", "--listen", f"udpin:127.0.0.1:{port}", "--speedup", "100000",
+                             "--log", str(log)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert "simulated glider" in proc.stdout.readline()
-        result = run_cli("upload", short_legs, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+        result = run_cli("upload", short_legs / "plan", "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
                          tmp_path / "telemetry.mcap", timeout=180)
     finally:
         proc.terminate()

@@ -40,11 +40,15 @@ def test_plan_with_no_argument_plans_the_demo_in_water_all_the_way(tmp_path):
         j = np.abs(lon - plon).argmin()
         window = elevation[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
         assert (window < 0).all(), (plat, plon)
-    # and every dive clears the source seabed under its deepest point
-    for w in doc["waypoints"][:-1]:
-        i = np.abs(lat - w["lat"]).argmin()
-        j = np.abs(lon - w["lon"]).argmin()
-        assert w["dive_depth_m"] <= -elevation[max(i - 2, 0):i + 3, max(j - 2, 0):j + 3].max()
+    # every dive clears the source seabed around its deepest point, and every point of the flown V's is in water
+    apexes = doc["apexes"]
+    for dive, alat, alon in zip([w["dive_depth_m"] for w in doc["waypoints"][:-1]], apexes["lat"], apexes["lon"]):
+        i = np.abs(lat - alat).argmin()
+        j = np.abs(lon - alon).argmin()
+        assert dive <= -elevation[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2].max()
+    t = doc["trajectory"]
+    for z, tlat, tlon in zip(t["z_m"], t["lat"], t["lon"]):
+        assert z <= -elevation[np.abs(lat - tlat).argmin(), np.abs(lon - tlon).argmin()]
 
 
 def test_paper_mission_runs(tmp_path):

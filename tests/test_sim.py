@@ -12,9 +12,9 @@ from conftest import run_cli, write_grid_nc
 
 import glidermission
 from glidermission.ocean import write_grid
+from glidermission.ocean.flow import FlowField
 from glidermission.ocean.synthetic import georeference, synthetic_grid
-from glidermission.sim.flow import FlowField
-from glidermission.sim.kinematics import SURFACED, fly_cycle
+from glidermission.travel.glide import SURFACED, fly_cycle
 
 DATA = Path(glidermission.__file__).parent / "missions" / "data"
 
@@ -28,7 +28,7 @@ def analytic_flow(u_fn, v_fn, n=200, cell=1000.0) -> FlowField:
 
 def drift(flow: FlowField, x: float, y: float, dive: float = 400.0, ratio: float = 0.2):
     samples, code = fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, flow.depth,
-                              x, y, 0.0, 0.0, dive, ratio, 0.0, 10.0, 1e7)
+                              x, y, 0.0, 0.0, dive, ratio, 0.0, 10.0, 1e7, 1.0, False, 0.0)
     assert code == SURFACED
     return samples
 

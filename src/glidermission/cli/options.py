@@ -48,6 +48,8 @@ VEHICLE = (
     Option("--glide-ratio", "vehicle", "glide_ratio", float, "Dive depth over the horizontal length of a cycle "
            "(default 0.2)."),
     Option("--min-dive-depth", "vehicle", "min_dive_depth_m", float, "Shallowest dive worth gliding, m (default 10)."),
+    Option("--glide-frame", "vehicle", "glide_frame", str, "water (default: h/f through the water at a fixed pitch, "
+           "as a glider flies) or ground (the paper's rule: h/f over the ground)."),
 )
 ENVIRONMENT = (
     Option("--grid", "environment", "grid", Path, "Grid-map NetCDF file (see the README)."),

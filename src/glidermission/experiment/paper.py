@@ -18,7 +18,7 @@ from ..ocean.gridmap import GridMap
 from ..plan import PlannerSpec, plan_path
 from ..plan.moves import NEIGHBOURHOODS
 from ..resources import bundled
-from ..travel import GlideSettings, plan_mission
+from ..travel import plan_mission
 from ..travel.legs import inflection_indices
 from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
 from .reference import dijkstra_time
@@ -128,7 +128,7 @@ def waypoints(scenarios: list[Scenario]):
     sc = _named(scenarios, WAYPOINT_MAP)
     grid = sc.grid
     path = _plan(grid, sc.start, sc.goal, sc.speed, "neural")
-    mission = plan_mission(grid, path, GlideSettings(speed_mps=sc.speed, max_depth_m=1000.0))
+    mission = plan_mission(grid, path, sc.spec.vehicle)  # the paper's rule: h/f over the ground
     dives = mission.waypoints.dive_depth_m[:-1]
     result = {"map": WAYPOINT_MAP, "inflection_points": len(inflection_indices(path.cells)),
               "waypoints": len(mission.waypoints), "max_dive_depth_m": float(dives.max()),

@@ -40,8 +40,8 @@ class MissionItem:
     def same_as(self, other: MissionItem, degrees: float = 1e-7, metres: float = 1e-3) -> bool:
         """Equal as a vehicle would hold it: 1e-7° (the _INT encoding) and millimetres."""
 
-        def close(a: float, b: float, tol: float) -> bool:
-            return (math.isnan(a) and math.isnan(b)) or abs(a - b) <= tol
+        def close(a: float, b: float, tol: float) -> bool:  # a hair over tol: one step of the encoding, rounded
+            return (math.isnan(a) and math.isnan(b)) or abs(a - b) <= tol * (1 + 1e-6)
 
         return (self.seq == other.seq and self.command == other.command
                 and all(close(a, b, 1e-4) for a, b in zip(self.params, other.params))

@@ -84,12 +84,20 @@ def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
         "eta_s": float(w.eta_s[i]),
         "eta_utc": iso(start, w.eta_s[i]),
         "leg": int(w.leg[i]),
+        "open_loop_miss_m": 0.0 if w.open_loop_miss_m is None else float(w.open_loop_miss_m[i]),
     } for i in range(len(w))]
 
 
 def mission_summary(mission: Mission) -> dict[str, Any]:
-    dives = mission.waypoints.dive_depth_m[:-1]
+    w = mission.waypoints
+    dives = w.dive_depth_m[:-1]
+    chord = np.hypot(np.diff(w.x_m), np.diff(w.y_m))
+    miss = np.zeros(len(chord)) if w.open_loop_miss_m is None else w.open_loop_miss_m[:-1]
+    pct = 100.0 * miss / np.maximum(chord, 1e-9)
     return {
+        "glide_frame": mission.glide.glide_frame,
+        "open_loop_miss_median_pct": float(np.median(pct)) if pct.size else 0.0,
+        "open_loop_miss_max_pct": float(pct.max()) if pct.size else 0.0,
         "waypoints": len(mission.waypoints),
         "legs": len(mission.legs.bounds),
         "inflection_points": len(mission.legs.bounds) + 1,
@@ -186,7 +194,7 @@ def _mission(doc: dict[str, Any], vehicle: GlideSettings, crs: str | None) -> Mi
     waypoints = Waypoints(x_m=column("x_m"), y_m=column("y_m"), lat=column("lat"), lon=column("lon"),
                           dive_depth_m=column("dive_depth_m"), heading_deg=column("heading_deg"),
                           course_deg=column("course_deg"), eta_s=column("eta_s"), leg=column("leg", np.int64),
-                          kind=tuple(r["kind"] for r in records))
+                          kind=tuple(r["kind"] for r in records), open_loop_miss_m=column("open_loop_miss_m"))
     a, t, legs = doc["apexes"], doc["trajectory"], doc["legs"]
     apexes = Apexes(x_m=_array(a["x_m"]), y_m=_array(a["y_m"]), lat=_array(a["lat"]), lon=_array(a["lon"]),
                     t_s=_array(a["t_s"]))

@@ -8,10 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..export.mavlink_items import MissionItem, mission_from_items
+from ..ocean.flow import FlowField
 from ..sim.commander import ClosedLoop, Command, OpenLoop
-from ..sim.flow import FlowField
-from ..sim.kinematics import OUTCOMES, SURFACED, fly_cycle
 from ..sim.run import Commander
+from ..travel.glide import OUTCOMES, SURFACED, fly_cycle
 from ..travel.mission import GlideSettings
 
 MODES = ("closed-loop", "open-loop")
@@ -67,7 +67,8 @@ class Flight:
         c, f, g = self.command, self.world, self.mission.glide
         self.samples, self.outcome = fly_cycle(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, f.depth,
                                                self.x, self.y, self.t, math.radians(c.heading_deg), c.dive_depth_m,
-                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S, f.scale)
+                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S, f.scale,
+                                               g.water_frame, g.bottom_clearance_m)
         return self.command
 
     def depth_now(self) -> float:

@@ -12,8 +12,8 @@ from typing import Any
 
 from ..errors import PlanningError
 from ..export.mavlink_items import MissionItem
+from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
-from ..sim.flow import FlowField
 from ..travel.mission import GlideSettings
 from .flight import Flight, Surfaced
 from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, datagram_messages, mavutil

@@ -77,8 +77,12 @@ class Projection:
         A rotation by the meridian convergence, the angle between true north and grid north, which
         is measured by projecting a short step (about 10 m) north; magnitudes are kept.
         """
+        c, s = self.convergence(lon, lat)
+        return east * c - north * s, east * s + north * c
+
+    def convergence(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """cos and sin of the angle from true north to grid north at each point."""
         x0, y0 = self.forward(lon, lat)
         xn, yn = self.forward(lon, np.asarray(lat) + 1e-4)
         gamma = np.arctan2(-(np.asarray(xn) - x0), np.asarray(yn) - y0)
-        c, s = np.cos(gamma), np.sin(gamma)
-        return east * c - north * s, east * s + north * c
+        return np.cos(gamma), np.sin(gamma)

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import OptionError
-from .fields import GeoField, bilinear, corner_min
+from .fields import GeoField, bilinear, bilinear_plan, corner_min
 from .geo import Projection, box_span
 from .select import Extent
 
@@ -26,6 +27,12 @@ class GridFrame:
     cell: float
     extent: Extent
     projection: Projection
+    plans: dict = field(default_factory=dict, compare=False, repr=False)  # bilinear plans per product window
+
+    @cached_property
+    def rotation(self) -> tuple[np.ndarray, np.ndarray]:
+        """cos and sin of the meridian convergence at each cell centre (see Projection.rotate_to_grid)."""
+        return self.projection.convergence(self.lon, self.lat)
 
 
 def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection) -> GridFrame:
@@ -52,10 +59,19 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
 
 
 def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, np.ndarray]:
-    """Bilinear east/north currents at the cell centres, rotated into the grid's x/y axes."""
-    east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon)
-    north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon)
-    return frame.projection.rotate_to_grid(frame.lon, frame.lat, east, north)
+    """Bilinear east/north currents at the cell centres, rotated into the grid's x/y axes.
+
+    Where each cell falls among the product's samples, and the rotation, are worked out once per frame and
+    product window: a forecast's hundreds of snapshots then cost a few array operations each.
+    """
+    key = (currents.lat.tobytes(), currents.lon.tobytes())
+    plan = frame.plans.get(key)
+    if plan is None:
+        plan = frame.plans.setdefault(key, bilinear_plan(currents.lat, currents.lon, frame.lat, frame.lon))
+    east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon, plan)
+    north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon, plan)
+    c, s = frame.rotation
+    return east * c - north * s, east * s + north * c
 
 
 def regrid_depth(frame: GridFrame, bathymetry: GeoField, rows_per_block: int = 256) -> np.ndarray:

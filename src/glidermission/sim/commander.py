@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..plan.velocity import compass_deg, through_water_heading
+from ..ocean.flow import FlowField
+from ..travel.glide import BEACHED, LEFT_GRID, current_at, fly_cycle
 from ..travel.mission import Mission
-from .flow import FlowField
-from .kinematics import current_at
+from ..travel.steer import first_guess, seabed_under, solve_cycle
 
 
 @dataclass(frozen=True)
@@ -29,6 +29,42 @@ class OpenLoop:
     def __init__(self, mission: Mission):
         self.waypoints = mission.waypoints
 
+    def _rejoin(self, x: float, y: float, t: float) -> int:
+        """Pushed off the route, rejoin it where it is soonest done: of the next few waypoints, the one that
+        minimises the time to reach it (at the ground speed the forecast current at the fix allows toward it)
+        plus the plan's time from it to the goal."""
+        p, f, vg = self.plan, self.forecast, self.glide.speed_mps
+        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
+        best, best_cost = self.target, math.inf
+        for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
+            dx, dy = p.x_m[j] - x, p.y_m[j] - y
+            distance = math.hypot(dx, dy)
+            if distance < 1e-6:
+                return j
+            if j > self.target and not self._open_water(x, y, float(p.x_m[j]), float(p.y_m[j])):
+                continue
+            along = (cu * dx + cv * dy) / distance
+            disc = along * along - (cu * cu + cv * cv) + vg * vg
+            speed = along + math.sqrt(disc) if disc >= 0 else -1.0
+            if speed <= 0.05 * vg:
+                continue
+            cost = distance / speed + (p.eta_s[-1] - p.eta_s[j])
+            if cost < best_cost:
+                best, best_cost = j, cost
+        return best
+
+    def _open_water(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """No land on the straight line between two points (sampled every quarter cell)."""
+        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (0.25 * self.forecast.cell)) + 2)
+        s = np.linspace(0.0, 1.0, n)
+        line = np.stack([np.zeros(n), x0 + s * (x1 - x0), y0 + s * (y1 - y0), np.zeros(n)], axis=1)
+        return bool(np.isfinite(seabed_under(self.forecast, line)).all())
+
+    def _room(self, x: float, y: float) -> float:
+        """Water under the fix less the clearance (the altimeter takes care of what lies ahead)."""
+        here = np.array([[0.0, x, y, 0.0]])
+        return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         w = self.waypoints
         if k >= len(w) - 1:
@@ -42,23 +78,66 @@ class Replay:
     def __init__(self, commands: list[Command]):
         self.commands = commands
 
+    def _rejoin(self, x: float, y: float, t: float) -> int:
+        """Pushed off the route, rejoin it where it is soonest done: of the next few waypoints, the one that
+        minimises the time to reach it (at the ground speed the forecast current at the fix allows toward it)
+        plus the plan's time from it to the goal."""
+        p, f, vg = self.plan, self.forecast, self.glide.speed_mps
+        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
+        best, best_cost = self.target, math.inf
+        for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
+            dx, dy = p.x_m[j] - x, p.y_m[j] - y
+            distance = math.hypot(dx, dy)
+            if distance < 1e-6:
+                return j
+            if j > self.target and not self._open_water(x, y, float(p.x_m[j]), float(p.y_m[j])):
+                continue
+            along = (cu * dx + cv * dy) / distance
+            disc = along * along - (cu * cu + cv * cv) + vg * vg
+            speed = along + math.sqrt(disc) if disc >= 0 else -1.0
+            if speed <= 0.05 * vg:
+                continue
+            cost = distance / speed + (p.eta_s[-1] - p.eta_s[j])
+            if cost < best_cost:
+                best, best_cost = j, cost
+        return best
+
+    def _open_water(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """No land on the straight line between two points (sampled every quarter cell)."""
+        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (0.25 * self.forecast.cell)) + 2)
+        s = np.linspace(0.0, 1.0, n)
+        line = np.stack([np.zeros(n), x0 + s * (x1 - x0), y0 + s * (y1 - y0), np.zeros(n)], axis=1)
+        return bool(np.isfinite(seabed_under(self.forecast, line)).all())
+
+    def _room(self, x: float, y: float) -> float:
+        """Water under the fix less the clearance (the altimeter takes care of what lies ahead)."""
+        here = np.array([[0.0, x, y, 0.0]])
+        return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         return self.commands[k] if k < len(self.commands) else None
 
 
+MAX_WIDEN = 30  # cells
+REJOIN_AHEAD = 8  # waypoints a pilot pushed off the route considers rejoining it at
+
+
 class ClosedLoop:
-    """From the actual fix, steer for the next waypoint through the forecast current (the velocity triangle),
-    with a dive that clears the forecast seabed along the new track and is never shallower than the vehicle's
-    minimum dive depth; skip waypoints already passed."""
+    """From the actual fix, re-solve the heading problem toward the next waypoint in the forecast (the same
+    shooting as the plan's), with a dive whose flown V clears the forecast seabed and is never shallower than
+    the vehicle's minimum dive depth; skip waypoints already passed."""
 
     def __init__(self, mission: Mission, forecast: FlowField, acceptance_m: float, max_surfacings: int | None = None):
         self.plan = mission.waypoints
         self.glide = mission.glide
         self.forecast = forecast
+        self.free = np.where(forecast.depth > 0, 1e9, -1.0)  # the solve flies free; the V is checked after
         self.acceptance = acceptance_m
         self.target = 1
         self.max_surfacings = max_surfacings or 5 * len(self.plan) + 20
         self.stopped_because: str | None = None
+        self.expected: tuple[float, float] | None = None  # where the forecast said the last cycle would surface
+        self.widen = 0  # cells either side of the forecast track whose seabed a dive must clear
 
     def _passed(self, j: int, x: float, y: float) -> bool:
         p = self.plan
@@ -69,45 +148,96 @@ class ClosedLoop:
         ax, ay = p.x_m[j + 1] - p.x_m[j], p.y_m[j + 1] - p.y_m[j]
         return (x - p.x_m[j]) * ax + (y - p.y_m[j]) * ay > 0.0
 
-    def safe_depth(self, x0: float, y0: float, x1: float, y1: float) -> float:
-        """min(λ, shallowest forecast water the straight track passes over or touches − clearance)."""
-        f = self.forecast
-        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (f.cell / 8)) + 2)
+    def _rejoin(self, x: float, y: float, t: float) -> int:
+        """Pushed off the route, rejoin it where it is soonest done: of the next few waypoints, the one that
+        minimises the time to reach it (at the ground speed the forecast current at the fix allows toward it)
+        plus the plan's time from it to the goal."""
+        p, f, vg = self.plan, self.forecast, self.glide.speed_mps
+        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
+        best, best_cost = self.target, math.inf
+        for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
+            dx, dy = p.x_m[j] - x, p.y_m[j] - y
+            distance = math.hypot(dx, dy)
+            if distance < 1e-6:
+                return j
+            if j > self.target and not self._open_water(x, y, float(p.x_m[j]), float(p.y_m[j])):
+                continue
+            along = (cu * dx + cv * dy) / distance
+            disc = along * along - (cu * cu + cv * cv) + vg * vg
+            speed = along + math.sqrt(disc) if disc >= 0 else -1.0
+            if speed <= 0.05 * vg:
+                continue
+            cost = distance / speed + (p.eta_s[-1] - p.eta_s[j])
+            if cost < best_cost:
+                best, best_cost = j, cost
+        return best
+
+    def _open_water(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """No land on the straight line between two points (sampled every quarter cell)."""
+        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (0.25 * self.forecast.cell)) + 2)
         s = np.linspace(0.0, 1.0, n)
-        px, py = x0 + s * (x1 - x0), y0 + s * (y1 - y0)
-        ny, nx = f.depth.shape
-        shallowest = np.inf
-        for ox in (-1e-6, 1e-6):
-            for oy in (-1e-6, 1e-6):
-                cx = np.clip(np.floor((px - f.x0) / f.cell + 0.5 + ox).astype(int), 0, nx - 1)
-                cy = np.clip(np.floor((py - f.y0) / f.cell + 0.5 + oy).astype(int), 0, ny - 1)
-                shallowest = min(shallowest, float(f.depth[cy, cx].min()))
-        return min(self.glide.max_depth_m, shallowest - self.glide.bottom_clearance_m)
+        line = np.stack([np.zeros(n), x0 + s * (x1 - x0), y0 + s * (y1 - y0), np.zeros(n)], axis=1)
+        return bool(np.isfinite(seabed_under(self.forecast, line)).all())
+
+    def _room(self, x: float, y: float) -> float:
+        """Water under the fix less the clearance (the altimeter takes care of what lies ahead)."""
+        here = np.array([[0.0, x, y, 0.0]])
+        return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
-        p = self.plan
+        p, g = self.plan, self.glide
         if k >= self.max_surfacings:
             self.stopped_because = f"gave up after {k} surfacings without reaching the goal"
             return None
         while self.target < len(p) - 1 and self._passed(self.target, x, y):
             self.target += 1
         j = self.target
+        if math.hypot(x - p.x_m[j - 1], y - p.y_m[j - 1]) > self.forecast.cell:  # off the route: rejoin it
+            self.target = j = self._rejoin(x, y, t)
         if j == len(p) - 1 and math.hypot(x - p.x_m[j], y - p.y_m[j]) <= self.acceptance:
             return None
-        dx, dy = p.x_m[j] - x, p.y_m[j] - y
-        distance = math.hypot(dx, dy)
-        ex, ey = dx / distance, dy / distance
-        f = self.forecast
-        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
+        if self.expected is not None:  # as far off as the forecast was last time, it may be again
+            off = math.hypot(x - self.expected[0], y - self.expected[1])
+            cells = off / self.forecast.cell
+            self.widen = 0 if cells < 0.05 else int(min(MAX_WIDEN, 1 + math.ceil(cells)))
+        solve = lambda tx, ty: solve_cycle(self.forecast, self.free, x, y, t, tx, ty,  # noqa: E731
+                                           g.speed_mps, g.glide_ratio, g.water_frame)
+        cycle = solve(float(p.x_m[j]), float(p.y_m[j]))
+        while cycle.outcome == 0 and cycle.dive_m < g.min_dive_depth_m and j < len(p) - 1:
+            j += 1  # too close for a cycle of the minimum dive: on to the next waypoint
+            self.target = j
+            cycle = solve(float(p.x_m[j]), float(p.y_m[j]))
+        tx, ty = float(p.x_m[j]), float(p.y_m[j])
         note = ""
-        try:
-            heading = through_water_heading(cu, cv, ex, ey, self.glide.speed_mps)
-        except ValueError:
-            heading = compass_deg(ex, ey)
-            note = "current stronger than the vehicle across the track; heading straight for the waypoint"
-        limit = self.safe_depth(x, y, p.x_m[j], p.y_m[j])
-        dive = min(max(self.glide.glide_ratio * distance, self.glide.min_dive_depth_m), limit)
-        if dive <= 0:
-            self.stopped_because = f"no safe dive toward waypoint {j}: the forecast seabed is too shallow"
-            return None
-        return Command(heading, dive, j, note)
+        for _ in range(5):  # aim short of the waypoint while no cycle toward it can glide
+            if cycle.outcome == 0:
+                room = float(seabed_under(self.forecast, cycle.track, self.widen).min()) - g.bottom_clearance_m
+                dive = min(cycle.dive_m, g.max_depth_m, room)  # shallower: a shorter cycle, then steer again
+                if dive >= g.min_dive_depth_m or cycle.dive_m < g.min_dive_depth_m:
+                    if dive < cycle.dive_m:
+                        note = "the forecast seabed or the deepest dive allowed is in the way: a shorter cycle"
+                    break
+            tx, ty = (x + tx) / 2.0, (y + ty) / 2.0
+            cycle = solve(tx, ty)
+        else:  # no cycle surfaces in the forecast (against the current, or across land): the velocity triangle
+            heading, length = first_guess(self.forecast, x, y, t, float(p.x_m[j]), float(p.y_m[j]), g.speed_mps,
+                                          g.water_frame)
+            room = self._room(x, y)
+            dive = min(g.glide_ratio * length, g.max_depth_m, room)
+            if room < g.min_dive_depth_m:
+                self.stopped_because = f"no glide cycle toward waypoint {j}: the forecast seabed is too shallow here"
+                return None
+            dive = max(dive, g.min_dive_depth_m)
+            track, code = fly_cycle(self.forecast.u, self.forecast.v, self.forecast.times_s, self.forecast.depths_m,
+                                    self.forecast.x0, self.forecast.y0, self.forecast.cell, self.free, x, y, t, heading,
+                                    dive, g.glide_ratio, g.speed_mps, 60.0, 30 * 86400.0, self.forecast.scale,
+                                    g.water_frame, 0.0)
+            if code in (BEACHED, LEFT_GRID):
+                self.stopped_because = f"no glide cycle toward waypoint {j} stays in water in the forecast"
+                return None
+            self.expected = None
+            return Command(math.degrees(heading) % 360.0, dive, j,
+                           "no cycle reaches the waypoint in the forecast: steering by the velocity triangle")
+        dive = max(dive, g.min_dive_depth_m)  # the shallowest dive worth gliding: overshoot, and steer again
+        self.expected = (float(cycle.track[-1, 1]), float(cycle.track[-1, 2]))
+        return Command(cycle.heading_deg, dive, j, note)

@@ -9,10 +9,10 @@ from typing import Protocol
 
 import numpy as np
 
+from ..ocean.flow import FlowField
+from ..travel.glide import OUTCOMES, SURFACED, fly_cycle
 from ..travel.mission import Mission
 from .commander import Command
-from .flow import FlowField
-from .kinematics import OUTCOMES, SURFACED, fly_cycle
 
 
 @dataclass(frozen=True)
@@ -86,7 +86,8 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
             break
         samples, code = fly_cycle(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
                                   truth.depth, x, y, t, math.radians(command.heading_deg), command.dive_depth_m,
-                                  glide.glide_ratio, glide.speed_mps, dt, max_cycle, truth.scale)
+                                  glide.glide_ratio, glide.speed_mps, dt, max_cycle, truth.scale,
+                                  glide.water_frame, glide.bottom_clearance_m)
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target

@@ -14,10 +14,10 @@ from typing import Any
 from ..errors import OptionError
 from ..export.plan_json import PlanPackage, plan_json_path, read_plan_package
 from ..ocean.build import bathymetry_onto, currents_onto
+from ..ocean.flow import FlowField
 from ..ocean.gridfile import is_grid_file, read_grid
 from ..ocean.gridmap import GridMap
 from ..sim.commander import ClosedLoop, OpenLoop, Replay
-from ..sim.flow import FlowField
 from ..sim.report import read_replay, sim_document
 from ..sim.run import SimRun, fly
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ocean.gridmap import GridMap
+from .gridmap import GridMap
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,11 @@
 """The glider as a particle: one glide cycle integrated with RK4 at a fixed step (compiled).
 
 Horizontal velocity is Vg along the commanded heading plus the current at the vehicle's position,
-depth and time (bilinear in space, linear in depth and time). The vehicle keeps the plan's glide
-ratio over the ground: its depth is z(s) = h − |2γ·s − h| after s metres over the ground, so a cycle
-of dive depth h ends after f = h/γ metres, at the surface.
+depth and time (bilinear in space, linear in depth and time). Its depth is z(s) = h − |2γ·s − h| after
+s horizontal metres, so a cycle of dive depth h ends after f = h/γ metres, at the surface. At a fixed
+pitch (the water frame, what a glider does) s is the distance through the water, s = Vg·t, and the cycle
+lasts h/(γ·Vg) wherever the currents carry it; in the paper's ground frame s is the distance made good
+from where the cycle began (the vehicle adjusts its pitch so that h = γ × the distance between surfacings).
 """
 
 from __future__ import annotations
@@ -79,23 +81,23 @@ def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarr
 
 
 @njit(cache=True)
-def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale):
+def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water):
     z = h - abs(slope * s - h)
     cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t, scale)
     gx = vg * hx + cu
     gy = vg * hy + cv
-    return gx, gy, math.hypot(gx, gy)
+    return gx, gy, (vg if water else math.hypot(gx, gy))
 
 
 @njit(cache=True)
-def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope, scale):
-    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale)
+def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope, scale, water):
+    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water)
     k2x, k2y, k2s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k1x, y + 0.5 * dt * k1y,
-                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope, scale)
+                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water)
     k3x, k3y, k3s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k2x, y + 0.5 * dt * k2y,
-                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope, scale)
+                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water)
     k4x, k4y, k4s = _rate(u, v, times, depths, x0, y0, cell, x + dt * k3x, y + dt * k3y, s + dt * k3s, t + dt,
-                          hx, hy, vg, h, slope, scale)
+                          hx, hy, vg, h, slope, scale, water)
     return (x + dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x), y + dt / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y),
             s + dt / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s))
 
@@ -113,8 +115,13 @@ def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: f
 
 @njit(cache=True)
 def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
-              max_time, scale=1.0):
-    """Fly one cycle from the surface at (x, y, t); return samples (t, x, y, z) and the outcome code."""
+              max_time, scale, water, altitude):
+    """Fly one cycle from the surface at (x, y, t); return samples (t, x, y, z) and the outcome code.
+
+    With `altitude` > 0 the vehicle has an altimeter: on the way down it inflects early where the seabed comes
+    within `altitude` below it (a shallower V, as a glider's d_target_altitude does); on the way up a seabed
+    rising faster than it climbs still grounds it.
+    """
     hx = math.sin(heading_rad)
     hy = math.cos(heading_rad)
     slope = 2.0 * glide_ratio
@@ -127,17 +134,23 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
     out[0, 3] = 0.0
     n = 1
     s = 0.0
+    xs = x
+    ys = y
     t_end = t + max_time
     code = TIMED_OUT
     while n < cap:
-        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope, scale)
+        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope, scale, water)
+        if not water:
+            ns = math.hypot(nx_ - xs, ny_ - ys)  # the distance made good
         step = dt
         mark = 0.5 * f if s < 0.5 * f else f  # end the step exactly at the deepest point and at the surface
         if ns >= mark:
             for _ in range(4):  # secant steps onto the mark: ground speed changes with depth along the step
                 step = step * (mark - s) / (ns - s) if ns > s else step
                 nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope,
-                                    scale)
+                                    scale, water)
+                if not water:
+                    ns = math.hypot(nx_ - xs, ny_ - ys)
                 if abs(ns - mark) <= 1e-9 * max(mark, 1.0):
                     break
             ns = mark
@@ -159,6 +172,9 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
             if s >= f:
                 code = SURFACED
                 break
+            if altitude > 0.0 and s < 0.5 * f and floor - z <= altitude:
+                dive_m = z  # inflect here: the apex of a shallower V, which now ends at twice this distance
+                f = dive_m / glide_ratio
             if t >= t_end:
                 code = TIMED_OUT
                 break
@@ -169,7 +185,9 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
         for _ in range(40):
             mid = 0.5 * (lo + hi)
             mx, my, ms = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * mid, hx, hy, vg, dive_m, slope,
-                              scale)
+                              scale, water)
+            if not water:
+                ms = math.hypot(mx - xs, my - ys)
             mz = dive_m - abs(slope * ms - dive_m)
             mf = _seabed(seabed, x0, y0, cell, mx, my)
             blocked = math.isnan(mf) or mf <= 0.0 or (code == GROUNDED and mz >= mf)
@@ -177,7 +195,10 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
                 hi = mid
             else:
                 lo = mid
-        x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope, scale)
+        x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope, scale,
+                       water)
+        if not water:
+            s = math.hypot(x - xs, y - ys)
         t = t + step * lo
         out[n, 0] = t
         out[n, 1] = x
