@@ -12,7 +12,7 @@ PACKAGE = Path(glidermission.__file__).parent
 # ocean → plan → travel → {export, sim} → record → link → use cases → experiment → cli; core is below them all.
 RANK = {"core": 0, "ocean": 1, "plan": 2, "travel": 3, "export": 4, "sim": 4, "record": 5, "link": 6,
         "usecases": 7, "experiment": 8, "cli": 9}
-CORE = {"__init__", "errors", "files", "resources"}
+CORE = {"__init__", "errors", "files", "resources", "timing"}
 
 
 def module_name(path: Path) -> str:

@@ -124,7 +124,7 @@ def plan(
     typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
     series = grid.series
     if series is not None:
-        from ..export.timing import iso, mission_start
+        from ..timing import iso, mission_start
 
         end = mission_start(series.t0, None)
         typer.echo(f"  currents: {len(series)} snapshots from {series.t0} to {iso(end, series.end_s)}, departing "
@@ -173,7 +173,7 @@ def grid_command(
     write_grid(grid, out)
     when = grid.time or "n/a"
     if grid.series is not None:
-        from ..export.timing import iso, mission_start
+        from ..timing import iso, mission_start
 
         last = iso(mission_start(grid.time, None), grid.series.end_s)
         when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
@@ -203,11 +203,17 @@ def simulate(
         help="Depth levels (m, comma-separated) of a 3-D --truth-currents product flown through.")] = None,
     current_noise: Annotated[float, typer.Option(help="Smooth random error added to the truth, m/s.")] = 0.0,
     seed: Annotated[int, typer.Option(help="Seed of --current-noise.")] = 0,
+    replan: Annotated[bool, typer.Option("--replan", help="Re-plan at the surface, from the fix to the goal, with the "
+                                                          "newest forecast issued by then.")] = False,
+    forecast: Annotated[Opt[list[Path]], typer.Option(
+        help="A forecast for --replan (product or grid-map file; repeat the option). Its issue time is its "
+             "forecast_reference_time or time_coverage_start attribute, else its first time step.")] = None,
+    replan_every: Annotated[str, typer.Option(help="surfacing (default) or a duration such as 6h.")] = "surfacing",
     out: Annotated[Opt[Path], typer.Option(help="Output folder (default: the plan folder, or DIR/replay).")] = None,
 ) -> None:
     """Fly a plan's commands through the currents (or other currents) and record the run."""
     from ..errors import OptionError
-    from ..usecases.simulation import SimRequest, TruthSpec, run_simulation, write_simulation
+    from ..usecases.simulation import ReplanSpec, SimRequest, TruthSpec, run_simulation, write_simulation
 
     if plan_dir is None and replay is None:
         raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
@@ -220,7 +226,10 @@ def simulate(
         raise OptionError("--truth-depths must be zero or more metres, shallowest first")
     truth = TruthSpec(currents=truth_currents, grid=grid, bathymetry=bathymetry, time=time, time_interp=time_interp,
                       current_depth=current_depth, depths_m=depths, current_noise_mps=current_noise, seed=seed)
-    request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, truth=truth)
+    if (forecast or replan_every != "surfacing") and not replan:
+        raise OptionError("--forecast and --replan-every go with --replan")
+    plan_again = ReplanSpec(tuple(forecast or ()), replan_every) if replan else None
+    request = SimRequest(plan=plan_dir or Path("."), mode=mode, dt=dt, truth=truth, replan=plan_again)
     with progress_bar(1000, "flying") as bar:
         shown = [0]
 
@@ -240,6 +249,12 @@ def simulate(
                f"vs planned {format_duration(package.mission.travel_time_s)}")
     for event in run.events:
         typer.echo(f"  event: {event['message']}")
+    replans = document["replans"]
+    if replans:
+        made = [r for r in replans if r["travel_time_s"] is not None]
+        used = sorted({r["forecast"] for r in made})
+        typer.echo(f"  re-planned {len(made)} times ({len(replans) - len(made)} kept the route), with "
+                   f"{', '.join(used) or 'no forecast'}")
     for path in written:
         typer.echo(f"  wrote {path}")
 

@@ -24,9 +24,9 @@ from ..ocean.spec import EnvironmentSpec
 from ..plan.cellpath import CellPath
 from ..plan.spec import PlannerSpec
 from ..resources import schema_text
+from ..timing import iso, mission_start
 from ..travel.legs import Legs
 from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
-from .timing import iso, mission_start
 
 GRID_FILE = "grid.nc"
 PLAN_FILE = "plan.json"

@@ -12,7 +12,7 @@ from ..errors import InputFileError, OptionError, PlanningError
 from .bathymetry import read_bathymetry
 from .currents import expand, read_currents, snapshot_index
 from .geo import Projection, aeqd_crs, normal_lon
-from .gridfile import read_grid
+from .gridfile import is_grid_file, read_grid
 from .gridmap import GridMap
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth
 from .select import Extent, parse_time
@@ -60,15 +60,17 @@ def _snapshots(pattern: Path, span: tuple[str | None, str | None]) -> list[tuple
 
 
 def _series(src: EnvironmentSpec, frame: GridFrame) -> CurrentSeries | None:
-    """Every snapshot in the window, read and regridded one at a time into float32 arrays (None: one snapshot)."""
+    """Every snapshot in the window, read and regridded one at a time into packed arrays (None: one snapshot)."""
     snaps = _snapshots(src.currents, window(src.time))
-    if len(snaps) <= 1:
-        return None
+    return _read_series(snaps, frame, src.current_depth) if len(snaps) > 1 else None
+
+
+def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None) -> CurrentSeries:
     ny, nx = frame.lat.shape
     u = np.empty((len(snaps), ny, nx), dtype=np.int16)
     v = np.empty((len(snaps), ny, nx), dtype=np.int16)
     for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
-        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", src.current_depth))
+        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", current_depth))
         u[i], v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
     times = [t for t, _ in snaps]
     t0 = parse_time(times[0])
@@ -202,3 +204,49 @@ def bathymetry_onto(grid: GridMap, path: Path) -> GridMap:
     """The grid with its seabed replaced by another product's, read onto the same cells."""
     frame = frame_of(grid)
     return replace(grid, depth=regrid_depth(frame, read_bathymetry(path, frame.extent)))
+
+
+def forecast_onto(grid: GridMap, path: Path) -> GridMap:
+    """A forecast on the grid's cells with all its snapshots: a currents product (or pattern of files) read onto
+    them, or a grid-map file of the same cells; the grid's seabed stays."""
+    path = Path(path)
+    if is_grid_file(path):
+        other = read_grid(path)
+        if other.shape != grid.shape or abs(other.cell_size_m - grid.cell_size_m) > 1e-6:
+            raise InputFileError(f"{path}: a {other.cols}x{other.rows} grid of {other.cell_size_m:g} m, but the plan's "
+                                 f"is {grid.cols}x{grid.rows} of {grid.cell_size_m:g} m; give a forecast of the plan's "
+                                 "cells or a product file")
+        return replace(grid, u=other.u, v=other.v, time=other.time, series=other.series)
+    snaps = snapshot_index(path)
+    if len(snaps) <= 1:
+        return currents_onto(grid, path)
+    series = _read_series(snaps, frame_of(grid), None)
+    u, v = series.snapshot(0)
+    return replace(grid, u=u, v=v, time=series.t0, series=series)
+
+
+def issue_time(path: Path) -> str:
+    """When a forecast was issued: its forecast_reference_time (or time_coverage_start) attribute, else its first
+    time step (UTC ISO 8601)."""
+    import netCDF4
+
+    files = expand(Path(path))
+    for name in ("forecast_reference_time", "time_coverage_start"):
+        try:
+            with netCDF4.Dataset(files[0]) as ds:
+                value = getattr(ds, name, None)
+        except OSError:
+            raise InputFileError(f"{files[0]}: cannot read this forecast as NetCDF; check the file") from None
+        if value is not None:
+            return parse_time(str(value)).strftime("%Y-%m-%dT%H:%M:%SZ")
+    if is_grid_file(files[0]):
+        grid = read_grid(files[0])
+        if grid.time is None:
+            raise InputFileError(f"{files[0]}: no forecast_reference_time attribute and no time: when was this "
+                                 "forecast issued? add the attribute")
+        return grid.time
+    snaps = snapshot_index(Path(path))
+    if not snaps:
+        raise InputFileError(f"{path}: no forecast_reference_time attribute and no time axis: when was this forecast "
+                             "issued? add the attribute")
+    return snaps[0][0]

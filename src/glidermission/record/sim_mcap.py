@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from datetime import datetime
 from pathlib import Path
 
@@ -28,7 +29,7 @@ def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetim
     log = McapLog(path)
     for topic, schema in (("/sim/fixes", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
                           ("/sim/track", "foxglove.SceneUpdate"), ("/sim/commands", "glidermission.Command"),
-                          ("/log", "foxglove.Log")):
+                          ("/sim/replans", "foxglove.GeoJSON"), ("/log", "foxglove.Log")):
         log.topic(topic, schema)
     t0 = ns_at(start, 0.0)
     plan = mission.waypoints
@@ -51,6 +52,16 @@ def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetim
             log.write("/sim/commands", ns, command_message(ns, s["index"], c["target"], c["heading_deg"],
                                                            c["dive_depth_m"], s["t_s"], s["actual"]["lat"],
                                                            s["actual"]["lon"]))
+    for r in document.get("replans", []):  # each re-planned route, from the moment it was made
+        if not r["waypoints"] or r["waypoints"][0]["lat"] is None:
+            continue
+        ns = ns_at(start, r["t_s"])
+        line = [[w["lon"], w["lat"]] for w in r["waypoints"]]
+        feature = {"type": "Feature", "geometry": {"type": "LineString", "coordinates": line},
+                   "properties": {"forecast": r["forecast"], "travel_time_s": r["travel_time_s"], "t_s": r["t_s"]}}
+        log.write("/sim/replans", ns, {"geojson": json.dumps(feature)})
+        log.write("/log", ns, log_entry(ns, f"re-planned with {r['forecast']}: {r['travel_time_s']:.0f} s to go",
+                                        INFO, "simulate"))
     for event in run.events:
         ns = ns_at(start, event["t_s"])
         log.write("/log", ns, log_entry(ns, event["message"], LEVELS.get(event["kind"], INFO), "simulate"))

@@ -11,7 +11,7 @@ from ..travel.mission import Mission
 from .plan_rrd import VERTICAL_EXAGGERATION
 
 
-def write_sim_rrd(mission: Mission, run: SimRun, path: Path) -> None:
+def write_sim_rrd(mission: Mission, run: SimRun, path: Path, replans: list[dict] | None = None) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
 
@@ -39,6 +39,13 @@ def write_sim_rrd(mission: Mission, run: SimRun, path: Path) -> None:
     rec.log("/world/planned", rr.LineStrips3D([km(p.x_m, p.y_m, p.z_m)], colors=[160, 160, 160]),
             static=True)
     rec.log("/world/flown", rr.LineStrips3D([km(t.x_m, t.y_m, t.z_m)], colors=[255, 80, 50]), static=True)
+    for r in replans or []:  # each re-planned route appears on mission_time when it was made
+        if not r["waypoints"]:
+            continue
+        rec.set_time("mission_time", duration=r["t_s"])
+        xy = np.array([[w["x_m"], w["y_m"]] for w in r["waypoints"]])
+        rec.log("/map/replanned", rr.LineStrips2D([km(xy[:, 0], xy[:, 1]) * [1, -1]], colors=[80, 200, 255]))
+    rec.reset_time()
     times = rr.TimeColumn("mission_time", duration=t.t_s)
     rec.send_columns("/world/vehicle", indexes=[times],
                      columns=rr.Points3D.columns(positions=km(t.x_m, t.y_m, t.z_m)).partition([1] * len(t.t_s)))

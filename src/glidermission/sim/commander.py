@@ -21,6 +21,7 @@ class Command:
     dive_depth_m: float
     target: int
     note: str = ""
+    target_xy: tuple[float, float] | None = None  # where the target lies (a re-planned route's own waypoint)
 
 
 class OpenLoop:
@@ -69,7 +70,8 @@ class OpenLoop:
         w = self.waypoints
         if k >= len(w) - 1:
             return None
-        return Command(float(w.heading_deg[k]), float(w.dive_depth_m[k]), k + 1)
+        return Command(float(w.heading_deg[k]), float(w.dive_depth_m[k]), k + 1,
+                       target_xy=(float(w.x_m[k + 1]), float(w.y_m[k + 1])))
 
 
 class Replay:
@@ -237,7 +239,8 @@ class ClosedLoop:
                 return None
             self.expected = None
             return Command(math.degrees(heading) % 360.0, dive, j,
-                           "no cycle reaches the waypoint in the forecast: steering by the velocity triangle")
+                           "no cycle reaches the waypoint in the forecast: steering by the velocity triangle",
+                           (float(p.x_m[j]), float(p.y_m[j])))
         dive = max(dive, g.min_dive_depth_m)  # the shallowest dive worth gliding: overshoot, and steer again
         self.expected = (float(cycle.track[-1, 1]), float(cycle.track[-1, 2]))
-        return Command(cycle.heading_deg, dive, j, note)
+        return Command(cycle.heading_deg, dive, j, note, (float(p.x_m[j]), float(p.y_m[j])))

@@ -22,12 +22,16 @@ def _latlon(crs: str | None, x: np.ndarray, y: np.ndarray) -> tuple[list | None,
     return np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist()
 
 
-def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any]) -> dict[str, Any]:
-    """sim.json as data: every surfacing against the plan, the commands, the events and the 3-D track."""
-    plan = mission.waypoints
+def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any],
+                 replans: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """sim.json as data: every surfacing against where it was bound, the commands, the re-plans, the events and
+    the 3-D track."""
     xs = np.array([s.x_m for s in run.surfacings])
     ys = np.array([s.y_m for s in run.surfacings])
     lat, lon = _latlon(mission.crs, xs, ys)
+    px = np.array([s.planned_xy[0] for s in run.surfacings])
+    py = np.array([s.planned_xy[1] for s in run.surfacings])
+    plat, plon = _latlon(mission.crs, px, py)
     surfacings = []
     for i, s in enumerate(run.surfacings):
         j = s.planned_index
@@ -35,15 +39,14 @@ def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any]) -> dict[
         surfacings.append({
             "index": s.index,
             "t_s": s.t_s,
-            "planned": {"waypoint": j, "x_m": float(plan.x_m[j]), "y_m": float(plan.y_m[j]),
-                        "lat": None if plan.lat is None else float(plan.lat[j]),
-                        "lon": None if plan.lon is None else float(plan.lon[j]),
-                        "eta_s": float(plan.eta_s[j])},
+            "planned": {"waypoint": j, "x_m": float(px[i]), "y_m": float(py[i]),
+                        "lat": None if plat is None else plat[i], "lon": None if plon is None else plon[i]},
             "actual": {"x_m": s.x_m, "y_m": s.y_m, "lat": None if lat is None else lat[i],
                        "lon": None if lon is None else lon[i]},
             "error_m": s.error_m,
             "command": None if c is None else {"heading_deg": c.heading_deg, "dive_depth_m": c.dive_depth_m,
-                                               "target": c.target, "note": c.note},
+                                               "target": c.target, "note": c.note,
+                                               "target_xy_m": None if c.target_xy is None else list(c.target_xy)},
             "events": list(s.events),
         })
     t = run.trace
@@ -55,6 +58,7 @@ def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any]) -> dict[
         "planned_travel_time_s": mission.travel_time_s,
         "surfacings": surfacings,
         "events": run.events,
+        "replans": replans or [],
         "inputs": inputs,
         "track": {"t_s": t.t_s.tolist(), "x_m": t.x_m.tolist(), "y_m": t.y_m.tolist(), "z_m": t.z_m.tolist()},
     }
@@ -65,7 +69,8 @@ def read_replay(path: Path) -> tuple[dict[str, Any], list[Command]]:
     path = Path(path)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
-        commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""))
+        commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""),
+                            None if c.get("target_xy_m") is None else tuple(c["target_xy_m"]))
                     for c in (s["command"] for s in doc["surfacings"]) if c is not None]
         return doc["inputs"], commands
     except FileNotFoundError:

@@ -24,6 +24,7 @@ class Surfacing:
     x_m: float
     y_m: float
     planned_index: int
+    planned_xy: tuple[float, float]
     error_m: float
     command: Command | None
     events: tuple[str, ...] = ()
@@ -69,14 +70,15 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
     surfacings: list[Surfacing] = []
     events: list[dict] = []
     planned_index = 0
+    planned_xy = (x, y)
     outcome = "completed"
     max_cycle = 50.0 * max(mission.travel_time_s, 3600.0) / max(len(plan) - 1, 1) + 3600.0
     k = 0
     while True:
-        error = math.hypot(x - plan.x_m[planned_index], y - plan.y_m[planned_index])
+        error = math.hypot(x - planned_xy[0], y - planned_xy[1])
         command = commander.issue(k, x, y, t)
         notes = (command.note,) if command is not None and command.note else ()
-        surfacings.append(Surfacing(k, t, x, y, planned_index, error, command, notes))
+        surfacings.append(Surfacing(k, t, x, y, planned_index, planned_xy, error, command, notes))
         if progress is not None:
             progress(k, t)
         if command is None:
@@ -91,14 +93,15 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target
+        planned_xy = command.target_xy or (float(plan.x_m[planned_index]), float(plan.y_m[planned_index]))
         k += 1
         if code != SURFACED:
             outcome = OUTCOMES[code]
             events.append({"t_s": t, "kind": outcome, "x_m": x, "y_m": y, "z_m": float(samples[-1, 3]),
                            "message": f"{outcome.replace('_', ' ')} during cycle {k - 1} at depth "
                                       f"{samples[-1, 3]:.1f} m"})
-            surfacings.append(Surfacing(k, t, x, y, planned_index,
-                                        math.hypot(x - plan.x_m[planned_index], y - plan.y_m[planned_index]), None,
+            surfacings.append(Surfacing(k, t, x, y, planned_index, planned_xy,
+                                        math.hypot(x - planned_xy[0], y - planned_xy[1]), None,
                                         (outcome,)))
             break
     track = np.concatenate(pieces)

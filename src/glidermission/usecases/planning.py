@@ -9,11 +9,11 @@ from pathlib import Path
 
 from ..errors import OptionError, PlanningError
 from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
-from ..export.timing import iso, mission_start
 from ..ocean.build import load_environment, nearest_water_cell
 from ..ocean.gridmap import GridMap
 from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
+from ..timing import iso, mission_start
 from ..travel import plan_mission
 from .spec import Endpoint, MissionSpec, parse_duration
 

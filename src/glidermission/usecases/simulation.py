@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,7 @@ from ..ocean.flow import FlowField
 from ..ocean.gridfile import is_grid_file, read_grid
 from ..ocean.gridmap import GridMap
 from ..sim.commander import ClosedLoop, OpenLoop, Replay
+from ..sim.replanner import Forecast, Replanner
 from ..sim.report import read_replay, sim_document
 from ..sim.run import SimRun, fly
 
@@ -40,16 +42,28 @@ class TruthSpec:
 
 
 @dataclass(frozen=True)
+class ReplanSpec:
+    """Re-plan at the surface with the newest of these forecasts issued by then."""
+
+    forecasts: tuple[Path, ...] = ()
+    every: str = "surfacing"  # or a duration: 6h, 30m, 1d
+
+
+@dataclass(frozen=True)
 class SimRequest:
     plan: Path
     mode: str = "closed-loop"
     dt: float = 10.0
     truth: TruthSpec = field(default_factory=TruthSpec)
+    replan: ReplanSpec | None = None
 
     def record(self) -> dict[str, Any]:
         truth = {k: (str(Path(v).resolve()) if isinstance(v, Path) else v) for k, v in asdict(self.truth).items()}
         truth["depths_m"] = list(self.truth.depths_m)
-        return {"plan": str(plan_json_path(self.plan).resolve()), "mode": self.mode, "dt_s": self.dt, "truth": truth}
+        replan = None if self.replan is None else {"forecasts": [str(Path(f).resolve()) for f in self.replan.forecasts],
+                                                   "every": self.replan.every}
+        return {"plan": str(plan_json_path(self.plan).resolve()), "mode": self.mode, "dt_s": self.dt, "truth": truth,
+                "replan": replan}
 
     @staticmethod
     def from_record(record: dict[str, Any]) -> SimRequest:
@@ -57,8 +71,10 @@ class SimRequest:
         for key in ("currents", "grid", "bathymetry"):
             t[key] = None if t.get(key) is None else Path(t[key])
         t["depths_m"] = tuple(float(d) for d in t.get("depths_m", ()))
+        r = record.get("replan")
+        replan = None if r is None else ReplanSpec(tuple(Path(f) for f in r["forecasts"]), r["every"])
         return SimRequest(plan=Path(record["plan"]), mode=record["mode"], dt=float(record["dt_s"]),
-                          truth=TruthSpec(**t))
+                          truth=TruthSpec(**t), replan=replan)
 
 
 def _same_cells(truth: GridMap, forecast: GridMap, name: Path) -> None:
@@ -79,8 +95,8 @@ def _spanning(offsets: list[float], horizon: float) -> list[int]:
 def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
     """The truth in time and depth: every snapshot of its currents product that a mission of up to three planned
     durations meets (unless `time` pins one), at each of `depths_m` (else the one depth asked for)."""
-    from ..export.timing import mission_start
-    from ..ocean.currents import snapshot_times
+    from ..ocean.currents import expand, snapshot_index
+    from ..timing import mission_start
 
     base = package.grid
     if truth.grid is not None:
@@ -99,14 +115,22 @@ def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
                               "with --truth-currents FILE")
         flow = FlowField.from_grid(base, package.path.depart_s)
     else:
-        times = snapshot_times(source) if truth.time is None else []
+        index = snapshot_index(source) if truth.time is None else []
+        times = [t for t, _ in index]
         start = package.start_time
         offsets = [(mission_start(t, None) - start).total_seconds() for t in times]
         horizon = 3.0 * (package.path.travel_time_s or 0.0)
         chosen = _spanning(offsets, horizon) if len(times) > 1 else []
-        snapshots = [times[i] for i in chosen] if len(chosen) > 1 else [truth.time]
+        if len(chosen) > 1:
+            snapshots = [index[i] for i in chosen]
+        else:  # one snapshot: the one asked for (--time), or the file's own
+            files = expand(source)
+            snapshots = [(truth.time, files[0] if truth.time is None or len(files) == 1 else
+                          min(snapshot_index(source), key=lambda tf: abs(
+                              (mission_start(tf[0], None) - mission_start(truth.time, None)).total_seconds()))[1])]
         levels = [f"{d:g}" for d in truth.depths_m] or [truth.current_depth]
-        grids = [currents_onto(base, source, when, truth.time_interp, level) for when in snapshots for level in levels]
+        grids = [currents_onto(base, path, when, truth.time_interp, level) for when, path in snapshots
+                 for level in levels]
         flow = FlowField.from_grids(grids, times_s=[offsets[i] for i in chosen] if len(chosen) > 1 else [0.0],
                                     depths_m=list(truth.depths_m) or [0.0])
     if truth.current_noise_mps < 0:
@@ -133,8 +157,13 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
     if mission is None:
         raise OptionError(f"{request.plan}: this plan has no waypoints (its path cannot be travelled); nothing to fly")
     truth = truth_flow(package, request.truth)
+    replanner = None
     if commands is not None:
         commander = Replay(commands)
+    elif request.replan is not None:
+        if request.mode != "closed-loop":
+            raise OptionError("--replan flies closed loop; leave out --mode open-loop")
+        commander = replanner = _replanner(package, request.replan)
     elif request.mode == "open-loop":
         commander = OpenLoop(mission)
     else:
@@ -142,10 +171,45 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
                                acceptance_m=0.5 * package.grid.cell_size_m)
     report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
     run = fly(mission, truth, commander, dt=request.dt, progress=report)
-    document = sim_document(mission, run, request.record())
+    document = sim_document(mission, run, request.record(), _replans(package, replanner))
     if replay is not None:
         document["replay_of"] = str(Path(replay).resolve())
     return package, run, document
+
+
+def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
+    """The plan's own grid as the forecast in force at the start, then each forecast on the plan's cells."""
+    from ..ocean.build import forecast_onto, issue_time
+    from ..timing import mission_start
+    from ..usecases.spec import parse_duration
+
+    every = None if spec.every == "surfacing" else parse_duration(spec.every, "--replan-every")
+    start = package.start_time
+    forecasts = [Forecast("plan", start, package.grid)]
+    for path in spec.forecasts:
+        grid = forecast_onto(package.grid, path)
+        issued = mission_start(issue_time(path), None)
+        if grid.series is not None:
+            end = mission_start(grid.time, None) + timedelta(seconds=grid.series.end_s)
+            if end < start:
+                raise OptionError(f"{path}: this forecast ends at {end:%Y-%m-%dT%H:%MZ}, before the mission starts "
+                                  f"({start:%Y-%m-%dT%H:%MZ}); give forecasts that cover the mission")
+        forecasts.append(Forecast(Path(path).name, issued, grid))
+    return Replanner(mission=package.mission, forecasts=forecasts, goal=package.goal_cell, planner=package.planner,
+                     glide=package.vehicle, start=start, every=every)
+
+
+def _replans(package: PlanPackage, replanner: Replanner | None) -> list[dict[str, Any]]:
+    if replanner is None:
+        return []
+    from ..export.plan_json import waypoint_records
+
+    out = []
+    for r in replanner.replans:
+        out.append({"t_s": r.t_s, "fix": {"x_m": r.fix[0], "y_m": r.fix[1]}, "forecast": r.forecast,
+                    "travel_time_s": r.travel_time_s, "note": r.reason,
+                    "waypoints": None if r.mission is None else waypoint_records(r.mission, package.start_time)})
+    return out
 
 
 def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path) -> list[Path]:
@@ -157,4 +221,4 @@ def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any]
     text = dumps(document) + "\n"
     return write_all(out, [("sim.json", lambda p: p.write_text(text, encoding="utf-8")),
                            ("sim.mcap", lambda p: write_sim_mcap(mission, run, document, package.start_time, p)),
-                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, p))])
+                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, p, document.get("replans")))])

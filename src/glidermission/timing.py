@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from datetime import UTC, datetime, timedelta
 
-from ..errors import OptionError
+from .errors import OptionError
 
 EPOCH = "1970-01-01T00:00:00Z"
 

@@ -1,0 +1,139 @@
+"""The pilot who re-plans at the surface: from the fix to the goal, with the newest forecast issued by then, with
+the plan's own planner and glide settings, then flies the new mission closed loop until the next re-plan.
+
+At each surfacing (or once `every` seconds have passed) it re-plans when a newer forecast has been issued;
+with the forecast in use it keeps its route and steers closed loop (re-planning with the same forecast from a
+fix off the route would only lead back to a route the truth has already proved wrong)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
+
+import numpy as np
+
+from ..errors import PlanningError
+from ..ocean.flow import FlowField
+from ..ocean.gridmap import GridMap
+from ..plan import PlannerSpec, plan_path
+from ..travel.mission import GlideSettings, Mission, plan_mission
+from .commander import ClosedLoop, Command
+
+
+@dataclass(frozen=True)
+class Forecast:
+    """A forecast on the plan's cells and when it was issued."""
+
+    name: str
+    issued: datetime
+    grid: GridMap
+
+
+@dataclass
+class Replan:
+    t_s: float
+    fix: tuple[float, float]
+    forecast: str
+    travel_time_s: float | None
+    mission: Mission | None
+    reason: str = ""
+
+
+@dataclass
+class Replanner:
+    """Re-plans at every surfacing (every=None) or when `every` seconds have passed since the last re-plan."""
+
+    mission: Mission
+    forecasts: list[Forecast]  # the plan's own grid first, as issued at the mission start
+    goal: tuple[int, int]
+    planner: PlannerSpec
+    glide: GlideSettings
+    start: datetime
+    every: float | None = None
+    replans: list[Replan] = field(default_factory=list)
+    stopped_because: str | None = None
+
+    def __post_init__(self) -> None:
+        self.current = self.forecasts[0]
+        self.pilot = self._pilot(self.mission, self.current)
+        self.last = 0.0
+
+    def _flow(self, forecast: Forecast) -> FlowField:
+        """The forecast's currents with times from the mission start."""
+        t0 = forecast.grid.time
+        offset = 0.0 if forecast.grid.series is None or t0 is None else \
+            (self.start - _utc(t0)).total_seconds()
+        return FlowField.from_grid(forecast.grid, offset)
+
+    def _pilot(self, mission: Mission, forecast: Forecast) -> ClosedLoop:
+        limit = 5 * len(self.mission.waypoints) + 20  # counted over the whole run, as without re-planning
+        return ClosedLoop(mission, self._flow(forecast), acceptance_m=0.5 * forecast.grid.cell_size_m,
+                          max_surfacings=limit)
+
+    def newest(self, t: float) -> Forecast:
+        """The newest forecast issued by mission time t."""
+        now = self.start + timedelta(seconds=t)
+        issued = [(f.issued, i) for i, f in enumerate(self.forecasts) if f.issued <= now]
+        return self.forecasts[max(issued)[1]] if issued else self.forecasts[0]  # ties: the one given last
+
+    def _due(self, k: int, t: float) -> bool:
+        if k == 0:
+            return False  # the plan was just made with the forecast in force at the start
+        if self.every is not None and t - self.last < self.every - 1e-6:
+            return False
+        return self.newest(t) is not self.current
+
+    def _replan(self, t: float, x: float, y: float) -> None:
+        forecast = self.newest(t)
+        grid = forecast.grid
+        cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
+        cell = (min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1))
+        self.last = t
+        if not grid.water[cell[1], cell[0]] or cell == self.goal:
+            self.replans.append(Replan(t, (x, y), forecast.name, None, None, "no re-plan from here"))
+            return
+        depart = t + (0.0 if grid.series is None or grid.time is None else
+                      (self.start - _utc(grid.time)).total_seconds())
+        try:
+            path = plan_path(grid, cell, self.goal, self.glide.speed_mps, self.planner, depart)
+            mission = plan_mission(grid, path, self.glide)
+        except PlanningError as exc:
+            self.replans.append(Replan(t, (x, y), forecast.name, None, None, str(exc)))
+            return
+        shifted = _shifted(mission, t, (x, y))
+        self.replans.append(Replan(t, (x, y), forecast.name, mission.travel_time_s, shifted))
+        self.current = forecast
+        self.pilot = self._pilot(shifted, forecast)
+
+    def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
+        if self._due(k, t):
+            self._replan(t, x, y)
+        command = self.pilot.issue(k, x, y, t)
+        self.stopped_because = self.pilot.stopped_because
+        return command
+
+
+def _utc(text: str) -> datetime:
+    from ..timing import mission_start
+
+    return mission_start(text, None)
+
+
+def _shifted(mission: Mission, t: float, fix: tuple[float, float]) -> Mission:
+    """The new mission on the mission clock, starting from the fix itself."""
+    from dataclasses import replace
+
+    w = mission.waypoints
+    x = w.x_m.copy()
+    y = w.y_m.copy()
+    x[0], y[0] = fix
+    return replace(mission, waypoints=replace(w, x_m=x, y_m=y, eta_s=w.eta_s + t))
+
+
+def route_of(replan: Replan) -> np.ndarray | None:
+    """(x, y) of the re-planned route's surfacing waypoints."""
+    if replan.mission is None:
+        return None
+    w = replan.mission.waypoints
+    return np.stack([w.x_m, w.y_m], axis=1)
+

@@ -1,0 +1,159 @@
+"""Re-planning at the surface as forecasts arrive: a stale plan flown through currents it did not know."""
+
+from __future__ import annotations
+
+import json
+
+import netCDF4
+import numpy as np
+import pytest
+from conftest import run_cli
+
+from glidermission.ocean import write_grid
+from glidermission.ocean.gridmap import GridMap
+from glidermission.ocean.synthetic import georeference
+
+START = "2020-01-01T00:00:00Z"
+SPEED = 0.4
+
+
+def sea(rows=24, cols=40) -> GridMap:
+    return georeference(GridMap(x=np.arange(cols) * 1000.0, y=np.arange(rows) * 1000.0, u=np.zeros((rows, cols)),
+                                v=np.zeros((rows, cols)), depth=np.full((rows, cols), 3000.0), cell_size_m=1000.0),
+                        24.0, 125.0)
+
+
+def write_forecast(path, grid: GridMap, snapshots_u, snapshots_v, hours, issued: str | None):
+    """A grid-map file of the sea's cells with u, v over time, and when it was issued, written with netCDF4."""
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("time", len(hours))
+        ds.createDimension("y", grid.rows)
+        ds.createDimension("x", grid.cols)
+        ds.createVariable("x", "f8", ("x",))[:] = grid.x
+        ds.createVariable("y", "f8", ("y",))[:] = grid.y
+        t = ds.createVariable("time", "f8", ("time",))
+        t[:] = hours
+        t.units = "hours since 2020-01-01 00:00:00"
+        ds.createVariable("u", "f4", ("time", "y", "x"))[:] = np.asarray(snapshots_u)
+        ds.createVariable("v", "f4", ("time", "y", "x"))[:] = np.asarray(snapshots_v)
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = grid.depth
+        ds.cell_size_m = 1000.0
+        ds.crs = grid.crs
+        if issued:
+            ds.forecast_reference_time = issued
+    return path
+
+
+def wall(grid: GridMap) -> np.ndarray:
+    """A westward current of twice the vehicle's speed over the southern three quarters of the middle columns."""
+    u = np.zeros(grid.shape)
+    u[:18, 14:26] = -2.0 * SPEED
+    return u
+
+
+@pytest.fixture(scope="module")
+def stale(tmp_path_factory):
+    base = tmp_path_factory.mktemp("replan")
+    grid = sea()
+    write_grid(grid, base / "still.nc")  # the forecast the plan was made on: still water
+    truth = wall(grid)
+    calm = np.zeros(grid.shape)
+    write_forecast(base / "truth.nc", grid, [truth, truth], [calm, calm], [0.0, 96.0], None)
+    write_forecast(base / "f6h.nc", grid, [truth, truth], [calm, calm], [6.0, 96.0], "2020-01-01T06:00:00Z")
+    result = run_cli("plan", "--grid", base / "still.nc", "--start-cell", "2,8", "--goal-cell", "37,8", "--speed",
+                     str(SPEED), "--start-time", START, "--out", base / "plan", "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    return base
+
+
+def test_a_stale_route_into_a_wall_of_current_is_re_planned_around_it(stale, tmp_path):
+    closed = run_cli("simulate", stale / "plan", "--truth-currents", stale / "truth.nc", "--out", tmp_path / "c")
+    again = run_cli("simulate", stale / "plan", "--truth-currents", stale / "truth.nc", "--replan", "--forecast",
+                    stale / "f6h.nc", "--out", tmp_path / "r")
+    assert closed.returncode == 0 and again.returncode == 0, closed.stderr + again.stderr
+    a = json.loads((tmp_path / "c" / "sim.json").read_text())
+    b = json.loads((tmp_path / "r" / "sim.json").read_text())
+    print(f"into a wall of current: closed loop {'arrived' if a['arrived'] else 'did not arrive'} after "
+          f"{a['duration_s'] / 3600:.1f} h; re-planning arrived after {b['duration_s'] / 3600:.1f} h")
+    assert b["arrived"]
+    assert not a["arrived"] or b["duration_s"] < 0.8 * a["duration_s"]
+    used = [r for r in b["replans"] if r["forecast"] == "f6h.nc"]
+    assert used and all(r["t_s"] >= 6 * 3600 for r in used)  # never before it was issued
+    assert all(r["forecast"] == "plan" for r in b["replans"] if r["t_s"] < 6 * 3600)
+    # the route it flew went around: north of the wall, where the water is calm
+    assert max(b["track"]["y_m"]) > sea().y[17] + 500.0
+    assert "re-planned" in again.stdout
+
+
+def test_the_recordings_show_the_re_planned_routes(stale, tmp_path):
+    from mcap.reader import make_reader
+
+    result = run_cli("simulate", stale / "plan", "--truth-currents", stale / "truth.nc", "--replan", "--forecast",
+                     stale / "f6h.nc", "--replan-every", "12h", "--out", tmp_path / "r")
+    assert result.returncode == 0, result.stderr
+    sim = json.loads((tmp_path / "r" / "sim.json").read_text())
+    made = [r for r in sim["replans"] if r["waypoints"]]
+    gaps = np.diff([r["t_s"] for r in sim["replans"]])
+    assert made and np.all(gaps >= 12 * 3600 - 1e-6)
+    with open(tmp_path / "r" / "sim.mcap", "rb") as f:
+        routes = [(m.log_time, json.loads(m.data)) for _, c, m in make_reader(f).iter_messages()
+                  if c.topic == "/sim/replans"]
+    assert len(routes) == len(made)
+    start_ns = 1577836800 * 10**9
+    assert [t - start_ns for t, _ in routes] == [round(r["t_s"] * 1e9) for r in made]
+
+
+def moving(grid: GridMap, hours: list[float]) -> tuple[list, list]:
+    """An eastward jet of 1.2·Vg whose axis moves north 1 km an hour; the snapshots at `hours`."""
+    rows = np.arange(grid.rows)[:, None] * np.ones((1, grid.cols))
+    us = [1.2 * SPEED * np.exp(-((rows - (4 + h)) / 2.0) ** 2) for h in hours]
+    return us, [np.zeros(grid.shape)] * len(hours)
+
+
+def test_a_plan_on_a_stale_snapshot_through_a_moving_jet_with_two_later_forecasts(tmp_path):
+    grid = sea()
+    hours = [float(h) for h in range(0, 97, 6)]
+    us, vs = moving(grid, hours)
+    write_forecast(tmp_path / "truth.nc", grid, us, vs, hours, None)
+    stale_u, _ = moving(grid, [0.0])  # the jet as it was at the start, frozen
+    from dataclasses import replace
+
+    write_grid(replace(grid, u=stale_u[0]), tmp_path / "stale.nc")
+    for name, issued in (("f12h.nc", 12.0), ("f36h.nc", 36.0)):
+        later = [h for h in hours if h >= issued]
+        fu, fv = moving(grid, later)
+        write_forecast(tmp_path / name, grid, fu, fv, later, f"2020-01-{1 + int(issued // 24):02d}T"
+                                                            f"{int(issued % 24):02d}:00:00Z")
+    assert run_cli("plan", "--grid", tmp_path / "stale.nc", "--start-cell", "2,4", "--goal-cell", "37,20", "--speed",
+                   str(SPEED), "--start-time", START, "--out", tmp_path / "p", "--formats", "json").returncode == 0
+    runs = {}
+    for name, extra in (("closed", []), ("replan", ["--replan", "--forecast", tmp_path / "f12h.nc", "--forecast",
+                                                    tmp_path / "f36h.nc"])):
+        result = run_cli("simulate", tmp_path / "p", "--truth-currents", tmp_path / "truth.nc", *extra, "--out",
+                         tmp_path / name)
+        assert result.returncode == 0, result.stderr
+        runs[name] = json.loads((tmp_path / name / "sim.json").read_text())
+    a, b = runs["closed"], runs["replan"]
+    print(f"moving jet: closed loop {a['duration_s'] / 3600:.1f} h ({'arrived' if a['arrived'] else 'not arrived'}), "
+          f"re-planning {b['duration_s'] / 3600:.1f} h")
+    assert b["arrived"]
+    assert not a["arrived"] or b["duration_s"] <= a["duration_s"]
+    issued = {"plan": 0.0, "f12h.nc": 12 * 3600.0, "f36h.nc": 36 * 3600.0}
+    assert all(r["t_s"] >= issued[r["forecast"]] for r in b["replans"])
+    assert {r["forecast"] for r in b["replans"]} >= {"f12h.nc"}
+
+
+def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tmp_path):
+    import layouts
+
+    elsewhere = layouts.oscar_v2(tmp_path / "far.nc", lambda la, lo: (0.1 + 0 * la, 0 * la),
+                                 lat=np.arange(-10, -5.01, 0.25), lon=np.arange(10, 15.01, 0.25))
+    result = run_cli("simulate", stale / "plan", "--replan", "--forecast", elsewhere, "--out", tmp_path / "o")
+    assert result.returncode == 2 and "far.nc" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+    grid = sea()
+    old = write_forecast(tmp_path / "old.nc", grid, [np.zeros(grid.shape)] * 2, [np.zeros(grid.shape)] * 2,
+                         [-48.0, -24.0], "2019-12-30T00:00:00Z")
+    result = run_cli("simulate", stale / "plan", "--replan", "--forecast", old, "--out", tmp_path / "o")
+    assert result.returncode == 2 and "old.nc" in result.stderr and "before the mission starts" in result.stderr
+    assert not (tmp_path / "o").exists()
