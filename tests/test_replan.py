@@ -61,7 +61,7 @@ def stale(tmp_path_factory):
     write_forecast(base / "truth.nc", grid, [truth, truth], [calm, calm], [0.0, 96.0], None)
     write_forecast(base / "f6h.nc", grid, [truth, truth], [calm, calm], [6.0, 96.0], "2020-01-01T06:00:00Z")
     result = run_cli("plan", "--grid", base / "still.nc", "--start-cell", "2,8", "--goal-cell", "37,8", "--speed",
-                     str(SPEED), "--start-time", START, "--out", base / "plan", "--formats", "json")
+                     str(SPEED), "--start-time", START, "--out", base / "plan", "--formats", "json,waypoints")
     assert result.returncode == 0, result.stderr
     return base
 
@@ -157,3 +157,45 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
     result = run_cli("simulate", stale / "plan", "--replan", "--forecast", old, "--out", tmp_path / "o")
     assert result.returncode == 2 and "old.nc" in result.stderr and "before the mission starts" in result.stderr
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("signed", [False, True])
+def test_the_ground_station_re_plans_a_flying_vehicle_over_mavlink(stale, tmp_path, signed):
+    """The simulated vehicle flies in the wall's currents; the station, at each surfacing fix, re-plans with the
+    newest forecast in a folder and uploads the new mission while the vehicle waits at the surface."""
+    import shutil
+    import subprocess
+    import sys
+
+    import linkkit
+
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
+    shutil.copy(stale / "f6h.nc", folder)
+    key = ["--signing-passphrase", "wall"] if signed else []
+    port = linkkit.free_port()
+    log = tmp_path / "vehicle.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--grid", str(stale / "truth.nc"),
+                             "--speed", str(SPEED), "--listen", f"udpin:127.0.0.1:{port}", "--speedup", "40000",
+                             "--surface-wait", "0.4", "--log", str(log), *key], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert "simulated glider" in proc.stdout.readline()
+        result = run_cli("upload", stale / "plan", "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--replan",
+                         "--forecast-dir", folder, "--record", tmp_path / "telemetry.mcap", *key, timeout=240)
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    assert result.returncode == 0, result.stderr
+    assert "mission complete" in result.stdout
+    lines = [line for line in result.stdout.splitlines() if line.strip().startswith("re-planned with f6h.nc")]
+    assert len(lines) == 1  # one newer forecast: one re-plan, at the first surfacing after it was issued
+    hours = float(lines[0].split(" at ")[1].split(" h")[0])
+    assert hours >= 6.0
+    from mcap.reader import make_reader
+
+    with open(log, "rb") as f:
+        said = [json.loads(m.data)["message"] for _, c, m in make_reader(f).iter_messages()
+                if c.topic == "/vehicle/status"]
+    assert any(text.startswith("new mission of") for text in said)
+    assert not any("stopped" in text for text in said)

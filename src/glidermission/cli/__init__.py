@@ -278,6 +278,8 @@ def vehicle(
     mode: Annotated[str, typer.Option(help="closed-loop: steer for each waypoint from the fix; open-loop: hold the "
                                            "mission's headings.")] = "closed-loop",
     duration: Annotated[Opt[float], typer.Option(help="Stop after this many wall-clock seconds.")] = None,
+    surface_wait: Annotated[float, typer.Option(help="Wall-clock seconds at the surface after each surfacing, for a "
+                                                     "ground station to send a new mission.")] = 0.0,
     *,
     given: Given,
 ) -> None:
@@ -300,7 +302,10 @@ def vehicle(
     if plan is not None and any(k[0] == "environment" for k in given):
         raise OptionError("--plan brings its own grid; leave out --grid, --currents and the other environment options")
     world, glide = vehicle_world(plan, given)
-    glider = SimulatedGlider(listen, world, glide, speedup=speedup, key=key, log_path=log, mode=mode)
+    if not surface_wait >= 0:
+        raise OptionError(f"--surface-wait must be zero or more seconds; got {surface_wait}")
+    glider = SimulatedGlider(listen, world, glide, speedup=speedup, key=key, log_path=log, mode=mode,
+                             surface_wait=surface_wait)
     typer.echo(f"simulated glider on {listen} (system 1, component 1), {world.cols}x{world.rows} cells, "
                f"speedup {speedup:g}{', signing on' if key else ''}; Ctrl-C stops it")
     signal.signal(signal.SIGTERM, lambda *_: glider.stop())  # finish the log on a plain kill too
@@ -321,6 +326,11 @@ def upload(
     monitor: Annotated[bool, typer.Option(help="Follow the mission to its end (implies --start).")] = False,
     record: Annotated[Opt[Path], typer.Option(help="Telemetry MCAP file for --monitor.")] = None,
     timeout: Annotated[float, typer.Option(help="Seconds to wait for the vehicle's heartbeat.")] = 10.0,
+    replan: Annotated[bool, typer.Option("--replan", help="With --monitor: at each surfacing re-plan from the fix "
+                                                          "with the newest forecast in --forecast-dir and upload "
+                                                          "it.")] = False,
+    forecast_dir: Annotated[Opt[Path], typer.Option(help="The folder forecasts arrive in (NetCDF files), for "
+                                                         "--replan.")] = None,
 ) -> None:
     """Upload a mission over MAVLink, download it back and check it item by item."""
     from ..export.mission_files import read_mission_file
@@ -331,7 +341,18 @@ def upload(
     from ..usecases.flying import surfacings, upload_verified
 
     check_url(to, "udpout")
+    if replan and (not monitor or forecast_dir is None or not mission.is_dir()):
+        from ..errors import OptionError
+
+        raise OptionError("--replan needs --monitor, --forecast-dir DIR and a plan folder (not a mission file)")
     items = read_mission_file(mission)
+    replanner_of = None
+    if replan:
+        from ..export.plan_json import read_plan_package
+        from ..usecases.flying import OnlineReplanner
+
+        package = read_plan_package(mission)
+        replanner_of = lambda station: OnlineReplanner(package, forecast_dir, station, typer.echo)  # noqa: E731
     key = derive(signing_key, signing_passphrase)
     gs = GroundStation(to, key)
     try:
@@ -359,8 +380,11 @@ def upload(
                     bar.update(reached - shown[0])
                     shown[0] = reached
 
-                last = follow(gs, cycles, target, on_progress)
+                replanner = replanner_of(gs) if replanner_of else None
+                last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
             typer.echo(f"vehicle: {last}")
+            if replanner is not None:
+                typer.echo(f"  re-planned {replanner.replans} times")
             typer.echo(f"  telemetry recorded to {target}")
     finally:
         gs.close()

@@ -148,6 +148,15 @@ class GroundStation:
         mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, 0)
         return [items[seq] for seq in range(count)]
 
+    def set_current(self, seq: int) -> None:
+        """MISSION_SET_CURRENT, until the vehicle reports that item as its current one."""
+        for _ in range(RETRIES + 1):
+            self.conn.mav.mission_set_current_send(*self.target, seq)
+            msg = self.recv(["MISSION_CURRENT"], FIRST_TIMEOUT)
+            if msg is not None and int(msg.seq) == seq:
+                return
+        raise self._silence(f"MISSION_SET_CURRENT {seq}")
+
     def start(self) -> None:
         """MAV_CMD_MISSION_START; a refusal names the vehicle's reason when it sends one."""
         mu = mavutil()
@@ -182,21 +191,26 @@ def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
 
 
 def monitor(gs: GroundStation, surfacings: int, record_path: Path, on_progress: Callable[[int, str], None],
-            idle_timeout: float = 60.0) -> str:
+            idle_timeout: float = 60.0,
+            on_surfacing: Callable[[tuple[float, float], float], None] | None = None) -> str:
     """Follow a flying vehicle until it reports the mission complete (or stopped), recording its telemetry to an
     MCAP file; return the vehicle's last word."""
     record = McapLog(record_path)
     record.topic("/vehicle/position", "foxglove.LocationFix")
     record.topic("/vehicle/status", "foxglove.Log")
     try:
-        return _follow(gs, surfacings, record, on_progress, idle_timeout)
+        return _follow(gs, surfacings, record, on_progress, idle_timeout, on_surfacing)
     finally:
         record.finish()
 
 
 def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callable[[int, str], None],
-            idle_timeout: float) -> str:
+            idle_timeout: float, on_surfacing: Callable[[tuple[float, float], float], None] | None) -> str:
+    """Until the vehicle's last word; `on_surfacing((lat, lon), mission seconds)` hears of every surfacing fix,
+    while the vehicle waits at the surface."""
     done = 0
+    fix: tuple[float, float] | None = None
+    clock = 0.0
     last_heard = time.monotonic()
     while True:
         msg = gs.recv(["MISSION_ITEM_REACHED", "STATUSTEXT", "GLOBAL_POSITION_INT", "MISSION_CURRENT"], 1.0)
@@ -210,6 +224,8 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
         if kind == "GLOBAL_POSITION_INT":
             record.write("/vehicle/position", ns, location_fix(ns, msg.lat / 1e7, msg.lon / 1e7,
                                                                msg.relative_alt / 1000.0))
+            if msg.relative_alt >= 0:  # at the surface: a fix
+                fix, clock = (msg.lat / 1e7, msg.lon / 1e7), msg.time_boot_ms / 1000.0
         elif kind == "STATUSTEXT":
             text = status_text(msg)
             record.write("/vehicle/status", ns, log_entry(ns, text, INFO if msg.severity >= 6 else WARNING, "vehicle"))
@@ -219,3 +235,6 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
         elif kind == "MISSION_ITEM_REACHED":
             done = min(done + 1, surfacings)
             on_progress(done, f"reached item {msg.seq}")
+            if on_surfacing is not None and fix is not None:
+                on_surfacing(fix, clock)
+                last_heard = time.monotonic()

@@ -34,7 +34,8 @@ class Flight:
     """One mission in the air: the commander issues a cycle at each surfacing, fly_cycle flies it."""
 
     def __init__(self, items: list[MissionItem], glide: GlideSettings, world: FlowField, crs: str, mode: str,
-                 dt: float):
+                 dt: float, resume: Flight | None = None):
+        """A new flight from the mission's home, or from where `resume` (a flight at the surface) is, on its clock."""
         from ..ocean.geo import Projection
 
         self.mission, self.surfacing_items = mission_from_items(items, glide, crs)
@@ -47,6 +48,8 @@ class Flight:
         self.x, self.y, self.t = float(w.x_m[0]), float(w.y_m[0]), 0.0
         self.fix = (float(w.lat[0]), float(w.lon[0]))
         self.cycles = 0
+        if resume is not None:
+            self.x, self.y, self.t, self.fix, self.cycles = resume.x, resume.y, resume.t, resume.fix, resume.cycles
         self.command: Command | None = None
         self.samples: np.ndarray | None = None
         self.outcome = SURFACED
@@ -56,6 +59,14 @@ class Flight:
     @property
     def waypoints(self) -> int:
         return len(self.mission.waypoints) - 1
+
+    def set_current(self, seq: int) -> bool:
+        """MISSION_SET_CURRENT: make for the first surfacing at or after item seq; False if there is none."""
+        later = [j for j, item in enumerate(self.surfacing_items) if item >= seq and j > 0]
+        if not later or not hasattr(self.commander, "target"):
+            return False
+        self.commander.target = later[0]
+        return True
 
     def next_cycle(self) -> Command | None:
         """The command for the cycle from here, flown ahead of time; None when the mission is over."""

@@ -25,7 +25,8 @@ TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight
 
 class SimulatedGlider:
     def __init__(self, url: str, world: GridMap, glide: GlideSettings, speedup: float = 1.0,
-                 key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop"):
+                 key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop",
+                 surface_wait: float = 0.0):
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
         self.world = world
@@ -37,6 +38,8 @@ class SimulatedGlider:
         self.server = MissionServer(self.conn.mav, self._mission_changed)
         self.telemetry = Telemetry(self.conn.mav, log_path)
         self.flight: Flight | None = None
+        self.surface_wait = surface_wait  # wall seconds at the surface after each surfacing, for the station
+        self.holding_until: float | None = None  # at the surface until then (and while an upload goes on)
         self.next_heartbeat = 0.0
         self.next_telemetry = 0.0
         self.last_wall = time.monotonic()
@@ -51,8 +54,18 @@ class SimulatedGlider:
         return self.flight.t if self.flight is not None else 0.0
 
     def _mission_changed(self, items: list[MissionItem]) -> None:
-        if self.flight is not None and not self.flight.done:
-            self.flight.done = True
+        f = self.flight
+        if f is not None and not f.done and items and self.holding_until is not None:
+            try:  # at the surface: fly the new mission on from here
+                self.flight = Flight(items, self.glide, self.flow, self.world.crs, self.mode, self.dt, resume=f)
+                self.telemetry.status(f"new mission of {len(items)} items: flying it from here", self._clock())
+                return
+            except PlanningError as exc:
+                f.done = True
+                self.telemetry.status(f"new mission refused in flight: {exc}"[:50], self._clock(), severity=3)
+                return
+        if f is not None and not f.done:
+            f.done = True
             self.telemetry.status("mission replaced in flight: stopped" if items else
                                   "mission cleared in flight: stopped", self._clock(), severity=4)
         if items:
@@ -102,6 +115,11 @@ class SimulatedGlider:
             s.on_request(msg, peer, kind == "MISSION_REQUEST_INT")
         elif kind == "MISSION_CLEAR_ALL":
             s.on_clear(peer)
+        elif kind == "MISSION_SET_CURRENT":
+            seq = int(msg.seq)
+            if self.flight is not None and not self.flight.done and self.flight.set_current(seq):
+                n = len(self.mission)
+                self.conn.mav.mission_current_send(seq, n, 2, 0)
         elif kind == "COMMAND_LONG":
             self._on_command(msg, peer)
 
@@ -135,7 +153,10 @@ class SimulatedGlider:
         self.conn.mav.mission_current_send(min(event.item + 1, n - 1), n, 2, 0)
         self.telemetry.status(f"surfaced for wp {event.waypoint}/{event.of} err {event.error_m:.0f} m", f.t)
         self.telemetry.surfaced(f.t, f.fix)
-        self._next_cycle()
+        if self.surface_wait > 0:
+            self.holding_until = time.monotonic() + self.surface_wait
+        else:
+            self._next_cycle()
 
     # ---- the loop ---------------------------------------------------------------------------------------------
     def tick(self) -> None:
@@ -148,6 +169,12 @@ class SimulatedGlider:
         self.server.tick(now)
         wall_dt = now - self.last_wall
         self.last_wall = now
+        if self.holding_until is not None:  # at the surface: the station may be uploading a new mission
+            if now >= self.holding_until and self.server.upload is None:
+                self.holding_until = None
+                if self.flight is not None and not self.flight.done:
+                    self._next_cycle()
+            return
         self._advance(wall_dt)
         f = self.flight
         if f is not None and not f.done and now >= self.next_telemetry:

@@ -71,10 +71,7 @@ class Replanner:
                           max_surfacings=limit)
 
     def newest(self, t: float) -> Forecast:
-        """The newest forecast issued by mission time t."""
-        now = self.start + timedelta(seconds=t)
-        issued = [(f.issued, i) for i, f in enumerate(self.forecasts) if f.issued <= now]
-        return self.forecasts[max(issued)[1]] if issued else self.forecasts[0]  # ties: the one given last
+        return newest(self.forecasts, self.start, t)
 
     def _due(self, k: int, t: float) -> bool:
         if k == 0:
@@ -85,25 +82,12 @@ class Replanner:
 
     def _replan(self, t: float, x: float, y: float) -> None:
         forecast = self.newest(t)
-        grid = forecast.grid
-        cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
-        cell = (min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1))
         self.last = t
-        if not grid.water[cell[1], cell[0]] or cell == self.goal:
-            self.replans.append(Replan(t, (x, y), forecast.name, None, None, "no re-plan from here"))
-            return
-        depart = t + (0.0 if grid.series is None or grid.time is None else
-                      (self.start - _utc(grid.time)).total_seconds())
-        try:
-            path = plan_path(grid, cell, self.goal, self.glide.speed_mps, self.planner, depart)
-            mission = plan_mission(grid, path, self.glide)
-        except PlanningError as exc:
-            self.replans.append(Replan(t, (x, y), forecast.name, None, None, str(exc)))
-            return
-        shifted = _shifted(mission, t, (x, y))
-        self.replans.append(Replan(t, (x, y), forecast.name, mission.travel_time_s, shifted))
-        self.current = forecast
-        self.pilot = self._pilot(shifted, forecast)
+        replan = replan_from(forecast, self.start, t, (x, y), self.goal, self.planner, self.glide)
+        self.replans.append(replan)
+        if replan.mission is not None:
+            self.current = forecast
+            self.pilot = self._pilot(replan.mission, forecast)
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         if self._due(k, t):
@@ -111,6 +95,32 @@ class Replanner:
         command = self.pilot.issue(k, x, y, t)
         self.stopped_because = self.pilot.stopped_because
         return command
+
+
+def newest(forecasts: list[Forecast], start: datetime, t: float) -> Forecast:
+    """The newest forecast issued by mission time t (ties: the one given last)."""
+    now = start + timedelta(seconds=t)
+    issued = [(f.issued, i) for i, f in enumerate(forecasts) if f.issued <= now]
+    return forecasts[max(issued)[1]] if issued else forecasts[0]
+
+
+def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float, float], goal: tuple[int, int],
+                planner: PlannerSpec, glide: GlideSettings) -> Replan:
+    """A new mission from the fix (at mission time t) to the goal in this forecast, on the mission clock, its first
+    waypoint the fix itself; a Replan without a mission says why there is none."""
+    grid = forecast.grid
+    x, y = fix
+    cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
+    cell = (min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1))
+    if not grid.water[cell[1], cell[0]] or cell == goal:
+        return Replan(t, fix, forecast.name, None, None, "no re-plan from here")
+    depart = t + (0.0 if grid.series is None or grid.time is None else (start - _utc(grid.time)).total_seconds())
+    try:
+        path = plan_path(grid, cell, goal, glide.speed_mps, planner, depart)
+        mission = plan_mission(grid, path, glide)
+    except PlanningError as exc:
+        return Replan(t, fix, forecast.name, None, None, str(exc))
+    return Replan(t, fix, forecast.name, mission.travel_time_s, _shifted(mission, t, fix))
 
 
 def _utc(text: str) -> datetime:
@@ -127,7 +137,14 @@ def _shifted(mission: Mission, t: float, fix: tuple[float, float]) -> Mission:
     x = w.x_m.copy()
     y = w.y_m.copy()
     x[0], y[0] = fix
-    return replace(mission, waypoints=replace(w, x_m=x, y_m=y, eta_s=w.eta_s + t))
+    lat, lon = w.lat, w.lon
+    if mission.crs is not None:
+        from ..ocean.geo import Projection
+
+        flat, flon = Projection(mission.crs).latlon([fix[0]], [fix[1]])
+        lat, lon = w.lat.copy(), w.lon.copy()
+        lat[0], lon[0] = float(flat[0]), float(flon[0])
+    return replace(mission, waypoints=replace(w, x_m=x, y_m=y, lat=lat, lon=lon, eta_s=w.eta_s + t))
 
 
 def route_of(replan: Replan) -> np.ndarray | None:

@@ -50,3 +50,42 @@ def upload_verified(station: Any, items: list[MissionItem],
     station.upload(items, progress)
     verify(items, station.download())
     return Uploaded(items=len(items), seconds=time.perf_counter() - began)
+
+
+class OnlineReplanner:
+    """The ground station's re-planning: at each surfacing fix, the newest forecast issued by then from a folder;
+    when it is newer than the one in use, a new mission from the fix is uploaded, verified and made current while
+    the vehicle waits at the surface (the vehicle keeps the old mission until the new one is complete)."""
+
+    def __init__(self, package: Any, folder: Path, station: Any, say: Callable[[str], None]):
+        from .forecasts import ForecastFolder
+
+        self.package = package
+        self.folder = ForecastFolder(package, folder)
+        self.station = station
+        self.say = say
+        self.current = self.folder.forecasts[0]
+        self.replans = 0
+
+    def __call__(self, fix: tuple[float, float], t: float) -> None:
+        from ..export.mavlink_items import mission_items
+        from ..ocean.geo import Projection
+        from ..sim.replanner import newest, replan_from
+
+        forecast = newest(self.folder.scan(), self.package.start_time, t)
+        if forecast is self.current:
+            return
+        p = self.package
+        x, y = Projection(p.grid.crs).forward([fix[1]], [fix[0]])
+        replan = replan_from(forecast, p.start_time, t, (float(x[0]), float(y[0])), p.goal_cell, p.planner, p.vehicle)
+        if replan.mission is None:
+            self.say(f"  re-plan with {forecast.name} at {t / 3600:.1f} h: none ({replan.reason})")
+            self.current = forecast
+            return
+        items = mission_items(replan.mission)
+        done = upload_verified(self.station, items)
+        self.station.set_current(1)
+        self.current = forecast
+        self.replans += 1
+        self.say(f"  re-planned with {forecast.name} at {t / 3600:.1f} h: {len(items)} items uploaded and verified in "
+                 f"{done.seconds:.2f} s, {replan.travel_time_s / 3600:.1f} h to go")

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
-from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +18,7 @@ from ..ocean.flow import FlowField
 from ..ocean.gridfile import is_grid_file, read_grid
 from ..ocean.gridmap import GridMap
 from ..sim.commander import ClosedLoop, OpenLoop, Replay
-from ..sim.replanner import Forecast, Replanner
+from ..sim.replanner import Replanner
 from ..sim.report import read_replay, sim_document
 from ..sim.run import SimRun, fly
 
@@ -179,24 +178,13 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
 
 def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
     """The plan's own grid as the forecast in force at the start, then each forecast on the plan's cells."""
-    from ..ocean.build import forecast_onto, issue_time
-    from ..timing import mission_start
-    from ..usecases.spec import parse_duration
+    from .forecasts import load_forecast, plan_forecast
+    from .spec import parse_duration
 
     every = None if spec.every == "surfacing" else parse_duration(spec.every, "--replan-every")
-    start = package.start_time
-    forecasts = [Forecast("plan", start, package.grid)]
-    for path in spec.forecasts:
-        grid = forecast_onto(package.grid, path)
-        issued = mission_start(issue_time(path), None)
-        if grid.series is not None:
-            end = mission_start(grid.time, None) + timedelta(seconds=grid.series.end_s)
-            if end < start:
-                raise OptionError(f"{path}: this forecast ends at {end:%Y-%m-%dT%H:%MZ}, before the mission starts "
-                                  f"({start:%Y-%m-%dT%H:%MZ}); give forecasts that cover the mission")
-        forecasts.append(Forecast(Path(path).name, issued, grid))
+    forecasts = [plan_forecast(package)] + [load_forecast(package, path) for path in spec.forecasts]
     return Replanner(mission=package.mission, forecasts=forecasts, goal=package.goal_cell, planner=package.planner,
-                     glide=package.vehicle, start=start, every=every)
+                     glide=package.vehicle, start=package.start_time, every=every)
 
 
 def _replans(package: PlanPackage, replanner: Replanner | None) -> list[dict[str, Any]]:
