@@ -401,6 +401,57 @@ def review(
     typer.echo(open_or_explain(path))
 
 
+@app.command()
+@user_errors
+@with_options(ENVIRONMENT, ROUTE, VEHICLE, PLANNER, OUTPUT)
+def ensemble(
+    mission: Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")] = None,
+    members: Annotated[Opt[list[Path]], typer.Option(help="One file per member (repeat the option).")] = None,
+    perturb: Annotated[int, typer.Option(help="Make N members by adding smooth noise to the one environment.")] = 0,
+    current_noise: Annotated[float, typer.Option(help="The noise of --perturb, m/s (std per component).")] = 0.0,
+    seed: Annotated[int, typer.Option(help="Seed of --perturb.")] = 0,
+    scheduler: Annotated[Opt[str], typer.Option(help="tcp://HOST:PORT of a dask scheduler (default: a local cluster, "
+                                                     "one process per core).")] = None,
+    workers: Annotated[Opt[int], typer.Option(help="Processes of the local cluster.")] = None,
+    *,
+    given: Given,
+) -> None:
+    """Plan one mission over every member of an ensemble (and every departure of a window) on dask.distributed."""
+    from ..resources import demo_mission
+    from ..usecases.ensemble import EnsembleSpec, run_ensemble, write_ensemble
+    from ..usecases.spec import MissionSpec, load_mission, resolve
+
+    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents"))
+    base = load_mission(mission) if mission is not None else (MissionSpec() if environment_given or members
+                                                              else load_mission(demo_mission()))
+    spec = resolve(base, given)
+    spec = resolve(spec, {("output", "dir"): given.get(("output", "dir")) or Path("ensemble")})
+    ens = EnsembleSpec(members=tuple(members or ()), perturb=perturb, current_noise_mps=current_noise, seed=seed,
+                       scheduler=scheduler, workers=workers)
+    shown = [0]
+
+    def progress(done: int, total: int) -> None:  # a line every tenth, also in logs and pipes
+        if done == total or done * 10 // total > shown[0]:
+            shown[0] = done * 10 // total
+            typer.echo(f"… planned {done}/{total}", err=True)
+
+    result = run_ensemble(spec, ens, progress)
+    written = write_ensemble(spec, result, spec.output.dir)
+    s = result.summary
+    typer.echo(f"{len(result.members)} members × {len(result.departures)} departures: "
+               f"{100 * s['feasible_share']:.0f}% feasible, travel time P10/P50/P90 "
+               + "/".join("—" if s[k] is None else format_duration(s[k]) for k in ("p10_s", "p50_s", "p90_s")))
+    workers_used = sorted({r["worker"] for r in result.rows})
+    typer.echo(f"  on {len(workers_used)} workers; best departure {s['best_departure']}")
+    if result.robust is not None:
+        worst = result.robust["worst_arrival_s"]
+        typer.echo(f"  most robust route: {result.robust['name']}'s, arrives in {result.robust['arrives_in']} of "
+                   f"{result.robust['members']} members, worst arrival there "
+                   + ("never (some member does not arrive)" if worst is None else format_duration(worst)))
+    for target in written:
+        typer.echo(f"  wrote {target}")
+
+
 experiment_app = typer.Typer(help="Reproduce published experiments.", no_args_is_help=True)
 app.add_typer(experiment_app, name="experiment")
 

@@ -59,18 +59,20 @@ def _snapshots(pattern: Path, span: tuple[str | None, str | None]) -> list[tuple
     return index[first:last + 1]
 
 
-def _series(src: EnvironmentSpec, frame: GridFrame) -> CurrentSeries | None:
+def _series(src: EnvironmentSpec, frame: GridFrame, member: int | None) -> CurrentSeries | None:
     """Every snapshot in the window, read and regridded one at a time into packed arrays (None: one snapshot)."""
     snaps = _snapshots(src.currents, window(src.time))
-    return _read_series(snaps, frame, src.current_depth) if len(snaps) > 1 else None
+    return _read_series(snaps, frame, src.current_depth, member) if len(snaps) > 1 else None
 
 
-def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None) -> CurrentSeries:
+def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None,
+                 member: int | None = None) -> CurrentSeries:
     ny, nx = frame.lat.shape
     u = np.empty((len(snaps), ny, nx), dtype=np.int16)
     v = np.empty((len(snaps), ny, nx), dtype=np.int16)
     for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
-        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", current_depth))
+        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", current_depth,
+                                                           member))
         u[i], v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
     times = [t for t, _ in snaps]
     t0 = parse_time(times[0])
@@ -91,17 +93,17 @@ def _one_file(src: EnvironmentSpec) -> tuple[Path, str | None]:
     return path, when
 
 
-def build_grid(src: EnvironmentSpec) -> GridMap:
-    """Read the box of both products and bring them onto one metric grid."""
+def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
+    """Read the box of both products (one `member` of an ensemble) and bring them onto one metric grid."""
     check_sources(src)
     projection = Projection(src.crs or aeqd_crs(src.bbox))
     frame = grid_frame(src.bbox, src.cell_size_m, projection)
-    series = _series(src, frame) if src.time_varying else None
+    series = _series(src, frame, member) if src.time_varying else None
     if series is not None:
         (u, v), when = series.snapshot(0), series.t0
     else:
         source, time = _one_file(src)
-        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth)
+        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth, member)
         (u, v), when = regrid_currents(frame, currents), currents.time
     bathymetry = read_bathymetry(src.bathymetry, frame.extent)
     depth = regrid_depth(frame, bathymetry)

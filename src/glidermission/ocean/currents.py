@@ -39,8 +39,9 @@ def unit_factor(units: str, name: str, path: Path) -> float:
 
 
 def read_currents(path: Path, extent: Extent, time: str | None = None, time_interp: str = "nearest",
-                  current_depth: str | None = None) -> GeoField:
-    """Read u, v over the extent only: one time (or a blend of two), one depth (or a depth average)."""
+                  current_depth: str | None = None, member: int | None = None) -> GeoField:
+    """Read u, v over the extent only: one time (or a blend of two), one depth (or a depth average), one member
+    of an ensemble."""
     path = Path(path)
     with open_netcdf(path, "currents") as ds:
         ds = index_dims(ds)
@@ -55,6 +56,14 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
         picks = []
         tpick = None
+        if axes.member is not None and ds[east].sizes[axes.member] > 1:
+            n = ds[east].sizes[axes.member]
+            if member is None:
+                raise InputFileError(f"{path}: an ensemble of {n} members ('{axes.member}'); plan it with "
+                                     "'glidermission ensemble'")
+            if not 0 <= member < n:
+                raise InputFileError(f"{path}: no member {member}; the ensemble has members 0..{n - 1}")
+            picks.append((axes.member, (member,), (1.0,)))
         if axes.time is not None:
             tpick = pick_time(ds[axes.time], time, time_interp, path)
             picks.append((axes.time, tpick.indices, tpick.weights))
@@ -91,6 +100,17 @@ def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.nd
         with np.errstate(invalid="ignore", divide="ignore"):
             data = np.where(norm > 0, total / norm, np.nan)
     return data
+
+
+def member_count(path: Path) -> int:
+    """How many members an ensemble product holds (1: not an ensemble)."""
+    with open_netcdf(Path(path), "currents") as ds:
+        ds = index_dims(ds)
+        east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
+        if east is None:
+            return 1
+        axes = find_axes(ds, east, Path(path))
+        return 1 if axes.member is None else int(ds[east].sizes[axes.member])
 
 
 def snapshot_times(path: Path) -> list[str]:

@@ -81,8 +81,24 @@ def _series(ds, path: Path) -> CurrentSeries:
     return CurrentSeries(t0=iso_of(np.atleast_1d(dates)[0]), times_s=seconds, u=u, v=v)
 
 
-def read_grid(path: str | Path) -> GridMap:
-    """Read a grid-map file, checking it against the documented layout (static, or u, v over time)."""
+MEMBER_DIMS = ("member", "realization", "number")
+
+
+def _member_dim(ds) -> str | None:
+    dims = tuple(ds["u"].dims) if "u" in ds.data_vars else ()
+    return dims[0] if dims and dims[0] in MEMBER_DIMS else None
+
+
+def grid_members(path: str | Path) -> int:
+    """How many members an ensemble grid-map file holds (1: not an ensemble)."""
+    with _open(Path(path)) as ds:
+        dim = _member_dim(ds)
+        return 1 if dim is None else int(ds.sizes[dim])
+
+
+def read_grid(path: str | Path, member: int | None = None) -> GridMap:
+    """Read a grid-map file, checking it against the documented layout (static, or u, v over time; one member of
+    an ensemble, whose u, v lead with a member dimension)."""
     path = Path(path)
     with _open(path) as ds:
         for name in REQUIRED:
@@ -91,6 +107,15 @@ def read_grid(path: str | Path) -> GridMap:
                     f"{path}: variable '{name}' is missing; "
                     "a grid-map file needs u, v (m/s) and depth (m, positive down)"
                 )
+        dim = _member_dim(ds)
+        if dim is not None:
+            n = int(ds.sizes[dim])
+            if member is None and n > 1:
+                raise InputFileError(f"{path}: an ensemble of {n} members ('{dim}'); plan it with "
+                                     "'glidermission ensemble'")
+            if not 0 <= (member or 0) < n:
+                raise InputFileError(f"{path}: no member {member}; the ensemble has members 0..{n - 1}")
+            ds = ds.isel({dim: member or 0})
         dims = {name: tuple(ds[name].dims) for name in REQUIRED}
         timed = dims["u"] == ("time", "y", "x") and dims["v"] == ("time", "y", "x")
         for name in REQUIRED:

@@ -13,6 +13,7 @@ LAT_NAMES = ("lat", "latitude", "nav_lat", "y")
 LON_NAMES = ("lon", "longitude", "nav_lon", "x")
 TIME_NAMES = ("time", "t", "ocean_time")
 DEPTH_NAMES = ("depth", "lev", "z", "level", "deptht", "depthu")
+MEMBER_NAMES = ("member", "realization", "number", "ensemble", "ens", "member_id")
 
 
 def open_netcdf(path: Path, what: str):
@@ -74,12 +75,16 @@ class Axes:
     lon: str
     time: str | None
     depth: str | None
+    member: str | None = None  # an ensemble's members
 
 
 def find_axes(ds, var_name: str, path: Path) -> Axes:
     var = ds[var_name]
-    lat = lon = time = depth = None
+    lat = lon = time = depth = member = None
     for dim in var.dims:
+        if member is None and dim.lower() in MEMBER_NAMES:
+            member = dim
+            continue
         coord = ds[dim] if dim in ds.variables else None
         if coord is None:
             continue
@@ -97,10 +102,10 @@ def find_axes(ds, var_name: str, path: Path) -> Axes:
         raise InputFileError(f"{path}: cannot tell latitude and longitude apart among the dims {var.dims} of "
                              f"'{var_name}'; the file needs lat/lon coordinates in degrees")
     for dim in var.dims:
-        if dim not in (lat, lon, time, depth) and var.sizes[dim] != 1:
+        if dim not in (lat, lon, time, depth, member) and var.sizes[dim] != 1:
             raise InputFileError(f"{path}: '{var_name}' has an extra dimension '{dim}' of size {var.sizes[dim]} "
                                  "that glidermission does not know how to reduce")
-    return Axes(lat=lat, lon=lon, time=time, depth=depth)
+    return Axes(lat=lat, lon=lon, time=time, depth=depth, member=member)
 
 
 def find_variable(ds, standard_names: tuple[str, ...], names: tuple[str, ...]) -> str | None:

@@ -1,0 +1,182 @@
+"""Ensembles on dask.distributed: a real scheduler and two workers started here, every member checked against an
+independent Dijkstra, the local default giving the same numbers, and a worker killed mid-run."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import linkkit
+import netCDF4
+import numpy as np
+import oracle
+import pytest
+from conftest import random_field, run_cli
+
+SPEED = 0.4
+MEMBERS = 6
+DASK = str(Path(sys.executable).with_name("dask"))
+
+
+def cluster(workers: int):
+    """`dask scheduler` and `dask worker` processes on 127.0.0.1; (address, worker processes, all processes)."""
+    port = linkkit.free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    started = [subprocess.Popen([DASK, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
+                                 "--name", f"w{i}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+               for i in range(workers)]
+    from distributed import Client
+
+    deadline = time.monotonic() + 90
+    while True:
+        try:
+            with Client(address, timeout=5) as client:
+                client.wait_for_workers(workers, timeout=60)
+            break
+        except (OSError, TimeoutError):
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.5)
+    return address, started, [scheduler, *started]
+
+
+def stop(processes) -> None:
+    for p in processes:
+        p.terminate()
+    for p in processes:
+        try:
+            p.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+@pytest.fixture(scope="module")
+def dask_cluster():
+    address, _, processes = cluster(2)
+    yield address
+    stop(processes)
+
+
+@pytest.fixture(scope="module")
+def ensemble_file(tmp_path_factory):
+    """A grid-map file with a member dimension: six current fields on the same sea, the last one a wall."""
+    rng = np.random.default_rng(8)
+    ny, nx = 16, 24
+    _, _, depth = random_field(rng, ny, nx, 1.0, SPEED, 0.05)
+    depth[3, 2] = depth[12, 21] = 800.0
+    us, vs = [], []
+    for _ in range(MEMBERS - 1):
+        u, v, _ = random_field(rng, ny, nx, 1.2, SPEED, 0.0)
+        us.append(u)
+        vs.append(v)
+    wall = np.zeros((ny, nx))
+    wall[:, 10:13] = -3.0 * SPEED  # no way east through this one
+    us.append(wall)
+    vs.append(np.zeros((ny, nx)))
+    path = tmp_path_factory.mktemp("ens") / "ensemble.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("member", MEMBERS)
+        ds.createDimension("y", ny)
+        ds.createDimension("x", nx)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(nx) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(ny) * 1000.0
+        ds.createVariable("u", "f8", ("member", "y", "x"))[:] = np.array(us)
+        ds.createVariable("v", "f8", ("member", "y", "x"))[:] = np.array(vs)
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = depth
+        ds.cell_size_m = 1000.0
+    return path, np.array(us), np.array(vs), depth
+
+
+ARGS = ["--start-cell", "2,3", "--goal-cell", "21,12", "--speed", str(SPEED), "--formats", "json"]
+
+
+def read(out: Path) -> dict:
+    return json.loads((out / "ensemble.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def remote(dask_cluster, ensemble_file, tmp_path_factory):
+    path, *_ = ensemble_file
+    out = tmp_path_factory.mktemp("remote") / "o"
+    result = run_cli("ensemble", "--grid", path, *ARGS, "--scheduler", dask_cluster, "--out", out)
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+def test_every_member_on_two_workers_matches_an_independent_dijkstra(remote, ensemble_file):
+    path, us, vs, depth = ensemble_file
+    doc = read(remote)
+    tmp_path = remote.parent
+    rows = doc["results"]
+    assert len(rows) == MEMBERS and doc["members"] == [f"member-{i}" for i in range(MEMBERS)]
+    for row in rows:
+        best = oracle.solve(us[row["member"]], vs[row["member"]], depth, SPEED, 1000.0, (2, 3), (21, 12))
+        if np.isfinite(best):
+            assert row["feasible"] and row["travel_time_s"] == pytest.approx(best, rel=1e-9)
+        else:
+            assert not row["feasible"] and row["note"]  # reported, not fatal
+    assert not rows[-1]["feasible"]  # the wall
+    assert len({r["worker"] for r in rows}) == 2  # both workers planned
+    s = doc["summary"]
+    times = sorted(r["travel_time_s"] for r in rows if r["feasible"])
+    assert s["p50_s"] == pytest.approx(float(np.percentile(times, 50)))
+    assert s["feasible_share"] == pytest.approx(len(times) / MEMBERS)
+    # the most robust route arrives in the most members, and among those has the earliest worst arrival
+    candidates = doc["robust"]["candidates"]
+    most = max(c["arrives_in"] for c in candidates)
+    assert doc["robust"]["arrives_in"] == most >= 1
+    assert doc["robust"]["worst_arrival_s"] == min(c["worst_arrival_s"] for c in candidates if c["arrives_in"] == most)
+    assert (tmp_path / "o" / "robust" / "plan.json").exists()
+    assert (tmp_path / "o" / "ensemble.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_local_default_gives_the_same_numbers(remote, ensemble_file, tmp_path):
+    path, *_ = ensemble_file
+    local = run_cli("ensemble", "--grid", path, *ARGS, "--workers", "2", "--out", tmp_path / "l")
+    assert local.returncode == 0, local.stderr
+    a, b = read(remote), read(tmp_path / "l")
+    assert [r["travel_time_s"] for r in a["results"]] == [r["travel_time_s"] for r in b["results"]]
+    assert a["robust"]["member"] == b["robust"]["member"]
+
+
+def test_a_worker_killed_mid_run_loses_no_result(ensemble_file, tmp_path):
+    from distributed import Client
+
+    from glidermission.usecases.ensemble import EnsembleSpec, run_ensemble
+    from glidermission.usecases.spec import Endpoint, MissionSpec, resolve
+
+    path, us, vs, depth = ensemble_file
+    address, workers, processes = cluster(2)
+    try:
+        spec = resolve(MissionSpec(), {("environment", "grid"): path, ("route", "start"): Endpoint(cell=(2, 3)),
+                                       ("route", "goal"): Endpoint(cell=(21, 12)), ("vehicle", "speed_mps"): SPEED})
+        killed = []
+
+        def progress(done: int, total: int) -> None:
+            if not killed:
+                workers[0].kill()  # one worker dies as soon as the first result is in
+                killed.append(done)
+
+        with Client(address, timeout=10) as client:
+            result = run_ensemble(spec, EnsembleSpec(), progress, client=client)
+    finally:
+        stop(processes)
+    assert killed and len(result.rows) == MEMBERS
+    for row in result.rows:
+        best = oracle.solve(us[row["member"]], vs[row["member"]], depth, SPEED, 1000.0, (2, 3), (21, 12))
+        assert (row["travel_time_s"] is None and not np.isfinite(best)) or \
+            row["travel_time_s"] == pytest.approx(best, rel=1e-9)
+
+
+def test_no_ensemble_is_one_line(tmp_path):
+    from conftest import write_grid_nc
+
+    grid = write_grid_nc(tmp_path / "g.nc", np.zeros((4, 4)), np.zeros((4, 4)), np.full((4, 4), 100.0))
+    result = run_cli("ensemble", "--grid", grid, "--start-cell", "0,0", "--goal-cell", "3,3", "--perturb", "3",
+                     "--out", tmp_path / "o")
+    assert result.returncode == 2 and "--current-noise" in result.stderr and not (tmp_path / "o").exists()
