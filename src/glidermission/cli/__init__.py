@@ -390,6 +390,28 @@ def upload(
         gs.close()
 
 
+@app.command("export")
+@user_errors
+def export_command(
+    plan_dir: Annotated[Path, typer.Argument(help="A plan folder written by 'glidermission plan'.")],
+    formats: Annotated[str, typer.Option(help="Comma-separated: geojson, waypoints, plan, mcap, rrd, slocum, "
+                                              "seaglider, kml.")] = "slocum,seaglider,kml",
+    out: Annotated[Opt[Path], typer.Option(help="Folder for the files (default: the plan folder).")] = None,
+) -> None:
+    """Write more formats from an existing plan folder, without planning again."""
+    from ..export.plan_json import read_plan_package
+    from ..usecases.planning import skipped_formats, write_package
+    from ..usecases.spec import parse_formats
+
+    wanted = tuple(f for f in parse_formats(formats) if f != "json")  # plan.json is the folder's own
+    package = read_plan_package(plan_dir)
+    folder = out or (plan_dir if plan_dir.is_dir() else plan_dir.parent)
+    for target in write_package(package, wanted, folder, progress=stage):
+        typer.echo(f"  wrote {target}")
+    for note in skipped_formats(package, wanted):
+        typer.echo(f"  not written: {note}")
+
+
 @app.command()
 @user_errors
 def review(

@@ -89,7 +89,8 @@ PLANNER = (
 OUTPUT = (
     Option("--out", "output", "dir", Path, "Output folder (default: out)."),
     Option("--formats", "output", "formats", str, "Comma-separated outputs: json, geojson, waypoints, plan, mcap, rrd "
-           "(default: all).", _spec("parse_formats")),
+           "(the default), and on request slocum, seaglider, kml (glider mission files; need a grid with a crs).",
+           _spec("parse_formats")),
     Option("--start-time", "output", "start_time", str, "Mission start, ISO 8601 UTC (default: the currents' time)."),
 )
 

@@ -15,14 +15,24 @@ from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
 from ..timing import iso, mission_start
 from ..travel import plan_mission
-from .spec import Endpoint, MissionSpec, parse_duration
+from .spec import GLIDER_FORMATS, Endpoint, MissionSpec, parse_duration
 
 MAX_DEPARTURES = 1000
-MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd")  # they need waypoints with lat/lon
+MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd", *GLIDER_FORMATS)  # they need a mission
 
 
 def _silent(stage: str) -> None:
     return None
+
+
+def _check_georeferenced(grid: GridMap, formats: tuple[str, ...]) -> tuple[str, ...]:
+    """The glider formats asked for; they are refused on a grid without a crs."""
+    glider = tuple(f for f in formats if f in GLIDER_FORMATS)
+    if glider and grid.crs is None:
+        from ..export.glider_files import not_georeferenced
+
+        raise not_georeferenced(glider)
+    return glider
 
 
 def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str) -> tuple[int, int]:
@@ -68,6 +78,7 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
         env = replace(env, time=f"{first}/")  # read the forecast from the (first) departure on
     progress("reading the environment")
     grid = load_environment(env, spec.vehicle.speed_mps)
+    _check_georeferenced(grid, spec.output.formats)  # before the search, not after it
     start = resolve_endpoint(grid, spec.route.start, "start")
     goal = resolve_endpoint(grid, spec.route.goal, "goal")
     t0 = mission_start(None, grid.time)
@@ -120,6 +131,7 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
     from ..ocean.gridfile import save_grid
 
     mission, start = package.mission, package.start_time
+    glider = _check_georeferenced(package.grid, formats)
     jobs: list[tuple[str, Callable[[Path], None]]] = []
     if "json" in formats:
         text = dumps(plan_document(package)) + "\n"
@@ -148,5 +160,21 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
             from ..record.plan_rrd import write_plan_rrd
 
             jobs.append(("plan.rrd", lambda p: write_plan_rrd(package.grid, package.path, mission, p)))
+        if glider:
+            from ..export import glider_files
+
+            files: list[tuple[str, str]] = []
+            if "slocum" in formats:
+                files += glider_files.slocum_files(mission, package.grid.cell_size_m)
+            if "seaglider" in formats:
+                files += glider_files.seaglider_files(mission, package.grid.cell_size_m)
+            if "kml" in formats:
+                files.append(("plan.kml", glider_files.kml_document(mission, start)))
+            jobs += [(name, lambda p, text=text: p.write_text(text, encoding="utf-8")) for name, text in files]
     progress(f"writing {', '.join(name for name, _ in jobs)}")
-    return write_all(out, jobs)
+    written = write_all(out, jobs)
+    if "slocum" in glider:  # numbered files of an earlier plan would be taken for this one's
+        for old in [*Path(out).glob("goto_l[0-9][0-9].ma"), *Path(out).glob("yo[0-9][0-9].ma")]:
+            if old not in written:
+                old.unlink()
+    return written

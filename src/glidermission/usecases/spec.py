@@ -18,7 +18,9 @@ from ..resources import schema_text
 from ..travel.mission import GlideSettings
 
 CURRENT_MODES = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
-FORMATS = ("json", "geojson", "waypoints", "plan", "mcap", "rrd")
+FORMATS = ("json", "geojson", "waypoints", "plan", "mcap", "rrd")  # the default set
+GLIDER_FORMATS = ("slocum", "seaglider", "kml")  # on request: they need a georeferenced grid
+ALL_FORMATS = FORMATS + GLIDER_FORMATS
 
 
 @dataclass(frozen=True)
@@ -122,9 +124,9 @@ def parse_current_ratio(value: str | float, what: str = "--current-ratio") -> fl
 
 def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]:
     items = [f.strip().lower() for f in (value.split(",") if isinstance(value, str) else value) if f.strip()]
-    bad = [f for f in items if f not in FORMATS]
+    bad = [f for f in items if f not in ALL_FORMATS]
     if bad or not items:
-        raise OptionError(f"{what}: unknown format '{bad[0] if bad else value}'; choose from {', '.join(FORMATS)}")
+        raise OptionError(f"{what}: unknown format '{bad[0] if bad else value}'; choose from {', '.join(ALL_FORMATS)}")
     return tuple(dict.fromkeys(items))
 
 
