@@ -28,6 +28,7 @@ from .spec import MissionSpec
 
 ROBUST_CANDIDATES = 8  # the members' routes tried through every member
 MAX_TASKS = 100_000
+RESUBMITS = 3  # a task whose result died with its worker before it was fetched is run again, this often
 
 
 @dataclass(frozen=True)
@@ -171,8 +172,6 @@ def _percentiles(values: list[float]) -> dict[str, float | None]:
 def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, int], None] | None = None,
                  client: Any = None) -> EnsembleResult:
     """Plan every member × departure on the cluster, then choose the most robust route."""
-    from distributed import as_completed
-
     from .planning import departures, resolve_endpoint
 
     spec.vehicle.check()
@@ -192,20 +191,15 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
         client, cluster = _client(ens)
     try:
         scattered = client.scatter([m.grid for m in ms], broadcast=True)
-        futures = {}
+        tasks = []
         for i, fut in enumerate(scattered):
             for when in times:
                 depart = (iso(when), (when - t0).total_seconds() if first.series is not None else 0.0)
-                f = client.submit(plan_member, fut, i, start, goal, depart, spec.planner, spec.vehicle,
-                                  retries=3, pure=False)
-                futures[f] = (i, when)
+                tasks.append((plan_member, fut, i, start, goal, depart, spec.planner, spec.vehicle))
         rows, missions = [], {}
-        for done, f in enumerate(as_completed(futures), start=1):
-            row, mission = f.result()
+        for row, mission in _results(client, tasks, progress):
             rows.append(row)
             missions[(row["member"], row["depart_utc"])] = mission
-            if progress is not None:
-                progress(done, len(futures))
         rows.sort(key=lambda r: (r["member"], r["depart_utc"]))
         summary = _summary(rows, times)
         robust, robust_mission = _robust(client, ms, scattered, rows, missions, summary, first, t0)
@@ -215,6 +209,34 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
             if cluster is not None:
                 cluster.close()
     return EnsembleResult(ms, rows, times, summary, robust, robust_mission, start, goal)
+
+
+def _results(client, tasks: list[tuple], progress: Callable[[int, int], None] | None = None) -> list[Any]:
+    """Run every task (function, *arguments); a worker that dies takes its tasks and its finished but unfetched
+    results with it, and both are run again elsewhere (the scheduler's retries cover only the first)."""
+    from distributed import as_completed
+    from distributed.client import FutureCancelledError
+
+    futures = {client.submit(*task, retries=3, pure=False): n for n, task in enumerate(tasks)}
+    tries = dict.fromkeys(range(len(tasks)), 0)
+    out: dict[int, Any] = {}
+    pending = as_completed(futures)
+    for f in pending:
+        n = futures.pop(f)
+        try:
+            out[n] = f.result()
+        except (FutureCancelledError, OSError) as exc:
+            tries[n] += 1
+            if tries[n] > RESUBMITS:
+                raise PlanningError(f"ensemble task {n} was lost {tries[n]} times with its workers ({exc}); "
+                                    "check the cluster's workers") from None
+            again = client.submit(*tasks[n], retries=3, pure=False)
+            futures[again] = n
+            pending.add(again)
+            continue
+        if progress is not None:
+            progress(len(out), len(tasks))
+    return [out[n] for n in range(len(tasks))]
 
 
 def _summary(rows: list[dict[str, Any]], times: list[datetime]) -> dict[str, Any]:
@@ -241,15 +263,15 @@ def _robust(client, ms, scattered, rows, missions, summary, first, t0):
     median = summary["departures"][[p["depart_utc"] for p in summary["departures"]].index(best)]["p50_s"]
     chosen = sorted(these, key=lambda r: abs(r["travel_time_s"] - median))[:ROBUST_CANDIDATES]
     depart_s = (mission_start(best, None) - t0).total_seconds() if first.series is not None else 0.0
-    flights = {}
+    tasks, whose = [], []
     for r in chosen:
         mission = client.scatter(missions[(r["member"], best)])
-        for j, truth in enumerate(scattered):
-            flights[client.submit(fly_through, mission, scattered[r["member"]], truth, depart_s, retries=3,
-                                  pure=False)] = (r["member"], j)
+        for truth in scattered:
+            tasks.append((fly_through, mission, scattered[r["member"]], truth, depart_s))
+            whose.append(r["member"])
     arrivals: dict[int, list[float]] = {}
-    for f, (c, _) in flights.items():
-        arrivals.setdefault(c, []).append(f.result())
+    for c, arrival in zip(whose, _results(client, tasks)):
+        arrivals.setdefault(c, []).append(arrival)
 
     def score(c: int) -> tuple[int, float]:  # arrives in the most members, then the earliest worst arrival there
         done = [a for a in arrivals[c] if math.isfinite(a)]
