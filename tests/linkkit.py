@@ -38,6 +38,33 @@ def vehicle_thread(world, port: int, key: bytes | None = None, seconds: float = 
         thread.join(timeout=5)
 
 
+def raw_link(port: int, system: int, key: bytes | None = None):
+    """A peer written with raw pymavlink that has exchanged heartbeats with the vehicle."""
+    conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=system, source_component=190)
+    if key is not None:
+        conn.setup_signing(key, sign_outgoing=True)
+    conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+    assert conn.recv_match(type="HEARTBEAT", blocking=True, timeout=5) is not None
+    return conn
+
+
+def upload_raw(conn, items: list[MissionItem], timeout: float = 5.0):
+    """The mission protocol from the station's side, in a few lines: returns the final MISSION_ACK."""
+    from glidermission.link.items import send_item
+
+    conn.mav.mission_count_send(1, 1, len(items), 0)
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        msg = conn.recv_match(type=["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], blocking=True,
+                              timeout=0.5)
+        if msg is None:
+            continue
+        if msg.get_type() == "MISSION_ACK":
+            return msg
+        send_item(conn.mav, (1, 1), items[msg.seq])
+    return None
+
+
 def synthetic_items(n: int, lat0: float = 22.0, lon0: float = 123.0) -> list[MissionItem]:
     """Home, a speed change, then alternating deepest points and surfacings: n items in all."""
     items = [MissionItem(0, 16, 3, (0.0, 0.0, 0.0, float("nan")), lat0, lon0, 0.0, current=1),

@@ -135,14 +135,6 @@ def test_mavproxy_uploads_our_mission_to_our_vehicle(world, demo_plan, tmp_path)
     verify(read_waypoints(demo_plan / "mission.waypoints"), glider.mission)
 
 
-def raw_link(port: int, system: int):
-    conn = linkkit.mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=system,
-                                              source_component=190)
-    conn.mav.heartbeat_send(6, 8, 0, 0, 0)
-    assert conn.recv_match(type="HEARTBEAT", blocking=True, timeout=5) is not None
-    return conn
-
-
 def test_an_abandoned_upload_leaves_the_old_mission(world):
     port = linkkit.free_port()
     old = linkkit.synthetic_items(10)
@@ -150,7 +142,7 @@ def test_an_abandoned_upload_leaves_the_old_mission(world):
         gs = GroundStation(f"udpout:127.0.0.1:{port}")
         gs.wait_vehicle()
         gs.upload(old)
-        quitter = raw_link(port, 200)
+        quitter = linkkit.raw_link(port, 200)
         quitter.mav.mission_count_send(1, 1, 20, 0)
         new = linkkit.synthetic_items(20, lat0=10.0)
         for _ in range(10):  # answer half of the requests, then walk away
@@ -167,8 +159,8 @@ def test_an_abandoned_upload_leaves_the_old_mission(world):
 def test_a_second_uploader_is_denied(world):
     port = linkkit.free_port()
     with linkkit.vehicle_thread(world, port, seconds=20):
-        first = raw_link(port, 201)
-        second = raw_link(port, 202)
+        first = linkkit.raw_link(port, 201)
+        second = linkkit.raw_link(port, 202)
         first.mav.mission_count_send(1, 1, 5, 0)
         assert first.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=3) is not None
         second.mav.mission_count_send(1, 1, 3, 0)
@@ -269,7 +261,7 @@ def test_deprecated_mission_item_float_upload_and_clear(world):
     port = linkkit.free_port()
     items = linkkit.synthetic_items(6)
     with linkkit.vehicle_thread(world, port, seconds=20) as glider:
-        link = raw_link(port, 210)
+        link = linkkit.raw_link(port, 210)
         link.mav.mission_count_send(1, 1, len(items), 0)
         while True:
             msg = link.recv_match(type=["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], blocking=True,
@@ -296,7 +288,7 @@ def test_deprecated_mission_item_float_upload_and_clear(world):
 def test_a_cut_off_frame_does_not_swallow_the_next_datagram(world):
     port = linkkit.free_port()
     with linkkit.vehicle_thread(world, port, seconds=20):
-        link = raw_link(port, 211)
+        link = linkkit.raw_link(port, 211)
         # a frame header claiming a 255-byte payload, alone in its datagram, then a good frame in the next
         link.write(b"\xfd\xff\x00\x00\x00\xd3\xbe\x00\x00\x00")
         link.mav.mission_count_send(1, 1, 4, 0)

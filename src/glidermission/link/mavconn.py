@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import hashlib
+import hmac
 import os
 import re
+import types
 from typing import Any
 
 from ..errors import GlidermissionError, OptionError
@@ -55,7 +57,31 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
     if key is not None:
         # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
+        conn.mav.check_signature = types.MethodType(check_signature, conn.mav)
     return conn
+
+
+def check_signature(mav: Any, msgbuf: bytearray, system: int, component: int) -> bool:
+    """pymavlink's check, in the safe order: a stream's timestamp moves only for a frame whose signature verifies.
+
+    pymavlink stores the timestamp first, so one forged frame with a far-future timestamp and the station's ids
+    would make every genuine frame after it look old.
+    """
+    signing = mav.signing
+    digest = hashlib.sha256(signing.secret_key + bytes(msgbuf[:-6])).digest()[:6]
+    if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
+        return False
+    low, high = mav.mav_sign_unpacker.unpack(msgbuf[-12:-6])
+    timestamp = low + (high << 32)
+    stream = (msgbuf[-13], system, component)
+    last = signing.stream_timestamps.get(stream)
+    if last is not None and timestamp <= last:
+        return False  # a replay
+    if last is None and timestamp + 6_000_000 < signing.timestamp:
+        return False  # a new stream more than a minute behind our clock
+    signing.stream_timestamps[stream] = timestamp
+    signing.timestamp = max(signing.timestamp, timestamp)
+    return True
 
 
 def datagram_messages(conn: Any, timeout: float) -> list[Any]:

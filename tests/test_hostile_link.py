@@ -1,0 +1,130 @@
+"""Hostile and broken peers against our vehicle and our station, on 127.0.0.1 with raw pymavlink."""
+
+from __future__ import annotations
+
+import time
+
+import linkkit
+import pytest
+
+from glidermission.export.mavlink_items import MissionItem
+from glidermission.ocean.build import load_environment
+from glidermission.resources import demo_mission
+from glidermission.usecases.spec import load_mission
+
+ML = linkkit.mavutil.mavlink
+
+
+@pytest.fixture(scope="module")
+def world():
+    spec = load_mission(demo_mission())
+    return load_environment(spec.environment, spec.vehicle.speed_mps)
+
+
+def still_answering(conn, seconds: float = 2.5) -> bool:
+    """Heartbeats keep coming for `seconds`."""
+    end, beats = time.monotonic() + seconds, 0
+    while time.monotonic() < end:
+        if conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
+            beats += 1
+    return beats >= 2
+
+
+def start(conn):
+    conn.mav.command_long_send(1, 1, ML.MAV_CMD_MISSION_START, 0, 0, 0, 0, 0, 0, 0, 0)
+    return conn.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
+
+
+def statuses(conn, seconds: float) -> list[str]:
+    end, out = time.monotonic() + seconds, []
+    while time.monotonic() < end:
+        msg = conn.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
+        if msg is not None:
+            out.append(msg.text)
+    return out
+
+
+def unflyable(kind: str) -> list[MissionItem]:
+    items = linkkit.synthetic_items(3)  # home, speed, one dive
+    if kind == "no surfacing after the dive":
+        return items
+    for k in range(3):  # plain surface waypoints after it: no glide ratio to infer
+        items.append(MissionItem(len(items), 16, 3, (0.0, 0.0, 0.0, float("nan")), 22.02 + 0.01 * k,
+                                 123.02 + 0.01 * k, 0.0))
+    return items
+
+
+@pytest.mark.parametrize("kind", ["no surfacing after the dive", "surface waypoints only after the dive"])
+def test_a_mission_that_cannot_be_flown_is_refused_and_the_vehicle_stays_up(world, kind):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=30) as glider:
+        peer = linkkit.raw_link(port, 210)
+        ack = linkkit.upload_raw(peer, unflyable(kind))
+        assert ack is not None
+        if ack.type == ML.MAV_MISSION_ACCEPTED:  # else refused at upload, with its reason
+            answer = start(peer)
+            assert answer is not None and answer.result == ML.MAV_RESULT_DENIED
+        assert still_answering(peer)
+        assert glider.errors == 0 and glider.flight is None
+        peer.close()
+
+
+@pytest.mark.parametrize("how", ["clear all", "count 0"])
+def test_clearing_the_mission_in_flight_stops_the_flight_cleanly(world, how):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=40, speedup=3000.0) as glider:
+        peer = linkkit.raw_link(port, 211)
+        ack = linkkit.upload_raw(peer, linkkit.synthetic_items(12))
+        assert ack is not None and ack.type == ML.MAV_MISSION_ACCEPTED
+        answer = start(peer)
+        assert answer is not None and answer.result == ML.MAV_RESULT_ACCEPTED
+        if how == "clear all":
+            peer.mav.mission_clear_all_send(1, 1, 0)
+        else:
+            peer.mav.mission_count_send(1, 1, 0, 0)
+        texts = statuses(peer, 3.0)
+        assert any("cleared in flight" in t for t in texts), texts
+        assert still_answering(peer)
+        assert glider.errors == 0 and glider.flight.done
+        peer.close()
+
+
+def forged(system: int, component: int, key: bytes, timestamp: int, link: int = 0) -> bytes:
+    """A heartbeat signed with `key` (the wrong one) at `timestamp` (10 µs units since 2015)."""
+    mav = ML.MAVLink(None, srcSystem=system, srcComponent=component)
+    mav.signing.secret_key = key
+    mav.signing.sign_outgoing = True
+    mav.signing.link_id = link
+    mav.signing.timestamp = timestamp
+    return mav.heartbeat_encode(6, 8, 0, 0, 0).pack(mav)
+
+
+@pytest.mark.parametrize("key_of_forger", [b"\x00" * 32, "garbage"])
+def test_a_forged_future_timestamp_does_not_lock_the_station_out(world, tmp_path, key_of_forger):
+    import hashlib
+    import socket
+
+    from conftest import run_cli
+
+    from glidermission.export.mission_files import waypoints_text
+    from glidermission.link.client import verify
+
+    port = linkkit.free_port()
+    key = hashlib.sha256(b"correct horse").digest()
+    path = tmp_path / "m.waypoints"
+    items = linkkit.synthetic_items(8)
+    path.write_text(waypoints_text(items))
+    far = int((time.time() - 1420070400 + 10 * 365 * 86400) * 1e5)  # ten years ahead
+    with linkkit.vehicle_thread(world, port, key=key, seconds=60) as glider:
+        frame = forged(255, 190, b"\x01" * 32 if key_of_forger == "garbage" else key_of_forger, far)
+        if key_of_forger == "garbage":
+            frame = frame[:-6] + bytes(6)  # the signature itself zeroed
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            for _ in range(5):
+                sock.sendto(frame, ("127.0.0.1", port))
+        time.sleep(0.3)
+        signed = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase",
+                         "correct horse", "--timeout", "5")
+        assert signed.returncode == 0, signed.stderr
+        assert glider.rejected >= 5
+    verify(items, glider.mission)
