@@ -128,3 +128,61 @@ def test_a_forged_future_timestamp_does_not_lock_the_station_out(world, tmp_path
         assert signed.returncode == 0, signed.stderr
         assert glider.rejected >= 5
     verify(items, glider.mission)
+
+
+def test_a_second_vehicle_cannot_take_the_port(world):
+    import socket
+
+    from conftest import run_cli
+
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=30) as glider:
+        second = run_cli("vehicle", "--listen", f"udpin:127.0.0.1:{port}", timeout=60)
+        assert second.returncode == 2
+        lines = second.stderr.strip().splitlines()
+        assert len(lines) == 1 and "another vehicle" in lines[0] and "Traceback" not in second.stderr
+        hijacker = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)  # a foreign program asking to share it
+        hijacker.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        with pytest.raises(OSError):
+            hijacker.bind(("127.0.0.1", port))
+        hijacker.close()
+        peer = linkkit.raw_link(port, 212)
+        assert still_answering(peer) and glider.errors == 0
+        peer.close()
+
+
+def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkeypatch):
+    import socket
+
+    from glidermission.link.mavconn import Peers
+
+    monkeypatch.setattr(Peers, "IDLE_S", 2.0)
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=40) as glider:
+        station = linkkit.raw_link(port, 213)
+        strangers = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(40)]
+        mav = ML.MAVLink(None, srcSystem=99, srcComponent=1)
+        frame = mav.mission_request_list_encode(1, 1, 0).pack(mav)
+        for k, s in enumerate(strangers):
+            s.bind(("127.0.0.1", 0))
+            s.setblocking(False)
+            s.sendto(b"\x00" if k % 2 else frame, ("127.0.0.1", port))  # one byte, or one valid frame
+        for _ in range(3):  # the station keeps talking
+            station.mav.heartbeat_send(6, 8, 0, 0, 0)
+            time.sleep(0.5)
+        assert len(glider.peers.seen) <= Peers.MAX
+        assert still_answering(station)
+        for k, s in enumerate(strangers):
+            got = []
+            try:
+                while True:
+                    got.append(s.recv(65535))
+            except BlockingIOError:
+                pass
+            if k % 2:
+                assert got == [], "a one-byte sender got replies"
+            s.close()
+        time.sleep(Peers.IDLE_S + 1.0)  # the station falls silent: it is forgotten
+        assert station.port.getsockname() not in glider.conn.clients
+        assert len(glider.peers.seen) == 0
+        station.close()

@@ -28,6 +28,7 @@ class GroundStation:
         self.signing = key is not None
         self.target = (0, 0)
         self.vehicle_signs = False
+        self.next_heartbeat = 0.0
 
     def close(self) -> None:
         self.conn.close()
@@ -35,6 +36,7 @@ class GroundStation:
     def _heartbeat(self) -> None:
         mu = mavutil()
         self.conn.mav.heartbeat_send(mu.mavlink.MAV_TYPE_GCS, mu.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        self.next_heartbeat = time.monotonic() + 1.0
 
     def wait_vehicle(self, timeout: float = 10.0) -> None:
         """Speak first (udpout), then wait for the vehicle's heartbeat."""
@@ -46,8 +48,10 @@ class GroundStation:
                 self.target = (msg.get_srcSystem(), msg.get_srcComponent())
                 self.vehicle_signs = self.conn.mav.signing.sig_count > 0  # signed frames seen, key or not
                 return
+        hint = (" Check that both ends use the same signing key." if self.signing else
+                " A vehicle that signs answers only a station with its key: --signing-key or --signing-passphrase.")
         raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s; is it running and "
-                        "listening there?")
+                        f"listening there?{hint}")
 
     def _silence(self, what: str) -> LinkError:
         hint = ""
@@ -59,6 +63,8 @@ class GroundStation:
 
     def recv(self, types: list[str], timeout: float) -> Any:
         """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers)."""
+        if time.monotonic() >= self.next_heartbeat:  # 1 Hz, as every station: the vehicle forgets silent peers
+            self._heartbeat()
         msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
         if msg is None or msg.get_srcSystem() != self.target[0]:
             return None

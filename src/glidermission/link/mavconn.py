@@ -6,6 +6,8 @@ import hashlib
 import hmac
 import os
 import re
+import socket
+import time
 import types
 from typing import Any
 
@@ -49,11 +51,26 @@ def check_url(url: str, expected: str) -> None:
 
 def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
     mu = mavutil()
+    listening = url.startswith("udpin:")
+    if listening:  # bound here without SO_REUSEADDR (pymavlink sets it), so no second process can share the port
+        host, port = url[len("udpin:"):].rsplit(":", 1)
+        own = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            own.bind((host, int(port)))
+        except OSError as exc:
+            own.close()
+            raise LinkError(f"cannot listen on {url}: {exc.strerror or exc}; is another vehicle already running "
+                            "there? Stop it or pick another --listen port") from None
+        url = f"udpin:{host}:0"
     try:
         conn = mu.mavlink_connection(url, source_system=system, source_component=component, dialect="common",
                                      autoreconnect=False)
     except OSError as exc:
         raise LinkError(f"cannot open {url}: {exc.strerror or exc}; is the port already in use?") from None
+    if listening:
+        conn.port.close()
+        own.setblocking(False)
+        conn.port, conn.fd = own, own.fileno()
     if key is not None:
         # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
@@ -84,8 +101,41 @@ def check_signature(mav: Any, msgbuf: bytearray, system: int, component: int) ->
     return True
 
 
-def datagram_messages(conn: Any, timeout: float) -> list[Any]:
-    """Every MAVLink frame of the next UDP datagram (waiting up to `timeout` s for one).
+class Peers:
+    """The addresses a listening vehicle answers: those that sent a valid frame (an authenticated one, when signing
+    is on; garbage never counts), until they are idle for IDLE_S; at most MAX, and a newcomer evicts the longest
+    idle peer that never sent a heartbeat before any that did (a flood of one-frame senders cannot push a station out).
+
+    pymavlink's udpin answers every address that ever sent a byte, forever: strangers would receive the
+    vehicle's replies and a flood of one-byte senders would slow every reply.
+    """
+
+    IDLE_S = 30.0
+    MAX = 16
+
+    def __init__(self) -> None:
+        self.seen: dict[tuple[str, int], tuple[float, bool]] = {}  # last heard, has sent a heartbeat
+
+    def heard(self, address: tuple[str, int], messages: list[Any], now: float) -> bool:
+        """Whether this datagram's messages come from a peer (admitting a new one)."""
+        good = [m for m in messages if m.get_type() != "BAD_DATA"]
+        if not good:
+            return address in self.seen
+        if address not in self.seen and len(self.seen) >= self.MAX:
+            del self.seen[min(self.seen, key=lambda a: (self.seen[a][1], self.seen[a][0]))]
+        beat = any(m.get_type() == "HEARTBEAT" for m in good) or self.seen.get(address, (0.0, False))[1]
+        self.seen[address] = (now, beat)
+        return True
+
+    def active(self, now: float) -> set[tuple[str, int]]:
+        for address in [a for a, (t, _) in self.seen.items() if now - t > self.IDLE_S]:
+            del self.seen[address]
+        return set(self.seen)
+
+
+def datagram_messages(conn: Any, timeout: float, peers: Peers | None = None) -> list[Any]:
+    """Every MAVLink frame of the next UDP datagram (waiting up to `timeout` s for one); with `peers`, only those
+    of a peer, and only peers get replies.
 
     A datagram carries whole frames, so a frame cut off at its end is garbage and is dropped here; left in
     pymavlink's stream parser it would swallow the start of the next, good datagram.
@@ -96,7 +146,10 @@ def datagram_messages(conn: Any, timeout: float) -> list[Any]:
     ready, _, _ = select.select([conn.port], [], [], timeout)
     if not ready:
         return []
-    data = conn.recv()
+    try:
+        data, address = conn.port.recvfrom(65535)
+    except OSError:  # EAGAIN, or an ICMP error of an earlier send
+        return []
     if not data:
         return []
     mav = conn.mav
@@ -108,6 +161,12 @@ def datagram_messages(conn: Any, timeout: float) -> list[Any]:
     mav.buf = bytearray()
     mav.buf_index = 0
     mav.expected_length = sys.modules[type(mav).__module__].HEADER_LEN_V1 + 2
+    if peers is not None:
+        now = time.monotonic()
+        admitted = peers.heard(address, messages, now)
+        conn.clients = peers.active(now)
+        if not admitted:
+            return []
     for msg in messages:
         conn.post_message(msg)
     return messages

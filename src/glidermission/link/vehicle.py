@@ -16,7 +16,7 @@ from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
 from .flight import Flight, Surfaced
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, datagram_messages, mavutil
+from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, Peers, connect, datagram_messages, mavutil
 from .mission_server import MissionServer
 from .telemetry import Telemetry
 
@@ -29,6 +29,7 @@ class SimulatedGlider:
                  surface_wait: float = 0.0):
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
+        self.peers = Peers()
         self.world = world
         self.flow = FlowField.from_grid(world)
         self.glide = glide
@@ -167,6 +168,7 @@ class SimulatedGlider:
             self.conn.mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE, self.ml.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0, state)
             self.next_heartbeat = now + 1.0
         self.server.tick(now)
+        self.conn.clients = self.peers.active(now)
         wall_dt = now - self.last_wall
         self.last_wall = now
         if self.holding_until is not None:  # at the surface: the station may be uploading a new mission
@@ -186,7 +188,7 @@ class SimulatedGlider:
         try:
             while self.running and (until is None or time.monotonic() < until):
                 try:
-                    for msg in datagram_messages(self.conn, 0.01):
+                    for msg in datagram_messages(self.conn, 0.01, self.peers):
                         self.handle(msg)
                     self.tick()
                 except Exception as exc:  # a hostile or broken peer must never stop the vehicle
