@@ -186,3 +186,97 @@ def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkey
         assert station.port.getsockname() not in glider.conn.clients
         assert len(glider.peers.seen) == 0
         station.close()
+
+
+def with_item(items: list[MissionItem], k: int, **change) -> list[MissionItem]:
+    from dataclasses import replace
+
+    return [replace(it, **change) if it.seq == k else it for it in items]
+
+
+SPEED = 1  # the DO_CHANGE_SPEED item of synthetic_items
+
+
+@pytest.mark.parametrize("k, change, result", [
+    (2, {"command": 999}, ML.MAV_MISSION_UNSUPPORTED),
+    (2, {"frame": 7}, ML.MAV_MISSION_UNSUPPORTED_FRAME),
+    (SPEED, {"params": (0.0, -0.3, -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),
+    (SPEED, {"params": (0.0, float("inf"), -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),
+    (2, {"alt": 1e30}, ML.MAV_MISSION_INVALID_PARAM7),
+    (2, {"alt": -1e30}, ML.MAV_MISSION_INVALID_PARAM7),
+    (3, {"params": (float("inf"), 0.0, 0.0, 0.0)}, ML.MAV_MISSION_INVALID),
+])
+def test_items_out_of_range_are_refused_with_the_precise_result(world, k, change, result):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=30) as glider:
+        peer = linkkit.raw_link(port, 214)
+        good = linkkit.synthetic_items(6)
+        assert linkkit.upload_raw(peer, good).type == ML.MAV_MISSION_ACCEPTED
+        ack = linkkit.upload_raw(peer, with_item(linkkit.synthetic_items(8, lat0=10.0), k, **change))
+        assert ack is not None and ack.type == result
+        assert [it.lat for it in glider.mission] == pytest.approx([it.lat for it in good], abs=1e-7)
+        peer.close()
+
+
+def test_a_clear_for_another_component_is_not_ours(world):
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=30) as glider:
+        peer = linkkit.raw_link(port, 215)
+        assert linkkit.upload_raw(peer, linkkit.synthetic_items(6)).type == ML.MAV_MISSION_ACCEPTED
+        peer.mav.mission_clear_all_send(1, 99, 0)
+        peer.mav.mission_count_send(1, 99, 0, 0)
+        assert peer.recv_match(type="MISSION_ACK", blocking=True, timeout=1.0) is None
+        assert len(glider.mission) == 6
+        peer.close()
+
+
+def test_an_uploader_that_never_sends_an_item_releases_the_slot(world):
+    from glidermission.link.protocol import STALL_TIMEOUT
+
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=60) as glider:
+        squatter = linkkit.raw_link(port, 216)
+        station = linkkit.raw_link(port, 217)
+        items = linkkit.synthetic_items(6)
+        end = time.monotonic() + STALL_TIMEOUT + 6.0
+        accepted = None
+        next_count = 0.0
+        while time.monotonic() < end and accepted is None:
+            if time.monotonic() >= next_count:
+                squatter.mav.mission_count_send(1, 1, 5, 0)  # again and again, and never an item
+                next_count = time.monotonic() + 0.5
+            ack = linkkit.upload_raw(station, items, timeout=1.0)
+            if ack is not None and ack.type == ML.MAV_MISSION_ACCEPTED:
+                accepted = time.monotonic()
+        assert accepted is not None, "the station was DENIED for good"
+        assert len(glider.mission) == 6
+        squatter.close()
+        station.close()
+
+
+@pytest.mark.parametrize("line, says", [
+    ("1\t0\t3\t16\t0\t0\t0\t0\tnan\t123.0\t0\t1", "finite"),
+    ("1\t0\t3\t16\t0\t0\t0\t0\t1e300\t123.0\t0\t1", "latitude"),
+    ("1\t0\t3\t70000\t0\t0\t0\t0\t22.0\t123.0\t0\t1", "65535"),
+    ("1\t0\t3\t16\t0\t0\t0\t0\t22.0\t123.0\t-1e30\t1", "altitude"),
+])
+def test_upload_refuses_a_waypoints_file_with_values_no_vehicle_holds(tmp_path, line, says):
+    from conftest import invoke
+
+    path = tmp_path / "bad.waypoints"
+    path.write_text("QGC WPL 110\n0\t1\t3\t16\t0\t0\t0\t0\t22.0\t123.0\t0\t1\n" + line + "\n")
+    ran = invoke("upload", path, "--to", "udpout:127.0.0.1:9")
+    assert ran.escaped is None and ran.returncode == 2
+    lines = (ran.stderr or ran.stdout).strip().splitlines()
+    assert len(lines) == 1 and "bad.waypoints:3" in lines[0] and says in lines[0], lines
+
+
+def test_upload_refuses_more_items_than_mavlink_counts(tmp_path):
+    from conftest import invoke
+
+    path = tmp_path / "long.waypoints"
+    row = "\t0\t3\t16\t0\t0\t0\t0\t22.0\t123.0\t0\t1\n"
+    path.write_text("QGC WPL 110\n" + "".join(f"{k}{row}" for k in range(65_537)))
+    ran = invoke("upload", path, "--to", "udpout:127.0.0.1:9")
+    assert ran.escaped is None and ran.returncode == 2
+    assert "65535" in (ran.stderr or ran.stdout)

@@ -49,6 +49,30 @@ class MissionItem:
                 and close(self.alt, other.alt, metres))
 
 
+MAX_WIRE_ITEMS = 65_535  # MISSION_COUNT is a uint16
+DEEPEST_M = 11_000.0  # the deepest ocean: an altitude below −this is not a depth
+
+
+def item_problem(item: MissionItem) -> str | None:
+    """What makes an item one no glider can hold (None: it is fine): what the wire cannot carry, or values out of
+    range. Commands other than ours are the vehicle's to refuse."""
+    if not (0 <= item.command <= 65_535 and 0 <= item.frame <= 255):
+        return f"command {item.command} or frame {item.frame} does not fit MAVLink (0-65535, 0-255)"
+    if item.current not in (0, 1) or item.autocontinue not in (0, 1):
+        return "current and autocontinue must be 0 or 1"
+    if any(math.isinf(v) or abs(v) > 1e9 for v in item.params if not math.isnan(v)):
+        return "a parameter is infinite or beyond 1e9"
+    if not all(math.isfinite(v) for v in (item.lat, item.lon, item.alt)):
+        return "latitude, longitude and altitude must be finite numbers"
+    if not (-90.0 <= item.lat <= 90.0 and -180.0 <= item.lon <= 180.0):
+        return f"position {item.lat}, {item.lon} is not a latitude in [-90, 90] and a longitude in [-180, 180]"
+    if not -DEEPEST_M <= item.alt <= 1000.0:
+        return f"altitude {item.alt} m is out of range for a glider (−{DEEPEST_M:.0f} to 1000 m)"
+    if item.command == MAV_CMD_DO_CHANGE_SPEED and not (math.isfinite(item.params[1]) and item.params[1] > 0):
+        return f"DO_CHANGE_SPEED needs a positive finite speed; got {item.params[1]}"
+    return None
+
+
 def mission_items(mission: Mission) -> list[MissionItem]:
     w = mission.waypoints
     a = mission.apexes

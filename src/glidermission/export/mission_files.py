@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputFileError
-from .mavlink_items import MAV_CMD_NAV_WAYPOINT, MissionItem
+from .mavlink_items import MAV_CMD_NAV_WAYPOINT, MAX_WIRE_ITEMS, MissionItem, item_problem
 
 MAV_TYPE_SUBMARINE = 12
 MAV_AUTOPILOT_ARDUPILOTMEGA = 3
@@ -60,8 +60,13 @@ def read_waypoints(path: Path) -> list[MissionItem]:
         p = [_float(f, path, number) for f in fields[4:11]]
         if seq != len(items):
             raise InputFileError(f"{path}:{number}: item index {seq}, expected {len(items)}")
-        items.append(MissionItem(seq, command, frame, (p[0], p[1], p[2], p[3]), p[4], p[5], p[6], current,
-                                 autocontinue))
+        item = MissionItem(seq, command, frame, (p[0], p[1], p[2], p[3]), p[4], p[5], p[6], current, autocontinue)
+        problem = item_problem(item)
+        if problem is not None:
+            raise InputFileError(f"{path}:{number}: {problem}")
+        items.append(item)
+        if len(items) > MAX_WIRE_ITEMS:
+            raise InputFileError(f"{path}: more than {MAX_WIRE_ITEMS} items, more than MAVLink can count")
     if not items:
         raise InputFileError(f"{path}: the mission has no items")
     return items
@@ -116,6 +121,13 @@ def read_plan(path: Path) -> list[MissionItem]:
         p = [float("nan") if v is None else float(v) for v in entry["params"]]
         items.append(MissionItem(len(items), entry["command"], entry["frame"], (p[0], p[1], p[2], p[3]), p[4], p[5],
                                  p[6], 0, int(entry.get("autoContinue", True))))
+    if len(items) > MAX_WIRE_ITEMS:
+        raise InputFileError(f"{path}: more than {MAX_WIRE_ITEMS} items, more than MAVLink can count")
+    for item in items:
+        problem = item_problem(item)
+        if problem is not None:
+            where = "plannedHomePosition" if item.seq == 0 else f"mission/items/{item.seq - 1}"
+            raise InputFileError(f"{path}: {where}: {problem}")
     return items
 
 

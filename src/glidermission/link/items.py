@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..export.mavlink_items import MissionItem
+from ..export.mavlink_items import DEEPEST_M, MAV_CMD_DO_CHANGE_SPEED, MAV_CMD_NAV_WAYPOINT, MissionItem, item_problem
 
 INT_FRAME = {0: 5, 3: 6, 10: 11}  # float-degree frame -> its _INT twin
 FLOAT_FRAME = {v: k for k, v in INT_FRAME.items()}
@@ -34,6 +34,25 @@ def item_from_message(msg: Any) -> MissionItem:
                        int(msg.autocontinue))
 
 
-def valid_item(item: MissionItem) -> bool:
-    return (item.frame in ACCEPTED_FRAMES and all(math.isfinite(v) for v in (item.lat, item.lon, item.alt))
-            and -90.0 <= item.lat <= 90.0 and -180.0 <= item.lon <= 180.0)
+FLOWN_COMMANDS = (MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED)
+
+
+def item_result(item: MissionItem, ml: Any) -> int:
+    """The MAV_MISSION_RESULT for an item the vehicle is offered: ACCEPTED, or the precise reason it is not."""
+    if item.frame not in ACCEPTED_FRAMES:
+        return ml.MAV_MISSION_UNSUPPORTED_FRAME
+    if item.command not in FLOWN_COMMANDS:
+        return ml.MAV_MISSION_UNSUPPORTED
+    if item.current not in (0, 1) or item.autocontinue not in (0, 1):
+        return ml.MAV_MISSION_ERROR
+    if not all(math.isfinite(v) for v in (item.lat, item.lon)):
+        return ml.MAV_MISSION_INVALID_PARAM5_X if not math.isfinite(item.lat) else ml.MAV_MISSION_INVALID_PARAM6_Y
+    if not -90.0 <= item.lat <= 90.0:
+        return ml.MAV_MISSION_INVALID_PARAM5_X
+    if not -180.0 <= item.lon <= 180.0:
+        return ml.MAV_MISSION_INVALID_PARAM6_Y
+    if not (math.isfinite(item.alt) and -DEEPEST_M <= item.alt <= 1000.0):
+        return ml.MAV_MISSION_INVALID_PARAM7
+    if item.command == MAV_CMD_DO_CHANGE_SPEED and not (math.isfinite(item.params[1]) and item.params[1] > 0):
+        return ml.MAV_MISSION_INVALID_PARAM2
+    return ml.MAV_MISSION_ACCEPTED if item_problem(item) is None else ml.MAV_MISSION_INVALID

@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..export.mavlink_items import MissionItem
-from .items import item_from_message, send_item, valid_item
+from .items import item_from_message, item_result, send_item
 from .mavconn import mavutil
-from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, MAX_ITEMS, RETRIES
+from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, MAX_ITEMS, RETRIES, STALL_TIMEOUT
 
 
 @dataclass
@@ -24,6 +24,7 @@ class Upload:
     items: list[MissionItem] = field(default_factory=list)
     asked_at: float = 0.0
     retries: int = 0
+    progress_at: float = field(default_factory=time.monotonic)  # when the last new item came
 
 
 class MissionServer:
@@ -37,6 +38,7 @@ class MissionServer:
         self.mission: list[MissionItem] = []
         self.upload: Upload | None = None
         self.completed: tuple[tuple[int, int], int] | None = None
+        self.stalled: dict[tuple[int, int], float] = {}  # peers whose upload stalled: DENIED until then
 
     def _ack(self, peer: tuple[int, int], result: int) -> None:
         self.mav.mission_ack_send(peer[0], peer[1], result, 0)
@@ -54,6 +56,9 @@ class MissionServer:
 
     def on_count(self, msg: Any, peer: tuple[int, int]) -> None:
         count = int(msg.count)
+        if self.stalled.get(peer, 0.0) > time.monotonic():
+            self._ack(peer, self.ml.MAV_MISSION_DENIED)
+            return
         if self.upload is not None and self.upload.peer != peer:
             self._ack(peer, self.ml.MAV_MISSION_DENIED)
             return
@@ -83,13 +88,14 @@ class MissionServer:
             self._request()  # out of order or repeated: drop it and ask for the one we need
             return
         item = item_from_message(msg)
-        if not valid_item(item):
+        result = item_result(item, self.ml)
+        if result != self.ml.MAV_MISSION_ACCEPTED:
             self.upload = None
-            self._ack(peer, self.ml.MAV_MISSION_UNSUPPORTED_FRAME if item.frame not in (0, 2, 3, 10)
-                      else self.ml.MAV_MISSION_INVALID)
+            self._ack(peer, result)
             return
         up.items.append(item)
         up.retries = 0
+        up.progress_at = time.monotonic()
         if len(up.items) < up.count:
             self._request()
             return
@@ -122,9 +128,18 @@ class MissionServer:
         self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)
 
     def tick(self, now: float) -> None:
-        """Re-ask after silence; give an abandoned upload up (the old mission stays)."""
+        """Re-ask after silence; give an abandoned upload up (the old mission stays), also one whose peer keeps
+        talking without ever sending the item asked for (it would hold the slot against every other uploader)."""
         up = self.upload
-        if up is None or now - up.asked_at <= (FIRST_TIMEOUT if not up.items else ITEM_TIMEOUT):
+        if up is None:
+            return
+        if now - up.progress_at > STALL_TIMEOUT:
+            self.upload = None
+            self.stalled = {p: t for p, t in self.stalled.items() if t > now}
+            self.stalled[up.peer] = now + STALL_TIMEOUT  # let the others have their turn
+            self._ack(up.peer, self.ml.MAV_MISSION_OPERATION_CANCELLED)
+            return
+        if now - up.asked_at <= (FIRST_TIMEOUT if not up.items else ITEM_TIMEOUT):
             return
         up.retries += 1
         if up.retries > RETRIES:

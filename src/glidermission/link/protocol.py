@@ -7,6 +7,7 @@ from .mavconn import mavutil
 FIRST_TIMEOUT = 1.5  # s of silence before the first request or reply is asked again
 ITEM_TIMEOUT = 0.25  # s of silence before an item is asked again
 RETRIES = 5  # re-asks before an operation is given up
+STALL_TIMEOUT = FIRST_TIMEOUT * (RETRIES + 1)  # s an upload may go without a new item before its slot is freed
 MAX_ITEMS = 10_000  # the most items the simulated vehicle stores
 
 

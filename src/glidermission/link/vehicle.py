@@ -103,6 +103,8 @@ class SimulatedGlider:
             return  # our own echo
         if getattr(msg, "target_system", 0) not in (0, VEHICLE_SYSTEM):
             return  # for another system
+        if getattr(msg, "target_component", 0) not in (0, VEHICLE_COMPONENT):
+            return  # for another component of ours (a camera, a gimbal): not the autopilot's to answer
         if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION"):  # fences and rally points
             return
         s = self.server
