@@ -179,3 +179,54 @@ class MinimalVehicle:
         self.running = False
         self.thread.join(timeout=2)
         self.conn.close()
+
+
+class HostileVehicle:
+    """A vehicle written with raw pymavlink that speaks the protocol but never lets an upload finish honestly."""
+
+    def __init__(self, port: int, mode: str):
+        self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=1, source_component=1)
+        self.mode = mode
+        self.count = 0
+        self.running = True
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        mav = self.conn.mav
+        last_hb, k = 0.0, 0
+        while self.running:
+            if time.monotonic() - last_hb > 0.5 and self.conn.clients:
+                mav.heartbeat_send(12, 3, 0, 0, 3)
+                last_hb = time.monotonic()
+            msg = self.conn.recv_match(blocking=True, timeout=0.02)
+            if msg is None:
+                continue
+            peer = (msg.get_srcSystem(), msg.get_srcComponent())
+            t = msg.get_type()
+            if t == "MISSION_COUNT":
+                self.count = msg.count
+                if self.mode == "early acks":
+                    for _ in range(20):
+                        mav.mission_ack_send(*peer, 0, 0)
+                else:
+                    mav.mission_request_int_send(*peer, 0, 0)
+            elif t == "MISSION_ITEM_INT":
+                if self.mode == "item 0 forever":
+                    mav.mission_request_int_send(*peer, 0, 0)
+                elif self.mode == "cycles":
+                    k = (k + 1) % self.count
+                    mav.mission_request_int_send(*peer, k, 0)
+                elif msg.seq == self.count - 1:
+                    mav.mission_ack_send(*peer, 0, 0)
+                else:
+                    mav.mission_request_int_send(*peer, msg.seq + 1, 0)
+            elif t == "MISSION_REQUEST_LIST":
+                mav.mission_count_send(*peer, 65_535, 0)  # claims more than it was given
+            elif t == "MISSION_REQUEST_INT":
+                mav.mission_item_int_send(*peer, msg.seq, 6, 16, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0)
+
+    def close(self):
+        self.running = False
+        self.thread.join(timeout=2)
+        self.conn.close()

@@ -280,3 +280,27 @@ def test_upload_refuses_more_items_than_mavlink_counts(tmp_path):
     ran = invoke("upload", path, "--to", "udpout:127.0.0.1:9")
     assert ran.escaped is None and ran.returncode == 2
     assert "65535" in (ran.stderr or ran.stdout)
+
+
+@pytest.mark.parametrize("mode", ["item 0 forever", "cycles", "early acks", "claims 65535 on read-back"])
+def test_upload_ends_in_one_line_against_a_vehicle_that_never_finishes(tmp_path, mode):
+    from conftest import run_cli
+
+    from glidermission.export.mission_files import waypoints_text
+
+    port = linkkit.free_port()
+    path = tmp_path / "m.waypoints"
+    path.write_text(waypoints_text(linkkit.synthetic_items(10)))
+    vehicle = linkkit.HostileVehicle(port, mode)
+    try:
+        began = time.monotonic()
+        result = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--deadline", "4", timeout=60)
+        took = time.monotonic() - began
+    finally:
+        vehicle.close()
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert took < 30  # the deadline (4 s) or the protocol's retries (9 s) ended it, not the test's timeout
+    if mode == "claims 65535 on read-back":
+        assert "65535" in lines[0]

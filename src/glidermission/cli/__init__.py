@@ -6,6 +6,7 @@ import contextlib
 import functools
 import signal
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, Optional
@@ -326,6 +327,8 @@ def upload(
     monitor: Annotated[bool, typer.Option(help="Follow the mission to its end (implies --start).")] = False,
     record: Annotated[Opt[Path], typer.Option(help="Telemetry MCAP file for --monitor.")] = None,
     timeout: Annotated[float, typer.Option(help="Seconds to wait for the vehicle's heartbeat.")] = 10.0,
+    deadline: Annotated[Opt[float], typer.Option(help="Seconds the upload and its read-back may take in all "
+                                                      "(default: 10 + 0.5 per item).")] = None,
     replan: Annotated[bool, typer.Option("--replan", help="With --monitor: at each surfacing re-plan from the fix "
                                                           "with the newest forecast in --forecast-dir and upload "
                                                           "it.")] = False,
@@ -346,6 +349,11 @@ def upload(
 
         raise OptionError("--replan needs --monitor, --forecast-dir DIR and a plan folder (not a mission file)")
     items = read_mission_file(mission)
+    seconds = 10.0 + 0.5 * len(items) if deadline is None else deadline
+    if not seconds > 0:
+        from ..errors import OptionError
+
+        raise OptionError(f"--deadline must be a positive number of seconds; got {deadline}")
     replanner_of = None
     if replan:
         from ..export.plan_json import read_plan_package
@@ -357,6 +365,7 @@ def upload(
     gs = GroundStation(to, key)
     try:
         gs.wait_vehicle(timeout)
+        gs.deadline = (time.monotonic() + seconds, f"the upload of {len(items)} items and its read-back")
         with progress_bar(len(items), "uploading") as bar:
             sent = [0]
 
@@ -365,6 +374,7 @@ def upload(
                 sent[0] = done
 
             done = upload_verified(gs, items, progress)
+        gs.deadline = None
         typer.echo(f"the vehicle holds exactly the mission: {done.items} items, uploaded in {done.seconds:.2f} s "
                    "and read back")
         if start or monitor:

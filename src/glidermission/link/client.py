@@ -29,6 +29,7 @@ class GroundStation:
         self.target = (0, 0)
         self.vehicle_signs = False
         self.next_heartbeat = 0.0
+        self.deadline: tuple[float, str] | None = None  # (monotonic end, what must be done by then)
 
     def close(self) -> None:
         self.conn.close()
@@ -63,7 +64,11 @@ class GroundStation:
 
     def recv(self, types: list[str], timeout: float) -> Any:
         """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers)."""
-        if time.monotonic() >= self.next_heartbeat:  # 1 Hz, as every station: the vehicle forgets silent peers
+        now = time.monotonic()
+        if self.deadline is not None and now > self.deadline[0]:
+            raise LinkError(f"{self.deadline[1]}: not done by its deadline; the vehicle keeps answering but never "
+                            "finishes (a broken or hostile peer?), or give it longer with --deadline")
+        if now >= self.next_heartbeat:  # 1 Hz, as every station: the vehicle forgets silent peers
             self._heartbeat()
         msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
         if msg is None or msg.get_srcSystem() != self.target[0]:
@@ -118,9 +123,10 @@ class GroundStation:
                     progress(seq + 1, count)
             timeout = ITEM_TIMEOUT
 
-    def download(self) -> list[MissionItem]:
+    def download(self, expected: int | None = None) -> list[MissionItem]:
         """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (a window of them in flight, each
-        re-asked after 0.25 s of silence, at most 5 times); ends with our MISSION_ACK."""
+        re-asked after 0.25 s of silence, at most 5 times); ends with our MISSION_ACK. A vehicle that claims
+        another count than the `expected` one is not read at all."""
         mu = mavutil()
         mav = self.conn.mav
         count = None
@@ -132,6 +138,9 @@ class GroundStation:
                 break
         if count is None:
             raise self._silence("MISSION_REQUEST_LIST")
+        if expected is not None and count != expected:
+            raise LinkError(f"the vehicle holds {count} items, but {expected} were uploaded: it does not hold the "
+                            "mission")
         items: dict[int, MissionItem] = {}
         asked: dict[int, tuple[float, int]] = {}  # seq -> (when last asked, retries so far)
         while len(items) < count:

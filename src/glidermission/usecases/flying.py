@@ -48,7 +48,7 @@ def upload_verified(station: Any, items: list[MissionItem],
 
     began = time.perf_counter()
     station.upload(items, progress)
-    verify(items, station.download())
+    verify(items, station.download(len(items)))
     return Uploaded(items=len(items), seconds=time.perf_counter() - began)
 
 
