@@ -304,3 +304,38 @@ def test_upload_ends_in_one_line_against_a_vehicle_that_never_finishes(tmp_path,
     assert took < 30  # the deadline (4 s) or the protocol's retries (9 s) ended it, not the test's timeout
     if mode == "claims 65535 on read-back":
         assert "65535" in lines[0]
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_stopped_monitor_leaves_a_finished_recording(world, tmp_path, sig):
+    import signal
+    import subprocess
+    import sys
+
+    from mcap.reader import make_reader
+
+    from glidermission.export.mission_files import waypoints_text
+
+    port = linkkit.free_port()
+    path = tmp_path / "m.waypoints"
+    path.write_text(waypoints_text(linkkit.synthetic_items(12)))
+    record = tmp_path / "telemetry.mcap"
+    with linkkit.vehicle_thread(world, port, seconds=60, speedup=20.0):  # slow: still flying when stopped
+        proc = subprocess.Popen([sys.executable, "-m", "glidermission", "upload", path, "--to",
+                                 f"udpout:127.0.0.1:{port}", "--monitor", "--record", record],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            end = time.monotonic() + 30
+            while time.monotonic() < end and "mission started" not in (line := proc.stdout.readline()):
+                assert line, proc.stderr.read()
+            time.sleep(2.0)  # some telemetry recorded
+            proc.send_signal(getattr(signal, sig))
+            out, err = proc.communicate(timeout=20)
+        finally:
+            proc.kill()
+    assert proc.returncode == 130 and "recorded to" in err and "Traceback" not in err, err
+    with open(record, "rb") as f:
+        reader = make_reader(f)
+        assert reader.get_summary() is not None  # the footer and summary are there
+        topics = [c.topic for _, c, _ in reader.iter_messages()]
+    assert "/vehicle/position" in topics

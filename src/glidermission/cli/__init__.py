@@ -39,6 +39,10 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def format_duration(seconds: float) -> str:
     days, rest = divmod(seconds, 86400.0)
     hours = rest / 3600.0
@@ -391,7 +395,14 @@ def upload(
                     shown[0] = reached
 
                 replanner = replanner_of(gs) if replanner_of else None
-                last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
+                previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
+                try:
+                    last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
+                except KeyboardInterrupt:
+                    typer.echo(f"interrupted; the telemetry so far is recorded to {target}", err=True)
+                    raise typer.Exit(130) from None
+                finally:
+                    signal.signal(signal.SIGTERM, previous)
             typer.echo(f"vehicle: {last}")
             if replanner is not None:
                 typer.echo(f"  re-planned {replanner.replans} times")
