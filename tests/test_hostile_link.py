@@ -339,3 +339,52 @@ def test_a_stopped_monitor_leaves_a_finished_recording(world, tmp_path, sig):
         assert reader.get_summary() is not None  # the footer and summary are there
         topics = [c.topic for _, c, _ in reader.iter_messages()]
     assert "/vehicle/position" in topics
+
+
+def signed_frames(key: bytes) -> bytes:
+    """A station's heartbeat and MISSION_REQUEST_LIST, signed now: one datagram an eavesdropper can capture."""
+    mav = ML.MAVLink(None, srcSystem=255, srcComponent=190)
+    mav.signing.secret_key = key
+    mav.signing.sign_outgoing = True
+    mav.signing.timestamp = int((time.time() - 1420070400) * 1e5)
+    return mav.heartbeat_encode(6, 8, 0, 0, 0).pack(mav) + mav.mission_request_list_encode(1, 1, 0).pack(mav)
+
+
+def answered(sock, data: bytes, port: int) -> bool:
+    """Whether the vehicle answers this datagram with a MISSION_COUNT."""
+    sock.sendto(data, ("127.0.0.1", port))
+    parser = ML.MAVLink(None)
+    parser.robust_parsing = True
+    end = time.monotonic() + 1.5
+    while time.monotonic() < end:
+        try:
+            reply = sock.recv(65535)
+        except TimeoutError:
+            continue
+        for msg in parser.parse_buffer(reply) or []:
+            if msg.get_type() == "MISSION_COUNT":
+                return True
+    return False
+
+
+@pytest.mark.parametrize("with_log", [True, False])
+def test_a_frame_captured_before_a_restart_is_not_taken_after_it(world, tmp_path, with_log):
+    import hashlib
+    import socket
+
+    key = hashlib.sha256(b"correct horse").digest()
+    port = linkkit.free_port()
+    log = tmp_path / "vehicle.mcap" if with_log else None
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.settimeout(0.2)
+        with linkkit.vehicle_thread(world, port, key=key, seconds=20, log_path=log):
+            captured = signed_frames(key)
+            assert answered(sock, captured, port)  # genuine the first time
+            assert not answered(sock, captured, port)  # a replay to the running vehicle
+        if with_log:
+            assert (tmp_path / "vehicle.mcap.signing.json").is_file()
+        with linkkit.vehicle_thread(world, port, key=key, seconds=20, log_path=log) as glider:
+            assert not answered(sock, captured, port)  # the same datagram, seconds after the restart
+            assert glider.rejected >= 1
+            assert answered(sock, signed_frames(key), port)  # a fresh one is taken

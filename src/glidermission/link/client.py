@@ -12,7 +12,7 @@ from ..export.mavlink_items import MissionItem
 from ..record.foxglove import INFO, WARNING, location_fix, log_entry
 from ..record.mcap_log import McapLog
 from .items import item_from_message, send_item
-from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
+from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, follow_clock, mavutil
 from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result
 
 DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
@@ -36,6 +36,7 @@ class GroundStation:
 
     def _heartbeat(self) -> None:
         mu = mavutil()
+        follow_clock(self.conn.mav)
         self.conn.mav.heartbeat_send(mu.mavlink.MAV_TYPE_GCS, mu.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
         self.next_heartbeat = time.monotonic() + 1.0
 

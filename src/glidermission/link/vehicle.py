@@ -16,7 +16,16 @@ from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
 from .flight import Flight, Surfaced
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, Peers, connect, datagram_messages, mavutil
+from .mavconn import (
+    VEHICLE_COMPONENT,
+    VEHICLE_SYSTEM,
+    Peers,
+    SigningState,
+    connect,
+    datagram_messages,
+    follow_clock,
+    mavutil,
+)
 from .mission_server import MissionServer
 from .telemetry import Telemetry
 
@@ -30,6 +39,8 @@ class SimulatedGlider:
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
         self.peers = Peers()
+        self.signing_state = None if key is None else SigningState(
+            self.conn.mav, None if log_path is None else log_path.with_name(log_path.name + ".signing.json"))
         self.world = world
         self.flow = FlowField.from_grid(world)
         self.glide = glide
@@ -165,12 +176,15 @@ class SimulatedGlider:
     def tick(self) -> None:
         now = time.monotonic()
         if now >= self.next_heartbeat:
+            follow_clock(self.conn.mav)
             flying = self.flight is not None and not self.flight.done
             state = self.ml.MAV_STATE_ACTIVE if flying else self.ml.MAV_STATE_STANDBY
             self.conn.mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE, self.ml.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0, state)
             self.next_heartbeat = now + 1.0
         self.server.tick(now)
         self.conn.clients = self.peers.active(now)
+        if self.signing_state is not None:
+            self.signing_state.save(now)
         wall_dt = now - self.last_wall
         self.last_wall = now
         if self.holding_until is not None:  # at the surface: the station may be uploading a new mission
@@ -199,6 +213,8 @@ class SimulatedGlider:
                         self.flight.done = True
                         self.telemetry.status(f"flight stopped: {type(exc).__name__}", self._clock(), severity=3)
         finally:
+            if self.signing_state is not None:
+                self.signing_state.save(time.monotonic(), every=0.0)
             self.telemetry.close()
             self.conn.close()
 
