@@ -151,6 +151,10 @@ def test_a_second_vehicle_cannot_take_the_port(world):
         peer.close()
 
 
+# a MAVLink 2 frame of an id the dialect lacks: pymavlink passes it on without checking its CRC or signature
+UNKNOWN_ID = bytes([0xFD, 1, 0, 0, 0, 99, 1, 0xBE, 0, 0, 0x42, 0, 0])
+
+
 def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkeypatch):
     import socket
 
@@ -166,7 +170,7 @@ def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkey
         for k, s in enumerate(strangers):
             s.bind(("127.0.0.1", 0))
             s.setblocking(False)
-            s.sendto(b"\x00" if k % 2 else frame, ("127.0.0.1", port))  # one byte, or one valid frame
+            s.sendto([frame, b"\x00", UNKNOWN_ID][k % 3], ("127.0.0.1", port))
         for _ in range(3):  # the station keeps talking
             station.mav.heartbeat_send(6, 8, 0, 0, 0)
             time.sleep(0.5)
@@ -179,8 +183,8 @@ def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkey
                     got.append(s.recv(65535))
             except BlockingIOError:
                 pass
-            if k % 2:
-                assert got == [], "a one-byte sender got replies"
+            if k % 3:
+                assert got == [], "a sender of garbage got replies"
             s.close()
         time.sleep(Peers.IDLE_S + 1.0)  # the station falls silent: it is forgotten
         assert station.port.getsockname() not in glider.conn.clients

@@ -169,7 +169,8 @@ class Peers:
 
     def heard(self, address: tuple[str, int], messages: list[Any], now: float) -> bool:
         """Whether this datagram's messages come from a peer (admitting a new one)."""
-        good = [m for m in messages if m.get_type() != "BAD_DATA"]
+        good = [m for m in messages if m.get_type() != "BAD_DATA" and not m.get_type().startswith("UNKNOWN_")]
+        # (pymavlink passes frames of unknown ids on unchecked: neither CRC nor signature verified)
         if not good:
             return address in self.seen
         if address not in self.seen and len(self.seen) >= self.MAX:

@@ -204,10 +204,20 @@ class SimulatedGlider:
         try:
             while self.running and (until is None or time.monotonic() < until):
                 try:
-                    for msg in datagram_messages(self.conn, 0.01, self.peers):
+                    messages = datagram_messages(self.conn, 0.01, self.peers)
+                except Exception:  # a datagram the parser chokes on
+                    self.errors += 1
+                    messages = []
+                for msg in messages:
+                    try:
                         self.handle(msg)
+                    except Exception as exc:  # a message no handler foresaw: dropped, the flight goes on
+                        self.errors += 1
+                        self.telemetry.status(f"dropped a {msg.get_type()}: {type(exc).__name__}", self._clock(),
+                                              severity=4)
+                try:
                     self.tick()
-                except Exception as exc:  # a hostile or broken peer must never stop the vehicle
+                except Exception as exc:  # the flight loop: the flight stops, the vehicle stays up
                     self.errors += 1
                     if self.flight is not None and not self.flight.done:
                         self.flight.done = True
