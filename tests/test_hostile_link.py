@@ -158,7 +158,7 @@ UNKNOWN_ID = bytes([0xFD, 1, 0, 0, 0, 99, 1, 0xBE, 0, 0, 0x42, 0, 0])
 def test_strangers_get_no_replies_and_the_peer_table_stays_bounded(world, monkeypatch):
     import socket
 
-    from glidermission.link.mavconn import Peers
+    from glidermission.link.peers import Peers
 
     monkeypatch.setattr(Peers, "IDLE_S", 2.0)
     port = linkkit.free_port()

@@ -12,8 +12,9 @@ from ..export.mavlink_items import MissionItem
 from ..record.foxglove import INFO, WARNING, location_fix, log_entry
 from ..record.mcap_log import McapLog
 from .items import item_from_message, send_item
-from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, follow_clock, mavutil
+from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
 from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result
+from .signing import follow_clock
 
 DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
 

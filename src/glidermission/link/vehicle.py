@@ -16,17 +16,10 @@ from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
 from .flight import Flight, Surfaced
-from .mavconn import (
-    VEHICLE_COMPONENT,
-    VEHICLE_SYSTEM,
-    Peers,
-    SigningState,
-    connect,
-    datagram_messages,
-    follow_clock,
-    mavutil,
-)
+from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, datagram_messages, mavutil
 from .mission_server import MissionServer
+from .peers import Peers
+from .signing import SigningState, follow_clock
 from .telemetry import Telemetry
 
 TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight
