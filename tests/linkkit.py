@@ -23,11 +23,12 @@ def free_port() -> int:
 
 
 @contextmanager
-def vehicle_thread(world, port: int, key: bytes | None = None, seconds: float = 120.0, glide=None, **kw):
+def vehicle_thread(world, port: int | None, key: bytes | None = None, seconds: float = 120.0, glide=None,
+                   url: str | None = None, **kw):
     from glidermission.link.vehicle import SimulatedGlider
     from glidermission.travel import GlideSettings
 
-    glider = SimulatedGlider(f"udpin:127.0.0.1:{port}", world, glide or GlideSettings(), key=key, **kw)
+    glider = SimulatedGlider(url or f"udpin:127.0.0.1:{port}", world, glide or GlideSettings(), key=key, **kw)
     stop = time.monotonic() + seconds
     thread = threading.Thread(target=glider.serve, kwargs={"until": stop}, daemon=True)
     thread.start()

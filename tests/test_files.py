@@ -31,3 +31,27 @@ def test_an_existing_folder_keeps_its_other_files(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~mask  # as a plain open() makes it
+
+
+def test_a_kill_at_any_step_leaves_the_old_set_or_the_new_set(tmp_path):
+    """SIGKILL before each file-system step of a re-plan; the folder is always one whole set, never a mix."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    driver = Path(__file__).parent / "drivers" / "kill_while_writing.py"
+    ran = subprocess.run([sys.executable, str(driver), str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert ran.returncode == 0, ran.stderr
+    lines = [json.loads(line) for line in ran.stdout.splitlines()]
+    old, new, kills, after = lines[0]["old"], lines[1]["new"], lines[2:-1], lines[-1]["after"]
+    assert {"mission.waypoints", "mission.plan", "plan.rrd"} <= set(old) and "notes.txt" in old
+    assert set(new) == {"plan.json", "grid.nc", "plan.geojson", "notes.txt"}  # stale mission files are gone
+    assert new["notes.txt"] == old["notes.txt"]  # what the pilot put there stays
+    assert len(kills) == lines[1]["steps"] >= 10
+    seen = [("old" if k["files"] == old else "new" if k["files"] == new else "mixed") for k in kills]
+    assert "mixed" not in seen and "old" in seen and "new" in seen
+    assert seen == sorted(seen, key=lambda s: s == "new")  # old until the one exchange, new after it
+    assert not [p for k in kills for p in k["litter"] if p.endswith(".part")]
+    assert all(len(k["litter"]) <= 1 for k in kills)  # at most the hidden staging folder of the killed run
+    assert after == {"files": new, "litter": []}  # the next run sweeps it

@@ -63,7 +63,7 @@ def test_round_trip_through_the_cli(tmp_path, n):
     finally:
         stop(proc)
     assert result.returncode == 0, result.stderr
-    assert f"holds exactly the mission: {n} items" in result.stdout
+    assert f"holds exactly the mission: {n} MAVLink mission items" in result.stdout
 
 
 def test_planned_mission_uploads_and_reads_back_identical(world, demo_plan):

@@ -15,3 +15,13 @@ class OptionError(GlidermissionError):
 
 class PlanningError(GlidermissionError):
     """The request is well-formed but no mission can be planned (land, currents, depth)."""
+
+
+class OutputError(GlidermissionError):
+    """An output folder or file that cannot be written (a file in the way, read-only, no space)."""
+
+
+class Infeasible(PlanningError):
+    """The request is sound but the mission cannot be done (currents too strong on every way); exit status 1."""
+
+    exit_code = 1

@@ -1,45 +1,192 @@
-"""Atomic file output: a failed run must never leave a half-written file behind."""
+"""Atomic output: a reader sees a folder's complete old set of files or its complete new set, never a mix.
+
+A folder is committed as a whole: the new set is written into a hidden sibling folder, the files the new set
+keeps are hard-linked into it, and the two folders are exchanged in one `renameat2(RENAME_EXCHANGE)` call. A run
+killed while writing leaves at most that hidden sibling, which the next write into the same folder removes.
+"""
 
 from __future__ import annotations
 
+import ctypes
+import errno
 import json
 import os
 import re
+import shutil
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+from .errors import OutputError
 
-def _temporary(target: Path) -> Path:
-    """An empty file next to `target`, with the permissions a plain open() would give."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
-    os.close(fd)
+STAGING = ".glidermission-"
+_AT_FDCWD = -100
+_RENAME_EXCHANGE = 2
+
+
+def _keep_all(name: str) -> bool:
+    return True
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _sweep(target: Path) -> None:
+    """Remove what runs killed while writing `target` left beside it (their process is gone)."""
+    for left in target.parent.glob(f".{target.name}{STAGING}*"):
+        pid = left.name[len(target.name) + len(STAGING) + 1:].split("-")[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            if left.is_dir() and not left.is_symlink():
+                shutil.rmtree(left, ignore_errors=True)
+            else:
+                left.unlink(missing_ok=True)
+
+
+def check_folder(folder: Path, option: str = "--out") -> Path:
+    """Refuse, before any work, a folder that cannot be committed; say what to give instead."""
+    folder = Path(folder).absolute()
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{option} {folder} is a file, not a folder; give a folder name such as out/")
+    if folder == Path.cwd() or folder in Path.cwd().parents:
+        raise OutputError(f"{option} {folder} is the folder you are in (or holds it); an output folder is replaced as "
+                          "a whole when written, so give a subfolder such as out/")
+    if folder.exists() and (not os.access(folder, os.W_OK | os.X_OK) or not folder.stat().st_mode & 0o222):
+        raise OutputError(f"{option} {folder} is read-only; give a folder you can write to")
+    parent = folder.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"{option} {folder}: cannot create it or replace it in {parent} (not writable); give a "
+                          "folder under one you can write to")
+    return folder
+
+
+def check_file(path: Path, option: str = "--out") -> Path:
+    """Refuse, before any work, an output file name that cannot be written."""
+    path = Path(path).absolute()
+    if path.is_dir():
+        raise OutputError(f"{option} {path} is a folder; give a file name such as {path / 'grid.nc'}")
+    if path.exists() and not path.is_file():
+        raise OutputError(f"{option} {path} is not a regular file; give a file name such as grid.nc")
+    check_folder(path.parent, option)
+    return path
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically; False where the system or file system cannot."""
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
+
+
+def _link_tree(source: Path, target: Path) -> None:
+    """Carry a kept entry into the new set without copying its bytes where the file system allows."""
+    def link(src: str, dst: str) -> None:
+        try:
+            os.link(src, dst)
+        except OSError:
+            shutil.copy2(src, dst)
+
+    if source.is_symlink():
+        os.symlink(os.readlink(source), target)
+    elif source.is_dir():
+        shutil.copytree(source, target, symlinks=True, copy_function=link)
+    else:
+        link(str(source), str(target))
+
+
+def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
-    os.chmod(tmp, 0o666 & ~mask)
-    return Path(tmp)
+    return mask
 
 
-def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]]) -> list[Path]:
-    """Write every file to a temporary name first; rename them all only when all succeeded."""
-    folder = Path(folder)
-    existed = folder.exists()
-    done: list[tuple[Path, Path]] = []
+def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]],
+              keep: Callable[[str], bool] = _keep_all) -> list[Path]:
+    """Commit a new set of files into `folder`: the jobs' files, plus the old entries `keep` accepts.
+
+    Entries of the old folder that `keep` refuses (outputs of an earlier run that this one did not rewrite) are
+    gone after the commit. Raises OutputError with one line when the folder cannot be written.
+    """
+    given, folder = Path(folder), check_folder(folder)
+    if folder.is_symlink():
+        folder = folder.resolve()
     try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        _sweep(folder)
+        stage = Path(tempfile.mkdtemp(prefix=f".{folder.name}{STAGING}{os.getpid()}-", dir=folder.parent))
+    except OSError as exc:
+        raise OutputError(f"cannot write into {folder}: {exc.strerror or exc}") from None
+    try:
+        names = {name for name, _ in jobs}
+        if folder.is_dir():
+            os.chmod(stage, stat.S_IMODE(folder.stat().st_mode))
+            for entry in folder.iterdir():
+                if entry.name not in names and keep(entry.name):
+                    _link_tree(entry, stage / entry.name)
+        else:
+            os.chmod(stage, 0o777 & ~_umask())
         for name, job in jobs:
-            tmp = _temporary(folder / name)
-            done.append((tmp, folder / name))
-            job(tmp)
-    except BaseException:
-        for tmp, _ in done:
-            tmp.unlink(missing_ok=True)
-        if not existed and folder.is_dir() and not any(folder.iterdir()):
-            folder.rmdir()
-        raise
-    for tmp, target in done:
-        os.replace(tmp, target)
-    return [target for _, target in done]
+            job(stage / name)
+        if folder.is_dir():
+            if not _exchange(stage, folder):
+                aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}{STAGING}{os.getpid()}-", dir=folder.parent))
+                os.rename(folder, aside / "old")
+                os.rename(stage, folder)
+                stage = aside
+        else:
+            os.rename(stage, folder)
+    except OSError as exc:
+        raise OutputError(f"cannot write into {folder}: {exc.strerror or exc}; nothing was changed") from None
+    finally:
+        if stage.exists():
+            shutil.rmtree(stage, ignore_errors=True)
+    return [given / name for name, _ in jobs]
+
+
+def write_into(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]]) -> None:
+    """A subfolder of a set being committed (it is new, inside the hidden staging folder)."""
+    folder.mkdir()
+    for name, job in jobs:
+        job(folder / name)
+
+
+def write_file(path: Path, job: Callable[[Path], None]) -> Path:
+    """Replace one file atomically (a temporary name beside it, then one rename)."""
+    given, path = Path(path), check_file(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _sweep(path)
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}{STAGING}{os.getpid()}-", dir=path.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    tmp = Path(name)
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())
+        job(tmp)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(f"cannot write {path}: {exc.strerror or exc}; nothing was changed") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    return given
 
 
 _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]*?)\s*\]")

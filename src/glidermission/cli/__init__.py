@@ -8,12 +8,14 @@ import signal
 import sys
 import time
 from collections.abc import Callable
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
 import typer
 
 from ..errors import GlidermissionError
+from ..files import check_file, check_folder
 from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True,
@@ -23,7 +25,7 @@ Given = dict[tuple[str, str], Any]
 
 
 def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
-    """Print a GlidermissionError on one line and exit 2; never a traceback for bad input."""
+    """Print a GlidermissionError on one line and exit 2 (1 when the mission is infeasible); never a traceback."""
 
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -31,7 +33,7 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
             return command(*args, **kwargs)
         except GlidermissionError as exc:
             typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from None
+            raise typer.Exit(getattr(exc, "exit_code", 2)) from None
         except KeyboardInterrupt:
             typer.echo("interrupted; nothing was written", err=True)
             raise typer.Exit(130) from None
@@ -41,6 +43,18 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
 
 def _interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def latlon(lat: float, lon: float) -> str:
+    return f"{abs(lat):.5f}°{'N' if lat >= 0 else 'S'} {abs(lon):.5f}°{'E' if lon >= 0 else 'W'}"
+
+
+def utc(start: datetime, seconds: float = 0.0) -> str:
+    return (start + timedelta(seconds=seconds)).strftime("%Y-%m-%d %H:%M UTC")
 
 
 def format_duration(seconds: float) -> str:
@@ -113,11 +127,16 @@ def plan(
     else:
         base = load_mission(demo_mission())
     spec = resolve(base, given)
+    check_folder(spec.output.dir)
     package = make_plan(spec, progress=stage)
     written = write_package(package, spec.output.formats, spec.output.dir, progress=stage)
     path, grid = package.path, package.grid
-    typer.echo(f"{path.algorithm}: {len(path.cells)} cells on a {grid.cols}x{grid.rows} grid "
-               f"from {package.start_cell[0]},{package.start_cell[1]} to {package.goal_cell[0]},{package.goal_cell[1]}")
+    typer.echo(f"{path.algorithm}: {plural(len(path.cells), 'cell')} on a {grid.cols}x{grid.rows} grid from cell "
+               f"{package.start_cell[0]},{package.start_cell[1]} to cell {package.goal_cell[0]},{package.goal_cell[1]}")
+    m = package.mission
+    if m is not None and m.waypoints.lat is not None:
+        w = m.waypoints
+        typer.echo(f"  start {latlon(w.lat[0], w.lon[0])}, goal {latlon(w.lat[-1], w.lon[-1])} (cell centres)")
     if path.feasible:
         typer.echo(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
                    f"distance {path.distance_m / 1000:.1f} km")
@@ -147,15 +166,20 @@ def plan(
     for when, seconds in package.departures:
         typer.echo(f"  departure {when}: " + ("no way through" if seconds is None else
                                               f"travel time {format_duration(seconds)}"))
-    if package.mission is not None:
-        m = package.mission
+    if m is not None:
         dives = m.waypoints.dive_depth_m[:-1]
-        typer.echo(f"  {len(m.waypoints)} surfacing waypoints on {len(m.legs.bounds)} legs, dive depth "
-                   f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m")
+        cycles = len(m.waypoints) - 1
+        typer.echo(f"  {plural(cycles, 'glide cycle')} on {plural(len(m.legs.bounds), 'leg')}, dive depth "
+                   f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m; "
+                   f"{2 * cycles + 2} MAVLink mission items")
+        typer.echo(f"  departs {utc(package.start_time)}, arrives {utc(package.start_time, m.travel_time_s)} "
+                   f"(after {format_duration(m.travel_time_s)} of glide cycles)")
     for target in written:
         typer.echo(f"  wrote {target}")
     for note in skipped_formats(package, spec.output.formats):
         typer.echo(f"  not written: {note}")
+    if not path.feasible:
+        raise typer.Exit(1)
 
 
 GRID_OPTIONS = tuple(o for o in ENVIRONMENT if o.key not in ("grid", "current_ratio"))
@@ -174,6 +198,7 @@ def grid_command(
     from ..ocean.gridfile import write_grid
     from ..usecases.spec import MissionSpec, resolve
 
+    check_file(out)
     grid = build_grid(resolve(MissionSpec(), given).environment)
     write_grid(grid, out)
     when = grid.time or "n/a"
@@ -222,6 +247,8 @@ def simulate(
 
     if plan_dir is None and replay is None:
         raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
+    if out is not None:
+        check_folder(out)
     try:
         depths = tuple(float(d) for d in truth_depths.split(",")) if truth_depths else ()
     except ValueError:
@@ -249,9 +276,11 @@ def simulate(
     plan_folder = Path(document["inputs"]["plan"]).parent
     target = out or ((replay.parent / "replay") if replay is not None else plan_folder)
     written = write_simulation(package, run, document, target)
+    planned = package.mission
     typer.echo(f"{run.outcome}: {'arrived' if run.arrived else 'did not arrive'}, final error "
-               f"{run.final_error_m:.0f} m, {len(run.surfacings)} surfacings, flown {format_duration(run.duration_s)} "
-               f"vs planned {format_duration(package.mission.travel_time_s)}")
+               f"{run.final_error_m:.0f} m, {plural(len(run.surfacings) - 1, 'glide cycle')} flown (planned "
+               f"{len(planned.waypoints) - 1}) in {format_duration(run.duration_s)} (planned "
+               f"{format_duration(planned.travel_time_s)})")
     for event in run.events:
         typer.echo(f"  event: {event['message']}")
     replans = document["replans"]
@@ -262,6 +291,8 @@ def simulate(
                    f"{', '.join(used) or 'no forecast'}")
     for path in written:
         typer.echo(f"  wrote {path}")
+    if not run.arrived:
+        raise typer.Exit(1)
 
 
 KeyOpt = Annotated[Opt[str], typer.Option("--signing-key", help="MAVLink 2 signing key, 64 hex digits.")]
@@ -273,7 +304,8 @@ VEHICLE_ENVIRONMENT = tuple(o for o in ENVIRONMENT if o.key not in ("time_interp
 @user_errors
 @with_options(VEHICLE_ENVIRONMENT, VEHICLE)
 def vehicle(
-    listen: Annotated[str, typer.Option(help="Where to listen (loopback by default).")] = "udpin:127.0.0.1:14550",
+    listen: Annotated[str, typer.Option(help="Where to listen: udpin:HOST:PORT, tcpin:HOST:PORT or a serial device "
+                                             "such as /dev/ttyUSB0,57600.")] = "udpin:127.0.0.1:14550",
     plan: Annotated[Opt[Path], typer.Option("--plan", help="Fly in this plan folder's grid with its vehicle "
                                                            "settings.")] = None,
     speedup: Annotated[float, typer.Option(help="Simulated seconds per wall-clock second.")] = 1.0,
@@ -293,12 +325,12 @@ def vehicle(
 
     from ..errors import OptionError
     from ..link.flight import MODES
-    from ..link.mavconn import check_url
+    from ..link.mavconn import link_kind
     from ..link.mavconn import signing_key as derive
     from ..link.vehicle import SimulatedGlider
     from ..usecases.flying import vehicle_world
 
-    check_url(listen, "udpin")
+    link_kind(listen, "vehicle")
     key = derive(signing_key, signing_passphrase)
     if not speedup > 0:
         raise OptionError(f"--speedup must be positive; got {speedup}")
@@ -310,7 +342,7 @@ def vehicle(
     if not surface_wait >= 0:
         raise OptionError(f"--surface-wait must be zero or more seconds; got {surface_wait}")
     glider = SimulatedGlider(listen, world, glide, speedup=speedup, key=key, log_path=log, mode=mode,
-                             surface_wait=surface_wait)
+                             surface_wait=surface_wait, echo=typer.echo)
     typer.echo(f"simulated glider on {listen} (system 1, component 1), {world.cols}x{world.rows} cells, "
                f"speedup {speedup:g}{', signing on' if key else ''}; Ctrl-C stops it")
     signal.signal(signal.SIGTERM, lambda *_: glider.stop())  # finish the log on a plain kill too
@@ -324,7 +356,9 @@ def vehicle(
 @user_errors
 def upload(
     mission: Annotated[Path, typer.Argument(help="A plan folder, mission.waypoints or mission.plan.")],
-    to: Annotated[str, typer.Option(help="The vehicle's address.")] = "udpout:127.0.0.1:14550",
+    to: Annotated[str, typer.Option(help="The vehicle's link: udpout:HOST:PORT (send to it), udpin:HOST:PORT (wait "
+                                         "for it), tcp:HOST:PORT, tcpin:HOST:PORT, or a serial device such as "
+                                         "/dev/ttyUSB0,57600 (a radio).")] = "udpout:127.0.0.1:14550",
     signing_key: KeyOpt = None,
     signing_passphrase: PassOpt = None,
     start: Annotated[bool, typer.Option(help="Start the mission once it is verified.")] = False,
@@ -343,11 +377,11 @@ def upload(
     from ..export.mission_files import read_mission_file
     from ..link.client import GroundStation
     from ..link.client import monitor as follow
-    from ..link.mavconn import check_url
+    from ..link.mavconn import link_kind
     from ..link.mavconn import signing_key as derive
     from ..usecases.flying import surfacings, upload_verified
 
-    check_url(to, "udpout")
+    link_kind(to, "station")
     if replan and (not monitor or forecast_dir is None or not mission.is_dir()):
         from ..errors import OptionError
 
@@ -379,34 +413,39 @@ def upload(
 
             done = upload_verified(gs, items, progress)
         gs.deadline = None
-        typer.echo(f"the vehicle holds exactly the mission: {done.items} items, uploaded in {done.seconds:.2f} s "
-                   "and read back")
+        typer.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
+                   f"({plural(surfacings(items), 'glide cycle')}), uploaded in {done.seconds:.2f} s and read back")
         if start or monitor:
             gs.start()
             typer.echo("mission started")
         if monitor:
             cycles = surfacings(items)
             target = record or (mission if mission.is_dir() else mission.parent) / "telemetry.mcap"
-            with progress_bar(cycles, "surfacings") as bar:
-                shown = [0]
+            typer.echo(f"following the mission ({plural(cycles, 'glide cycle')}); recording telemetry to {target}")
+            began = time.monotonic()
 
-                def on_progress(reached: int, text: str) -> None:
-                    bar.update(reached - shown[0])
-                    shown[0] = reached
+            def on_progress(reached: int, text: str) -> None:  # a line each, also into logs and pipes
+                line = f"  [{reached}/{cycles}] {text}"
+                if text.startswith("surfaced") and 0 < reached < cycles:
+                    spent = time.monotonic() - began
+                    line += f"; about {format_duration(spent / reached * (cycles - reached))} to go"
+                typer.echo(line)
 
-                replanner = replanner_of(gs) if replanner_of else None
-                previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
-                try:
-                    last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
-                except KeyboardInterrupt:
-                    typer.echo(f"interrupted; the telemetry so far is recorded to {target}", err=True)
-                    raise typer.Exit(130) from None
-                finally:
-                    signal.signal(signal.SIGTERM, previous)
-            typer.echo(f"vehicle: {last}")
+            replanner = replanner_of(gs) if replanner_of else None
+            previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
+            try:
+                last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
+            except KeyboardInterrupt:
+                typer.echo(f"interrupted; the telemetry so far is recorded to {target}", err=True)
+                raise typer.Exit(130) from None
+            finally:
+                signal.signal(signal.SIGTERM, previous)
             if replanner is not None:
                 typer.echo(f"  re-planned {replanner.replans} times")
             typer.echo(f"  telemetry recorded to {target}")
+            if not last.startswith("mission complete"):
+                typer.echo(f"the mission failed: {last}", err=True)
+                raise typer.Exit(1)
     finally:
         gs.close()
 
@@ -427,7 +466,8 @@ def export_command(
     wanted = tuple(f for f in parse_formats(formats) if f != "json")  # plan.json is the folder's own
     package = read_plan_package(plan_dir)
     folder = out or (plan_dir if plan_dir.is_dir() else plan_dir.parent)
-    for target in write_package(package, wanted, folder, progress=stage):
+    check_folder(folder)
+    for target in write_package(package, wanted, folder, progress=stage, replace_folder=False):
         typer.echo(f"  wrote {target}")
     for note in skipped_formats(package, wanted):
         typer.echo(f"  not written: {note}")
@@ -469,6 +509,7 @@ def ensemble(
                                                               else load_mission(demo_mission()))
     spec = resolve(base, given)
     spec = resolve(spec, {("output", "dir"): given.get(("output", "dir")) or Path("ensemble")})
+    check_folder(spec.output.dir)
     ens = EnsembleSpec(members=tuple(members or ()), perturb=perturb, current_noise_mps=current_noise, seed=seed,
                        scheduler=scheduler, workers=workers)
     shown = [0]
@@ -512,6 +553,7 @@ def experiment_paper(
 
     if repeats < 1:
         raise OptionError("--repeats must be at least 1")
+    check_folder(out)
     run(out, repeats=repeats, log=typer.echo)
     typer.echo(f"wrote {out}/report.md, results.json and four figures")
 

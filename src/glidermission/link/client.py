@@ -19,6 +19,26 @@ from .signing import follow_clock
 DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
 
 
+def _udp_port_closed(url: str) -> str | None:
+    """For udpout: the system's own answer that no socket is bound at the address (ICMP port unreachable)."""
+    import socket
+
+    if not url.startswith("udpout:"):
+        return None
+    host, port = url[len("udpout:"):].rsplit(":", 1)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.settimeout(0.3)
+        try:
+            probe.connect((host, int(port)))
+            probe.send(b"\0")  # one byte: no MAVLink frame, so a listening vehicle drops it
+            probe.recv(1)
+        except ConnectionRefusedError:
+            return "the port is closed"
+        except OSError:
+            return None
+    return None
+
+
 class GroundStation:
     """One link to one vehicle; every operation retries on silence and fails with a LinkError that says why."""
 
@@ -51,10 +71,23 @@ class GroundStation:
                 self.target = (msg.get_srcSystem(), msg.get_srcComponent())
                 self.vehicle_signs = self.conn.mav.signing.sig_count > 0  # signed frames seen, key or not
                 return
-        hint = (" Check that both ends use the same signing key." if self.signing else
-                " A vehicle that signs answers only a station with its key: --signing-key or --signing-passphrase.")
-        raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s; is it running and "
-                        f"listening there?{hint}")
+        raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s: {self._why_silent()}")
+
+    def _why_silent(self) -> str:
+        """What a silent link most likely means, from what can be seen of it."""
+        signing = getattr(self.conn.mav, "signing", None)
+        rejected = int(getattr(signing, "reject_count", 0) or 0)
+        if rejected:
+            return (f"{rejected} frames came but none was signed with this key; the vehicle uses another key or "
+                    "passphrase, so check --signing-key / --signing-passphrase against the vehicle's")
+        closed = _udp_port_closed(self.url)
+        if closed:
+            return f"nothing listens there ({closed}); start the vehicle or check the address and port"
+        if self.signing:
+            return ("something listens there but does not answer; a vehicle that signs answers only a station with "
+                    "its own key, so check that --signing-passphrase (or --signing-key) is the vehicle's")
+        return ("something listens there but does not answer; if the vehicle signs its link it answers only a "
+                "station with its key: give --signing-key or --signing-passphrase")
 
     def _silence(self, what: str) -> LinkError:
         hint = ""
@@ -246,12 +279,12 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
         elif kind == "STATUSTEXT":
             text = status_text(msg)
             record.write("/vehicle/status", ns, log_entry(ns, text, INFO if msg.severity >= 6 else WARNING, "vehicle"))
-            on_progress(done, text)
+            on_progress(done, f"vehicle: {text}")
             if text.startswith("mission complete") or msg.severity <= 3:
                 return text
         elif kind == "MISSION_ITEM_REACHED":
             done = min(done + 1, surfacings)
-            on_progress(done, f"reached item {msg.seq}")
+            on_progress(done, f"surfaced: reached item {msg.seq}")
             if on_surfacing is not None and fix is not None:
                 on_surfacing(fix, clock)
                 last_heard = time.monotonic()

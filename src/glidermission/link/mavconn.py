@@ -1,4 +1,4 @@
-"""MAVLink 2 connections over UDP with pymavlink: signing keys, an exclusive listening port, datagrams."""
+"""MAVLink 2 links with pymavlink (UDP, TCP, serial): addresses, signing keys, an exclusive UDP port, frames."""
 
 from __future__ import annotations
 
@@ -45,9 +45,30 @@ def signing_key(hex_key: str | None, passphrase: str | None) -> bytes | None:
     return None
 
 
-def check_url(url: str, expected: str) -> None:
-    if not re.fullmatch(rf"{expected}:[0-9A-Za-z.\-]+:\d+", url or ""):
-        raise OptionError(f"'{url}' is not a MAVLink UDP address; write it as {expected}:127.0.0.1:14550")
+NETWORK = re.compile(r"(udpin|udpout|tcp|tcpin):([0-9A-Za-z.\-]+):(\d+)")
+SERIAL = re.compile(r"(/dev/[^,]+|COM\d+)(?:,(\d+))?")
+ROLES = {"vehicle": ("udpin", "tcpin", "serial"), "station": ("udpout", "udpin", "tcp", "tcpin", "serial")}
+FORMS = {"udpin": "udpin:HOST:PORT (listen)", "udpout": "udpout:HOST:PORT (send to)", "tcp": "tcp:HOST:PORT",
+         "tcpin": "tcpin:HOST:PORT (listen)", "serial": "a serial device such as /dev/ttyUSB0,57600"}
+
+
+def link_kind(url: str, role: str) -> str:
+    """The transport of a link address (udpin, udpout, tcp, tcpin or serial), refusing what `role` cannot use."""
+    forms = ", ".join(FORMS[k] for k in ROLES[role])
+    network, serial = NETWORK.fullmatch(url or ""), SERIAL.fullmatch(url or "")
+    if network is not None:
+        kind = network[1]
+        if not 0 < int(network[3]) < 65536:
+            raise OptionError(f"'{url}': the port must be 1..65535")
+    elif serial is not None:
+        kind = "serial"
+        if serial[2] is not None and not 0 < int(serial[2]) <= 4_000_000:
+            raise OptionError(f"'{url}': the baud rate must be a positive number such as 57600")
+    else:
+        raise OptionError(f"'{url}' is not a MAVLink link address; write one of: {forms}")
+    if kind not in ROLES[role]:
+        raise OptionError(f"'{url}': a {role} cannot use {kind}; write one of: {forms}")
+    return kind
 
 
 def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
@@ -63,11 +84,14 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
             raise LinkError(f"cannot listen on {url}: {exc.strerror or exc}; is another vehicle already running "
                             "there? Stop it or pick another --listen port") from None
         url = f"udpin:{host}:0"
+    serial = SERIAL.fullmatch(url)
+    device, extra = (serial[1], {"baud": int(serial[2] or 57600)}) if serial else (url, {"autoreconnect": False})
     try:
-        conn = mu.mavlink_connection(url, source_system=system, source_component=component, dialect="common",
-                                     autoreconnect=False)
+        conn = mu.mavlink_connection(device, source_system=system, source_component=component, dialect="common",
+                                     **extra)
     except OSError as exc:
-        raise LinkError(f"cannot open {url}: {exc.strerror or exc}; is the port already in use?") from None
+        raise LinkError(f"cannot open {url}: {exc.strerror or exc}; check the address (is the port in use, the "
+                        "device there, the vehicle listening?)") from None
     if listening:
         conn.port.close()
         own.setblocking(False)
@@ -77,6 +101,31 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
         conn.mav.check_signature = types.MethodType(check_signature, conn.mav)
     return conn
+
+
+def stream_messages(conn: Any, timeout: float) -> list[Any]:
+    """Every MAVLink frame now readable from a TCP or serial link (waiting up to `timeout` s for bytes).
+
+    A listening TCP link takes the next station when the last one hangs up (pymavlink's would wait on a dead one).
+    """
+    import select
+
+    ready, _, _ = select.select([conn.fd], [], [], timeout)
+    if not ready:
+        return []
+    if getattr(conn, "listen", None) is not None and conn.port is None:
+        conn.recv()  # accepts the station
+        return []
+    data = conn.recv(4096)
+    if not data:
+        if getattr(conn, "listen", None) is not None and conn.port is not None:  # the station hung up
+            conn.port.close()
+            conn.port, conn.fd = None, conn.listen.fileno()
+        return []
+    messages = conn.mav.parse_buffer(bytes(data) if isinstance(data, (bytes, bytearray)) else data.encode()) or []
+    for msg in messages:
+        conn.post_message(msg)
+    return messages
 
 
 def datagram_messages(conn: Any, timeout: float, peers: Peers | None = None) -> list[Any]:

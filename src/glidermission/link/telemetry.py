@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -11,8 +12,9 @@ from ..sim.commander import Command
 
 
 class Telemetry:
-    def __init__(self, mav: Any, log_path: Path | None):
+    def __init__(self, mav: Any, log_path: Path | None, echo: Callable[[str], None] | None = None):
         self.mav = mav
+        self.echo = echo  # the vehicle's console: every status line, with the mission time
         self.log: McapLog | None = None
         if log_path is not None:
             self.log = McapLog(log_path)
@@ -23,6 +25,9 @@ class Telemetry:
     def status(self, text: str, t_s: float, severity: int = 6) -> None:
         """STATUSTEXT (MAV_SEVERITY: 6 info, 3 error) and the same line in the log."""
         self.mav.statustext_send(severity, text[:50].encode())
+        if self.echo is not None:
+            hours, rest = divmod(int(t_s), 3600)
+            self.echo(f"[T+{hours:02d}:{rest // 60:02d}:{rest % 60:02d}] {text}")
         if self.log is not None:
             ns = int(t_s * 1e9)
             self.log.write("/vehicle/status", ns, log_entry(ns, text, INFO if severity >= 6 else WARNING, "vehicle"))

@@ -7,6 +7,7 @@ DO_CHANGE_SPEED in the mission wins for the speed) through its world, a GridMap.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -15,8 +16,9 @@ from ..export.mavlink_items import MissionItem
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
+from . import mavconn
 from .flight import Flight, Surfaced
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, datagram_messages, mavutil
+from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
 from .mission_server import MissionServer
 from .peers import Peers
 from .signing import SigningState, follow_clock
@@ -28,9 +30,10 @@ TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight
 class SimulatedGlider:
     def __init__(self, url: str, world: GridMap, glide: GlideSettings, speedup: float = 1.0,
                  key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop",
-                 surface_wait: float = 0.0):
+                 surface_wait: float = 0.0, echo: Callable[[str], None] | None = None):
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
+        self.datagrams = mavconn.link_kind(url, "vehicle") == "udpin"  # else TCP or serial: one station at a time
         self.peers = Peers()
         self.signing_state = None if key is None else SigningState(
             self.conn.mav, None if log_path is None else log_path.with_name(log_path.name + ".signing.json"))
@@ -41,7 +44,7 @@ class SimulatedGlider:
         self.dt = dt
         self.mode = mode
         self.server = MissionServer(self.conn.mav, self._mission_changed)
-        self.telemetry = Telemetry(self.conn.mav, log_path)
+        self.telemetry = Telemetry(self.conn.mav, log_path, echo)
         self.flight: Flight | None = None
         self.surface_wait = surface_wait  # wall seconds at the surface after each surfacing, for the station
         self.holding_until: float | None = None  # at the surface until then (and while an upload goes on)
@@ -95,7 +98,7 @@ class SimulatedGlider:
             return
         self.conn.mav.command_ack_send(ml.MAV_CMD_MISSION_START, ml.MAV_RESULT_ACCEPTED, 0, 0, *peer)
         self.flight = flight
-        self.telemetry.status(f"mission started: {flight.waypoints} waypoints, {self.mode}", 0.0)
+        self.telemetry.status(f"mission started: {flight.waypoints} glide cycles, {self.mode}", 0.0)
         self._next_cycle()
 
     def handle(self, msg: Any) -> None:
@@ -158,7 +161,7 @@ class SimulatedGlider:
         self.conn.mav.mission_item_reached_send(event.item)
         n = len(self.mission)
         self.conn.mav.mission_current_send(min(event.item + 1, n - 1), n, 2, 0)
-        self.telemetry.status(f"surfaced for wp {event.waypoint}/{event.of} err {event.error_m:.0f} m", f.t)
+        self.telemetry.status(f"surfacing {event.waypoint}/{event.of}, {event.error_m:.0f} m off the waypoint", f.t)
         self.telemetry.surfaced(f.t, f.fix)
         if self.surface_wait > 0:
             self.holding_until = time.monotonic() + self.surface_wait
@@ -175,7 +178,8 @@ class SimulatedGlider:
             self.conn.mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE, self.ml.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0, state)
             self.next_heartbeat = now + 1.0
         self.server.tick(now)
-        self.conn.clients = self.peers.active(now)
+        if self.datagrams:
+            self.conn.clients = self.peers.active(now)
         if self.signing_state is not None:
             self.signing_state.save(now)
         wall_dt = now - self.last_wall
@@ -197,7 +201,8 @@ class SimulatedGlider:
         try:
             while self.running and (until is None or time.monotonic() < until):
                 try:
-                    messages = datagram_messages(self.conn, 0.01, self.peers)
+                    messages = (mavconn.datagram_messages(self.conn, 0.01, self.peers) if self.datagrams else
+                                mavconn.stream_messages(self.conn, 0.01))
                 except Exception:  # a datagram the parser chokes on
                     self.errors += 1
                     messages = []

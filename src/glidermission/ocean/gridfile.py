@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputFileError
-from ..files import write_all
+from ..files import write_file
 from .gridmap import GridMap
 from .series import LAND, CurrentSeries, pack
 
@@ -192,8 +192,7 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
 
 def write_grid(grid: GridMap, path: str | Path) -> None:
     """Write the grid-map file atomically."""
-    path = Path(path)
-    write_all(path.parent, [(path.name, lambda tmp: save_grid(grid, tmp))])
+    write_file(Path(path), lambda tmp: save_grid(grid, tmp))
 
 
 def is_grid_file(path: str | Path) -> bool:

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from types import ModuleType
 
-from ..errors import OptionError, PlanningError
+from ..errors import Infeasible, OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from . import astar, astar_distance, neural
 from .cellpath import CellPath, timed
@@ -52,11 +52,11 @@ def check_cell(grid: GridMap, cell: tuple[int, int], what: str) -> None:
 
 
 def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
-                 algorithm: str) -> PlanningError:
+                 algorithm: str) -> PlanningError | Infeasible:
     where = f"from cell {start[0]},{start[1]} to cell {goal[0]},{goal[1]}"
     if astar_distance.search(grid, start, goal, speed, PlannerSpec(neighbours=32)).cells is None:
         return PlanningError(f"no path {where}: land separates them; choose a goal in the same body of water")
-    return PlanningError(
+    return Infeasible(
         f"no feasible path {where} with {algorithm}: the currents are stronger than the vehicle's "
         f"{speed:g} m/s on every way through; raise --speed or pick another goal"
     )

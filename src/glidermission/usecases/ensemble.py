@@ -29,6 +29,7 @@ from .spec import MissionSpec
 ROBUST_CANDIDATES = 8  # the members' routes tried through every member
 MAX_TASKS = 100_000
 RESUBMITS = 3  # a task whose result died with its worker before it was fetched is run again, this often
+ROBUST = "robust"  # the subfolder holding the most robust route's plan folder
 
 
 @dataclass(frozen=True)
@@ -338,12 +339,12 @@ def figure(result: EnsembleResult, path: Path) -> None:
 def write_ensemble(spec: MissionSpec, result: EnsembleResult, out: Path) -> list[Path]:
     """ensemble.json, ensemble.png and, in robust/, the plan folder of the most robust route."""
     from ..export.plan_json import PlanPackage
-    from ..files import dumps, write_all
-    from .planning import write_package
+    from ..files import dumps, write_all, write_into
+    from .planning import package_jobs
 
     text = dumps(ensemble_document(result)) + "\n"
-    written = write_all(out, [("ensemble.json", lambda p: p.write_text(text, encoding="utf-8")),
-                              ("ensemble.png", lambda p: figure(result, p))])
+    jobs = [("ensemble.json", lambda p: p.write_text(text, encoding="utf-8")),
+            ("ensemble.png", lambda p: figure(result, p))]
     if result.robust is not None:
         m = result.members[result.robust["member"]]
         when = mission_start(result.robust["depart_utc"], None)
@@ -353,5 +354,7 @@ def write_ensemble(spec: MissionSpec, result: EnsembleResult, out: Path) -> list
         package = PlanPackage(grid=m.grid, path=path, mission=result.robust_mission, start_cell=result.start,
                               goal_cell=result.goal, start_time=when, vehicle=spec.vehicle, planner=spec.planner,
                               environment=spec.environment, mission_file=spec.source)
-        written += write_package(package, spec.output.formats, out / "robust")
-    return written
+        robust = package_jobs(package, spec.output.formats)
+        jobs.append((ROBUST, lambda p: write_into(p, robust)))
+    written = write_all(out, jobs, keep=lambda name: name not in ("ensemble.json", "ensemble.png", ROBUST))
+    return written[:2] + [out / ROBUST / name for name, _ in (robust if result.robust is not None else [])]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import replace
 from datetime import datetime, timedelta
@@ -96,7 +97,7 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
             tried.append((when, None))
     feasible = [(w, p) for w, p in tried if p is not None and p.feasible]
     if not feasible and failure is not None:
-        raise PlanningError(f"no departure of --depart-window reaches the goal: {failure}")
+        raise type(failure)(f"no departure of --depart-window reaches the goal: {failure}")
     when, path = min(feasible, key=lambda wp: wp[0] + timedelta(seconds=wp[1].travel_time_s)) if feasible \
         else tried[0]
     progress("cutting the path into glide cycles")
@@ -122,12 +123,22 @@ def skipped_formats(package: PlanPackage, formats: tuple[str, ...]) -> list[str]
     return [f"{', '.join(wanted)}: {reason}"] if wanted and reason else []
 
 
-def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
-                  progress: Callable[[str], None] = _silent) -> list[Path]:
-    """Write the plan folder: plan.json with the grid it names, and the requested formats, all or nothing."""
+_NUMBERED = re.compile(r"(goto_l|yo)[0-9][0-9]\.ma")
+# Everything a plan folder's runs write: an earlier plan's that a new plan did not rewrite would be taken for its own.
+PLAN_OUTPUTS = frozenset({PLAN_FILE, GRID_FILE, "plan.geojson", "mission.waypoints", "mission.plan", "plan.mcap",
+                          "plan.rrd", "targets", "cmdfile.segments", "plan.kml", "sim.json", "sim.mcap", "sim.rrd",
+                          "telemetry.mcap", "replay"})
+
+
+def is_plan_output(name: str) -> bool:
+    return name in PLAN_OUTPUTS or _NUMBERED.fullmatch(name) is not None
+
+
+def package_jobs(package: PlanPackage, formats: tuple[str, ...]) -> list[tuple[str, Callable[[Path], None]]]:
+    """The files of a plan folder, as (name, writer) pairs for one commit."""
     from ..export.geojson import plan_geojson
     from ..export.plan_json import plan_document
-    from ..files import dumps, write_all
+    from ..files import dumps
     from ..ocean.gridfile import save_grid
 
     mission, start = package.mission, package.start_time
@@ -171,10 +182,25 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
             if "kml" in formats:
                 files.append(("plan.kml", glider_files.kml_document(mission, start)))
             jobs += [(name, lambda p, text=text: p.write_text(text, encoding="utf-8")) for name, text in files]
+    return jobs
+
+
+def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
+                  progress: Callable[[str], None] = _silent, replace_folder: bool = True) -> list[Path]:
+    """Commit the plan folder in one step: the complete old set or the complete new set, never a mix.
+
+    A new plan (`replace_folder`) drops every output of an earlier run it did not rewrite (mission files, glider
+    files, simulations, telemetry); adding formats to a plan keeps them, but for numbered Slocum files it renumbers.
+    """
+    from ..files import write_all
+
+    jobs = package_jobs(package, formats)
+    renumbered = any(_NUMBERED.fullmatch(name) for name, _ in jobs)
+    if replace_folder:
+        def keep(name: str) -> bool:
+            return not is_plan_output(name)
+    else:
+        def keep(name: str) -> bool:
+            return not (renumbered and _NUMBERED.fullmatch(name))
     progress(f"writing {', '.join(name for name, _ in jobs)}")
-    written = write_all(out, jobs)
-    if "slocum" in glider:  # numbered files of an earlier plan would be taken for this one's
-        for old in [*Path(out).glob("goto_l[0-9][0-9].ma"), *Path(out).glob("yo[0-9][0-9].ma")]:
-            if old not in written:
-                old.unlink()
-    return written
+    return write_all(out, jobs, keep)
