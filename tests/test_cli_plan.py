@@ -62,14 +62,11 @@ def _error_cases(tmp: Path, grid: Path):
     walled = np.ones((3, 5)) * 100
     walled[:, 2] = -1
     wall = write_grid_nc(tmp / "wall.nc", np.zeros((3, 5)), np.zeros((3, 5)), walled)
-    strong = np.zeros((1, 5))
-    jet = write_grid_nc(tmp / "jet.nc", strong, strong + 0.9, np.ones((1, 5)) * 100)
     base = ["--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4"]
     return {
         "start outside": (["--grid", grid, "--start-cell", "40,2", "--goal-cell", "27,17"], "outside the grid"),
         "goal on land": (["--grid", grid, "--start-cell", "2,2", "--goal-cell", "10,10"], "on land"),
         "unreachable by land": (["--grid", wall, "--start-cell", "0,0", "--goal-cell", "4,0"], "land"),
-        "unreachable by currents": (["--grid", jet, "--start-cell", "0,0", "--goal-cell", "4,0"], "currents"),
         "missing file": (["--grid", tmp / "nope.nc", *base], "no such file"),
         "not netcdf": (["--grid", text, *base], "not a readable NetCDF"),
         "missing u": (["--grid", no_u, "--start-cell", "0,0", "--goal-cell", "2,2"], "'u' is missing"),

@@ -7,6 +7,7 @@ from pathlib import Path
 from ..errors import InputFileError
 from .fields import GeoField
 from .netcdf import find_axes, index_dims, open_netcdf
+from .plausible import at_latlon, check_depth
 from .select import Extent, find_window, read_window
 
 # standard_name -> sign that turns the variable into depth positive down
@@ -56,4 +57,5 @@ def read_bathymetry(path: Path, extent: Extent) -> GeoField:
         axes = find_axes(ds, name, path)
         window = find_window(ds, axes.lat, axes.lon, extent, path, "bathymetry")
         data = read_window(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx)
+    check_depth(sign * data, at_latlon(window.lat, window.lon), str(path))
     return GeoField(lat=window.lat, lon=window.lon, values=(sign * data,))

@@ -13,7 +13,7 @@ from .bathymetry import read_bathymetry
 from .currents import expand, read_currents, snapshot_index
 from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
-from .gridmap import GridMap
+from .gridmap import GridMap, check_size
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth
 from .select import Extent, parse_time
 from .series import CurrentSeries, pack
@@ -68,6 +68,7 @@ def _series(src: EnvironmentSpec, frame: GridFrame, member: int | None) -> Curre
 def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None,
                  member: int | None = None) -> CurrentSeries:
     ny, nx = frame.lat.shape
+    check_size(nx, ny, len(snaps))
     u = np.empty((len(snaps), ny, nx), dtype=np.int16)
     v = np.empty((len(snaps), ny, nx), dtype=np.int16)
     for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
@@ -124,7 +125,12 @@ def nearest_water_cell(grid: GridMap, lat: float, lon: float, what: str) -> tupl
     px, py = float(px[0]), float(py[0])
     half = grid.cell_size_m / 2
     if not (grid.x[0] - half <= px <= grid.x[-1] + half and grid.y[0] - half <= py <= grid.y[-1] + half):
-        raise PlanningError(f"{what} {lat:.5f},{lon:.5f} is outside the grid; widen --bbox or move the {what}")
+        xs = np.array([grid.x[0], grid.x[-1], grid.x[0], grid.x[-1]])
+        ys = np.array([grid.y[0], grid.y[0], grid.y[-1], grid.y[-1]])
+        lats, lons = Projection(grid.crs).latlon(xs, ys)
+        raise PlanningError(f"{what} {lat:.5f},{lon:.5f} is outside the grid, which spans latitude "
+                            f"{lats.min():.3f}..{lats.max():.3f} and longitude {lons.min():.3f}..{lons.max():.3f}; "
+                            f"move the {what} inside it, or build the grid on a box that holds it (--bbox)")
     ys, xs = np.nonzero(grid.water)
     dist = np.hypot(grid.x[xs] - px, grid.y[ys] - py)
     best = int(np.argmin(dist))

@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import InputFileError, OptionError
 from .fields import GeoField
 from .netcdf import find_axes, find_variable, index_dims, open_netcdf
+from .plausible import at_latlon, check_currents
 from .select import Extent, find_window, pick_depth, pick_time, read_window
 
 EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "sea_water_x_velocity",
@@ -78,6 +79,8 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
             var = ds[name]
             factor = unit_factor(var.attrs.get("units", ""), name, path)
             out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, picks) * factor)
+        units = str(ds[east].attrs.get("units", ""))
+    check_currents(out[0], out[1], at_latlon(window.lat, window.lon), str(path), units)
     if not np.isfinite(out[0]).any():
         raise InputFileError(f"{path}: every current in the box is missing (NaN/fill); the box may be on land")
     return GeoField(lat=window.lat, lon=window.lon, values=tuple(out), time=tpick.iso if tpick else None)

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import InputFileError
 from ..files import write_file
-from .gridmap import GridMap
+from .gridmap import GridMap, check_size
+from .plausible import at_cell, check_currents, check_depth
 from .series import LAND, CurrentSeries, pack
 
 REQUIRED = ("u", "v", "depth")
@@ -76,8 +77,9 @@ def _series(ds, path: Path) -> CurrentSeries:
     u = np.empty((len(seconds), *ds["u"].shape[1:]), dtype=np.int16)
     v = np.empty_like(u)
     for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
-        u[i] = pack(np.asarray(ds["u"][i].values, dtype=np.float64), f"{path}: u")
-        v[i] = pack(np.asarray(ds["v"][i].values, dtype=np.float64), f"{path}: v")
+        ui, vi = (np.asarray(ds[name][i].values, dtype=np.float64) for name in ("u", "v"))
+        check_currents(ui, vi, lambda at, i=i: f"{at_cell(at)} of snapshot {i}", str(path))
+        u[i], v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
     return CurrentSeries(t0=iso_of(np.atleast_1d(dates)[0]), times_s=seconds, u=u, v=v)
 
 
@@ -122,6 +124,8 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
             if dims[name] != ("y", "x") and not (timed and name != "depth"):
                 raise InputFileError(f"{path}: variable '{name}' has dims {dims[name]}, expected ('y', 'x')"
                                      + ("" if name == "depth" else " or ('time', 'y', 'x')"))
+        check_size(int(ds.sizes["x"]), int(ds.sizes["y"]), int(ds.sizes["time"]) if timed else 1, f"{path}",
+                   "rebuild it with a coarser --cell-size or a smaller --bbox ('glidermission grid')")
         x = _axis(ds, "x", path)
         y = _axis(ds, "y", path)
         attr = ds.attrs.get("cell_size_m")
@@ -131,7 +135,10 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
             u, v = (np.asarray(ds[n].values, dtype=np.float64) for n in ("u", "v"))
         else:
             u, v = series.snapshot(0)
+        if series is None:
+            check_currents(u, v, at_cell, str(path))
         depth = np.asarray(ds["depth"].values, dtype=np.float64)
+        check_depth(depth, at_cell, str(path))
         lat = np.asarray(ds["lat"].values, dtype=np.float64) if "lat" in ds.variables else None
         lon = np.asarray(ds["lon"].values, dtype=np.float64) if "lon" in ds.variables else None
         crs = ds.attrs.get("crs")

@@ -10,6 +10,21 @@ import numpy as np
 from ..errors import OptionError
 from .series import CurrentSeries
 
+MAX_CELLS = 16_000_000  # about 2.3 GB at the peak of a 32-move plan (140 bytes a cell); 4000 x 4000
+MAX_SERIES_CELLS = 500_000_000  # cells x snapshots of a series, held as int16 u and v: 2 GB
+
+
+def check_size(cols: int, rows: int, snapshots: int = 1, what: str = "the grid",
+               fix: str = "use a coarser --cell-size or a smaller --bbox") -> None:
+    """Refuse, before anything is allocated, a grid too large to plan in memory."""
+    cells = cols * rows
+    if cells > MAX_CELLS:
+        raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells, more than the {MAX_CELLS:,} glidermission "
+                          f"plans in memory; {fix}")
+    if cells * snapshots > MAX_SERIES_CELLS:
+        raise OptionError(f"{what} has {snapshots} snapshots of {cells:,} cells, more than the {MAX_SERIES_CELLS:,} "
+                          f"cell-snapshots glidermission holds; {fix}, or a shorter time window (--time START/END)")
+
 
 @dataclass(frozen=True)
 class GridMap:

@@ -8,12 +8,10 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import OptionError
 from .fields import GeoField, bilinear, bilinear_plan, corner_min
 from .geo import Projection, box_span
+from .gridmap import check_size
 from .select import Extent
-
-MAX_CELLS = 30_000_000
 
 
 @dataclass(frozen=True)
@@ -46,8 +44,7 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
     px, py = projection.forward(ring_lon, ring_lat)
     cols = max(1, math.ceil((px.max() - px.min()) / cell))
     rows = max(1, math.ceil((py.max() - py.min()) / cell))
-    if rows * cols > MAX_CELLS:
-        raise OptionError(f"the box makes a {cols}x{rows} grid at {cell:g} m; raise --cell-size or shrink --bbox")
+    check_size(cols, rows, what=f"the box at {cell:g} m cells")
     x = px.min() + cell * (np.arange(cols) + 0.5)
     y = py.min() + cell * (np.arange(rows) + 0.5)
     lon, lat = projection.inverse(*np.meshgrid(x, y))

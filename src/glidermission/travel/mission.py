@@ -19,9 +19,17 @@ from ..plan.cellpath import CellPath, step_times
 from .legs import Legs, cut_legs, inflection_indices, touched_cells
 
 SAMPLES_PER_HALF_CYCLE = 8
+MAX_CYCLES = 20_000  # a year of 30-minute cycles; more is a typing error (and gigabytes of plan.json)
 
 
 GLIDE_FRAMES = ("water", "ground")
+# (field, option, lowest, highest, unit, why): values outside are typing errors, not vehicles
+PLAUSIBLE = (
+    ("speed_mps", "--speed", 0.01, 5.0, "m/s", "gliders fly 0.2-0.5 m/s, hybrid AUVs up to about 2"),
+    ("glide_ratio", "--glide-ratio", 0.01, 2.0, "", "h/f of a glide is about tan(pitch)/2: 0.1-0.6 at 10-50°"),
+    ("max_depth_m", "--max-depth", 1.0, 11_000.0, "m", "the deepest ocean is about 11,000 m"),
+    ("bottom_clearance_m", "--bottom-clearance", 0.0, 1_000.0, "m", "metres of water kept under the dive"),
+)
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,10 @@ class GlideSettings:
             raise OptionError(f"--glide-frame must be water or ground; got '{self.glide_frame}'")
         if not (self.speed_mps > 0 and math.isfinite(self.speed_mps)):
             raise OptionError(f"--speed must be a positive number of m/s; got {self.speed_mps}")
+        for value, flag, low, high, unit, why in PLAUSIBLE:
+            given = getattr(self, value)
+            if not low <= given <= high:
+                raise OptionError(f"{flag} {given:g} is not plausible: give {low:g}..{high:g} {unit} ({why})")
 
 
 @dataclass(frozen=True)
@@ -256,6 +268,10 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     for a, b in zip(stops[:-1], stops[1:]):
         marks += _cycles(route, limits, a, b, per_metre)[:-1]
     marks.append(stops[-1])
+    if len(marks) - 1 > MAX_CYCLES:
+        raise OptionError(f"the route needs {len(marks) - 1:,} glide cycles, more than the {MAX_CYCLES:,} a mission "
+                          "may hold; dive deeper (--max-depth, --min-dive-depth), lower --glide-ratio, or choose a "
+                          "nearer goal")
     flow = FlowField.from_grid(grid, path.depart_s)
     seabed = np.where(grid.water, 1e9, -1.0)  # the solve flies free; the V is checked against the seabed after
 

@@ -91,8 +91,11 @@ def parse_latlon(text: str, what: str) -> Endpoint:
     except ValueError:
         raise OptionError(f"{what} '{text}' is not a position; write it as LAT,LON in degrees, e.g. 23.5,122.1") \
             from None
-    if not (-90.0 <= lat <= 90.0) or not math.isfinite(lon):
-        raise OptionError(f"{what} '{text}': latitude must be within -90..90 degrees")
+    if not (math.isfinite(lat) and math.isfinite(lon)):
+        raise OptionError(f"{what} '{text}': latitude and longitude must be numbers of degrees")
+    if not -90.0 <= lat <= 90.0:
+        hint = f"; the order is LAT,LON: did you mean {lon:g},{lat:g}?" if -90.0 <= lon <= 90.0 else ""
+        raise OptionError(f"{what} '{text}': latitude {lat:g} is not within -90..90 degrees{hint}")
     return Endpoint(latlon=(lat, lon))
 
 
@@ -104,9 +107,16 @@ def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, f
         raise OptionError(f"{what} '{value}' is not a box; write it as W,S,E,N in degrees, e.g. 121,21,125,26") \
             from None
     if not (-90.0 <= s < n <= 90.0):
-        raise OptionError(f"{what} '{value}': south must be below north, both within -90..90 degrees")
+        swapped = f"; did you mean {w:g},{n:g},{e:g},{s:g}?" if -90.0 <= n < s <= 90.0 else ""
+        raise OptionError(f"{what} '{value}': south must be below north, both within -90..90 degrees (the order "
+                          f"is W,S,E,N){swapped}")
     if not (math.isfinite(w) and math.isfinite(e)) or w == e:
         raise OptionError(f"{what} '{value}': west and east must differ")
+    span = (e - w) % 360.0
+    if span > 180.0:
+        raise OptionError(f"{what} '{value}' spans {span:g}° of longitude eastward from {w:g} to {e:g} (west above "
+                          f"east crosses the antimeridian); did you mean {e:g},{s:g},{w:g},{n:g}? A box is at most "
+                          "180° wide")
     return w, s, e, n
 
 

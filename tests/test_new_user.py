@@ -1,0 +1,153 @@
+"""What a new user meets: bad outputs, implausible files, typing slips, and the exit status of each outcome."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+from conftest import invoke, random_field, write_grid_nc
+
+from glidermission.resources import bundled
+
+DATA = bundled("data")
+OSCAR = DATA / "oscar_currents_final_20160126.nc"
+GEBCO = DATA / "gebco_2024_n27.0_s20.0_w120.0_e126.0.nc"
+PRODUCT = ["--bathymetry", GEBCO, "--bbox", "122,21,124,24", "--start", "21.5,122.8", "--goal", "23.5,123.3",
+           "--cell-size", "4000"]
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory):
+    rng = np.random.default_rng(3)
+    u, v, depth = random_field(rng, 20, 30, 0.5, 0.4)
+    return write_grid_nc(tmp_path_factory.mktemp("grid") / "grid.nc", u, v, depth)
+
+
+def one_line(ran, status: int = 2) -> str:
+    assert ran.escaped is None, ran.escaped
+    assert ran.returncode == status, (ran.stdout, ran.stderr)
+    lines = ran.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), ran.stderr
+    return lines[0]
+
+
+def litter(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.rglob("*") if p.name.endswith(".part") or ".glidermission-" in p.name)
+
+
+def route(grid: Path) -> list:
+    return ["--grid", grid, "--start-cell", "1,1", "--goal-cell", "28,18", "--speed", "0.4"]
+
+
+def test_an_output_that_cannot_be_a_folder_is_refused_before_planning(tmp_path, grid):
+    afile = tmp_path / "afile"
+    afile.write_text("mine\n")
+    readonly = tmp_path / "readonly"
+    readonly.mkdir()
+    readonly.chmod(0o555)
+    try:
+        for out, said in ((afile, "is a file, not a folder"), ("/dev/null", "is a file, not a folder"),
+                          (readonly, "is read-only")):
+            assert said in one_line(invoke("plan", *route(grid), "--out", out))
+        assert list(readonly.iterdir()) == [] and afile.read_text() == "mine\n"
+    finally:
+        readonly.chmod(0o755)
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    assert "is a folder; give a file name" in one_line(invoke("grid", "--currents", OSCAR, *PRODUCT[:4],
+                                                              "--out", folder))
+    assert list(folder.iterdir()) == [] and litter(tmp_path) == []
+    assert "the folder you are in" in one_line(invoke("plan", *route(grid), "--out", ".", cwd=tmp_path))
+
+
+def _product(tmp: Path, name: str, change) -> Path:
+    """A copy of the bundled OSCAR file with its eastward velocity changed, its attributes kept."""
+    path = tmp / name
+    shutil.copy(OSCAR, path)
+    with netCDF4.Dataset(path, "a") as ds:
+        var = ds["u"]
+        var.set_auto_mask(False)
+        values = var[:]
+        var[:] = change(values)
+    return path
+
+
+def test_implausible_values_are_refused_with_where_they_are(tmp_path):
+    def fill(values):
+        values = values.copy()
+        values[0, 60, 70] = 1e30  # an undeclared fill value
+        return values
+
+    cms = _product(tmp_path, "cms.nc", lambda values: np.where(values == -999.0, values, values * 100))
+    filled = _product(tmp_path, "filled.nc", fill)
+    said = one_line(invoke("plan", "--currents", cms, *PRODUCT, "--out", tmp_path / "o1"))
+    assert "m/s at latitude" in said and "look like cm/s" in said and "'m s-1'" in said
+    said = one_line(invoke("plan", "--currents", filled, *PRODUCT, "--out", tmp_path / "o2"))
+    assert "1e+30 m/s at latitude" in said and "undeclared fill value" in said
+    u = np.zeros((20, 30))
+    u[5, 7] = 1e30
+    fill_grid = write_grid_nc(tmp_path / "fill.nc", u, np.zeros_like(u), np.full(u.shape, 500.0))
+    assert "1e+30 m/s at cell 7,5" in one_line(invoke("plan", *route(fill_grid), "--out", tmp_path / "o3"))
+    depth = np.full((20, 30), 500.0)
+    depth[3, 4] = 99999.0
+    deep = write_grid_nc(tmp_path / "deep.nc", np.zeros_like(depth), np.zeros_like(depth), depth)
+    assert "depth of 99999 m at cell 4,3" in one_line(invoke("plan", *route(deep), "--out", tmp_path / "o4"))
+    assert not any((tmp_path / f"o{k}").exists() for k in range(1, 5))
+
+
+def test_size_guards_come_before_any_allocation(tmp_path, grid):
+    huge = tmp_path / "huge.nc"
+    with netCDF4.Dataset(huge, "w") as ds:  # declares 10^10 cells and holds none
+        ds.createDimension("y", 100_000)
+        ds.createDimension("x", 100_000)
+        for name in "xy":
+            ds.createVariable(name, "f8", (name,))
+        for name in ("u", "v", "depth"):
+            ds.createVariable(name, "f4", ("y", "x"))
+        ds.cell_size_m = 1000.0
+    said = one_line(invoke("plan", *route(huge), "--out", tmp_path / "o"))
+    assert "10,000,000,000 cells, more than the 16,000,000" in said and "coarser --cell-size" in said
+    said = one_line(invoke("plan", "--currents", OSCAR, *PRODUCT[:4], "--cell-size", "10", "--start", "21.5,122.8",
+                           "--goal", "23.5,123.3", "--out", tmp_path / "o"))
+    assert "more than the 16,000,000" in said
+    assert "--glide-ratio 10000 is not plausible" in one_line(invoke("plan", *route(grid), "--glide-ratio", "1e4",
+                                                                     "--out", tmp_path / "o"))
+    assert "--speed 1e+308 is not plausible" in one_line(invoke("plan", *route(grid), "--speed", "1e308",
+                                                                "--out", tmp_path / "o"))
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(("args", "said"), [
+    (["--start", "122.8,21.5", "--goal", "24.1,123.3"], "the order is LAT,LON: did you mean 21.5,122.8?"),
+    (["--bbox", "124.8,21,121,25.6"], "spans 356.2° of longitude eastward from 124.8 to 121"),
+    (["--bbox", "121,25.6,124.8,21"], "did you mean 121,21,124.8,25.6?"),
+])
+def test_slips_in_positions_get_a_hint(tmp_path, args, said):
+    assert said in one_line(invoke("plan", *args, "--out", tmp_path / "o"))
+
+
+def test_a_start_outside_a_grid_file_says_what_the_grid_covers(tmp_path):
+    out = tmp_path / "planned"
+    assert invoke("plan", "--out", out, "--formats", "json").returncode == 0
+    said = one_line(invoke("plan", "--grid", out / "grid.nc", "--start", "10,122", "--goal", "24.1,123.3",
+                           "--out", tmp_path / "o"))
+    assert "outside the grid, which spans latitude 20.99" in said and "widen" not in said
+
+
+def test_an_infeasible_mission_exits_1_and_says_so(tmp_path):
+    strong = np.zeros((1, 5))
+    jet = write_grid_nc(tmp_path / "jet.nc", strong, strong + 0.9, np.ones((1, 5)) * 100)
+    said = one_line(invoke("plan", "--grid", jet, "--start-cell", "0,0", "--goal-cell", "4,0", "--out",
+                           tmp_path / "o"), status=1)
+    assert "currents are stronger than the vehicle" in said and not (tmp_path / "o").exists()
+    out = tmp_path / "distance"
+    ran = invoke("plan", "--algorithm", "astar-distance", "--speed", "0.15", "--out", out)
+    assert ran.returncode == 1 and "NOT FEASIBLE" in ran.stdout, ran.stdout
+    doc = json.loads((out / "plan.json").read_text())
+    assert doc["feasible"] is False and not (out / "mission.waypoints").exists()
+    assert set(os.listdir(out)) == {"plan.json", "grid.nc"}
