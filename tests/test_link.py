@@ -226,6 +226,17 @@ def test_signing_rejects_strangers_and_admits_the_key(world, tmp_path):
     verify(items, glider.mission)
 
 
+def test_a_mission_that_fails_in_flight_exits_1(world, tmp_path):
+    path = tmp_path / "away.waypoints"  # glides north-east off the demo grid
+    path.write_text(waypoints_text(linkkit.synthetic_items(40, lat0=25.45, lon0=124.65)))
+    port = linkkit.free_port()
+    with linkkit.vehicle_thread(world, port, seconds=60, speedup=1e6):
+        result = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+                         tmp_path / "t.mcap", timeout=60)
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    assert "the mission failed: mission stopped" in result.stderr and "Traceback" not in result.stderr
+
+
 def test_upload_refuses_a_malformed_mission_file(tmp_path):
     bad = tmp_path / "bad.waypoints"
     bad.write_text("QGC WPL 110\n0\t1\t3\t16\t0\t0\n")
@@ -242,7 +253,13 @@ def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
     finally:
         stop(proc)
     assert result.returncode == 0, result.stderr
-    assert "mission complete" in result.stdout
+    cycles = len(json.loads((demo_plan / "plan.json").read_text())["waypoints"]) - 1
+    lines = result.stdout.splitlines()  # stdout is a pipe here: every line must still come
+    assert f"recording telemetry to {tmp_path / 'telemetry.mcap'}" in lines[2]
+    assert [line.split("]")[0] for line in lines if "] surfaced: reached item" in line] == \
+        [f"  [{k}/{cycles}" for k in range(1, cycles + 1)]
+    assert sum(f"vehicle: surfacing {k}/{cycles}," in result.stdout for k in range(1, cycles + 1)) == cycles
+    assert f"[{cycles}/{cycles}] vehicle: mission complete" in result.stdout
     from mcap.reader import make_reader
 
     with open(tmp_path / "telemetry.mcap", "rb") as f:
@@ -250,7 +267,7 @@ def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
     depths = [m["altitude"] for t, m in messages if t == "/vehicle/position"]
     assert min(depths) < -100 and max(depths) == 0.0  # diving reports depth, surfacing reports a fix
     plan = json.loads((demo_plan / "plan.json").read_text())
-    surfaced = sum(1 for t, m in messages if t == "/vehicle/status" and m["message"].startswith("surfaced"))
+    surfaced = sum(1 for t, m in messages if t == "/vehicle/status" and m["message"].startswith("surfacing "))
     assert len(plan["waypoints"]) - 1 <= surfaced <= len(plan["waypoints"]) + 5
     assert math.isfinite(depths[-1])
     with open(tmp_path / "vehicle.mcap", "rb") as f:

@@ -151,3 +151,31 @@ def test_an_infeasible_mission_exits_1_and_says_so(tmp_path):
     doc = json.loads((out / "plan.json").read_text())
     assert doc["feasible"] is False and not (out / "mission.waypoints").exists()
     assert set(os.listdir(out)) == {"plan.json", "grid.nc"}
+
+
+def test_a_replay_refuses_a_plan_folder_planned_again(tmp_path, grid):
+    out = tmp_path / "plan"
+    assert invoke("plan", *route(grid), "--formats", "json", "--out", out).returncode == 0
+    assert invoke("simulate", out).returncode == 0
+    kept = tmp_path / "sim.json"
+    shutil.copy(out / "sim.json", kept)
+    replayed = invoke("simulate", "--replay", kept, "--out", tmp_path / "again")
+    assert replayed.returncode == 0, replayed.stderr
+    assert invoke("plan", "--grid", grid, "--start-cell", "1,1", "--goal-cell", "5,15", "--speed", "0.4",
+                  "--formats", "json", "--out", out).returncode == 0
+    assert not (out / "sim.json").exists()  # the new plan's folder holds no run of the old one
+    said = one_line(invoke("simulate", "--replay", kept, "--out", tmp_path / "stale"))
+    assert "was flown on another plan" in said and not (tmp_path / "stale").exists()
+
+
+def test_a_simulated_run_that_does_not_arrive_exits_1(tmp_path):
+    calm = np.zeros((20, 30))
+    depth = np.full(calm.shape, 800.0)
+    still = write_grid_nc(tmp_path / "still.nc", calm, calm, depth)
+    against = write_grid_nc(tmp_path / "against.nc", calm - 0.9, calm, depth)  # faster than the vehicle, westward
+    out = tmp_path / "plan"
+    assert invoke("plan", "--grid", still, "--start-cell", "1,10", "--goal-cell", "28,10", "--speed", "0.4",
+                  "--formats", "json", "--out", out).returncode == 0
+    ran = invoke("simulate", out, "--grid", against)
+    assert ran.escaped is None and ran.returncode == 1, (ran.stdout, ran.stderr)
+    assert "did not arrive" in ran.stdout and (out / "sim.json").exists()  # the record of the failure is kept

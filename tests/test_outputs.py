@@ -249,3 +249,13 @@ def test_review_without_a_display_prints_the_command(demo):
     assert f"rerun {out / 'plan.rrd'}" in done.stdout
     bad = run_cli("review", out / "plan.json")
     assert bad.returncode == 2 and "not a Rerun recording" in bad.stderr
+
+
+def test_review_with_a_display_variable_but_no_server_prints_the_command(demo):
+    out, _ = demo
+    number = next(n for n in range(90, 200) if not os.path.exists(f"/tmp/.X11-unix/X{n}"))
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"} | {"DISPLAY": f":{number}"}
+    done = subprocess.run([sys.executable, "-m", "glidermission", "review", str(out)], capture_output=True,
+                          text=True, env=env, timeout=60)
+    assert done.returncode == 0 and "opened" not in done.stdout
+    assert "no display server answers" in done.stdout and f"rerun {out / 'plan.rrd'}" in done.stdout

@@ -428,7 +428,8 @@ def upload(
                 line = f"  [{reached}/{cycles}] {text}"
                 if text.startswith("surfaced") and 0 < reached < cycles:
                     spent = time.monotonic() - began
-                    line += f"; about {format_duration(spent / reached * (cycles - reached))} to go"
+                    left = spent / reached * (cycles - reached)
+                    line += f"; about {left / 60:.0f} min to go" if left >= 60 else f"; about {left:.0f} s to go"
                 typer.echo(line)
 
             replanner = replanner_of(gs) if replanner_of else None

@@ -259,6 +259,7 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
     """Until the vehicle's last word; `on_surfacing((lat, lon), mission seconds)` hears of every surfacing fix,
     while the vehicle waits at the surface."""
     done = 0
+    reached: set[int] = set()
     fix: tuple[float, float] | None = None
     clock = 0.0
     last_heard = time.monotonic()
@@ -283,7 +284,8 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
             if text.startswith("mission complete") or msg.severity <= 3:
                 return text
         elif kind == "MISSION_ITEM_REACHED":
-            done = min(done + 1, surfacings)
+            reached.add(msg.seq)  # a vehicle pushed back reaches an item again: counted once
+            done = min(len(reached), surfacings)
             on_progress(done, f"surfaced: reached item {msg.seq}")
             if on_surfacing is not None and fix is not None:
                 on_surfacing(fix, clock)

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ..errors import OptionError
+from ..errors import InputFileError, OptionError
 from ..export.plan_json import PlanPackage, plan_json_path, read_plan_package
 from ..ocean.build import bathymetry_onto, currents_onto
 from ..ocean.flow import FlowField
@@ -74,6 +74,25 @@ class SimRequest:
         replan = None if r is None else ReplanSpec(tuple(Path(f) for f in r["forecasts"]), r["every"])
         return SimRequest(plan=Path(record["plan"]), mode=record["mode"], dt=float(record["dt_s"]),
                           truth=TruthSpec(**t), replan=replan)
+
+
+def _fingerprint(plan_json: Path) -> str | None:
+    import hashlib
+
+    try:
+        return hashlib.sha256(plan_json.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _same_plan(replay: Path, record: dict[str, Any], plan_json: Path) -> None:
+    """A replay re-issues commands aimed at the plan's waypoints: only the plan they were issued for will do."""
+    flown = record.get("plan_sha256")
+    now = _fingerprint(plan_json)
+    if now is not None and flown != now:
+        raise InputFileError(f"{replay} was flown on another plan than {plan_json} holds now (the folder was planned "
+                             "again, or the sim.json is older than this check); simulate the plan as it is, or replay "
+                             "in a copy of the plan folder the run was flown on")
 
 
 def _same_cells(truth: GridMap, forecast: GridMap, name: Path) -> None:
@@ -147,6 +166,7 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
     if replay is not None:
         record, commands = read_replay(replay)
         request = SimRequest.from_record(record)
+        _same_plan(replay, record, plan_json_path(request.plan))
     if request.mode not in MODES:
         raise OptionError(f"--mode must be one of {', '.join(MODES)}; got '{request.mode}'")
     if not request.dt > 0:
@@ -170,7 +190,8 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
                                acceptance_m=0.5 * package.grid.cell_size_m)
     report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
     run = fly(mission, truth, commander, dt=request.dt, progress=report)
-    document = sim_document(mission, run, request.record(), _replans(package, replanner))
+    inputs = {**request.record(), "plan_sha256": _fingerprint(plan_json_path(request.plan))}
+    document = sim_document(mission, run, inputs, _replans(package, replanner))
     if replay is not None:
         document["replay_of"] = str(Path(replay).resolve())
     return package, run, document
