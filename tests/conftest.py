@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +16,9 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
+if "GLIDERMISSION_CACHE" not in os.environ:  # the suite's grid cache is its own, and goes with it
+    os.environ["GLIDERMISSION_CACHE"] = tempfile.mkdtemp(prefix="glidermission-cache-")
+    atexit.register(shutil.rmtree, os.environ["GLIDERMISSION_CACHE"], True)
 
 from glidermission.ocean import GridMap
 

@@ -18,9 +18,38 @@ from ..errors import GlidermissionError
 from ..files import check_file, check_folder
 from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
 
-app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True,
+app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"max_content_width": 110},
                   help="Plan time-optimal glider missions through real currents and bathymetry.")
 Opt = Optional
+PLAN_EXAMPLES = """\b
+Examples:
+  glidermission plan                                  the bundled demo, into out/
+  glidermission plan my_mission.toml --out plans/a    a mission file (see missions/demo.toml)
+  glidermission plan --currents oscar.nc --bathymetry gebco.nc --bbox 121,21,125,26 \\
+      --start 21.5,122.8 --goal 24.1,123.3 --neighbours 16 --formats json,waypoints,kml
+  glidermission plan --grid out/grid.nc --start-cell 187,55 --goal-cell 238,343 --out again
+"""
+SIMULATE_EXAMPLES = """\b
+Examples:
+  glidermission simulate out                          fly out/'s commands closed loop in its own currents
+  glidermission simulate out --mode open-loop --current-noise 0.05
+  glidermission simulate out --replan --forecast day2.nc --forecast day3.nc
+  glidermission simulate --replay out/sim.json
+"""
+VEHICLE_EXAMPLES = """\b
+Examples:
+  glidermission vehicle --plan out --speedup 1000     in out/'s grid, on udpin:127.0.0.1:14550
+  glidermission vehicle --listen tcpin:127.0.0.1:5760 --signing-passphrase my-key
+  glidermission vehicle --listen /dev/ttyUSB0,57600   behind a serial radio
+"""
+UPLOAD_EXAMPLES = """\b
+Examples:
+  glidermission upload out                            the plan folder's mission, checked item by item
+  glidermission upload out --monitor                  start it and follow it to the end
+  glidermission upload out/mission.waypoints --to tcp:127.0.0.1:5760
+  glidermission upload out --to /dev/ttyUSB0,57600 --signing-passphrase my-key
+"""
 Given = dict[tuple[str, str], Any]
 
 
@@ -104,7 +133,7 @@ def root(
     """Plan time-optimal glider missions through real currents and bathymetry."""
 
 
-@app.command()
+@app.command(epilog=PLAN_EXAMPLES)
 @user_errors
 @with_options(ENVIRONMENT, ROUTE, VEHICLE, PLANNER, OUTPUT)
 def plan(
@@ -212,7 +241,7 @@ def grid_command(
     typer.echo(f"  wrote {out}")
 
 
-@app.command()
+@app.command(epilog=SIMULATE_EXAMPLES)
 @user_errors
 def simulate(
     plan_dir: Annotated[Opt[Path], typer.Argument(help="A plan folder (holding plan.json and its grid).")] = None,
@@ -300,7 +329,7 @@ PassOpt = Annotated[Opt[str], typer.Option("--signing-passphrase", help="Signing
 VEHICLE_ENVIRONMENT = tuple(o for o in ENVIRONMENT if o.key not in ("time_interp", "crs", "current_ratio"))
 
 
-@app.command()
+@app.command(epilog=VEHICLE_EXAMPLES)
 @user_errors
 @with_options(VEHICLE_ENVIRONMENT, VEHICLE)
 def vehicle(
@@ -352,7 +381,7 @@ def vehicle(
         typer.echo(f"rejected {glider.rejected} unsigned or wrongly signed messages")
 
 
-@app.command()
+@app.command(epilog=UPLOAD_EXAMPLES)
 @user_errors
 def upload(
     mission: Annotated[Path, typer.Argument(help="A plan folder, mission.waypoints or mission.plan.")],

@@ -26,8 +26,23 @@ class Option:
     parse: Callable[[Any, str], Any] | None = None  # text → value, with the flag for messages
 
     @property
+    def metavar(self) -> str | None:
+        return METAVARS.get(self.flag)
+
+    @property
     def param(self) -> str:
         return self.flag.lstrip("-").replace("-", "_")
+
+
+METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FILE", "--bbox": "W,S,E,N",
+            "--cell-size": "M", "--time": "TIME[/END]", "--time-interp": "nearest|linear",
+            "--current-depth": "M|mean:M",
+            "--crs": "CRS", "--current-ratio": "R|strong|middle|weak", "--start": "LAT,LON", "--goal": "LAT,LON",
+            "--start-cell": "X,Y", "--goal-cell": "X,Y", "--depart-window": "START/END", "--depart-step": "DURATION",
+            "--speed": "M/S", "--max-depth": "M", "--bottom-clearance": "M", "--glide-ratio": "H/F",
+            "--min-dive-depth": "M", "--glide-frame": "water|ground", "--algorithm": "astar|neural|astar-distance",
+            "--neighbours": "8|16|32", "--neural-gamma": "G", "--neural-beta": "B", "--out": "DIR",
+            "--formats": "LIST", "--start-time": "TIME"}
 
 
 def _spec(name: str) -> Callable[[Any, str], Any]:
@@ -103,7 +118,8 @@ def with_options(*groups: tuple[Option, ...]) -> Callable[[Callable[..., Any]], 
         signature = inspect.signature(command, eval_str=True)
         own = [p for p in signature.parameters.values() if p.name != "given"]
         added = [inspect.Parameter(opt.param, inspect.Parameter.KEYWORD_ONLY, default=None,
-                                   annotation=Annotated[Optional[opt.kind], typer.Option(opt.flag, help=opt.help)])
+                                   annotation=Annotated[Optional[opt.kind], typer.Option(opt.flag, help=opt.help,
+                                                                                       metavar=opt.metavar)])
                  for opt in options]
 
         @functools.wraps(command)

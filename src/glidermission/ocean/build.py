@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import InputFileError, OptionError, PlanningError
 from .bathymetry import read_bathymetry
+from .cache import cached_build
 from .currents import expand, read_currents, snapshot_index
 from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
@@ -175,7 +176,9 @@ def load_environment(spec: EnvironmentSpec, speed_mps: float) -> GridMap:
         raise OptionError("no environment given; pass --grid FILE, or --currents, --bathymetry and --bbox, "
                           "or a mission file")
     else:
-        grid = build_grid(spec)
+        check_sources(spec)
+        files = [*expand(Path(spec.currents)), Path(spec.bathymetry)]
+        grid = cached_build(spec, files, lambda: build_grid(spec))
     if spec.current_ratio is not None:
         grid = grid.with_current_ratio(spec.current_ratio, speed_mps)
     return grid

@@ -1,4 +1,4 @@
-"""The native grid-map NetCDF file (README, "Conventions"): a GridMap as it is, read and written with xarray."""
+"""The native grid-map NetCDF file (README, "Conventions"): a GridMap as it is, read and written with netCDF4."""
 
 from __future__ import annotations
 
@@ -13,15 +13,17 @@ from .plausible import at_cell, check_currents, check_depth
 from .series import LAND, CurrentSeries, pack
 
 REQUIRED = ("u", "v", "depth")
+COMPRESS_ABOVE = 1_000_000  # cells
 
 
 def _open(path: Path):
-    import xarray as xr
+    """The file through netCDF4 itself: our own layout needs none of xarray's decoding (and starts faster)."""
+    import netCDF4
 
     if not path.is_file():
         raise InputFileError(f"{path}: no such file; give the path of a grid-map NetCDF file")
     try:
-        return xr.open_dataset(path, engine="netcdf4", decode_times=False)
+        return netCDF4.Dataset(path)
     except Exception as exc:  # netCDF4 raises OSError/ValueError variants for non-NetCDF files
         raise InputFileError(
             f"{path}: not a readable NetCDF file ({type(exc).__name__}: {str(exc).splitlines()[0]}); "
@@ -29,10 +31,17 @@ def _open(path: Path):
         ) from None
 
 
+def _values(var, index=slice(None)) -> np.ndarray:
+    """A variable's values as float64, CF scale and offset applied, fill values (and masked cells) NaN."""
+    var.set_auto_maskandscale(True)
+    data = var[index]
+    return np.ma.filled(np.ma.asarray(data, dtype=np.float64), np.nan)
+
+
 def _axis(ds, name: str, path: Path) -> np.ndarray:
-    if name not in ds.coords and name not in ds.variables:
+    if name not in ds.variables:
         raise InputFileError(f"{path}: coordinate '{name}' is missing; a grid-map file needs x(x) and y(y) in metres")
-    values = np.asarray(ds[name].values, dtype=float)
+    values = _values(ds.variables[name])
     if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
         raise InputFileError(f"{path}: coordinate '{name}' must be a finite 1-D array")
     if values.size > 1 and not np.all(np.diff(values) > 0):
@@ -56,7 +65,7 @@ def _spacing(x: np.ndarray, y: np.ndarray, attr: float | None, path: Path) -> fl
     return size
 
 
-def _series(ds, path: Path) -> CurrentSeries:
+def _series(ds, path: Path, lead: tuple) -> CurrentSeries:
     """u, v over (time, y, x) with a CF time coordinate: the snapshots, seconds from the first."""
     import cftime
 
@@ -64,30 +73,33 @@ def _series(ds, path: Path) -> CurrentSeries:
 
     if "time" not in ds.variables:
         raise InputFileError(f"{path}: u and v have a time dimension but there is no time coordinate")
-    coord = ds["time"]
-    units = str(coord.attrs.get("units", ""))
+    coord = ds.variables["time"]
+    units = str(getattr(coord, "units", ""))
     if " since " not in units:
         raise InputFileError(f"{path}: time coordinate has units '{units}', expected '<unit> since <date>'")
-    values = np.asarray(coord.values, dtype=float)
+    values = np.atleast_1d(_values(coord))
     if values.size > 1 and not np.all(np.diff(values) > 0):
         raise InputFileError(f"{path}: the time coordinate must be ascending")
-    calendar = str(coord.attrs.get("calendar", "standard"))
-    dates = cftime.num2date(values, units, calendar)
-    seconds = np.array([(d - dates[0]).total_seconds() for d in np.atleast_1d(dates)])
-    u = np.empty((len(seconds), *ds["u"].shape[1:]), dtype=np.int16)
+    calendar = str(getattr(coord, "calendar", "standard"))
+    try:
+        dates = np.atleast_1d(cftime.num2date(values, units, calendar))
+    except ValueError as exc:
+        raise InputFileError(f"{path}: time coordinate units '{units}' cannot be read ({exc})") from None
+    seconds = np.array([(d - dates[0]).total_seconds() for d in dates])
+    u = np.empty((len(seconds), *ds.variables["u"].shape[-2:]), dtype=np.int16)
     v = np.empty_like(u)
     for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
-        ui, vi = (np.asarray(ds[name][i].values, dtype=np.float64) for name in ("u", "v"))
+        ui, vi = (_values(ds.variables[name], (*lead, i)) for name in ("u", "v"))
         check_currents(ui, vi, lambda at, i=i: f"{at_cell(at)} of snapshot {i}", str(path))
         u[i], v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
-    return CurrentSeries(t0=iso_of(np.atleast_1d(dates)[0]), times_s=seconds, u=u, v=v)
+    return CurrentSeries(t0=iso_of(dates[0]), times_s=seconds, u=u, v=v)
 
 
 MEMBER_DIMS = ("member", "realization", "number")
 
 
 def _member_dim(ds) -> str | None:
-    dims = tuple(ds["u"].dims) if "u" in ds.data_vars else ()
+    dims = tuple(ds.variables["u"].dimensions) if "u" in ds.variables else ()
     return dims[0] if dims and dims[0] in MEMBER_DIMS else None
 
 
@@ -95,7 +107,7 @@ def grid_members(path: str | Path) -> int:
     """How many members an ensemble grid-map file holds (1: not an ensemble)."""
     with _open(Path(path)) as ds:
         dim = _member_dim(ds)
-        return 1 if dim is None else int(ds.sizes[dim])
+        return 1 if dim is None else ds.dimensions[dim].size
 
 
 def read_grid(path: str | Path, member: int | None = None) -> GridMap:
@@ -104,45 +116,45 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
     path = Path(path)
     with _open(path) as ds:
         for name in REQUIRED:
-            if name not in ds.data_vars:
+            if name not in ds.variables:
                 raise InputFileError(
                     f"{path}: variable '{name}' is missing; "
                     "a grid-map file needs u, v (m/s) and depth (m, positive down)"
                 )
         dim = _member_dim(ds)
+        lead: tuple = ()
         if dim is not None:
-            n = int(ds.sizes[dim])
+            n = ds.dimensions[dim].size
             if member is None and n > 1:
                 raise InputFileError(f"{path}: an ensemble of {n} members ('{dim}'); plan it with "
                                      "'glidermission ensemble'")
             if not 0 <= (member or 0) < n:
                 raise InputFileError(f"{path}: no member {member}; the ensemble has members 0..{n - 1}")
-            ds = ds.isel({dim: member or 0})
-        dims = {name: tuple(ds[name].dims) for name in REQUIRED}
+            lead = (member or 0,)
+        dims = {name: tuple(ds.variables[name].dimensions)[len(lead) if name != "depth" else 0:] for name in REQUIRED}
         timed = dims["u"] == ("time", "y", "x") and dims["v"] == ("time", "y", "x")
         for name in REQUIRED:
             if dims[name] != ("y", "x") and not (timed and name != "depth"):
                 raise InputFileError(f"{path}: variable '{name}' has dims {dims[name]}, expected ('y', 'x')"
                                      + ("" if name == "depth" else " or ('time', 'y', 'x')"))
-        check_size(int(ds.sizes["x"]), int(ds.sizes["y"]), int(ds.sizes["time"]) if timed else 1, f"{path}",
-                   "rebuild it with a coarser --cell-size or a smaller --bbox ('glidermission grid')")
+        check_size(ds.dimensions["x"].size, ds.dimensions["y"].size, ds.dimensions["time"].size if timed else 1,
+                   f"{path}", "rebuild it with a coarser --cell-size or a smaller --bbox ('glidermission grid')")
         x = _axis(ds, "x", path)
         y = _axis(ds, "y", path)
-        attr = ds.attrs.get("cell_size_m")
+        attr = getattr(ds, "cell_size_m", None)
         cell = _spacing(x, y, None if attr is None else float(attr), path)
-        series = _series(ds, path) if timed else None
+        series = _series(ds, path, lead) if timed else None
         if series is None:
-            u, v = (np.asarray(ds[n].values, dtype=np.float64) for n in ("u", "v"))
+            u, v = (_values(ds.variables[name], lead) for name in ("u", "v"))
+            check_currents(u, v, at_cell, str(path))
         else:
             u, v = series.snapshot(0)
-        if series is None:
-            check_currents(u, v, at_cell, str(path))
-        depth = np.asarray(ds["depth"].values, dtype=np.float64)
+        depth = _values(ds.variables["depth"])
         check_depth(depth, at_cell, str(path))
-        lat = np.asarray(ds["lat"].values, dtype=np.float64) if "lat" in ds.variables else None
-        lon = np.asarray(ds["lon"].values, dtype=np.float64) if "lon" in ds.variables else None
-        crs = ds.attrs.get("crs")
-        time = series.t0 if series is not None else ds.attrs.get("time")
+        lat = _values(ds.variables["lat"]) if "lat" in ds.variables else None
+        lon = _values(ds.variables["lon"]) if "lon" in ds.variables else None
+        crs = getattr(ds, "crs", None)
+        time = series.t0 if series is not None else getattr(ds, "time", None)
     if (lat is not None and lat.shape != depth.shape) or (lon is not None and lon.shape != depth.shape):
         raise InputFileError(f"{path}: lat/lon must have dims ('y', 'x') like depth")
     return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
@@ -153,7 +165,8 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
     """Write the grid-map file to `path` as it is (callers make it atomic); a series snapshot by snapshot."""
     import netCDF4
 
-    compress = {"zlib": True, "complevel": 4, "shuffle": True}
+    # deflate pays for large grids; a small one is written 10x faster as it is (a few MB)
+    compress = {"zlib": True, "complevel": 4, "shuffle": True} if grid.rows * grid.cols > COMPRESS_ABOVE else {}
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
         ds.createDimension("y", grid.rows)
         ds.createDimension("x", grid.cols)
@@ -208,4 +221,4 @@ def is_grid_file(path: str | Path) -> bool:
     if not path.is_file():
         return False
     with _open(path) as ds:
-        return all(name in ds.data_vars for name in REQUIRED) and "x" in ds.variables and "y" in ds.variables
+        return all(name in ds.variables for name in (*REQUIRED, "x", "y"))
