@@ -91,3 +91,63 @@ def test_waypoint_counts_follow_from_the_path(experiment):
     assert w["max_dive_depth_m"] == pytest.approx(max(dives), rel=1e-5)
     assert w["min_dive_depth_m"] == pytest.approx(min(dives), rel=1e-5)
     assert math.isfinite(w["travel_time_s"])
+
+
+def test_table1_tie_breaks_match_an_enumeration_of_every_shortest_route(experiment):
+    """Walk every shortest-distance route of the Table 1 map one by one (depth-first, written here), and time each
+    with the oracle's edges: count, feasible count and time range must be those the report gives."""
+    import glidermission
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    _, results = experiment
+    s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" / "18x38.toml")
+    g = read_grid(s.environment.grid)
+    peak = np.hypot(g.u, g.v)[g.water].max()
+    k = 2.5 * s.vehicle.speed_mps / peak
+    u, v, depth = g.u * k, g.v * k, g.depth
+    ny, nx = depth.shape
+    zero = np.zeros_like(u)
+    src, dst, w = oracle.edges(zero, zero, depth, 1.0, g.cell_size_m, cost="distance")
+    graph = csr_matrix((w, (src, dst)), shape=(ny * nx, ny * nx))
+    out = {}
+    for a, b, length in zip(src.tolist(), dst.tolist(), w.tolist(), strict=True):
+        out.setdefault(a, []).append((b, length))
+    for row in results["table1"]:
+        start = row["start"][1] * nx + row["start"][0]
+        goal = row["goal"][1] * nx + row["goal"][0]
+        to_goal = dijkstra(graph.T.tocsr(), directed=True, indices=goal)
+        best = to_goal[start]
+        routes, stack = [], [(start, [start], 0.0)]
+        while stack:
+            node, cells, walked = stack.pop()
+            if node == goal:
+                routes.append([(c % nx, c // nx) for c in cells])
+                continue
+            for nxt, length in out.get(node, []):
+                if abs(walked + length + to_goal[nxt] - best) <= 1e-6:
+                    stack.append((nxt, cells + [nxt], walked + length))
+        times = [oracle.path_cost(u, v, depth, s.vehicle.speed_mps, g.cell_size_m, r) for r in routes]
+        feasible = [t for t in times if math.isfinite(t)]
+        ties = row["ties"]
+        assert ties["routes"] == len(routes) and ties["feasible"] == len(feasible)
+        if feasible:
+            assert ties["min_s"] == pytest.approx(min(feasible), rel=1e-9)
+            assert ties["max_s"] == pytest.approx(max(feasible), rel=1e-9)
+            assert row["traditional_s"] in [pytest.approx(t, rel=1e-9) for t in feasible]  # one of them
+        else:
+            assert ties["min_s"] is None and not row["traditional_feasible"]
+
+
+def test_the_paper_schedule_times_and_counts_its_iterations(experiment):
+    out, results = experiment
+    for row in results["planning_time"]:
+        assert row["neural_paper_iterations"] > row["neural_sweeps"] >= 1
+        assert row["neural_paper_median_s"] > 0
+    bank = results["bank"]
+    assert bank["waypoints_with_bank"] > bank["waypoints_without_bank"]
+    assert bank["min_dive_depth_m"] <= bank["bank_depth_m"] - bank["bottom_clearance_m"] + 1e-6
+    assert bank["least_water_under_the_sawtooth_m"] >= bank["bottom_clearance_m"] - 1e-6
+    report = (out / "report.md").read_text()
+    assert "## Where this departs from the paper" in report and "0.828–0.882" in report
+    assert "neural (paper) ms" in report and "| 8 |" in report

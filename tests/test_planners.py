@@ -33,13 +33,15 @@ def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
     start, goal = random_endpoints(rng, depth)
     best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal)
     grid = make_grid(u, v, depth)
-    for algorithm in ("astar", "neural"):
+    for spec in (PlannerSpec("astar"), PlannerSpec("neural"), PlannerSpec("neural", neural_schedule="paper")):
         if not np.isfinite(best):
             with pytest.raises(PlanningError):
-                plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm))
+                plan_path(grid, start, goal, SPEED, spec)
             continue
-        path = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm))
+        path = plan_path(grid, start, goal, SPEED, spec)
         assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+        if spec.neural_schedule == "paper":  # one move per iteration: at least the optimal path's moves, plus one
+            assert path.iterations >= len(path.cells)
         assert oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) == pytest.approx(best, rel=1e-9)
         assert tuple(path.cells[0]) == start and tuple(path.cells[-1]) == goal
 

@@ -173,7 +173,8 @@ def plan(
         x, y = path.cells[path.infeasible_step]
         typer.echo(f"  NOT FEASIBLE: step {path.infeasible_step} from cell {x},{y} cannot be travelled against "
                    f"the current; distance {path.distance_m / 1000:.1f} km")
-    extra = f", {path.iterations} sweeps" if path.iterations is not None else ""
+    rounds = "iterations" if spec.planner.neural_schedule == "paper" else "sweeps"
+    extra = f", {path.iterations} {rounds}" if path.iterations is not None else ""
     typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
     series = grid.series
     if series is not None:

@@ -41,7 +41,8 @@ METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FIL
             "--start-cell": "X,Y", "--goal-cell": "X,Y", "--depart-window": "START/END", "--depart-step": "DURATION",
             "--speed": "M/S", "--max-depth": "M", "--bottom-clearance": "M", "--glide-ratio": "H/F",
             "--min-dive-depth": "M", "--glide-frame": "water|ground", "--algorithm": "astar|neural|astar-distance",
-            "--neighbours": "8|16|32", "--neural-gamma": "G", "--neural-beta": "B", "--out": "DIR",
+            "--neighbours": "8|16|32", "--neural-gamma": "G", "--neural-beta": "B", "--neural-schedule": "sweep|paper",
+            "--out": "DIR",
             "--formats": "LIST", "--start-time": "TIME"}
 
 
@@ -100,6 +101,8 @@ PLANNER = (
            "(any heading, the piecewise model)."),
     Option("--neural-gamma", "planner", "neural_gamma", float, "Neural grid γ (weights exp(-γ·t)); default 0.0005."),
     Option("--neural-beta", "planner", "neural_beta", float, "Neural grid β of g, in (0, 1]; default 1."),
+    Option("--neural-schedule", "planner", "neural_schedule", str, "sweep (default: Gauss-Seidel sweeps) or paper "
+           "(the paper's synchronous update); the same optimum."),
 )
 OUTPUT = (
     Option("--out", "output", "dir", Path, "Output folder (default: out)."),

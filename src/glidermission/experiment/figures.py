@@ -20,8 +20,10 @@ def _pyplot():
 def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
     plt = _pyplot()
     cells = [r["cells"] for r in rows]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for label, key, style in (("improved A*", "astar", "o-"), ("neural grid", "neural", "s-"),
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for label, key, style in (("improved A*", "astar", "o-"),
+                              ("neural grid, the paper's synchronous update", "neural_paper", "^-"),
+                              ("neural grid, sweeps (default)", "neural", "s-"),
                               ("scipy Dijkstra (reference)", "scipy", "k--")):
         med = np.array([r[f"{key}_median_s"] for r in rows]) * 1e3
         lo = med - np.array([r[f"{key}_min_s"] for r in rows]) * 1e3
@@ -31,9 +33,9 @@ def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("map cells")
     ax.set_ylabel("planning time (ms)")
-    ax.set_title("Planning time on the paper's ten maps")
+    ax.set_title("Planning time on the paper's ten maps (Figure 11)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=110)
     plt.close(fig)
@@ -48,7 +50,7 @@ def travel_time(rows: list[dict[str, Any]], path: Path) -> None:
         ax.bar(x + (i - 1) * 0.27, hours, width=0.27, label=mode)
     ax.set_xticks(x, [r["map"] for r in rows], rotation=30)
     ax.set_ylabel("travel time (h)")
-    ax.set_title("Travel time per map and current mode (astar = neural)")
+    ax.set_title("Travel time per map and current mode, 8 moves (astar = neural)")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=110)
@@ -56,45 +58,94 @@ def travel_time(rows: list[dict[str, Any]], path: Path) -> None:
 
 
 def table1_routes(grid, rows: list[dict[str, Any]], path: Path) -> None:
+    """Plan view: land, current arrows with a scale, both planners' routes, start and goal labelled, and where a
+    traditional route cannot go on."""
+    from matplotlib.patches import Patch
+
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 5))
+    fig, ax = plt.subplots(figsize=(10, 5.6))
     land = ~grid.water
-    ax.imshow(np.where(land, 1.0, np.nan), origin="lower", cmap="Greys", vmin=0, vmax=1)
+    ax.imshow(np.where(land, 1.0, np.nan), origin="lower", cmap="Greys", vmin=0, vmax=1.4)
     yy, xx = np.mgrid[0:grid.rows, 0:grid.cols]
-    ax.quiver(xx, yy, np.where(land, np.nan, grid.u), np.where(land, np.nan, grid.v), color="steelblue", alpha=0.7)
+    arrows = ax.quiver(xx, yy, np.where(land, np.nan, grid.u), np.where(land, np.nan, grid.v), color="steelblue",
+                       alpha=0.7, scale=4, scale_units="inches", width=0.003)
+    ax.quiverkey(arrows, 0.08, -0.1, 0.5, "0.5 m/s", labelpos="E", coordinates="axes")
+    handles = [Patch(facecolor="0.7", label="island (land)")]
     for i, r in enumerate(rows):
         imp = np.array(r["improved_cells"])
         tra = np.array(r["traditional_cells"])
-        ax.plot(tra[:, 0], tra[:, 1], "c-h", ms=4, label="traditional A*" if i == 0 else None)
+        style = "-" if r["traditional_feasible"] else ":"
+        ax.plot(tra[:, 0], tra[:, 1], "c" + style, marker="h", ms=4, lw=1.5,
+                label="traditional A*" if i == 0 else None)
+        if not r["traditional_feasible"]:
+            x, y = tra[r["traditional_infeasible_step"]]
+            ax.plot([x], [y], "rx", ms=12, mew=3, label="traditional A*: cannot go on" if i == 0 else None)
         ax.plot(imp[:, 0], imp[:, 1], "m-o", ms=3, label="improved A*" if i == 0 else None)
-    ax.set_title("Table 1 routes over the strong-current 18x38 map")
+        for (cx, cy), word in ((imp[0], "start"), (imp[-1], "goal")):
+            ax.annotate(f"{word} {i + 1}\n({cx},{cy})", (cx, cy), textcoords="offset points", xytext=(6, 6),
+                        fontsize=8, color="black", bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8})
+        ax.plot([imp[0, 0]], [imp[0, 1]], "ko", ms=6)
+        ax.plot([imp[-1, 0]], [imp[-1, 1]], "k*", ms=10)
+    ax.set_title("Table 1 routes over the strong-current 18x38 map (dotted: a traditional route the currents block)")
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
-    ax.legend(loc="upper right")
+    ax.legend(handles=handles + ax.get_legend_handles_labels()[0], loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=110)
     plt.close(fig)
 
 
-def sawtooth(grid, mission, path: Path) -> None:
-    plt = _pyplot()
-    fig = plt.figure(figsize=(9, 6))
-    ax = fig.add_subplot(projection="3d")
+def _profile(ax, grid, mission, title: str) -> None:
+    """Depth (down) against distance flown over the ground, with the seabed under the track."""
     t = mission.trajectory
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(t.x_m), np.diff(t.y_m)))]) / 1000
+    col = np.clip(np.rint((t.x_m - grid.x[0]) / grid.cell_size_m).astype(int), 0, grid.cols - 1)
+    row = np.clip(np.rint((t.y_m - grid.y[0]) / grid.cell_size_m).astype(int), 0, grid.rows - 1)
+    seabed = grid.depth[row, col]
+    bottom = max(float(np.nanmax(seabed)), float(t.z_m.max())) * 1.05
+    ax.fill_between(along, seabed, bottom, color="saddlebrown", alpha=0.5, step="mid", label="seabed under the track")
+    ax.plot(along, t.z_m, color="green", lw=0.8, label="glide (sawtooth)")
     w = mission.waypoints
+    marks = np.interp(w.eta_s, t.t_s, along)
+    ax.plot(marks, np.zeros(len(w)), "*", color="limegreen", ms=6, label="surfacing waypoints")
+    ax.plot([marks[0]], [0], "bo", ms=7, label="start")
+    ax.plot([marks[-1]], [0], "b*", ms=11, label="goal")
+    ax.set_ylim(bottom, -40)
+    ax.set_xlabel("distance over the ground (km)")
+    ax.set_ylabel("depth (m, down)")
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc="lower right")
+
+
+def sawtooth(grid, mission, bank_grid, bank_mission, bank_depth_m: float, path: Path) -> None:
+    """Figure 13: the plan view, and the sawtooth as depth against distance on the map and with a shallow bank."""
+    plt = _pyplot()
+    fig, (top, middle, low) = plt.subplots(3, 1, figsize=(10, 11), gridspec_kw={"height_ratios": [1.2, 1, 1]})
+    land = ~grid.water
+    extent = [(grid.x[0] - grid.x[0]) / 1000, (grid.x[-1] - grid.x[0]) / 1000, 0, (grid.y[-1] - grid.y[0]) / 1000]
+    top.imshow(np.where(land, 1.0, np.nan), origin="lower", cmap="Greys", vmin=0, vmax=1.4, extent=extent)
+    shallow = np.where(bank_grid.water & (bank_grid.depth < grid.depth), bank_grid.depth, np.nan)
+    bank = top.imshow(shallow, origin="lower", cmap="YlOrBr_r", extent=extent, alpha=0.8)
+    fig.colorbar(bank, ax=top, label="the added bank's depth (m)", shrink=0.8)
     x0, y0 = grid.x[0], grid.y[0]
-    ax.plot((t.x_m - x0) / 1000, (t.y_m - y0) / 1000, -t.z_m, color="green", lw=0.8, label="trajectory")
-    ax.scatter((w.x_m - x0) / 1000, (w.y_m - y0) / 1000, np.zeros(len(w)), color="limegreen", marker="*", s=25,
-               label="waypoints")
-    ax.scatter([(w.x_m[0] - x0) / 1000], [(w.y_m[0] - y0) / 1000], [0], color="blue", marker="o", s=40,
-               label="start")
-    ax.scatter([(w.x_m[-1] - x0) / 1000], [(w.y_m[-1] - y0) / 1000], [0], color="blue", marker="*", s=80,
-               label="goal")
-    ax.set_xlabel("x (km)")
-    ax.set_ylabel("y (km)")
-    ax.set_zlabel("depth (m)")
-    ax.set_title("Glide trajectory on the 71x158 map")
-    ax.legend()
+    for m, style, label in ((mission, "g-", "glide track"), (bank_mission, "m--", "glide track with the bank")):
+        top.plot((m.trajectory.x_m - x0) / 1000, (m.trajectory.y_m - y0) / 1000, style, lw=0.9, label=label)
+    w = mission.waypoints
+    top.plot((w.x_m - x0) / 1000, (w.y_m - y0) / 1000, "*", color="limegreen", ms=6, label="surfacing waypoints")
+    for k, word, marker in ((0, "start", "bo"), (-1, "goal", "b*")):
+        top.plot([(w.x_m[k] - x0) / 1000], [(w.y_m[k] - y0) / 1000], marker, ms=9)
+        top.annotate(word, ((w.x_m[k] - x0) / 1000, (w.y_m[k] - y0) / 1000), textcoords="offset points",
+                     xytext=(6, 6), fontsize=9, bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8})
+    top.set_xlabel("x (km)")
+    top.set_ylabel("y (km)")
+    top.set_title("The 71x158 map: the neural grid's route and its glide (plan view)")
+    top.legend(fontsize=7, loc="lower left")
+    floor = float(grid.depth[grid.water].min())
+    _profile(middle, grid, mission, f"As the paper's map: {len(w)} waypoints; the seabed, {floor:.0f} m or deeper, "
+             "never cuts a dive")
+    _profile(low, bank_grid, bank_mission, f"With a {bank_depth_m:.0f} m bank across the route: "
+             f"{len(bank_mission.waypoints)} waypoints, dives follow the seabed")
     fig.tight_layout()
     fig.savefig(path, format="png", dpi=110)
     plt.close(fig)
+

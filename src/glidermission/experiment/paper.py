@@ -22,6 +22,7 @@ from ..travel import plan_mission
 from ..travel.legs import inflection_indices
 from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
 from .reference import dijkstra_time
+from .ties import shortest_distance_ties
 
 TABLE1_MAP = "18x38"
 TABLE1_ROUTES = [((0, 0), (19, 16)), ((25, 7), (14, 7)), ((0, 16), (19, 16))]
@@ -57,28 +58,35 @@ def paper_scenarios() -> list[Scenario]:
     return sorted(found, key=lambda sc: sc.grid.rows * sc.grid.cols)
 
 
-def _plan(grid, start, goal, speed, algorithm: str, neighbours: int = 8):
-    return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm, neighbours=neighbours))
+def _plan(grid, start, goal, speed, algorithm: str, neighbours: int = 8, schedule: str = "sweep"):
+    return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm, neighbours=neighbours,
+                                                           neural_schedule=schedule))
 
 
-def _timings(grid, start, goal, speed, algorithm: str, repeats: int) -> list[float]:
-    return [_plan(grid, start, goal, speed, algorithm).runtime_s for _ in range(repeats)]
+def _timings(grid, start, goal, speed, algorithm: str, repeats: int,
+             schedule: str = "sweep") -> tuple[list[float], int | None]:
+    paths = [_plan(grid, start, goal, speed, algorithm, schedule=schedule) for _ in range(repeats)]
+    return [p.runtime_s for p in paths], paths[0].iterations
+
+
+SERIES = ("astar", "neural", "neural_paper", "scipy")  # neural: sweep schedule; neural_paper: the paper's
 
 
 def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, Any]]:
+    """Figure 11: A*, the neural grid on both schedules and scipy's Dijkstra, with the neural iterations."""
     rows = []
     for sc in scenarios:
         name, grid, start, goal, speed = sc.name, sc.grid, sc.start, sc.goal, sc.speed
-        astar = _timings(grid, start, goal, speed, "astar", repeats)
-        neural = _timings(grid, start, goal, speed, "neural", repeats)
+        astar, _ = _timings(grid, start, goal, speed, "astar", repeats)
+        neural, sweeps = _timings(grid, start, goal, speed, "neural", repeats)
+        synchronous, iterations = _timings(grid, start, goal, speed, "neural", repeats, "paper")
         reference = [dijkstra_time(grid, start, goal, speed)[1] for _ in range(repeats)]
-        rows.append({"map": name, "cells": grid.rows * grid.cols,
-                     **{f"{label}_median_s": statistics.median(v) for label, v in
-                        (("astar", astar), ("neural", neural), ("scipy", reference))},
-                     **{f"{label}_min_s": min(v) for label, v in
-                        (("astar", astar), ("neural", neural), ("scipy", reference))},
-                     **{f"{label}_max_s": max(v) for label, v in
-                        (("astar", astar), ("neural", neural), ("scipy", reference))}})
+        series = dict(zip(SERIES, (astar, neural, synchronous, reference)))
+        rows.append({"map": name, "cells": grid.rows * grid.cols, "neural_sweeps": sweeps,
+                     "neural_paper_iterations": iterations,
+                     **{f"{label}_median_s": statistics.median(v) for label, v in series.items()},
+                     **{f"{label}_min_s": min(v) for label, v in series.items()},
+                     **{f"{label}_max_s": max(v) for label, v in series.items()}})
     return rows
 
 
@@ -111,16 +119,23 @@ def _named(scenarios: list[Scenario], name: str) -> Scenario:
     return next(sc for sc in scenarios if sc.name == name)
 
 
+TABLE1_PAPER = [(None, 45_973.0), (16_462.0, 13_196.0), (35_565.0, 30_091.0)]  # (traditional, improved) s
+
+
 def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
+    """Table 1, with what the traditional A*'s answer would be under every tie-break among shortest routes."""
     sc = _named(scenarios, TABLE1_MAP)
     rows = []
-    for start, goal in TABLE1_ROUTES:
+    for (start, goal), (paper_traditional, paper_improved) in zip(TABLE1_ROUTES, TABLE1_PAPER):
         improved = _plan(sc.grid, start, goal, sc.speed, "astar")
         traditional = _plan(sc.grid, start, goal, sc.speed, "astar-distance")
+        ties = shortest_distance_ties(sc.grid, start, goal, sc.speed)
         rows.append({"start": list(start), "goal": list(goal), "improved_s": improved.travel_time_s,
                      "improved_km": improved.distance_m / 1000, "traditional_s": traditional.travel_time_s,
                      "traditional_km": traditional.distance_m / 1000, "traditional_feasible": traditional.feasible,
-                     "improved_cells": improved.cells.tolist(), "traditional_cells": traditional.cells.tolist()})
+                     "traditional_infeasible_step": traditional.infeasible_step,
+                     "improved_cells": improved.cells.tolist(), "traditional_cells": traditional.cells.tolist(),
+                     "ties": ties, "paper": {"traditional_s": paper_traditional, "improved_s": paper_improved}})
     return rows
 
 
@@ -136,6 +151,75 @@ def waypoints(scenarios: list[Scenario]):
               "paper": {"inflection_points": 23, "waypoints": 46, "max_dive_depth_m": 848.5281,
                         "min_dive_depth_m": 200.0}}
     return result, grid, mission
+
+
+BANK_DEPTH_M = 150.0  # the top of the shallow bank laid across the 71x158 route
+BANK_RADIUS_CELLS = 6
+BANK_FLANK_M = 300.0  # per cell, down to the map's own seabed
+
+
+def seabed_range(scenarios: list[Scenario]) -> dict[str, float]:
+    """How deep the paper's maps are: where all water is deeper than λ, no dive is ever cut by the seabed."""
+    depths = np.concatenate([sc.grid.depth[sc.grid.water] for sc in scenarios])
+    return {"min_m": float(depths.min()), "max_m": float(depths.max())}
+
+
+def with_bank(grid: GridMap, centre: tuple[int, int]) -> GridMap:
+    """The grid with a round shallow bank: a plateau at BANK_DEPTH_M, its flanks falling BANK_FLANK_M per cell."""
+    from dataclasses import replace
+
+    yy, xx = np.mgrid[0:grid.rows, 0:grid.cols]
+    r = np.hypot(xx - centre[0], yy - centre[1])
+    bank = BANK_DEPTH_M + BANK_FLANK_M * np.maximum(r - BANK_RADIUS_CELLS, 0.0)
+    return replace(grid, depth=np.where(grid.water, np.minimum(grid.depth, bank), grid.depth))
+
+
+def clearance(grid: GridMap, mission) -> float:
+    """The least water under the flown sawtooth, from the grid's cells (the seabed check, recomputed)."""
+    t = mission.trajectory
+    col = np.clip(np.rint((t.x_m - grid.x[0]) / grid.cell_size_m).astype(int), 0, grid.cols - 1)
+    row = np.clip(np.rint((t.y_m - grid.y[0]) / grid.cell_size_m).astype(int), 0, grid.rows - 1)
+    return float(np.min(grid.depth[row, col] - t.z_m))
+
+
+def bank_run(scenarios: list[Scenario]):
+    """Figure 13's route again with a shallow bank across its middle, so that the seabed logic shows."""
+    sc = _named(scenarios, WAYPOINT_MAP)
+    path = _plan(sc.grid, sc.start, sc.goal, sc.speed, "neural")
+    grid = with_bank(sc.grid, tuple(int(c) for c in path.cells[len(path.cells) // 2]))
+    deep = plan_mission(sc.grid, path, sc.spec.vehicle)
+    shallow = plan_mission(grid, path, sc.spec.vehicle)
+    dives = shallow.waypoints.dive_depth_m[:-1]
+    result = {"bank_depth_m": BANK_DEPTH_M, "bank_radius_cells": BANK_RADIUS_CELLS, "bank_flank_m": BANK_FLANK_M,
+              "waypoints_without_bank": len(deep.waypoints), "waypoints_with_bank": len(shallow.waypoints),
+              "min_dive_depth_m": float(dives.min()), "max_dive_depth_m": float(dives.max()),
+              "cycles_shallower_than_bank_top": int(np.sum(dives <= BANK_DEPTH_M)),
+              "bottom_clearance_m": sc.spec.vehicle.bottom_clearance_m,
+              "least_water_under_the_sawtooth_m": clearance(grid, shallow)}
+    return result, grid, shallow
+
+
+def demo_time_varying() -> dict[str, Any]:
+    """The demo planned on its first OSCAR day alone, and through both days as one forecast (8 and 32 moves)."""
+    from dataclasses import replace
+
+    from ..resources import demo_mission
+    from ..usecases.planning import plan
+
+    base = load_mission(demo_mission())
+    env = base.environment
+    both = replace(env, currents=Path(str(env.currents).replace("20160126", "2016*")), time_varying=True,
+                   time=None)
+    rows = []
+    for moves in (8, 32):
+        planner = replace(base.planner, neighbours=moves)
+        static = plan(replace(base, planner=planner))
+        varying = plan(replace(base, planner=planner, environment=both))
+        rows.append({"neighbours": moves, "static_s": static.path.travel_time_s,
+                     "time_varying_s": varying.path.travel_time_s,
+                     "fifo_holds": None if varying.path.fifo is None else varying.path.fifo.holds,
+                     "snapshots": len(varying.grid.series) if varying.grid.series is not None else 1})
+    return {"files": both.currents.name, "rows": rows}
 
 
 def machine() -> dict[str, str]:
@@ -159,10 +243,14 @@ def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
     travel = travel_times(scenarios)
     log("traditional vs improved A* (Table 1) ...")
     t1 = table1(scenarios)
-    log("waypoints on the 71x158 map ...")
+    log("waypoints on the 71x158 map, and with a shallow bank ...")
     wp, wp_grid, wp_mission = waypoints(scenarios)
+    bank, bank_grid, bank_mission = bank_run(scenarios)
+    log("the demo, static and through both OSCAR days ...")
+    demo = demo_time_varying()
     results = {"machine": machine(), "repeats": repeats, "planning_time": timing, "travel_time": travel,
-               "table1": t1, "waypoints": wp}
+               "table1": t1, "waypoints": wp, "seabed": seabed_range(scenarios), "bank": bank,
+               "demo_time_varying": demo}
     table1_grid = _named(scenarios, TABLE1_MAP).grid
     text = markdown(results)
     jobs = [("results.json", lambda p: p.write_text(dumps(results) + "\n", encoding="utf-8")),
@@ -170,7 +258,8 @@ def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
             ("planning_time.png", lambda p: figures.planning_time(timing, p)),
             ("travel_time.png", lambda p: figures.travel_time(travel, p)),
             ("table1_routes.png", lambda p: figures.table1_routes(table1_grid, t1, p)),
-            ("sawtooth_71x158.png", lambda p: figures.sawtooth(wp_grid, wp_mission, p))]
+            ("sawtooth_71x158.png", lambda p: figures.sawtooth(wp_grid, wp_mission, bank_grid, bank_mission,
+                                                                     BANK_DEPTH_M, p))]
     write_all(out, jobs)
     log(text)
     return results

@@ -15,9 +15,12 @@ the same path; x_i = 0 corresponds to τ_i = ∞. τ is in seconds and stays fin
 activity would underflow double precision (exp(−γ·T) < 1e-308 once γ·T > 708, i.e. T > 16 days for
 γ = 0.0005). With β = 1, τ_i is the optimal travel time from i to the goal.
 
-Activity is propagated by Gauss-Seidel sweeps whose direction alternates over the four diagonal
-orders; only neurons with a neighbour that changed are updated, and the run ends when a sweep
-changes no neuron.
+Two schedules reach the same fixed point. `sweep` (the default) propagates activity by Gauss-Seidel
+sweeps whose direction alternates over the four diagonal orders; only neurons with a neighbour that
+changed are updated, and the run ends when a sweep changes no neuron (5-12 sweeps on the paper's maps).
+`paper` is the paper's model as written: every iteration updates every neuron from the activities of
+the previous iteration (a synchronous, Jacobi update), so activity spreads one move per iteration and
+the run takes about as many iterations as the longest chain of moves to the goal.
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from .moves import neighbourhood
 from .spec import PlannerSpec, Search
 from .velocity import move_allowed, move_time
 
+SCHEDULES = ("sweep", "paper")
+
 
 @dataclass(frozen=True)
 class NeuralParams:
@@ -41,11 +46,12 @@ class NeuralParams:
 
     beta: float = 1.0
     gamma: float = 0.0005
+    schedule: str = "sweep"
     max_sweeps: int = 100_000
 
     @staticmethod
     def of(spec: PlannerSpec) -> NeuralParams:
-        params = NeuralParams(beta=spec.neural_beta, gamma=spec.neural_gamma)
+        params = NeuralParams(beta=spec.neural_beta, gamma=spec.neural_gamma, schedule=spec.neural_schedule)
         params.check()
         return params
 
@@ -54,6 +60,8 @@ class NeuralParams:
             raise OptionError(f"--neural-beta must be in (0, 1] so that activity stays in [0, 1]; got {self.beta}")
         if not (self.gamma > 0.0 and math.isfinite(self.gamma)):
             raise OptionError(f"--neural-gamma must be a positive number; got {self.gamma}")
+        if self.schedule not in SCHEDULES:
+            raise OptionError(f"--neural-schedule must be {' or '.join(SCHEDULES)}; got '{self.schedule}'")
 
     @property
     def kappa(self) -> float:
@@ -136,6 +144,44 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_swe
 
 
 @njit(cache=True)
+def synchronous_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_iterations: int,
+                       mdx: np.ndarray, mdy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The paper's update: all neurons at once from the previous iteration's activities, until none changes."""
+    count, ny, nx = t.shape
+    tau = np.full((ny, nx), np.inf)
+    stim = np.full((ny, nx), -1, dtype=np.int8)
+    tau[goal_y, goal_x] = 0.0
+    iterations = 0
+    updates = 0
+    while iterations < max_iterations:
+        previous = tau.copy()
+        changed = 0
+        for y in range(ny):
+            for x in range(nx):
+                if x == goal_x and y == goal_y:
+                    continue
+                updates += 1
+                best = np.inf
+                best_k = -1
+                for k in range(count):
+                    step = t[k, y, x]
+                    if step < 0.0:
+                        continue
+                    c = step + previous[y + mdy[k], x + mdx[k]]
+                    if c < best:
+                        best = c
+                        best_k = k
+                if best_k >= 0 and best + kappa < tau[y, x]:
+                    tau[y, x] = best + kappa
+                    stim[y, x] = best_k
+                    changed += 1
+        iterations += 1
+        if changed == 0:
+            break
+    return tau, stim, iterations, updates
+
+
+@njit(cache=True)
 def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, goal_y: int, mdx: np.ndarray,
                     mdy: np.ndarray) -> np.ndarray:
     """Cells from start to goal following each neuron's stimulating neighbour."""
@@ -161,6 +207,7 @@ def warm_up() -> None:
     m = neighbourhood(8)
     t = edge_times(z, z, np.ones((2, 2), dtype=np.bool_), m.first, m.count, 1.0, 1.0)
     _, stim, _, _ = neural_kernel(t, 1, 1, 0.0, 10, m.dx, m.dy)
+    synchronous_kernel(t, 1, 1, 0.0, 10, m.dx, m.dy)
     follow_stimulus(stim, 0, 0, 1, 1, m.dx, m.dy)
 
 
@@ -173,7 +220,8 @@ def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
     m = neighbourhood(spec.neighbours)
     t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, m.first, m.count, speed,
                    grid.cell_size_m)
-    tau, stim, sweeps, updates = neural_kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps, m.dx, m.dy)
+    kernel = synchronous_kernel if params.schedule == "paper" else neural_kernel
+    tau, stim, sweeps, updates = kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps, m.dx, m.dy)
     if not np.isfinite(tau[start[1], start[0]]):
         return Search(None, int(updates), int(sweeps))
     return Search(follow_stimulus(stim, start[0], start[1], goal[0], goal[1], m.dx, m.dy), int(updates), int(sweeps))

@@ -16,6 +16,7 @@ class PlannerSpec:
     neighbours: int = 8
     neural_gamma: float = 0.0005
     neural_beta: float = 1.0
+    neural_schedule: str = "sweep"  # or "paper": the paper's synchronous update (plan/neural.py)
 
 
 @dataclass(frozen=True)
