@@ -96,9 +96,10 @@ def test_waypoint_counts_follow_from_the_path(experiment):
 def test_table1_tie_breaks_match_an_enumeration_of_every_shortest_route(experiment):
     """Walk every shortest-distance route of the Table 1 map one by one (depth-first, written here), and time each
     with the oracle's edges: count, feasible count and time range must be those the report gives."""
-    import glidermission
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
+
+    import glidermission
 
     _, results = experiment
     s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" / "18x38.toml")

@@ -197,11 +197,14 @@ def test_a_killed_writer_loses_at_most_the_open_chunk(tmp_path):
 
 
 def test_rrd_verifies_and_reads_back(demo):
-    from rerun.chunk import RrdReader
+    import re
 
-    from glidermission.record.plan_rrd import VERTICAL_EXAGGERATION
+    from rerun.chunk import RrdReader
+    from test_recordings import views
 
     out, plan = demo
+    names = [name for name, view in views(out / "plan.rrd").items() if name != "time panel" and view["class"] == "3D"]
+    exaggeration = float(re.search(r"depth ×([0-9.]+)", names[0]).group(1))  # the view says its scale
     done = subprocess.run([RERUN, "rrd", "verify", str(out / "plan.rrd")], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
@@ -216,7 +219,7 @@ def test_rrd_verifies_and_reads_back(demo):
 
     strips = column("/world/trajectory", "strips")
     points = np.array(strips[0][0])
-    deepest = -points[:, 2].min() * 1000.0 / VERTICAL_EXAGGERATION
+    deepest = -points[:, 2].min() * 1000.0 / exaggeration
     assert deepest == pytest.approx(plan["summary"]["max_dive_depth_m"], rel=1e-5)
     route = column("/map/route", "strips")
     assert len(route[0][0]) == len(plan["path_cells"])

@@ -301,11 +301,11 @@ def simulate(
                 bar.update(step)
                 shown[0] += step
 
-        package, run, document = run_simulation(request, replay=replay, progress=progress)
+        package, run, document, truth = run_simulation(request, replay=replay, progress=progress)
         progress(1.0)
     plan_folder = Path(document["inputs"]["plan"]).parent
     target = out or ((replay.parent / "replay") if replay is not None else plan_folder)
-    written = write_simulation(package, run, document, target)
+    written = write_simulation(package, run, document, target, truth)
     planned = package.mission
     typer.echo(f"{run.outcome}: {'arrived' if run.arrived else 'did not arrive'}, final error "
                f"{run.final_error_m:.0f} m, {plural(len(run.surfacings) - 1, 'glide cycle')} flown (planned "

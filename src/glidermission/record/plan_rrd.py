@@ -1,4 +1,10 @@
-"""plan.rrd: the plan for the Rerun viewer, with a default layout of map, 3-D, geographic and time views."""
+"""plan.rrd: the plan for the Rerun viewer, laid out to be read when the file opens.
+
+Views: the map (current speed, arrows, land, route, waypoints; km from the start, north up), the geographic map
+framed on the route, the 3-D sea (shaded sea floor, sawtooth, the vehicle on the timeline) and the plots over the
+whole mission: depth (deeper is lower) and speed over ground. Timelines: `mission_time` and `cycle` (one step per
+glide cycle).
+"""
 
 from __future__ import annotations
 
@@ -9,49 +15,33 @@ import numpy as np
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath
 from ..travel.mission import Mission
-from .colors import ramp
-from .foxglove import subsample
+from .rrd_scene import Frame, cycles_at, frame_for, log_sea, map_zoom, seafloor, time_panel, whole_mission
 from .snapshots import mission_snapshots
 
-VERTICAL_EXAGGERATION = 20.0  # the 3-D view's depth scale, so kilometres of water show beside 100s of km
-ARROWS_ACROSS = 100
-MESH_ACROSS = 200
+WAYPOINT_COLOR = [255, 210, 0]
+ROUTE_COLOR = [255, 80, 80]
 
 
-def blueprint():
+def blueprint(frame: Frame, zoom: float | None):
     import rerun.blueprint as rrb
 
+    everything = whole_mission()
+    geographic = [rrb.MapView(origin="/geo", name="Geographic (framed on the route)", zoom=zoom)] if zoom else []
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (cells)"),
-                         rrb.MapView(origin="/geo", name="Geographic")),
-            rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3-D (km, depth ×20)"),
-                         rrb.TimeSeriesView(origin="/series", name="Depth and speed over ground")),
-        ),
-        collapse_panels=True,
+            rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (km from the start, north up)",
+                                           time_ranges=everything), *geographic),
+            rrb.Vertical(
+                rrb.Spatial3DView(origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})",
+                                  time_ranges=everything),
+                rrb.TimeSeriesView(origin="/series/depth", name="Depth (m, deeper is lower)", time_ranges=everything),
+                rrb.TimeSeriesView(origin="/series/speed_over_ground", name="Speed over ground (m/s)",
+                                   time_ranges=everything),
+                row_shares=[3, 2, 2]),
+            column_shares=[1, 1]),
+        time_panel(),
+        collapse_panels=False,
     )
-
-
-def _world(x_m: np.ndarray, y_m: np.ndarray, depth_m: np.ndarray, ox: float, oy: float) -> np.ndarray:
-    """3-D view coordinates: km east/north of the start, up positive, depth exaggerated."""
-    return np.stack([(x_m - ox) / 1000.0, (y_m - oy) / 1000.0, -depth_m / 1000.0 * VERTICAL_EXAGGERATION], axis=-1)
-
-
-def bathymetry_mesh(grid, ox: float, oy: float):
-    import rerun as rr
-
-    rows, cols = subsample(grid.shape, MESH_ACROSS)
-    depth = np.where(grid.water, grid.depth, 0.0)[np.ix_(rows, cols)]
-    gx, gy = np.meshgrid(grid.x[cols], grid.y[rows])
-    vertices = _world(gx.ravel(), gy.ravel(), depth.ravel(), ox, oy)
-    ny, nx = depth.shape
-    idx = np.arange(ny * nx).reshape(ny, nx)
-    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
-    triangles = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)])
-    shade = np.where(depth.ravel() > 0, depth.ravel(), np.nan)
-    deepest = float(np.nanmax(shade)) if np.isfinite(shade).any() else 1.0
-    return rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
-                     vertex_colors=ramp(deepest - shade, 0.0, deepest))
 
 
 def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: Path) -> None:
@@ -59,64 +49,58 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
 
     w = mission.waypoints
     t = mission.trajectory
-    ox, oy = float(w.x_m[0]), float(w.y_m[0])
+    x0, y0, cell = float(grid.x[0]), float(grid.y[0]), grid.cell_size_m
+    depth = np.where(grid.water, grid.depth, -1.0)
+    frame = frame_for(x0, y0, cell, depth, (float(w.x_m[0]), float(w.y_m[0])))
+    zoom = map_zoom(w.lat, w.lon) if w.lat is not None else None
     rec = rr.RecordingStream("glidermission", recording_id=f"plan-{path.parent.name}")
-    rec.save(str(path), default_blueprint=blueprint())
+    rec.save(str(path), default_blueprint=blueprint(frame, zoom))
 
-    # 2-D map in cell units, north up: image row 0 is the northernmost grid row
-    to_px = lambda cx, cy: np.stack([cx + 0.5, grid.rows - 1 - cy + 0.5], axis=-1)  # noqa: E731
-    rows, cols = subsample(grid.shape, ARROWS_ACROSS)
-    cc, rr_ = np.meshgrid(cols, rows)
-    step = max(1, int(np.ceil(max(grid.shape) / ARROWS_ACROSS)))
-    k = 0.8 * step / max(grid.max_current(), 1e-9)
-    keep = grid.water[rr_, cc].ravel()
     snapshots = mission_snapshots(grid, cell_path)
     changing = len(snapshots) > 1
     for offset, u, v in snapshots:  # with changing currents each snapshot appears at its time on mission_time
         if changing:
             rec.set_time("mission_time", duration=offset)
-        speed = np.where(grid.water, np.hypot(u, v), np.nan)
-        rec.log("/map/speed", rr.Image(ramp(speed[::-1], 0.0, grid.max_current())), static=not changing)
-        su, sv = u[rr_, cc].ravel(), v[rr_, cc].ravel()
-        rec.log("/map/currents", rr.Arrows2D(origins=to_px(cc.ravel(), rr_.ravel())[keep],
-                                             vectors=np.stack([su, -sv], axis=-1)[keep] * k, colors=[200, 220, 255]),
-                static=not changing)
+        log_sea(rec, "/map/sea", frame, x0, y0, cell, u, v, depth, grid.max_current(), static=not changing)
     if changing:
         rec.reset_time()
-    su, sv = grid.u[rr_, cc].ravel(), grid.v[rr_, cc].ravel()
     cells = cell_path.cells
-    rec.log("/map/route", rr.LineStrips2D([to_px(cells[:, 0], cells[:, 1])], colors=[255, 80, 80]), static=True)
-    wx = (w.x_m - grid.x[0]) / grid.cell_size_m
-    wy = (w.y_m - grid.y[0]) / grid.cell_size_m
-    rec.log("/map/waypoints", rr.Points2D(to_px(wx, wy), radii=0.6, colors=[255, 210, 0]), static=True)
-
-    # 3-D: seabed, sawtooth, waypoints, surface current arrows
-    rec.log("/world/seabed", bathymetry_mesh(grid, ox, oy), static=True)
-    rec.log("/world/trajectory", rr.LineStrips3D([_world(t.x_m, t.y_m, t.z_m, ox, oy)], colors=[40, 220, 90]),
+    rec.log("/map/route", rr.LineStrips2D([frame.plane(x0 + cells[:, 0] * cell, y0 + cells[:, 1] * cell)],
+                                          colors=ROUTE_COLOR), static=True)
+    labels = [f"WP{k} {'start' if k == 0 else 'goal' if k == len(w) - 1 else f'{w.dive_depth_m[k]:.0f} m'}"
+              for k in range(len(w))]
+    rec.log("/map/waypoints", rr.Points2D(frame.plane(w.x_m, w.y_m), radii=rr.Radius.ui_points(4.0),
+                                          colors=WAYPOINT_COLOR, labels=labels, show_labels=len(w) <= 60),
             static=True)
-    rec.log("/world/waypoints", rr.Points3D(_world(w.x_m, w.y_m, np.zeros(len(w)), ox, oy), radii=0.3,
-                                            colors=[255, 210, 0]), static=True)
-    gx, gy = grid.x[cc].ravel(), grid.y[rr_].ravel()
-    origins = _world(gx, gy, np.zeros(gx.size), ox, oy)[keep]
-    scale = step * grid.cell_size_m / 1000.0 * 0.8 / max(grid.max_current(), 1e-9)
-    rec.log("/world/currents", rr.Arrows3D(origins=origins, vectors=np.stack([su, sv, 0 * su], -1)[keep] * scale,
-                                           colors=[120, 160, 255]), static=True)
 
-    # geographic
-    rec.log("/geo/route", rr.GeoLineStrings(lat_lon=[np.stack([w.lat, w.lon], -1)], colors=[255, 80, 80]),
+    rec.log("/world/seabed", seafloor(frame, x0, y0, cell, depth), static=True)
+    rec.log("/world/trajectory", rr.LineStrips3D([frame.world(t.x_m, t.y_m, t.z_m)], colors=[40, 220, 90]),
             static=True)
-    rec.log("/geo/waypoints", rr.GeoPoints(lat_lon=np.stack([w.lat, w.lon], -1), radii=rr.Radius.ui_points(5.0),
-                                           colors=[255, 210, 0]), static=True)
+    rec.log("/world/waypoints", rr.Points3D(frame.world(w.x_m, w.y_m, np.zeros(len(w))),
+                                            radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR), static=True)
 
-    # along the mission_time timeline: the vehicle on the sawtooth, its depth and speed over ground
-    times = rr.TimeColumn("mission_time", duration=t.t_s)
-    rec.send_columns("/world/vehicle", indexes=[times],
-                     columns=rr.Points3D.columns(positions=_world(t.x_m, t.y_m, t.z_m, ox, oy)).partition(
-                         [1] * len(t.t_s)))
-    rec.send_columns("/series/depth_m", indexes=[times], columns=rr.Scalars.columns(scalars=t.z_m))
+    if zoom is not None:  # geometry draws without map tiles too; labels through the annotation context
+        rec.log("/geo", rr.AnnotationContext([(k, labels[k], WAYPOINT_COLOR) for k in range(len(w))]), static=True)
+        rec.log("/geo/route", rr.GeoLineStrings(lat_lon=[np.stack([w.lat, w.lon], -1)], colors=ROUTE_COLOR,
+                                                radii=rr.Radius.ui_points(2.0)), static=True)
+        rec.log("/geo/waypoints", rr.GeoPoints(lat_lon=np.stack([w.lat, w.lon], -1), radii=rr.Radius.ui_points(5.0),
+                                               colors=WAYPOINT_COLOR, class_ids=np.arange(len(w))), static=True)
+
+    # along mission_time and cycle: the vehicle on the sawtooth, its depth and speed over ground
+    cycle = cycles_at(t.t_s, w.eta_s[1:])
+    indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
+    rec.send_columns("/world/vehicle", indexes=indexes,
+                     columns=rr.Points3D.columns(positions=frame.world(t.x_m, t.y_m, t.z_m),
+                                                 radii=[0.6] * len(t.t_s)).partition([1] * len(t.t_s)))
+    rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)",
+                                            colors=[40, 160, 90]), static=True)
+    rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))
     dt = np.diff(t.t_s)
     sog = np.hypot(np.diff(t.x_m), np.diff(t.y_m)) / np.where(dt > 0, dt, np.inf)
-    rec.send_columns("/series/speed_over_ground_mps", indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1])],
+    rec.log("/series/speed_over_ground", rr.SeriesLines(names="speed over ground (m/s)"), static=True)
+    rec.send_columns("/series/speed_over_ground",
+                     indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1]),
+                              rr.TimeColumn("cycle", sequence=cycle[:-1])],
                      columns=rr.Scalars.columns(scalars=sog))
     rec.flush(timeout_sec=30)
     rec.disconnect()

@@ -1,4 +1,4 @@
-"""sim.mcap: a simulated run for Foxglove: fixes on the map, the flown 3-D track, commands and events."""
+"""sim.mcap: a simulated run for Foxglove: its sea, fixes and track on the map, the 3-D track, misses, events."""
 
 from __future__ import annotations
 
@@ -6,6 +6,10 @@ import json
 from datetime import datetime
 from pathlib import Path
 
+import numpy as np
+
+from ..ocean.flow import FlowField
+from ..ocean.gridmap import GridMap
 from ..sim.run import SimRun
 from ..travel.mission import Mission
 from .foxglove import (
@@ -16,25 +20,59 @@ from .foxglove import (
     command_message,
     entity,
     enu_transform,
+    grid_message,
     line_strip,
     location_fix,
     log_entry,
+    stamp,
 )
 from .mcap_log import McapLog, ns_at
 
 LEVELS = {"grounded": ERROR, "beached": ERROR, "left_grid": ERROR, "timed_out": WARNING, "stopped": WARNING}
 
 
-def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetime, path: Path) -> None:
+TRACK_POINTS = 5000  # the flown track on the map, evenly thinned
+
+
+def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetime, truth: FlowField,
+                   forecast: GridMap, path: Path) -> None:
+    """The run for Foxglove: the sea it was flown in (/environment/*, as in plan.mcap), the flown track and fixes
+    on the map and in 3-D, each surfacing's miss as a series, the commands, re-plans and events."""
     log = McapLog(path)
     for topic, schema in (("/sim/fixes", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
-                          ("/sim/track", "foxglove.SceneUpdate"), ("/sim/commands", "glidermission.Command"),
+                          ("/sim/track", "foxglove.SceneUpdate"), ("/sim/flown", "foxglove.GeoJSON"),
+                          ("/sim/miss", "glidermission.Miss"), ("/sim/commands", "glidermission.Command"),
+                          ("/environment/currents", "foxglove.Grid"), ("/environment/bathymetry", "foxglove.Grid"),
+                          ("/environment/forecast_currents", "foxglove.Grid"),
                           ("/sim/replans", "foxglove.GeoJSON"), ("/log", "foxglove.Log")):
         log.topic(topic, schema)
     t0 = ns_at(start, 0.0)
     plan = mission.waypoints
     ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
     log.write("/tf", t0, enu_transform(t0))
+    corner_x, corner_y = truth.x0 - truth.cell / 2 - ox, truth.y0 - truth.cell / 2 - oy
+    for i, when in enumerate(truth.times_s):  # the truth's surface currents at each of its times
+        ns = ns_at(start, max(float(when), 0.0))
+        log.write("/environment/currents", ns, grid_message(ns, corner_x, corner_y, truth.cell, {
+            "u": truth.u[i, 0] * truth.scale, "v": truth.v[i, 0] * truth.scale}))
+    log.write("/environment/bathymetry", t0, grid_message(t0, corner_x, corner_y, truth.cell, {"depth": truth.depth}))
+    if forecast.shape == truth.depth.shape:
+        log.write("/environment/forecast_currents", t0, grid_message(t0, corner_x, corner_y, truth.cell,
+                                                                     {"u": forecast.u, "v": forecast.v}))
+    if mission.crs:
+        from ..ocean.geo import Projection
+
+        keep = np.unique(np.linspace(0, len(run.trace.t_s) - 1, TRACK_POINTS).round().astype(int))
+        lat, lon = Projection(mission.crs).latlon(run.trace.x_m[keep], run.trace.y_m[keep])
+        end_ns = ns_at(start, run.duration_s)
+        line = np.stack([lon, lat], -1).tolist()
+        flown = {"type": "Feature", "geometry": {"type": "LineString", "coordinates": line},
+                 "properties": {"outcome": run.outcome, "arrived": run.arrived}}
+        log.write("/sim/flown", end_ns, {"geojson": json.dumps(flown)})
+    for f in run.surfacings:
+        ns = ns_at(start, f.t_s)
+        log.write("/sim/miss", ns, {"timestamp": stamp(ns), "cycle": int(f.index), "miss_m": float(f.error_m),
+                                    "target": int(f.planned_index)})
     p = mission.trajectory
     t = run.trace
     end = ns_at(start, run.duration_s)

@@ -1,4 +1,11 @@
-"""sim.rrd: planned vs flown track in 2-D and 3-D, depth and surfacing error over mission time."""
+"""sim.rrd: a simulated run in the sea it was flown in, laid out to be read when the file opens.
+
+The map shows the truth's currents and land (and the forecast's, as a second layer, when they differ), the planned
+route, the flown track, the fixes, each surfacing's miss as a segment from planned to actual, and the events as
+labelled markers. The 3-D view has the sea floor under the planned and flown sawtooth and the vehicle on the
+timeline. The plots span the whole run: depth (deeper is lower), surfacing miss, speed over ground, current at
+the vehicle.
+"""
 
 from __future__ import annotations
 
@@ -6,52 +13,122 @@ from pathlib import Path
 
 import numpy as np
 
+from ..ocean.flow import FlowField
+from ..ocean.gridmap import GridMap
 from ..sim.run import SimRun
+from ..travel.glide import current_at
 from ..travel.mission import Mission
-from .plan_rrd import VERTICAL_EXAGGERATION
+from .rrd_scene import cycles_at, frame_for, log_sea, seafloor, time_panel, whole_mission
+
+EVENT_COLOR = [255, 60, 60]
 
 
-def write_sim_rrd(mission: Mission, run: SimRun, path: Path, replans: list[dict] | None = None) -> None:
-    import rerun as rr
+def blueprint(frame, differs: bool):
     import rerun.blueprint as rrb
 
+    everything = whole_mission()
+    name = "Planned vs flown (km from the start, north up; truth's currents" + (
+        ", forecast's under /map/forecast)" if differs else ")")
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial2DView(origin="/map", name=name, time_ranges=everything),
+            rrb.Vertical(
+                rrb.Spatial3DView(origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})",
+                                  time_ranges=everything),
+                rrb.Grid(
+                    rrb.TimeSeriesView(origin="/series/depth", name="Depth (m, deeper is lower)",
+                                       time_ranges=everything),
+                    rrb.TimeSeriesView(origin="/series/miss", name="Surfacing miss (m)", time_ranges=everything),
+                    rrb.TimeSeriesView(origin="/series/speed_over_ground", name="Speed over ground (m/s)",
+                                       time_ranges=everything),
+                    rrb.TimeSeriesView(origin="/series/current", name="Current at the vehicle (m/s)",
+                                       time_ranges=everything)),
+                row_shares=[3, 2]),
+            column_shares=[1, 1]),
+        time_panel(),
+        collapse_panels=False,
+    )
+
+
+def _surface(flow: FlowField) -> tuple[np.ndarray, np.ndarray]:
+    """The truth's surface currents at the start, in m/s."""
+    return flow.u[0, 0] * flow.scale, flow.v[0, 0] * flow.scale
+
+
+def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: GridMap, path: Path,
+                  replans: list[dict] | None = None) -> None:
+    import rerun as rr
+
     plan = mission.waypoints
-    ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
-
-    def km(x, y, z=None):
-        cols = [(np.asarray(x) - ox) / 1000.0, (np.asarray(y) - oy) / 1000.0]
-        if z is not None:
-            cols.append(-np.asarray(z) / 1000.0 * VERTICAL_EXAGGERATION)
-        return np.stack(cols, axis=-1)
-
-    rec = rr.RecordingStream("glidermission", recording_id=f"sim-{path.parent.name}")
-    rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Horizontal(
-        rrb.Spatial2DView(origin="/map", name="Planned vs flown (km)"),
-        rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3-D (km, depth ×20)"),
-                     rrb.TimeSeriesView(origin="/series", name="Depth and surfacing error")))))
-    p = mission.trajectory
     t = run.trace
-    rec.log("/map/planned", rr.LineStrips2D([km(plan.x_m, plan.y_m) * [1, -1]], colors=[160, 160, 160]), static=True)
-    rec.log("/map/flown", rr.LineStrips2D([km(t.x_m, t.y_m) * [1, -1]], colors=[255, 80, 50]), static=True)
-    fixes = np.array([[s.x_m, s.y_m] for s in run.surfacings])
-    rec.log("/map/fixes", rr.Points2D(km(fixes[:, 0], fixes[:, 1]) * [1, -1], radii=0.5, colors=[255, 210, 0]),
-            static=True)
-    rec.log("/world/planned", rr.LineStrips3D([km(p.x_m, p.y_m, p.z_m)], colors=[160, 160, 160]),
-            static=True)
-    rec.log("/world/flown", rr.LineStrips3D([km(t.x_m, t.y_m, t.z_m)], colors=[255, 80, 50]), static=True)
+    p = mission.trajectory
+    depth = np.where(truth.depth > 0, truth.depth, -1.0)
+    frame = frame_for(truth.x0, truth.y0, truth.cell, depth, (float(plan.x_m[0]), float(plan.y_m[0])))
+    u, v = _surface(truth)
+    fu, fv = np.where(forecast.water, forecast.u, np.nan), np.where(forecast.water, forecast.v, np.nan)
+    differs = forecast.shape != depth.shape or not (np.allclose(np.nan_to_num(u), np.nan_to_num(fu), atol=1e-4)
+                                                    and np.allclose(np.nan_to_num(v), np.nan_to_num(fv), atol=1e-4))
+    top = float(np.nanmax(np.hypot(u, v))) if np.isfinite(u).any() else 1.0
+    rec = rr.RecordingStream("glidermission", recording_id=f"sim-{path.parent.name}")
+    rec.save(str(path), default_blueprint=blueprint(frame, differs))
+
+    log_sea(rec, "/map/truth", frame, truth.x0, truth.y0, truth.cell, u, v, depth, top)
+    if differs and forecast.shape == depth.shape:
+        log_sea(rec, "/map/forecast", frame, truth.x0, truth.y0, truth.cell, fu, fv,
+                np.where(forecast.water, forecast.depth, -1.0), top)
+    rec.log("/map/planned", rr.LineStrips2D([frame.plane(plan.x_m, plan.y_m)], colors=[200, 200, 200]), static=True)
+    rec.log("/map/flown", rr.LineStrips2D([frame.plane(t.x_m, t.y_m)], colors=[255, 80, 50]), static=True)
+    s = run.surfacings
+    actual = np.array([[f.x_m, f.y_m] for f in s])
+    planned = np.array([f.planned_xy for f in s])
+    rec.log("/map/fixes", rr.Points2D(frame.plane(actual[:, 0], actual[:, 1]), radii=rr.Radius.ui_points(3.5),
+                                      colors=[255, 210, 0]), static=True)
+    rec.log("/map/misses", rr.LineStrips2D([np.stack([frame.plane(*planned[k]), frame.plane(*actual[k])])
+                                            for k in range(len(s))], colors=[255, 140, 0],
+                                           radii=rr.Radius.ui_points(1.5)), static=True)
+    for k, event in enumerate(run.events):
+        rec.log(f"/map/events/{k}", rr.Points2D(frame.plane(event["x_m"], event["y_m"])[None], labels=event["message"],
+                                                 colors=EVENT_COLOR, radii=rr.Radius.ui_points(7.0),
+                                                 show_labels=True), static=True)
     for r in replans or []:  # each re-planned route appears on mission_time when it was made
         if not r["waypoints"]:
             continue
         rec.set_time("mission_time", duration=r["t_s"])
         xy = np.array([[w["x_m"], w["y_m"]] for w in r["waypoints"]])
-        rec.log("/map/replanned", rr.LineStrips2D([km(xy[:, 0], xy[:, 1]) * [1, -1]], colors=[80, 200, 255]))
+        rec.log("/map/replanned", rr.LineStrips2D([frame.plane(xy[:, 0], xy[:, 1])], colors=[80, 200, 255]))
+        fix = frame.plane(r["fix"]["x_m"], r["fix"]["y_m"])[None]
+        rec.log(f"/map/events/replan_{r['t_s']:.0f}", rr.Points2D(fix, labels=f"re-planned: {r['note'] or 'new route'}",
+                                                                   colors=[80, 200, 255], show_labels=True))
     rec.reset_time()
-    times = rr.TimeColumn("mission_time", duration=t.t_s)
-    rec.send_columns("/world/vehicle", indexes=[times],
-                     columns=rr.Points3D.columns(positions=km(t.x_m, t.y_m, t.z_m)).partition([1] * len(t.t_s)))
-    rec.send_columns("/series/depth_m", indexes=[times], columns=rr.Scalars.columns(scalars=t.z_m))
-    rec.send_columns("/series/surfacing_error_m",
-                     indexes=[rr.TimeColumn("mission_time", duration=[s.t_s for s in run.surfacings])],
-                     columns=rr.Scalars.columns(scalars=[s.error_m for s in run.surfacings]))
+
+    rec.log("/world/seabed", seafloor(frame, truth.x0, truth.y0, truth.cell, depth), static=True)
+    rec.log("/world/planned", rr.LineStrips3D([frame.world(p.x_m, p.y_m, p.z_m)], colors=[200, 200, 200]),
+            static=True)
+    rec.log("/world/flown", rr.LineStrips3D([frame.world(t.x_m, t.y_m, t.z_m)], colors=[255, 80, 50]), static=True)
+
+    fixes_t = np.array([f.t_s for f in s])
+    cycle = cycles_at(t.t_s, fixes_t[1:])
+    indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
+    rec.send_columns("/world/vehicle", indexes=indexes,
+                     columns=rr.Points3D.columns(positions=frame.world(t.x_m, t.y_m, t.z_m),
+                                                 radii=[0.6] * len(t.t_s)).partition([1] * len(t.t_s)))
+    rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)"), static=True)
+    rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))
+    rec.log("/series/miss", rr.SeriesPoints(names="distance from the planned surfacing (m)", markers="circle"),
+            static=True)
+    rec.send_columns("/series/miss", indexes=[rr.TimeColumn("mission_time", duration=fixes_t),
+                                              rr.TimeColumn("cycle", sequence=np.arange(len(s)))],
+                     columns=rr.Scalars.columns(scalars=[f.error_m for f in s]))
+    dt = np.diff(t.t_s)
+    sog = np.hypot(np.diff(t.x_m), np.diff(t.y_m)) / np.where(dt > 0, dt, np.inf)
+    rec.log("/series/speed_over_ground", rr.SeriesLines(names="speed over ground (m/s)"), static=True)
+    rec.send_columns("/series/speed_over_ground", indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1]),
+                                                           rr.TimeColumn("cycle", sequence=cycle[:-1])],
+                     columns=rr.Scalars.columns(scalars=sog))
+    here = np.array([current_at(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
+                                float(x), float(y), float(z), float(tt), truth.scale)
+                     for x, y, z, tt in zip(t.x_m, t.y_m, t.z_m, t.t_s)])
+    rec.log("/series/current", rr.SeriesLines(names="current speed at the vehicle (m/s)"), static=True)
+    rec.send_columns("/series/current", indexes=indexes, columns=rr.Scalars.columns(scalars=np.hypot(*here.T)))
     rec.flush(timeout_sec=30)
     rec.disconnect()

@@ -160,8 +160,9 @@ def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
 
 def run_simulation(request: SimRequest, replay: Path | None = None,
                    progress: Callable[[float], None] | None = None
-                   ) -> tuple[PlanPackage, SimRun, dict[str, Any]]:
-    """Fly a plan (or replay a recorded run's commands) and return the plan, the run and its sim.json."""
+                   ) -> tuple[PlanPackage, SimRun, dict[str, Any], FlowField]:
+    """Fly a plan (or replay a recorded run's commands) and return the plan, the run, its sim.json and the truth
+    it was flown in."""
     commands = None
     if replay is not None:
         record, commands = read_replay(replay)
@@ -194,7 +195,7 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
     document = sim_document(mission, run, inputs, _replans(package, replanner))
     if replay is not None:
         document["replay_of"] = str(Path(replay).resolve())
-    return package, run, document
+    return package, run, document, truth
 
 
 def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
@@ -221,7 +222,8 @@ def _replans(package: PlanPackage, replanner: Replanner | None) -> list[dict[str
     return out
 
 
-def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path) -> list[Path]:
+def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path,
+                     truth: FlowField) -> list[Path]:
     from ..files import dumps, write_all
     from ..record.sim_mcap import write_sim_mcap
     from ..record.sim_rrd import write_sim_rrd
@@ -229,5 +231,7 @@ def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any]
     mission = package.mission
     text = dumps(document) + "\n"
     return write_all(out, [("sim.json", lambda p: p.write_text(text, encoding="utf-8")),
-                           ("sim.mcap", lambda p: write_sim_mcap(mission, run, document, package.start_time, p)),
-                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, p, document.get("replans")))])
+                           ("sim.mcap", lambda p: write_sim_mcap(mission, run, document, package.start_time,
+                                                                 truth, package.grid, p)),
+                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, truth, package.grid, p,
+                                                               document.get("replans")))])

@@ -1,0 +1,135 @@
+"""What plan.rrd and sim.rrd share: the sea as a reviewer reads it at a glance.
+
+One frame for every 2-D and 3-D view (km east and north of the start; in 2-D north is up), the currents and land
+as an image with arrows, the sea floor as one shaded mesh under a vertical exaggeration chosen from the box's
+aspect, a geographic view framed on the route, and views that show the whole mission from the moment the file
+opens (every plot over all of mission time, the time cursor at the end).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .colors import ramp
+from .foxglove import subsample
+
+ARROWS_ACROSS = 60
+MESH_ACROSS = 200
+NICE = (1, 2, 5, 10, 20, 50, 100, 200)
+TIMELINES = ("mission_time", "cycle")
+
+
+def vertical_exaggeration(extent_km: float, deepest_m: float) -> float:
+    """A round factor that makes the deepest water a quarter of the box's width: kilometres of depth under
+    hundreds of kilometres of sea read as a floor, not as a wall."""
+    want = 0.25 * extent_km / max(deepest_m / 1000.0, 1e-3)
+    return float(min(NICE, key=lambda k: abs(math.log(k / max(want, 1e-9)))))
+
+
+def map_zoom(lat: np.ndarray, lon: np.ndarray, pixels: float = 700.0) -> float:
+    """The Web-Mercator zoom at which the route's extent (with a margin) fills about `pixels` of the view."""
+    lat = np.clip(np.asarray(lat, dtype=float), -85.0, 85.0)
+    lon = np.asarray(lon, dtype=float)
+
+    def merc(phi):
+        return np.log(np.tan(np.pi / 4 + np.radians(phi) / 2))
+
+    span_x = max(float(np.ptp(lon)) / 360.0, 1e-9)
+    span_y = max(float(np.ptp(merc(lat))) / (2 * np.pi), 1e-9)
+    world = pixels / (1.3 * max(span_x, span_y))  # the whole world's width in pixels at the zoom wanted
+    return float(np.clip(math.log2(world / 256.0), 1.0, 18.0))
+
+
+@dataclass(frozen=True)
+class Frame:
+    """The recordings' shared frame: km east/north of the start, depth down scaled by `exaggeration`."""
+
+    ox: float
+    oy: float
+    exaggeration: float
+
+    def plane(self, x_m, y_m) -> np.ndarray:
+        """2-D view coordinates: km east, and km north drawn upward (the view's y grows down)."""
+        return np.stack([(np.asarray(x_m) - self.ox) / 1000.0, -(np.asarray(y_m) - self.oy) / 1000.0], axis=-1)
+
+    def world(self, x_m, y_m, depth_m) -> np.ndarray:
+        return np.stack([(np.asarray(x_m) - self.ox) / 1000.0, (np.asarray(y_m) - self.oy) / 1000.0,
+                         -np.asarray(depth_m) / 1000.0 * self.exaggeration], axis=-1)
+
+
+def frame_for(x0: float, y0: float, cell: float, depth: np.ndarray, start: tuple[float, float]) -> Frame:
+    rows, cols = depth.shape
+    extent_km = max(rows, cols) * cell / 1000.0
+    deepest = float(np.nanmax(np.where(depth > 0, depth, np.nan))) if (depth > 0).any() else 1000.0
+    return Frame(float(start[0]), float(start[1]), vertical_exaggeration(extent_km, deepest))
+
+
+def log_sea(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, u: np.ndarray, v: np.ndarray,
+            depth: np.ndarray, top: float, static: bool = True) -> None:
+    """Current speed as an image (land dark grey), arrows, in the 2-D frame; `top` is the colour scale's top."""
+    import rerun as rr
+
+    water = (depth > 0) & np.isfinite(u) & np.isfinite(v)
+    rows, cols = depth.shape
+    speed = np.where(water, np.hypot(np.nan_to_num(u), np.nan_to_num(v)), np.nan)
+    corner = frame.plane(x0 - cell / 2, y0 + (rows - 0.5) * cell)[0:2]
+    rec.log(f"{path}/speed", rr.Transform3D(translation=[corner[0], corner[1], 0.0],
+                                            scale=[cell / 1000.0, cell / 1000.0, 1.0]), static=True)
+    rec.log(f"{path}/speed", rr.Image(ramp(speed[::-1], 0.0, top)), static=static)
+    ri, ci = subsample(depth.shape, ARROWS_ACROSS)
+    cc, rr_ = np.meshgrid(ci, ri)
+    keep = water[rr_, cc].ravel()
+    step_km = max(1, int(np.ceil(max(depth.shape) / ARROWS_ACROSS))) * cell / 1000.0
+    k = 0.8 * step_km / max(top, 1e-9)
+    origins = frame.plane(x0 + cc.ravel() * cell, y0 + rr_.ravel() * cell)[keep]
+    vectors = np.stack([u[rr_, cc].ravel(), -v[rr_, cc].ravel()], axis=-1)[keep] * k
+    rec.log(f"{path}/arrows", rr.Arrows2D(origins=origins, vectors=np.nan_to_num(vectors), colors=[220, 230, 255]),
+            static=static)
+
+
+def seafloor(frame: Frame, x0: float, y0: float, cell: float, depth: np.ndarray):
+    """One mesh of the sea floor, vertex colours by depth and normals for shading; land sits at the surface."""
+    import rerun as rr
+
+    rows, cols = subsample(depth.shape, MESH_ACROSS)
+    d = np.where(depth > 0, depth, 0.0)[np.ix_(rows, cols)]
+    gx, gy = np.meshgrid(x0 + cols * cell, y0 + rows * cell)
+    vertices = frame.world(gx.ravel(), gy.ravel(), d.ravel())
+    ny, nx = d.shape
+    idx = np.arange(ny * nx).reshape(ny, nx)
+    a, b, c, e = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    triangles = np.concatenate([np.stack([a, b, e], 1), np.stack([a, e, c], 1)])
+    z = vertices[:, 2].reshape(ny, nx)
+    spacing = max(cols[1] - cols[0] if cols.size > 1 else 1, 1) * cell / 1000.0
+    dzdy, dzdx = np.gradient(z, spacing) if min(ny, nx) > 1 else (np.zeros_like(z), np.zeros_like(z))
+    normals = np.stack([-dzdx.ravel(), -dzdy.ravel(), np.ones(z.size)], axis=-1)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    deepest = max(float(d.max()), 1.0)
+    colors = ramp(deepest - d.ravel(), 0.0, deepest)
+    colors[d.ravel() <= 0] = (110, 100, 80)  # land
+    return rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles, vertex_normals=normals,
+                     vertex_colors=colors)
+
+
+def whole_mission():
+    """Every timeline's whole range: plots and tracks show all of the mission wherever the cursor is."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    return [rrb.VisibleTimeRange(t, start=rr.TimeRangeBoundary.infinite(), end=rr.TimeRangeBoundary.infinite())
+            for t in TIMELINES]
+
+
+def time_panel():
+    """The time panel on mission time with the cursor at the end (following), nothing playing from +0 s."""
+    import rerun.blueprint as rrb
+
+    return rrb.TimePanel(state="expanded", timeline="mission_time", play_state="following")
+
+
+def cycles_at(times_s: np.ndarray, surfacing_s: np.ndarray) -> np.ndarray:
+    """The glide cycle each time falls in: 0 from the start to the first surfacing, and so on."""
+    return np.searchsorted(np.asarray(surfacing_s, dtype=float), np.asarray(times_s, dtype=float), side="right")

@@ -1,0 +1,147 @@
+"""plan.rrd and sim.rrd read back with rerun's own reader: the layout they open with, and what they hold."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import run_cli, write_grid_nc
+from mcap.reader import make_reader
+from rerun.chunk import RrdReader
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rec") / "out"
+    assert run_cli("plan", "--out", out).returncode == 0
+    ran = run_cli("simulate", out, "--current-noise", "0.05", "--seed", "2")  # a truth other than the forecast
+    assert ran.returncode in (0, 1), ran.stderr
+    return out, json.loads((out / "plan.json").read_text()), json.loads((out / "sim.json").read_text())
+
+
+def views(path) -> dict[str, dict]:
+    """The blueprint's views by name: class, origin, visible time ranges, map zoom; and the time panel."""
+    reader = RrdReader(str(path))
+    rows: dict[str, dict] = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]):
+        batch = chunk.to_record_batch()
+        last = batch.to_pylist()[-1]
+        rows.setdefault(chunk.entity_path, {}).update(
+            {k: v for k, v in last.items() if k not in ("rerun.controls.RowId", "blueprint", "log_time")})
+    found = {}
+    for entity, row in rows.items():
+        if entity.count("/") == 2 and entity.startswith("/view/"):
+            found[row["ViewBlueprint:display_name"][0]] = {
+                "class": row["ViewBlueprint:class_identifier"][0], "origin": row["ViewBlueprint:space_origin"][0],
+                "ranges": rows.get(f"{entity}/VisibleTimeRanges", {}).get("VisibleTimeRanges:ranges"),
+                "zoom": rows.get(f"{entity}/MapZoom", {}).get("MapZoom:zoom")}
+    found["time panel"] = rows["/time_panel"]
+    return found
+
+
+def entities(path) -> set[str]:
+    return {chunk.entity_path for chunk in RrdReader(str(path)).stream()}
+
+
+def column(path, entity: str, name: str) -> list:
+    values = []
+    for chunk in RrdReader(str(path)).stream().filter(content=entity):
+        batch = chunk.to_record_batch()
+        names = [c for c in batch.schema.names if c == name or c.endswith(f":{name}")]
+        if names:  # the static chunk of a series (its name and colour) holds no samples
+            values += batch.column(names[0]).to_pylist()
+    return values
+
+
+def whole(ranges) -> bool:
+    return ranges is not None and {r["timeline"] for r in ranges} == {"mission_time", "cycle"} and all(
+        r["range"] == {"start": None, "end": None} for r in ranges)
+
+
+def test_plan_rrd_opens_on_the_whole_mission(flown):
+    out, plan, _ = flown
+    v = views(out / "plan.rrd")
+    panel = v["time panel"]
+    assert panel["TimePanelBlueprint:timeline"] == ["mission_time"] and panel["TimePanelBlueprint:play_state"] == [3]
+    series = {k: x for k, x in v.items() if k != "time panel" and x["class"] == "TimeSeries"}
+    assert {x["origin"] for x in series.values()} == {"/series/depth", "/series/speed_over_ground"}
+    assert all(whole(x["ranges"]) for x in series.values())  # plots span the whole mission
+    three = next(x for k, x in v.items() if k != "time panel" and x["class"] == "3D")
+    name = next(k for k, x in v.items() if x is three)
+    assert three["origin"] == "/world" and "depth ×" in name and whole(three["ranges"])
+    depth = column(out / "plan.rrd", "/series/depth", "scalars")
+    assert max(d[0] for d in depth) <= 0.0 and -min(d[0] for d in depth) == pytest.approx(
+        plan["summary"]["max_dive_depth_m"], rel=1e-6)  # deeper is lower
+    cycles = column(out / "plan.rrd", "/series/depth", "cycle")  # one step per glide cycle, alongside mission_time
+    assert cycles == sorted(cycles) and set(cycles) == set(range(len(plan["waypoints"])))
+    assert {"/map/sea/speed", "/map/sea/arrows", "/map/route", "/map/waypoints", "/world/seabed",
+            "/world/trajectory", "/world/vehicle", "/geo/route", "/geo/waypoints"} <= entities(out / "plan.rrd")
+
+
+def test_the_geographic_view_is_framed_on_the_route(flown):
+    out, plan, _ = flown
+    geo = next(x for k, x in views(out / "plan.rrd").items() if k != "time panel" and x["class"] == "Map")
+    assert geo["origin"] == "/geo"
+    zoom = geo["zoom"][0]
+    lat = np.array([w["lat"] for w in plan["waypoints"]])
+    lon = np.array([w["lon"] for w in plan["waypoints"]])
+    world = 256.0 * 2.0 ** zoom  # Web Mercator: the world's width in pixels at this zoom
+    y = np.log(np.tan(np.pi / 4 + np.radians(lat) / 2))
+    pixels = max(np.ptp(lon) / 360.0, np.ptp(y) / (2 * math.pi)) * world
+    assert 300 <= pixels <= 800  # the route fills the view, neither a speck nor beyond it
+    assert zoom < 12  # not tile zoom 16 around the start
+
+
+def test_sim_rrd_carries_the_sea_it_was_flown_in(flown):
+    out, plan, sim = flown
+    path = out / "sim.rrd"
+    names = entities(path)
+    assert {"/map/truth/speed", "/map/truth/arrows", "/map/forecast/speed", "/map/planned", "/map/flown",
+            "/map/fixes", "/map/misses", "/world/seabed", "/world/planned", "/world/flown", "/world/vehicle",
+            "/series/depth", "/series/miss", "/series/speed_over_ground", "/series/current"} <= names
+    assert {n for n in names if n.startswith("/map/events/")} == {f"/map/events/{k}" for k in range(len(sim["events"]))}
+    misses = column(path, "/map/misses", "strips")[0]
+    assert len(misses) == len(sim["surfacings"])
+    for strip, s in zip(misses, sim["surfacings"], strict=True):  # planned → actual, km from the start
+        length_km = math.dist(strip[0], strip[1])
+        assert length_km * 1000 == pytest.approx(s["error_m"], abs=0.01)  # float32 km: millimetres
+    mesh = column(path, "/world/seabed", "vertex_normals")
+    assert mesh and len(mesh[0]) == len(column(path, "/world/seabed", "vertex_colors")[0])
+    current = [c[0] for c in column(path, "/series/current", "scalars")]
+    assert 0 < max(current) < 5
+    v = views(path)
+    series = [x for k, x in v.items() if k != "time panel" and x["class"] == "TimeSeries"]
+    assert {x["origin"] for x in series} == {"/series/depth", "/series/miss", "/series/speed_over_ground",
+                                             "/series/current"} and all(whole(x["ranges"]) for x in series)
+
+
+def test_sim_mcap_has_the_environment_the_track_and_the_misses(flown):
+    out, _, sim = flown
+    with open(out / "sim.mcap", "rb") as f:
+        messages = [(c.topic, json.loads(m.data)) for _, c, m in make_reader(f).iter_messages()]
+    topics = {t for t, _ in messages}
+    assert {"/environment/currents", "/environment/bathymetry", "/environment/forecast_currents", "/sim/flown",
+            "/sim/fixes", "/sim/track"} <= topics
+    misses = [m for t, m in messages if t == "/sim/miss"]
+    assert [m["miss_m"] for m in misses] == pytest.approx([s["error_m"] for s in sim["surfacings"]])
+    flown_line = next(m for t, m in messages if t == "/sim/flown")
+    coords = json.loads(flown_line["geojson"])["geometry"]["coordinates"]
+    assert coords[0] == pytest.approx([sim["surfacings"][0]["actual"]["lon"], sim["surfacings"][0]["actual"]["lat"]],
+                                      abs=1e-6)
+
+
+def test_events_appear_as_labelled_markers(tmp_path):
+    calm = np.zeros((20, 30))
+    depth = np.full(calm.shape, 800.0)
+    still = write_grid_nc(tmp_path / "still.nc", calm, calm, depth)
+    against = write_grid_nc(tmp_path / "against.nc", calm - 0.9, calm, depth)
+    out = tmp_path / "plan"
+    assert run_cli("plan", "--grid", still, "--start-cell", "1,10", "--goal-cell", "28,10", "--speed", "0.4",
+                   "--formats", "json", "--out", out).returncode == 0
+    assert run_cli("simulate", out, "--grid", against).returncode == 1
+    sim = json.loads((out / "sim.json").read_text())
+    assert sim["events"]
+    labels = column(out / "sim.rrd", "/map/events/0", "labels")
+    assert labels and labels[0][0] == sim["events"][0]["message"]
