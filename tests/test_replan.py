@@ -70,9 +70,9 @@ def test_a_stale_route_into_a_wall_of_current_is_re_planned_around_it(stale, tmp
     closed = run_cli("simulate", stale / "plan", "--truth-currents", stale / "truth.nc", "--out", tmp_path / "c")
     again = run_cli("simulate", stale / "plan", "--truth-currents", stale / "truth.nc", "--replan", "--forecast",
                     stale / "f6h.nc", "--out", tmp_path / "r")
-    assert closed.returncode == 0 and again.returncode == 0, closed.stderr + again.stderr
     a = json.loads((tmp_path / "c" / "sim.json").read_text())
     b = json.loads((tmp_path / "r" / "sim.json").read_text())
+    assert closed.returncode == (0 if a["arrived"] else 1) and again.returncode == 0, closed.stderr + again.stderr
     print(f"into a wall of current: closed loop {'arrived' if a['arrived'] else 'did not arrive'} after "
           f"{a['duration_s'] / 3600:.1f} h; re-planning arrived after {b['duration_s'] / 3600:.1f} h")
     assert b["arrived"]

@@ -111,8 +111,8 @@ def test_closed_loop_arrives_where_open_loop_misses_when_truth_differs(tmp_path)
     errors = {}
     for mode in ("open-loop", "closed-loop"):
         result = run_cli("simulate", plan, "--mode", mode, "--truth-currents", truth, "--out", tmp_path / mode)
-        assert result.returncode == 0, result.stderr
         errors[mode] = json.loads((tmp_path / mode / "sim.json").read_text())
+        assert result.returncode == (0 if errors[mode]["arrived"] else 1), result.stderr  # 1: did not arrive
     print(f"final error with truth = 5 Feb currents: open loop {errors['open-loop']['final_error_m']:.0f} m, "
           f"closed loop {errors['closed-loop']['final_error_m']:.0f} m")
     assert errors["closed-loop"]["arrived"] and not errors["open-loop"]["arrived"]
@@ -130,7 +130,7 @@ def test_a_raised_seabed_in_the_truth_grounds_the_vehicle(tmp_path):
     write_grid_nc(tmp_path / "truth.nc", u, u, raised)
     result = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--grid", tmp_path / "truth.nc",
                      "--out", tmp_path / "s")
-    assert result.returncode == 0, result.stderr
+    assert result.returncode == 1 and "did not arrive" in result.stdout, result.stderr  # the mission failed
     sim = json.loads((tmp_path / "s" / "sim.json").read_text())
     assert sim["outcome"] == "grounded" and not sim["arrived"]
     assert any(e["kind"] == "grounded" for e in sim["events"])
@@ -222,8 +222,9 @@ def test_simulate_flies_through_every_snapshot_of_the_truth_file(tmp_path):
                      "--out", tmp_path / "moving")
     pinned = run_cli("simulate", tmp_path / "p", "--mode", "open-loop", "--truth-currents", currents,
                      "--time", "2016-01-26T00:00:00Z", "--out", tmp_path / "pinned")
-    assert moving.returncode == 0 and pinned.returncode == 0, moving.stderr + pinned.stderr
     a = json.loads((tmp_path / "moving" / "sim.json").read_text())
     b = json.loads((tmp_path / "pinned" / "sim.json").read_text())
+    assert moving.returncode == (0 if a["arrived"] else 1) and pinned.returncode == (0 if b["arrived"] else 1), \
+        moving.stderr + pinned.stderr
     assert b["final_error_m"] < 1000.0  # the plan's own snapshot: open loop lands
     assert a["duration_s"] < 0.8 * b["duration_s"]  # the eastward current grew day by day: sooner there

@@ -174,4 +174,4 @@ def test_plan_geojson_opens_as_geojson(tmp_path):
         assert np.hypot(ax + t * (bx - ax) - px, ay + t * (by - ay) - py).min() < 1e-3
     length = Geod(ellps="WGS84").line_length(lonlat[:, 0], lonlat[:, 1])
     assert length == pytest.approx(plan["distance_m"], rel=5e-3)  # the projection keeps distances near its centre
-    assert "waypoints" in result.stdout and "dive depth" in result.stdout
+    assert "glide cycles" in result.stdout and "dive depth" in result.stdout

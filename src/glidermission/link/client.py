@@ -207,6 +207,18 @@ class GroundStation:
                 return
         raise self._silence(f"MISSION_SET_CURRENT {seq}")
 
+    def hold(self, at_surface: bool) -> bool:
+        """MAV_CMD_DO_PAUSE_CONTINUE: hold the vehicle at the surface (True) or let it dive on (False); whether the
+        vehicle agreed (it cannot hold once it has dived)."""
+        mu = mavutil()
+        for _ in range(RETRIES + 1):
+            self.conn.mav.command_long_send(*self.target, mu.mavlink.MAV_CMD_DO_PAUSE_CONTINUE, 0,
+                                            0 if at_surface else 1, 0, 0, 0, 0, 0, 0)
+            msg = self.recv(["COMMAND_ACK"], FIRST_TIMEOUT)
+            if msg is not None and msg.command == mu.mavlink.MAV_CMD_DO_PAUSE_CONTINUE:
+                return msg.result == mu.mavlink.MAV_RESULT_ACCEPTED
+        raise self._silence("MAV_CMD_DO_PAUSE_CONTINUE")
+
     def start(self) -> None:
         """MAV_CMD_MISSION_START; a refusal names the vehicle's reason when it sends one."""
         mu = mavutil()

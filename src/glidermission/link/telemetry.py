@@ -22,10 +22,11 @@ class Telemetry:
                                   ("/vehicle/commands", "glidermission.Command")):
                 self.log.topic(topic, schema)
 
-    def status(self, text: str, t_s: float, severity: int = 6) -> None:
-        """STATUSTEXT (MAV_SEVERITY: 6 info, 3 error) and the same line in the log."""
+    def status(self, text: str, t_s: float, severity: int = 6, announce: bool = False) -> None:
+        """STATUSTEXT (MAV_SEVERITY: 6 info, 3 error) and the same line in the log; `announce`: on the console too
+        (missions received, started, finished: a few lines a mission, never one per surfacing or per message)."""
         self.mav.statustext_send(severity, text[:50].encode())
-        if self.echo is not None:
+        if announce and self.echo is not None:
             hours, rest = divmod(int(t_s), 3600)
             self.echo(f"[T+{hours:02d}:{rest // 60:02d}:{rest % 60:02d}] {text}")
         if self.log is not None:

@@ -25,6 +25,7 @@ from .signing import SigningState, follow_clock
 from .telemetry import Telemetry
 
 TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight
+MAX_HOLD_S = 600.0  # wall-clock seconds a station's pause may hold the vehicle at the surface
 
 
 class SimulatedGlider:
@@ -66,21 +67,42 @@ class SimulatedGlider:
         if f is not None and not f.done and items and self.holding_until is not None:
             try:  # at the surface: fly the new mission on from here
                 self.flight = Flight(items, self.glide, self.flow, self.world.crs, self.mode, self.dt, resume=f)
-                self.telemetry.status(f"new mission of {len(items)} items: flying it from here", self._clock())
+                self.telemetry.status(f"new mission of {len(items)} items: flying it from here", self._clock(),
+                                      announce=True)
                 return
             except PlanningError as exc:
                 f.done = True
-                self.telemetry.status(f"new mission refused in flight: {exc}"[:50], self._clock(), severity=3)
+                self.telemetry.status(f"new mission refused in flight: {exc}"[:50], self._clock(), severity=3,
+                                      announce=True)
                 return
         if f is not None and not f.done:
             f.done = True
             self.telemetry.status("mission replaced in flight: stopped" if items else
-                                  "mission cleared in flight: stopped", self._clock(), severity=4)
+                                  "mission cleared in flight: stopped", self._clock(), severity=4, announce=True)
         if items:
-            self.telemetry.status(f"mission of {len(items)} items accepted", self._clock())
+            self.telemetry.status(f"mission of {len(items)} items accepted", self._clock(), announce=True)
+
+    def _on_pause(self, msg: Any, peer: tuple[int, int]) -> None:
+        """MAV_CMD_DO_PAUSE_CONTINUE at the surface: param1 0 holds there (a station re-planning), 1 dives on.
+        Under water there is nothing to hold: TEMPORARILY_REJECTED."""
+        ml = self.ml
+        now = time.monotonic()
+        if int(msg.param1) == 0:
+            result = ml.MAV_RESULT_TEMPORARILY_REJECTED
+            if self.holding_until is not None:
+                self.holding_until = now + MAX_HOLD_S
+                result = ml.MAV_RESULT_ACCEPTED
+        else:
+            if self.holding_until is not None:
+                self.holding_until = now
+            result = ml.MAV_RESULT_ACCEPTED
+        self.conn.mav.command_ack_send(ml.MAV_CMD_DO_PAUSE_CONTINUE, result, 0, 0, *peer)
 
     def _on_command(self, msg: Any, peer: tuple[int, int]) -> None:
         ml = self.ml
+        if msg.command == ml.MAV_CMD_DO_PAUSE_CONTINUE:
+            self._on_pause(msg, peer)
+            return
         if msg.command != ml.MAV_CMD_MISSION_START:
             self.conn.mav.command_ack_send(msg.command, ml.MAV_RESULT_UNSUPPORTED, 0, 0, *peer)
             return
@@ -94,11 +116,11 @@ class SimulatedGlider:
                 reason = str(exc)
         if reason is not None:
             self.conn.mav.command_ack_send(ml.MAV_CMD_MISSION_START, ml.MAV_RESULT_DENIED, 0, 0, *peer)
-            self.telemetry.status(f"refused: {reason}", self._clock(), severity=3)
+            self.telemetry.status(f"refused: {reason}", self._clock(), severity=3, announce=True)
             return
         self.conn.mav.command_ack_send(ml.MAV_CMD_MISSION_START, ml.MAV_RESULT_ACCEPTED, 0, 0, *peer)
         self.flight = flight
-        self.telemetry.status(f"mission started: {flight.waypoints} glide cycles, {self.mode}", 0.0)
+        self.telemetry.status(f"mission started: {flight.waypoints} glide cycles, {self.mode}", 0.0, announce=True)
         self._next_cycle()
 
     def handle(self, msg: Any) -> None:
@@ -143,7 +165,7 @@ class SimulatedGlider:
                 self.conn.mav.mission_current_send(n - 1, n, 5, 0)
             reason = f.stopped_because
             self.telemetry.status(f"mission stopped: {reason}" if reason else "mission complete", f.t,
-                                  severity=3 if reason else 6)
+                                  severity=3 if reason else 6, announce=True)
             return
         self.telemetry.command(f.t, f.cycles, command, f.fix)
 
@@ -155,7 +177,7 @@ class SimulatedGlider:
         if event is None:
             return
         if not isinstance(event, Surfaced):
-            self.telemetry.status(event, f.t, severity=2)
+            self.telemetry.status(event, f.t, severity=2, announce=True)
             return
         self.telemetry.position(f.t, f.fix, depth=0.0)
         self.conn.mav.mission_item_reached_send(event.item)
@@ -219,7 +241,8 @@ class SimulatedGlider:
                     self.errors += 1
                     if self.flight is not None and not self.flight.done:
                         self.flight.done = True
-                        self.telemetry.status(f"flight stopped: {type(exc).__name__}", self._clock(), severity=3)
+                        self.telemetry.status(f"flight stopped: {type(exc).__name__}", self._clock(), severity=3,
+                                              announce=True)
         finally:
             if self.signing_state is not None:
                 self.signing_state.save(time.monotonic(), every=0.0)

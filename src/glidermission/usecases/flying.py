@@ -68,6 +68,16 @@ class OnlineReplanner:
         self.replans = 0
 
     def __call__(self, fix: tuple[float, float], t: float) -> None:
+        """At a surfacing fix: hold the vehicle there while the forecasts are read and, with a newer one, the
+        mission is re-planned, uploaded and made current; then let it dive on."""
+        if not self.station.hold(True):  # it has dived on already: the next surfacing will do
+            return
+        try:
+            self._replan(fix, t)
+        finally:
+            self.station.hold(False)
+
+    def _replan(self, fix: tuple[float, float], t: float) -> None:
         from ..export.mavlink_items import mission_items
         from ..ocean.geo import Projection
         from ..sim.replanner import newest, replan_from
