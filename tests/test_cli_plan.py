@@ -122,3 +122,27 @@ def test_help_is_quick_to_import():
     assert done.returncode == 0, done.stderr
     assert "plan" in done.stdout and "simulate" in done.stdout
     assert done.stdout.strip().splitlines()[-1] == "LOADED []"
+
+
+@pytest.mark.parametrize("command", ["plan", "upload", "vehicle", "simulate"])
+def test_help_shows_forms_defaults_and_examples(command):
+    ran = invoke(command, "--help")
+    assert ran.returncode == 0 and "<bool>" not in ran.stdout and "Examples:" in ran.stdout
+    if command == "plan":
+        for said in ("--speed M/S", "(default 0.3)", "--algorithm astar|neural|astar-distance",
+                     "slocum, seaglider, kml", "--start LAT,LON", "--bbox W,S,E,N"):
+            assert said in ran.stdout, said
+    if command == "upload":
+        assert "--start / --no-start" in ran.stdout and "tcp:HOST:PORT" in ran.stdout
+
+
+def test_the_plan_summary_names_the_snapped_ends_and_the_arrival_in_utc(tmp_path):
+    ran = invoke("plan", "--formats", "json", "--out", tmp_path / "o")
+    doc = json.loads((tmp_path / "o" / "plan.json").read_text())
+    first, last = doc["waypoints"][0], doc["waypoints"][-1]
+    assert f"start {first['lat']:.5f}°N {first['lon']:.5f}°E" in ran.stdout
+    assert f"goal {last['lat']:.5f}°N {last['lon']:.5f}°E" in ran.stdout
+    arrival = last["eta_utc"][:16].replace("T", " ")
+    assert f"arrives {arrival} UTC" in ran.stdout
+    cycles = len(doc["waypoints"]) - 1
+    assert f"{cycles} glide cycles on" in ran.stdout and f"{2 * cycles + 2} MAVLink mission items" in ran.stdout

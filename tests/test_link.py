@@ -256,7 +256,9 @@ def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
         result = run_cli("upload", demo_plan, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
                          tmp_path / "telemetry.mcap", timeout=120)
     finally:
-        stop(proc)
+        console = stop(proc)
+    for said in ("mission of", "items accepted", "mission started:", "glide cycles, closed-loop", "mission complete"):
+        assert said in console, console  # the vehicle's console tells what happened to its missions
     assert result.returncode == 0, result.stderr
     cycles = len(json.loads((demo_plan / "plan.json").read_text())["waypoints"]) - 1
     lines = result.stdout.splitlines()  # stdout is a pipe here: every line must still come
