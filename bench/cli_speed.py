@@ -32,6 +32,7 @@ def timed(args: list[str], env: dict[str, str], cwd: str) -> float:
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, GLIDERMISSION_CACHE=os.path.join(tmp, "cache"))
+        env.pop("PYTHONDONTWRITEBYTECODE", None)  # as on a user's machine: compiled modules are kept between runs
         tool = [sys.executable, "-m", "glidermission"]
         rows = [("python -c pass (reference)", [sys.executable, "-c", "pass"], env),
                 ("glidermission --help", [*tool, "--help"], env),

@@ -157,8 +157,18 @@ def plan(
         base = load_mission(demo_mission())
     spec = resolve(base, given)
     check_folder(spec.output.dir)
-    package = make_plan(spec, progress=stage)
-    written = write_package(package, spec.output.formats, spec.output.dir, progress=stage)
+    worker = None
+    if "rrd" in spec.output.formats:
+        from ..record.rrd_worker import RrdWorker
+
+        worker = RrdWorker()  # loads the Rerun SDK on another core while the plan is made
+    try:
+        package = make_plan(spec, progress=stage)
+        written = write_package(package, spec.output.formats, spec.output.dir, progress=stage,
+                                rrd_writer=None if worker is None else worker.write_plan)
+    finally:
+        if worker is not None:
+            worker.close()
     path, grid = package.path, package.grid
     typer.echo(f"{path.algorithm}: {plural(len(path.cells), 'cell')} on a {grid.cols}x{grid.rows} grid from cell "
                f"{package.start_cell[0]},{package.start_cell[1]} to cell {package.goal_cell[0]},{package.goal_cell[1]}")

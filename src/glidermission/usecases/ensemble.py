@@ -191,19 +191,19 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
     if own:
         client, cluster = _client(ens)
     try:
-        scattered = client.scatter([m.grid for m in ms], broadcast=True)
+        shared = Shared(client, [m.grid for m in ms])
         tasks = []
-        for i, fut in enumerate(scattered):
+        for i in range(len(ms)):
             for when in times:
                 depart = (iso(when), (when - t0).total_seconds() if first.series is not None else 0.0)
-                tasks.append((plan_member, fut, i, start, goal, depart, spec.planner, spec.vehicle))
+                tasks.append((plan_member, Item(i), i, start, goal, depart, spec.planner, spec.vehicle))
         rows, missions = [], {}
-        for row, mission in _results(client, tasks, progress):
+        for row, mission in _results(shared, tasks, progress):
             rows.append(row)
             missions[(row["member"], row["depart_utc"])] = mission
         rows.sort(key=lambda r: (r["member"], r["depart_utc"]))
         summary = _summary(rows, times)
-        robust, robust_mission = _robust(client, ms, scattered, rows, missions, summary, first, t0)
+        robust, robust_mission = _robust(shared, ms, rows, missions, summary, first, t0)
     finally:
         if own:
             client.close()
@@ -212,13 +212,46 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
     return EnsembleResult(ms, rows, times, summary, robust, robust_mission, start, goal)
 
 
-def _results(client, tasks: list[tuple], progress: Callable[[int, int], None] | None = None) -> list[Any]:
+@dataclass(frozen=True)
+class Item:
+    """In a task's arguments: shared item i (a member's grid, a route), as it is on the cluster when the task is
+    submitted."""
+
+    index: int
+
+
+class Shared:
+    """The members' grids (and the routes tried through them) on every worker, scattered again from here when a
+    dead worker took the last copy."""
+
+    def __init__(self, client: Any, grids: list[GridMap]):
+        self.client = client
+        self.items: list[Any] = list(grids)
+        self.futures = client.scatter(self.items, broadcast=True)
+
+    def add(self, item: Any) -> Item:
+        self.items.append(item)
+        self.futures.append(self.client.scatter(item, broadcast=True))
+        return Item(len(self.items) - 1)
+
+    def refresh(self) -> None:
+        for i, fut in enumerate(self.futures):
+            if fut.status != "finished":
+                self.futures[i] = self.client.scatter(self.items[i], broadcast=True)
+
+    def submit(self, task: tuple) -> Any:
+        args = [self.futures[a.index] if isinstance(a, Item) else a for a in task]
+        return self.client.submit(*args, retries=3, pure=False)
+
+
+def _results(shared: Shared, tasks: list[tuple], progress: Callable[[int, int], None] | None = None) -> list[Any]:
     """Run every task (function, *arguments); a worker that dies takes its tasks and its finished but unfetched
-    results with it, and both are run again elsewhere (the scheduler's retries cover only the first)."""
+    results with it, and sometimes the grids they need: all are run again elsewhere (the scheduler's retries cover
+    only the first), the grids scattered again."""
     from distributed import as_completed
     from distributed.client import FutureCancelledError
 
-    futures = {client.submit(*task, retries=3, pure=False): n for n, task in enumerate(tasks)}
+    futures = {shared.submit(task): n for n, task in enumerate(tasks)}
     tries = dict.fromkeys(range(len(tasks)), 0)
     out: dict[int, Any] = {}
     pending = as_completed(futures)
@@ -231,7 +264,8 @@ def _results(client, tasks: list[tuple], progress: Callable[[int, int], None] | 
             if tries[n] > RESUBMITS:
                 raise PlanningError(f"ensemble task {n} was lost {tries[n]} times with its workers ({exc}); "
                                     "check the cluster's workers") from None
-            again = client.submit(*tasks[n], retries=3, pure=False)
+            shared.refresh()
+            again = shared.submit(tasks[n])
             futures[again] = n
             pending.add(again)
             continue
@@ -254,7 +288,7 @@ def _summary(rows: list[dict[str, Any]], times: list[datetime]) -> dict[str, Any
             "departures": per, "best_departure": None if best is None else best["depart_utc"]}
 
 
-def _robust(client, ms, scattered, rows, missions, summary, first, t0):
+def _robust(shared: Shared, ms, rows, missions, summary, first, t0):
     """Of up to ROBUST_CANDIDATES members' routes at the best departure (those nearest the median), the one whose
     worst arrival over all members, flown closed loop, is earliest."""
     best = summary["best_departure"]
@@ -266,12 +300,12 @@ def _robust(client, ms, scattered, rows, missions, summary, first, t0):
     depart_s = (mission_start(best, None) - t0).total_seconds() if first.series is not None else 0.0
     tasks, whose = [], []
     for r in chosen:
-        mission = client.scatter(missions[(r["member"], best)])
-        for truth in scattered:
-            tasks.append((fly_through, mission, scattered[r["member"]], truth, depart_s))
+        mission = shared.add(missions[(r["member"], best)])
+        for truth in range(len(ms)):
+            tasks.append((fly_through, mission, Item(r["member"]), Item(truth), depart_s))
             whose.append(r["member"])
     arrivals: dict[int, list[float]] = {}
-    for c, arrival in zip(whose, _results(client, tasks)):
+    for c, arrival in zip(whose, _results(shared, tasks)):
         arrivals.setdefault(c, []).append(arrival)
 
     def score(c: int) -> tuple[int, float]:  # arrives in the most members, then the earliest worst arrival there

@@ -134,8 +134,10 @@ def is_plan_output(name: str) -> bool:
     return name in PLAN_OUTPUTS or _NUMBERED.fullmatch(name) is not None
 
 
-def package_jobs(package: PlanPackage, formats: tuple[str, ...]) -> list[tuple[str, Callable[[Path], None]]]:
-    """The files of a plan folder, as (name, writer) pairs for one commit."""
+def package_jobs(package: PlanPackage, formats: tuple[str, ...],
+                 rrd_writer: Callable[..., None] | None = None) -> list[tuple[str, Callable[[Path], None]]]:
+    """The files of a plan folder, as (name, writer) pairs for one commit; plan.rrd by `rrd_writer` when given
+    (record.rrd_worker: a process that loaded the Rerun SDK meanwhile)."""
     from ..export.geojson import plan_geojson
     from ..export.plan_json import plan_document
     from ..files import dumps
@@ -168,9 +170,9 @@ def package_jobs(package: PlanPackage, formats: tuple[str, ...]) -> list[tuple[s
             jobs.append(("plan.mcap", lambda p: write_plan_mcap(package.grid, package.path, mission, start, geojson,
                                                                 p)))
         if "rrd" in formats:
-            from ..record.plan_rrd import write_plan_rrd
-
-            jobs.append(("plan.rrd", lambda p: write_plan_rrd(package.grid, package.path, mission, p)))
+            if rrd_writer is None:
+                from ..record.plan_rrd import write_plan_rrd as rrd_writer
+            jobs.append(("plan.rrd", lambda p: rrd_writer(package.grid, package.path, mission, p)))
         if glider:
             from ..export import glider_files
 
@@ -186,7 +188,8 @@ def package_jobs(package: PlanPackage, formats: tuple[str, ...]) -> list[tuple[s
 
 
 def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
-                  progress: Callable[[str], None] = _silent, replace_folder: bool = True) -> list[Path]:
+                  progress: Callable[[str], None] = _silent, replace_folder: bool = True,
+                  rrd_writer: Callable[..., None] | None = None) -> list[Path]:
     """Commit the plan folder in one step: the complete old set or the complete new set, never a mix.
 
     A new plan (`replace_folder`) drops every output of an earlier run it did not rewrite (mission files, glider
@@ -194,7 +197,7 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
     """
     from ..files import write_all
 
-    jobs = package_jobs(package, formats)
+    jobs = package_jobs(package, formats, rrd_writer)
     renumbered = any(_NUMBERED.fullmatch(name) for name, _ in jobs)
     if replace_folder:
         def keep(name: str) -> bool:
