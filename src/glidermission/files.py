@@ -17,6 +17,7 @@ import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from .errors import OutputError
 
@@ -117,12 +118,13 @@ def _umask() -> int:
     return mask
 
 
-def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]],
+def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
               keep: Callable[[str], bool] = _keep_all) -> list[Path]:
     """Commit a new set of files into `folder`: the jobs' files, plus the old entries `keep` accepts.
 
     Entries of the old folder that `keep` refuses (outputs of an earlier run that this one did not rewrite) are
-    gone after the commit. Raises OutputError with one line when the folder cannot be written.
+    gone after the commit. A job that writes its file elsewhere (another process) returns how to wait for it;
+    the commit waits for all of them. Raises OutputError with one line when the folder cannot be written.
     """
     given, folder = Path(folder), check_folder(folder)
     if folder.is_symlink():
@@ -142,8 +144,10 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], None]]],
                     _link_tree(entry, stage / entry.name)
         else:
             os.chmod(stage, 0o777 & ~_umask())
-        for name, job in jobs:
-            job(stage / name)
+        waits = [job(stage / name) for name, job in jobs]
+        for wait in waits:
+            if callable(wait):  # a file written elsewhere: done before the commit
+                wait()
         if folder.is_dir():
             if not _exchange(stage, folder):
                 aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}{STAGING}{os.getpid()}-", dir=folder.parent))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import signal
 import sys
 import time
@@ -599,6 +600,20 @@ def experiment_paper(
     typer.echo(f"wrote {out}/report.md, results.json and four figures")
 
 
+QUICK_EXIT = ("plan",)  # every file committed and flushed when the command returns; nothing left for atexit
+
+
 def main() -> None:
-    app(prog_name="glidermission")
+    """The console script. After `plan` the process leaves without the interpreter's teardown: unloading numba's
+    LLVM takes 0.15-0.25 s, a sixth of the everyday command, and `plan` has nothing left to finish by then."""
+    try:
+        app(prog_name="glidermission")
+        code: int | str | None = 0
+    except SystemExit as exc:
+        code = exc.code
+    if len(sys.argv) > 1 and sys.argv[1] in QUICK_EXIT and (code is None or isinstance(code, int)):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code or 0)
+    sys.exit(code)
 

@@ -1,42 +1,92 @@
 """plan.rrd written by a second process that loads the Rerun SDK while the plan is being made.
 
 Rerun and pyarrow (with the pandas pyarrow pulls in) take half a second to load, as long as planning the demo;
-loaded side by side with the planning, on a second core, they add almost nothing to `plan`.
+loaded side by side with the planning, on a second core, they add little to `plan`. The process writes one
+recording and leaves at once (its file is flushed and closed by then), without the SDK's slow teardown.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 
-def _load() -> None:
-    import pyarrow
-    import rerun  # noqa: F401
-    import rerun.blueprint  # noqa: F401
+def _warm_up() -> None:
+    """Everything the SDK does once per process (its runtime, the blueprint, each archetype's first conversion),
+    done on a throwaway recording while the plan is still being made."""
+    import numpy as np
+    import rerun as rr
 
-    from . import plan_rrd  # noqa: F401
+    from .plan_rrd import blueprint
+    from .rrd_scene import Frame
 
-    pyarrow.array([0.0])  # the first conversion loads pyarrow's pandas shim
+    rec = rr.RecordingStream("glidermission-warm-up")
+    rec.save(os.devnull, default_blueprint=blueprint(Frame(0.0, 0.0, 1.0), 5.0))
+    xy, xyz = np.zeros((1, 2)), np.zeros((3, 3))
+    for name, archetype in (
+            ("image", rr.Image(np.zeros((2, 2, 3), dtype=np.uint8))), ("move", rr.Transform3D(translation=[0, 0, 0])),
+            ("arrows", rr.Arrows2D(origins=xy, vectors=xy)), ("lines", rr.LineStrips2D([xy])),
+            ("points", rr.Points2D(xy, labels=["x"], show_labels=True)), ("strips", rr.LineStrips3D([xyz])),
+            ("mesh", rr.Mesh3D(vertex_positions=xyz, triangle_indices=[[0, 1, 2]], vertex_normals=xyz,
+                               vertex_colors=np.zeros((3, 3), dtype=np.uint8))),
+            ("cloud", rr.Points3D(xyz)), ("geo", rr.GeoLineStrings(lat_lon=[xy])),
+            ("spots", rr.GeoPoints(lat_lon=xy, class_ids=[0])), ("context", rr.AnnotationContext([(0, "x")])),
+            ("series", rr.SeriesLines(names="x"))):
+        rec.log(name, archetype, static=True)
+    rec.send_columns("series", indexes=[rr.TimeColumn("mission_time", duration=[0.0]),
+                                        rr.TimeColumn("cycle", sequence=[0])],
+                     columns=rr.Scalars.columns(scalars=[0.0]))
+    rec.disconnect()
 
 
-def _ready() -> bool:
-    return True
+def _serve(connection: Any) -> None:
+    code = 1
+    try:
+        from .plan_rrd import write_plan_rrd
+
+        _warm_up()
+        grid, cell_path, mission, path = connection.recv()
+        write_plan_rrd(grid, cell_path, mission, path)
+        connection.send(None)
+        code = 0
+    except EOFError:  # the planner stopped before it had a plan to record
+        pass
+    except BaseException as exc:  # told to the planner, which raises it
+        connection.send(f"{type(exc).__name__}: {exc}")
+    finally:
+        connection.close()
+        os._exit(code)
 
 
 class RrdWorker:
     """One process, started at once (spawned: safe whatever threads the caller runs), that writes plan.rrd."""
 
     def __init__(self) -> None:
-        self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"), initializer=_load)
-        self.started = self.pool.submit(_ready)
+        context = multiprocessing.get_context("spawn")
+        self.connection, theirs = context.Pipe()
+        self.process = context.Process(target=_serve, args=(theirs,), daemon=True)
+        self.process.start()
+        theirs.close()
 
-    def write_plan(self, grid: Any, cell_path: Any, mission: Any, path: Path) -> None:
-        from .plan_rrd import write_plan_rrd
+    def write_plan(self, grid: Any, cell_path: Any, mission: Any, path: Path) -> Callable[[], None]:
+        """Start writing plan.rrd there; returns how to wait for it (the other files are written meanwhile)."""
+        self.connection.send((grid, cell_path, mission, Path(path)))
 
-        self.pool.submit(write_plan_rrd, grid, cell_path, mission, Path(path)).result()
+        def wait() -> None:
+            try:
+                failure = self.connection.recv()
+            except EOFError:
+                failure = f"the recording process ended with status {self.process.exitcode}"
+            if failure is not None:
+                raise RuntimeError(f"writing {Path(path).name} failed: {failure}")
+
+        return wait
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        self.connection.close()
+        self.process.join(timeout=10)
+        if self.process.is_alive():
+            self.process.kill()

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from datetime import datetime, timedelta
 from pathlib import Path
+from typing import Any
 
 from ..errors import OptionError, PlanningError
 from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
@@ -135,7 +136,7 @@ def is_plan_output(name: str) -> bool:
 
 
 def package_jobs(package: PlanPackage, formats: tuple[str, ...],
-                 rrd_writer: Callable[..., None] | None = None) -> list[tuple[str, Callable[[Path], None]]]:
+                 rrd_writer: Callable[..., Any] | None = None) -> list[tuple[str, Callable[[Path], Any]]]:
     """The files of a plan folder, as (name, writer) pairs for one commit; plan.rrd by `rrd_writer` when given
     (record.rrd_worker: a process that loaded the Rerun SDK meanwhile)."""
     from ..export.geojson import plan_geojson
@@ -145,7 +146,7 @@ def package_jobs(package: PlanPackage, formats: tuple[str, ...],
 
     mission, start = package.mission, package.start_time
     glider = _check_georeferenced(package.grid, formats)
-    jobs: list[tuple[str, Callable[[Path], None]]] = []
+    jobs: list[tuple[str, Callable[[Path], Any]]] = []
     if "json" in formats:
         text = dumps(plan_document(package)) + "\n"
         jobs.append((PLAN_FILE, lambda p: p.write_text(text, encoding="utf-8")))
@@ -172,7 +173,8 @@ def package_jobs(package: PlanPackage, formats: tuple[str, ...],
         if "rrd" in formats:
             if rrd_writer is None:
                 from ..record.plan_rrd import write_plan_rrd as rrd_writer
-            jobs.append(("plan.rrd", lambda p: rrd_writer(package.grid, package.path, mission, p)))
+            # first: written by another process (record.rrd_worker) while the other files are
+            jobs.insert(0, ("plan.rrd", lambda p: rrd_writer(package.grid, package.path, mission, p)))
         if glider:
             from ..export import glider_files
 
@@ -189,7 +191,7 @@ def package_jobs(package: PlanPackage, formats: tuple[str, ...],
 
 def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
                   progress: Callable[[str], None] = _silent, replace_folder: bool = True,
-                  rrd_writer: Callable[..., None] | None = None) -> list[Path]:
+                  rrd_writer: Callable[..., Any] | None = None) -> list[Path]:
     """Commit the plan folder in one step: the complete old set or the complete new set, never a mix.
 
     A new plan (`replace_folder`) drops every output of an earlier run it did not rewrite (mission files, glider
