@@ -215,7 +215,7 @@ def plan(
                    f"{2 * cycles + 2} MAVLink mission items")
         typer.echo(f"  departs {utc(package.start_time)}, arrives {utc(package.start_time, m.travel_time_s)} "
                    f"(after {format_duration(m.travel_time_s)} of glide cycles)")
-    for target in written:
+    for target in sorted(written, key=lambda p: p.name == "plan.rrd"):  # written first (elsewhere), listed last
         typer.echo(f"  wrote {target}")
     for note in skipped_formats(package, spec.output.formats):
         typer.echo(f"  not written: {note}")
