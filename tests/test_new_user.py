@@ -179,3 +179,15 @@ def test_a_simulated_run_that_does_not_arrive_exits_1(tmp_path):
     ran = invoke("simulate", out, "--grid", against)
     assert ran.escaped is None and ran.returncode == 1, (ran.stdout, ran.stderr)
     assert "did not arrive" in ran.stdout and (out / "sim.json").exists()  # the record of the failure is kept
+
+
+def test_degenerate_missions_are_refused_not_planned_empty(tmp_path, grid):
+    one = write_grid_nc(tmp_path / "one.nc", np.zeros((1, 1)), np.zeros((1, 1)), np.full((1, 1), 500.0))
+    tiny = write_grid_nc(tmp_path / "mm.nc", np.zeros((20, 30)), np.zeros((20, 30)), np.full((20, 30), 500.0),
+                         cell=0.001)  # 1 mm cells: the whole route is 3 cm
+    for args, said in ((["--grid", grid, "--start-cell", "4,4", "--goal-cell", "4,4"], "the same cell"),
+                       (["--grid", one, "--start-cell", "0,0", "--goal-cell", "0,0"], "the same cell"),
+                       (["--grid", tiny, "--start-cell", "1,1", "--goal-cell", "28,18"],
+                        "shorter than one glide cycle of the 10 m minimum dive depth")):
+        assert said in one_line(invoke("plan", *args, "--out", tmp_path / "o"))
+        assert not (tmp_path / "o").exists()
