@@ -162,7 +162,8 @@ def plan(
     if "rrd" in spec.output.formats:
         from ..record.rrd_worker import RrdWorker
 
-        worker = RrdWorker()  # loads the Rerun SDK on another core while the plan is made
+        with contextlib.suppress(OSError):  # no second process here: plan.rrd is written in this one
+            worker = RrdWorker()  # loads the Rerun SDK on another core while the plan is made
     try:
         package = make_plan(spec, progress=stage)
         written = write_package(package, spec.output.formats, spec.output.dir, progress=stage,
