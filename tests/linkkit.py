@@ -136,45 +136,31 @@ class LossyRelay:
         self.up.close()
 
 
-class MinimalVehicle:
-    """An independent mission store written with raw pymavlink, to test our client against."""
+class RawVehicle:
+    """A vehicle written with raw pymavlink on its own thread: a heartbeat twice a second to its peers, and each
+    message it hears handed to `answer`."""
+
+    poll = 0.05
 
     def __init__(self, port: int):
         self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=1, source_component=1)
-        self.items: dict[int, object] = {}
         self.count = 0
         self.running = True
         self.thread = threading.Thread(target=self._run, daemon=True)
         self.thread.start()
 
     def _run(self):
-        mav = self.conn.mav
         last_hb = 0.0
         while self.running:
             if time.monotonic() - last_hb > 0.5 and self.conn.clients:
-                mav.heartbeat_send(12, 3, 0, 0, 3)
+                self.conn.mav.heartbeat_send(12, 3, 0, 0, 3)
                 last_hb = time.monotonic()
-            msg = self.conn.recv_match(blocking=True, timeout=0.05)
-            if msg is None:
-                continue
-            t = msg.get_type()
-            if t == "MISSION_COUNT":
-                self.count = msg.count
-                self.items = {}
-                mav.mission_request_int_send(msg.get_srcSystem(), msg.get_srcComponent(), 0, 0)
-            elif t == "MISSION_ITEM_INT":
-                self.items[msg.seq] = msg
-                if len(self.items) == self.count:
-                    mav.mission_ack_send(msg.get_srcSystem(), msg.get_srcComponent(), 0, 0)
-                else:
-                    mav.mission_request_int_send(msg.get_srcSystem(), msg.get_srcComponent(), msg.seq + 1, 0)
-            elif t == "MISSION_REQUEST_LIST":
-                mav.mission_count_send(msg.get_srcSystem(), msg.get_srcComponent(), self.count, 0)
-            elif t == "MISSION_REQUEST_INT":
-                m = self.items[msg.seq]
-                mav.mission_item_int_send(msg.get_srcSystem(), msg.get_srcComponent(), m.seq, m.frame, m.command,
-                                          m.current, m.autocontinue, m.param1, m.param2, m.param3, m.param4, m.x,
-                                          m.y, m.z, 0)
+            msg = self.conn.recv_match(blocking=True, timeout=self.poll)
+            if msg is not None:
+                self.answer(self.conn.mav, msg, (msg.get_srcSystem(), msg.get_srcComponent()))
+
+    def answer(self, mav, msg, peer):
+        raise NotImplementedError
 
     def close(self):
         self.running = False
@@ -182,52 +168,63 @@ class MinimalVehicle:
         self.conn.close()
 
 
-class HostileVehicle:
+class MinimalVehicle(RawVehicle):
+    """An independent mission store written with raw pymavlink, to test our client against."""
+
+    def __init__(self, port: int):
+        self.items: dict[int, object] = {}
+        super().__init__(port)
+
+    def answer(self, mav, msg, peer):
+        t = msg.get_type()
+        if t == "MISSION_COUNT":
+            self.count = msg.count
+            self.items = {}
+            mav.mission_request_int_send(*peer, 0, 0)
+        elif t == "MISSION_ITEM_INT":
+            self.items[msg.seq] = msg
+            if len(self.items) == self.count:
+                mav.mission_ack_send(*peer, 0, 0)
+            else:
+                mav.mission_request_int_send(*peer, msg.seq + 1, 0)
+        elif t == "MISSION_REQUEST_LIST":
+            mav.mission_count_send(*peer, self.count, 0)
+        elif t == "MISSION_REQUEST_INT":
+            m = self.items[msg.seq]
+            mav.mission_item_int_send(*peer, m.seq, m.frame, m.command, m.current, m.autocontinue, m.param1,
+                                      m.param2, m.param3, m.param4, m.x, m.y, m.z, 0)
+
+
+class HostileVehicle(RawVehicle):
     """A vehicle written with raw pymavlink that speaks the protocol but never lets an upload finish honestly."""
 
+    poll = 0.02
+
     def __init__(self, port: int, mode: str):
-        self.conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=1, source_component=1)
         self.mode = mode
-        self.count = 0
-        self.running = True
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
+        self.k = 0
+        super().__init__(port)
 
-    def _run(self):
-        mav = self.conn.mav
-        last_hb, k = 0.0, 0
-        while self.running:
-            if time.monotonic() - last_hb > 0.5 and self.conn.clients:
-                mav.heartbeat_send(12, 3, 0, 0, 3)
-                last_hb = time.monotonic()
-            msg = self.conn.recv_match(blocking=True, timeout=0.02)
-            if msg is None:
-                continue
-            peer = (msg.get_srcSystem(), msg.get_srcComponent())
-            t = msg.get_type()
-            if t == "MISSION_COUNT":
-                self.count = msg.count
-                if self.mode == "early acks":
-                    for _ in range(20):
-                        mav.mission_ack_send(*peer, 0, 0)
-                else:
-                    mav.mission_request_int_send(*peer, 0, 0)
-            elif t == "MISSION_ITEM_INT":
-                if self.mode == "item 0 forever":
-                    mav.mission_request_int_send(*peer, 0, 0)
-                elif self.mode == "cycles":
-                    k = (k + 1) % self.count
-                    mav.mission_request_int_send(*peer, k, 0)
-                elif msg.seq == self.count - 1:
+    def answer(self, mav, msg, peer):
+        t = msg.get_type()
+        if t == "MISSION_COUNT":
+            self.count = msg.count
+            if self.mode == "early acks":
+                for _ in range(20):
                     mav.mission_ack_send(*peer, 0, 0)
-                else:
-                    mav.mission_request_int_send(*peer, msg.seq + 1, 0)
-            elif t == "MISSION_REQUEST_LIST":
-                mav.mission_count_send(*peer, 65_535, 0)  # claims more than it was given
-            elif t == "MISSION_REQUEST_INT":
-                mav.mission_item_int_send(*peer, msg.seq, 6, 16, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0)
-
-    def close(self):
-        self.running = False
-        self.thread.join(timeout=2)
-        self.conn.close()
+            else:
+                mav.mission_request_int_send(*peer, 0, 0)
+        elif t == "MISSION_ITEM_INT":
+            if self.mode == "item 0 forever":
+                mav.mission_request_int_send(*peer, 0, 0)
+            elif self.mode == "cycles":
+                self.k = (self.k + 1) % self.count
+                mav.mission_request_int_send(*peer, self.k, 0)
+            elif msg.seq == self.count - 1:
+                mav.mission_ack_send(*peer, 0, 0)
+            else:
+                mav.mission_request_int_send(*peer, msg.seq + 1, 0)
+        elif t == "MISSION_REQUEST_LIST":
+            mav.mission_count_send(*peer, 65_535, 0)  # claims more than it was given
+        elif t == "MISSION_REQUEST_INT":
+            mav.mission_item_int_send(*peer, msg.seq, 6, 16, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0)

@@ -24,6 +24,12 @@ def _gain(base: float | None, other: float | None) -> str:
     return f"{100 * (other - base) / base:+.1f} %"
 
 
+def _span(rows: list[dict[str, Any]], key: str) -> str:
+    """The range of one column over the maps, as "low–high"."""
+    values = [row[key] for row in rows]
+    return f"{min(values)}–{max(values)}"
+
+
 def _ms(row: dict[str, Any], key: str) -> str:
     return (f"{row[f'{key}_median_s'] * 1e3:.2f} ({row[f'{key}_min_s'] * 1e3:.2f}–"
             f"{row[f'{key}_max_s'] * 1e3:.2f})")
@@ -59,12 +65,11 @@ def _figure11(r: dict[str, Any]) -> list[str]:
     else:
         found = (f"A* is faster on {', '.join(faster)} and the neural grid on {', '.join(slower)}: no clean "
                  "crossover by size.")
-    iters = [row["neural_paper_iterations"] for row in rows]
     lines += ["", "**The paper's claim** (its Figure 11, without a pre-opened parallel pool): A* is faster on small "
               "maps and the neural grid on large ones. Tested as the paper states it, with the synchronous update: "
-              + found + f" The synchronous update needs {min(iters)}–{max(iters)} iterations here — about as many "
-              "as the longest chain of moves to the goal, so its cost grows as (cells × side length) — against "
-              f"{min(row['neural_sweeps'] for row in rows)}–{max(row['neural_sweeps'] for row in rows)} sweeps for "
+              + found + f" The synchronous update needs {_span(rows, 'neural_paper_iterations')} iterations "
+              "here — about as many as the longest chain of moves to the goal, so its cost grows as (cells × side "
+              f"length) — against {_span(rows, 'neural_sweeps')} sweeps for "
               "our schedule, which is why the sweep schedule is the faster one on every map. With a pre-opened "
               "pool the paper has the neural grid always faster; Matlab's pool has no counterpart here (our "
               "kernels are compiled and loaded before timing, the nearest analogue), so that claim is not tested."]
@@ -95,7 +100,7 @@ def _figure12(r: dict[str, Any]) -> list[str]:
     else:
         lines += ["", "**The paper's claim**: travel time is shortest in the strong mode on every map — it holds on "
                   "every map here."]
-    lines += ["" if not not_strong else "",
+    lines += ["",
               "Scaling one field up helps only where the current runs with the route; our fields are synthetic "
               "(jets and eddies at random, `scripts/make_paper_maps.py`), not the paper's OSCAR fields, and on some "
               "maps the strong field runs across or against the start-to-goal line, so scaling it up slows the "
@@ -208,9 +213,9 @@ def _departures(r: dict[str, Any]) -> list[str]:
             "strong-current fields; the paper's are cut from OSCAR. Absolute travel times, routes, turns and "
             "waypoint counts differ for that reason alone.",
             "- **Figure 11, the neural grid's schedule.** Our default (`sweep`) is not the paper's model: it "
-            f"converges in {min(x['neural_sweeps'] for x in timing)}–{max(x['neural_sweeps'] for x in timing)} "
+            f"converges in {_span(timing, 'neural_sweeps')} "
             "sweeps where the paper's synchronous update takes "
-            f"{min(x['neural_paper_iterations'] for x in timing)}–{max(x['neural_paper_iterations'] for x in timing)} "
+            f"{_span(timing, 'neural_paper_iterations')} "
             "iterations (about the side length in general: some 400 on a 400×400 map). The timing comparison "
             "with A* is therefore made with `--neural-schedule paper`; the default's speed is ours, not the "
             "paper's.",

@@ -97,10 +97,27 @@ def _mark_sources(t: np.ndarray, dirty: np.ndarray, x: int, y: int, mdx: np.ndar
 
 
 @njit(cache=True)
+def _strongest(t: np.ndarray, tau: np.ndarray, x: int, y: int, mdx: np.ndarray,
+               mdy: np.ndarray) -> tuple[float, int]:
+    """The neuron's stimulating neighbour under activities `tau`: (min_j t_ij + τ_j, the move j; -1: none)."""
+    best = np.inf
+    best_k = -1
+    for k in range(t.shape[0]):
+        step = t[k, y, x]
+        if step < 0.0:
+            continue
+        c = step + tau[y + mdy[k], x + mdx[k]]
+        if c < best:
+            best = c
+            best_k = k
+    return best, best_k
+
+
+@njit(cache=True)
 def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_sweeps: int, mdx: np.ndarray,
                   mdy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     """Propagate activity (as τ) from the goal; return τ, the stimulating move, sweeps, updates."""
-    count, ny, nx = t.shape
+    _, ny, nx = t.shape
     tau = np.full((ny, nx), np.inf)
     stim = np.full((ny, nx), -1, dtype=np.int8)
     dirty = np.zeros((ny, nx), dtype=np.bool_)
@@ -122,16 +139,7 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_swe
                 if x == goal_x and y == goal_y:
                     continue
                 updates += 1
-                best = np.inf
-                best_k = -1
-                for k in range(count):
-                    step = t[k, y, x]
-                    if step < 0.0:
-                        continue
-                    c = step + tau[y + mdy[k], x + mdx[k]]
-                    if c < best:
-                        best = c
-                        best_k = k
+                best, best_k = _strongest(t, tau, x, y, mdx, mdy)
                 if best_k >= 0 and best + kappa < tau[y, x]:
                     tau[y, x] = best + kappa
                     stim[y, x] = best_k
@@ -147,7 +155,7 @@ def neural_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_swe
 def synchronous_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, max_iterations: int,
                        mdx: np.ndarray, mdy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     """The paper's update: all neurons at once from the previous iteration's activities, until none changes."""
-    count, ny, nx = t.shape
+    _, ny, nx = t.shape
     tau = np.full((ny, nx), np.inf)
     stim = np.full((ny, nx), -1, dtype=np.int8)
     tau[goal_y, goal_x] = 0.0
@@ -161,16 +169,7 @@ def synchronous_kernel(t: np.ndarray, goal_x: int, goal_y: int, kappa: float, ma
                 if x == goal_x and y == goal_y:
                     continue
                 updates += 1
-                best = np.inf
-                best_k = -1
-                for k in range(count):
-                    step = t[k, y, x]
-                    if step < 0.0:
-                        continue
-                    c = step + previous[y + mdy[k], x + mdx[k]]
-                    if c < best:
-                        best = c
-                        best_k = k
+                best, best_k = _strongest(t, previous, x, y, mdx, mdy)
                 if best_k >= 0 and best + kappa < tau[y, x]:
                     tau[y, x] = best + kappa
                     stim[y, x] = best_k

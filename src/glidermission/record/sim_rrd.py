@@ -16,7 +16,7 @@ import numpy as np
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..sim.run import SimRun
-from ..travel.glide import current_at
+from ..travel.glide import currents_along
 from ..travel.mission import Mission
 from .rrd_scene import cycles_at, frame_for, log_sea, seafloor, time_panel, whole_mission
 
@@ -125,9 +125,8 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     rec.send_columns("/series/speed_over_ground", indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1]),
                                                            rr.TimeColumn("cycle", sequence=cycle[:-1])],
                      columns=rr.Scalars.columns(scalars=sog))
-    here = np.array([current_at(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
-                                float(x), float(y), float(z), float(tt), truth.scale)
-                     for x, y, z, tt in zip(t.x_m, t.y_m, t.z_m, t.t_s)])
+    here = currents_along(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
+                          t.x_m, t.y_m, t.z_m, t.t_s, truth.scale)
     rec.log("/series/current", rr.SeriesLines(names="current speed at the vehicle (m/s)"), static=True)
     rec.send_columns("/series/current", indexes=indexes, columns=rr.Scalars.columns(scalars=np.hypot(*here.T)))
     rec.flush(timeout_sec=30)

@@ -30,42 +30,6 @@ class OpenLoop:
     def __init__(self, mission: Mission):
         self.waypoints = mission.waypoints
 
-    def _rejoin(self, x: float, y: float, t: float) -> int:
-        """Pushed off the route, rejoin it where it is soonest done: of the next few waypoints, the one that
-        minimises the time to reach it (at the ground speed the forecast current at the fix allows toward it)
-        plus the plan's time from it to the goal."""
-        p, f, vg = self.plan, self.forecast, self.glide.speed_mps
-        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
-        best, best_cost = self.target, math.inf
-        for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
-            dx, dy = p.x_m[j] - x, p.y_m[j] - y
-            distance = math.hypot(dx, dy)
-            if distance < 1e-6:
-                return j
-            if j > self.target and not self._open_water(x, y, float(p.x_m[j]), float(p.y_m[j])):
-                continue
-            along = (cu * dx + cv * dy) / distance
-            disc = along * along - (cu * cu + cv * cv) + vg * vg
-            speed = along + math.sqrt(disc) if disc >= 0 else -1.0
-            if speed <= 0.05 * vg:
-                continue
-            cost = distance / speed + (p.eta_s[-1] - p.eta_s[j])
-            if cost < best_cost:
-                best, best_cost = j, cost
-        return best
-
-    def _open_water(self, x0: float, y0: float, x1: float, y1: float) -> bool:
-        """No land on the straight line between two points (sampled every quarter cell)."""
-        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (0.25 * self.forecast.cell)) + 2)
-        s = np.linspace(0.0, 1.0, n)
-        line = np.stack([np.zeros(n), x0 + s * (x1 - x0), y0 + s * (y1 - y0), np.zeros(n)], axis=1)
-        return bool(np.isfinite(seabed_under(self.forecast, line)).all())
-
-    def _room(self, x: float, y: float) -> float:
-        """Water under the fix less the clearance (the altimeter takes care of what lies ahead)."""
-        here = np.array([[0.0, x, y, 0.0]])
-        return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
-
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         w = self.waypoints
         if k >= len(w) - 1:
@@ -79,42 +43,6 @@ class Replay:
 
     def __init__(self, commands: list[Command]):
         self.commands = commands
-
-    def _rejoin(self, x: float, y: float, t: float) -> int:
-        """Pushed off the route, rejoin it where it is soonest done: of the next few waypoints, the one that
-        minimises the time to reach it (at the ground speed the forecast current at the fix allows toward it)
-        plus the plan's time from it to the goal."""
-        p, f, vg = self.plan, self.forecast, self.glide.speed_mps
-        cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
-        best, best_cost = self.target, math.inf
-        for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
-            dx, dy = p.x_m[j] - x, p.y_m[j] - y
-            distance = math.hypot(dx, dy)
-            if distance < 1e-6:
-                return j
-            if j > self.target and not self._open_water(x, y, float(p.x_m[j]), float(p.y_m[j])):
-                continue
-            along = (cu * dx + cv * dy) / distance
-            disc = along * along - (cu * cu + cv * cv) + vg * vg
-            speed = along + math.sqrt(disc) if disc >= 0 else -1.0
-            if speed <= 0.05 * vg:
-                continue
-            cost = distance / speed + (p.eta_s[-1] - p.eta_s[j])
-            if cost < best_cost:
-                best, best_cost = j, cost
-        return best
-
-    def _open_water(self, x0: float, y0: float, x1: float, y1: float) -> bool:
-        """No land on the straight line between two points (sampled every quarter cell)."""
-        n = max(2, int(math.hypot(x1 - x0, y1 - y0) / (0.25 * self.forecast.cell)) + 2)
-        s = np.linspace(0.0, 1.0, n)
-        line = np.stack([np.zeros(n), x0 + s * (x1 - x0), y0 + s * (y1 - y0), np.zeros(n)], axis=1)
-        return bool(np.isfinite(seabed_under(self.forecast, line)).all())
-
-    def _room(self, x: float, y: float) -> float:
-        """Water under the fix less the clearance (the altimeter takes care of what lies ahead)."""
-        here = np.array([[0.0, x, y, 0.0]])
-        return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         return self.commands[k] if k < len(self.commands) else None

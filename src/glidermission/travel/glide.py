@@ -81,6 +81,17 @@ def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarr
 
 
 @njit(cache=True)
+def currents_along(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
+                   cell: float, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, ts: np.ndarray,
+                   scale: float = 1.0) -> np.ndarray:
+    """current_at at every sample of a track: (n, 2) east and north, m/s."""
+    out = np.empty((xs.size, 2))
+    for i in range(xs.size):
+        out[i, 0], out[i, 1] = current_at(u, v, times, depths, x0, y0, cell, xs[i], ys[i], zs[i], ts[i], scale)
+    return out
+
+
+@njit(cache=True)
 def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water):
     z = h - abs(slope * s - h)
     cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t, scale)
