@@ -10,6 +10,9 @@ import pytest
 from conftest import run_cli, write_grid_nc
 from mcap.reader import make_reader
 from rerun.chunk import RrdReader
+from rk4 import fly
+
+from glidermission.export.plan_json import read_plan_package
 
 
 @pytest.fixture(scope="module")
@@ -36,9 +39,26 @@ def views(path) -> dict[str, dict]:
             found[row["ViewBlueprint:display_name"][0]] = {
                 "class": row["ViewBlueprint:class_identifier"][0], "origin": row["ViewBlueprint:space_origin"][0],
                 "ranges": rows.get(f"{entity}/VisibleTimeRanges", {}).get("VisibleTimeRanges:ranges"),
-                "zoom": rows.get(f"{entity}/MapZoom", {}).get("MapZoom:zoom")}
+                "zoom": rows.get(f"{entity}/MapZoom", {}).get("MapZoom:zoom"),
+                "axis": rows.get(f"{entity}/TimeAxis"), "eye": rows.get(f"{entity}/EyeControls3D"),
+                "grid": rows.get(f"{entity}/LineGrid3D")}
     found["time panel"] = rows["/time_panel"]
+    found["panels"] = {name: rows[f"/{name}_panel"]["PanelBlueprint:state"] for name in ("blueprint", "selection")}
     return found
+
+
+COLLAPSED, FOLLOWING, INDEPENDENT = [2], [3], [1]  # PanelState, PlayState, LinkAxis
+
+
+def plots_span_the_whole_mission(v: dict) -> list[dict]:
+    """The time-series views, each checked to query and to draw all of mission time: the viewer's own x axis
+    is a window around the cursor."""
+    series = [x for k, x in v.items() if k not in ("time panel", "panels") and x["class"] == "TimeSeries"]
+    for x in series:
+        assert whole(x["ranges"])
+        assert x["axis"]["TimeAxis:link"] == INDEPENDENT
+        assert x["axis"]["TimeAxis:view_range"] == [{"start": None, "end": None}]
+    return series
 
 
 def entities(path) -> set[str]:
@@ -64,13 +84,24 @@ def test_plan_rrd_opens_on_the_whole_mission(flown):
     out, plan, _ = flown
     v = views(out / "plan.rrd")
     panel = v["time panel"]
-    assert panel["TimePanelBlueprint:timeline"] == ["mission_time"] and panel["TimePanelBlueprint:play_state"] == [3]
-    series = {k: x for k, x in v.items() if k != "time panel" and x["class"] == "TimeSeries"}
-    assert {x["origin"] for x in series.values()} == {"/series/depth", "/series/speed_over_ground"}
-    assert all(whole(x["ranges"]) for x in series.values())  # plots span the whole mission
-    three = next(x for k, x in v.items() if k != "time panel" and x["class"] == "3D")
-    name = next(k for k, x in v.items() if x is three)
+    assert panel["TimePanelBlueprint:timeline"] == ["mission_time"]
+    assert panel["TimePanelBlueprint:play_state"] == FOLLOWING
+    assert v["panels"] == {"blueprint": COLLAPSED, "selection": COLLAPSED}  # the views get the window
+    series = plots_span_the_whole_mission(v)
+    assert {x["origin"] for x in series} == {"/series/depth", "/series/speed_over_ground"}
+    name, three = next((k, x) for k, x in v.items() if k not in ("time panel", "panels") and x["class"] == "3D")
     assert three["origin"] == "/world" and "depth ×" in name and whole(three["ranges"])
+    # the eye looks at the middle of the route (km from the start), from above; the grid lies on the deepest floor
+    exaggeration = float(name.split("×")[1].rstrip(")"))
+    x = np.array([w["x_m"] for w in plan["waypoints"]]) - plan["waypoints"][0]["x_m"]
+    y = np.array([w["y_m"] for w in plan["waypoints"]]) - plan["waypoints"][0]["y_m"]
+    target = three["eye"]["EyeControls3D:look_target"][0]
+    assert x.min() / 1000 <= target[0] <= x.max() / 1000 and y.min() / 1000 <= target[1] <= y.max() / 1000
+    assert three["eye"]["EyeControls3D:position"][0][2] > 0 and three["eye"]["EyeControls3D:eye_up"] == [[0, 0, 1]]
+    deepest = float(read_plan_package(out).grid.depth.max())
+    assert three["grid"]["LineGrid3D:plane"][0] == pytest.approx([0, 0, 1, -deepest / 1000 * exaggeration])
+    labels = column(out / "plan.rrd", "/map/labels", "labels")[0]  # start, goal and a few between, spread out
+    assert labels[0].endswith("start") and labels[-1].endswith("goal") and len(labels) <= 9
     depth = column(out / "plan.rrd", "/series/depth", "scalars")
     assert max(d[0] for d in depth) <= 0.0 and -min(d[0] for d in depth) == pytest.approx(
         plan["summary"]["max_dive_depth_m"], rel=1e-6)  # deeper is lower
@@ -82,7 +113,8 @@ def test_plan_rrd_opens_on_the_whole_mission(flown):
 
 def test_the_geographic_view_is_framed_on_the_route(flown):
     out, plan, _ = flown
-    geo = next(x for k, x in views(out / "plan.rrd").items() if k != "time panel" and x["class"] == "Map")
+    geo = next(x for k, x in views(out / "plan.rrd").items() if k not in ("time panel", "panels")
+               and x["class"] == "Map")
     assert geo["origin"] == "/geo"
     zoom = geo["zoom"][0]
     lat = np.array([w["lat"] for w in plan["waypoints"]])
@@ -90,7 +122,7 @@ def test_the_geographic_view_is_framed_on_the_route(flown):
     world = 256.0 * 2.0 ** zoom  # Web Mercator: the world's width in pixels at this zoom
     y = np.log(np.tan(np.pi / 4 + np.radians(lat) / 2))
     pixels = max(np.ptp(lon) / 360.0, np.ptp(y) / (2 * math.pi)) * world
-    assert 300 <= pixels <= 800  # the route fills the view, neither a speck nor beyond it
+    assert 250 <= pixels <= 600  # the route fills a view of a window's quarter, neither a speck nor beyond it
     assert zoom < 12  # not tile zoom 16 around the start
 
 
@@ -106,15 +138,35 @@ def test_sim_rrd_carries_the_sea_it_was_flown_in(flown):
     assert len(misses) == len(sim["surfacings"])
     for strip, s in zip(misses, sim["surfacings"], strict=True):  # planned → actual, km from the start
         length_km = math.dist(strip[0], strip[1])
-        assert length_km * 1000 == pytest.approx(s["error_m"], abs=0.01)  # float32 km: millimetres
+        assert length_km * 1000 == pytest.approx(s["error_m"], abs=0.05)  # float32 km 300 km out: 3 cm a step
     mesh = column(path, "/world/seabed", "vertex_normals")
     assert mesh and len(mesh[0]) == len(column(path, "/world/seabed", "vertex_colors")[0])
     current = [c[0] for c in column(path, "/series/current", "scalars")]
     assert 0 < max(current) < 5
     v = views(path)
-    series = [x for k, x in v.items() if k != "time panel" and x["class"] == "TimeSeries"]
+    assert v["panels"] == {"blueprint": COLLAPSED, "selection": COLLAPSED}
+    series = plots_span_the_whole_mission(v)
     assert {x["origin"] for x in series} == {"/series/depth", "/series/miss", "/series/speed_over_ground",
-                                             "/series/current"} and all(whole(x["ranges"]) for x in series)
+                                             "/series/current"}
+
+
+def test_a_surfacing_miss_is_measured_from_where_its_command_surfaces_in_the_forecast(flown):
+    """Where the pilot cut a dive short of the solved one (the seabed, the deepest dive allowed), its cycle was
+    never meant to reach the waypoint: the miss is from where the forecast brings that command up (re-flown here
+    with the RK4 of the tests), so it measures the forecast's error, not the cut."""
+    out, _, sim = flown
+    package = read_plan_package(out)
+    grid, glide = package.grid, package.vehicle
+    s = sim["surfacings"]
+    cut = 0
+    for before, after in zip(s, s[1:]):
+        c = before["command"]
+        ex, ey = fly(grid, before["actual"]["x_m"], before["actual"]["y_m"], c["heading_deg"], c["dive_depth_m"], glide)
+        length = math.dist((before["actual"]["x_m"], before["actual"]["y_m"]), (ex, ey))
+        assert math.dist((ex, ey), (after["planned"]["x_m"], after["planned"]["y_m"])) <= 0.01 * length + 1.0
+        target = c["target_xy_m"]
+        cut += math.dist((ex, ey), target) > 0.1 * length
+    assert cut >= 5  # the run has cycles that were never meant to reach their waypoint
 
 
 def test_sim_mcap_has_the_environment_the_track_and_the_misses(flown):

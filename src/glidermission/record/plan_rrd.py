@@ -15,32 +15,38 @@ import numpy as np
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath
 from ..travel.mission import Mission
-from .rrd_scene import Frame, cycles_at, frame_for, log_sea, map_zoom, seafloor, time_panel, whole_mission
+from .rrd_scene import Frame, cycles_at, frame_for, log_sea, map_zoom, panels, plot, sea_view, seafloor, whole_mission
 from .snapshots import mission_snapshots
 
 WAYPOINT_COLOR = [255, 210, 0]
 ROUTE_COLOR = [255, 80, 80]
 
 
-def blueprint(frame: Frame, zoom: float | None):
+def labelled(x_m: np.ndarray, y_m: np.ndarray, most: int = 9) -> np.ndarray:
+    """The waypoints whose labels are drawn: the start, the goal and those nearest to evenly spaced distances
+    along the route between (spaced by index, labels pile up where the cycles are short)."""
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x_m), np.diff(y_m)))])
+    marks = np.linspace(0.0, along[-1], min(len(along), most))
+    return np.unique(np.abs(along[None, :] - marks[:, None]).argmin(axis=1))
+
+
+def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
+    """The layout plan.rrd opens with; the route's surfacings (`x_m`, `y_m`) frame the 3-D view."""
     import rerun.blueprint as rrb
 
-    everything = whole_mission()
-    geographic = [rrb.MapView(origin="/geo", name="Geographic (framed on the route)", zoom=zoom)] if zoom else []
+    name = "Geographic (framed on the route; labels on hover)"
+    geographic = [rrb.MapView(origin="/geo", name=name, zoom=zoom)] if zoom else []
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (km from the start, north up)",
-                                           time_ranges=everything), *geographic),
+                                           time_ranges=whole_mission()), *geographic),
             rrb.Vertical(
-                rrb.Spatial3DView(origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})",
-                                  time_ranges=everything),
-                rrb.TimeSeriesView(origin="/series/depth", name="Depth (m, deeper is lower)", time_ranges=everything),
-                rrb.TimeSeriesView(origin="/series/speed_over_ground", name="Speed over ground (m/s)",
-                                   time_ranges=everything),
+                sea_view(frame, x_m, y_m, deepest_m),
+                plot("/series/depth", "Depth (m, deeper is lower)"),
+                plot("/series/speed_over_ground", "Speed over ground (m/s)"),
                 row_shares=[3, 2, 2]),
             column_shares=[1, 1]),
-        time_panel(),
-        collapse_panels=False,
+        *panels(),
     )
 
 
@@ -54,7 +60,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     frame = frame_for(x0, y0, cell, depth, (float(w.x_m[0]), float(w.y_m[0])))
     zoom = map_zoom(w.lat, w.lon) if w.lat is not None else None
     rec = rr.RecordingStream("glidermission", recording_id=f"plan-{path.parent.name}")
-    rec.save(str(path), default_blueprint=blueprint(frame, zoom))
+    rec.save(str(path), default_blueprint=blueprint(frame, zoom, w.x_m, w.y_m, float(depth.max())))
 
     snapshots = mission_snapshots(grid, cell_path)
     changing = len(snapshots) > 1
@@ -69,9 +75,12 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
                                           colors=ROUTE_COLOR), static=True)
     labels = [f"WP{k} {'start' if k == 0 else 'goal' if k == len(w) - 1 else f'{w.dive_depth_m[k]:.0f} m'}"
               for k in range(len(w))]
-    rec.log("/map/waypoints", rr.Points2D(frame.plane(w.x_m, w.y_m), radii=rr.Radius.ui_points(4.0),
-                                          colors=WAYPOINT_COLOR, labels=labels, show_labels=len(w) <= 60),
-            static=True)
+    xy = frame.plane(w.x_m, w.y_m)
+    rec.log("/map/waypoints", rr.Points2D(xy, radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR, labels=labels,
+                                          show_labels=False), static=True)
+    shown = labelled(w.x_m, w.y_m)  # every label would cover the map: start, goal and a few between, the rest on hover
+    rec.log("/map/labels", rr.Points2D(xy[shown], radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR,
+                                       labels=[labels[k] for k in shown], show_labels=True), static=True)
 
     rec.log("/world/seabed", seafloor(frame, x0, y0, cell, depth), static=True)
     rec.log("/world/trajectory", rr.LineStrips3D([frame.world(t.x_m, t.y_m, t.z_m)], colors=[40, 220, 90]),
@@ -83,7 +92,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
         rec.log("/geo", rr.AnnotationContext([(k, labels[k], WAYPOINT_COLOR) for k in range(len(w))]), static=True)
         rec.log("/geo/route", rr.GeoLineStrings(lat_lon=[np.stack([w.lat, w.lon], -1)], colors=ROUTE_COLOR,
                                                 radii=rr.Radius.ui_points(2.0)), static=True)
-        rec.log("/geo/waypoints", rr.GeoPoints(lat_lon=np.stack([w.lat, w.lon], -1), radii=rr.Radius.ui_points(5.0),
+        rec.log("/geo/waypoints", rr.GeoPoints(lat_lon=np.stack([w.lat, w.lon], -1), radii=rr.Radius.ui_points(3.0),
                                                colors=WAYPOINT_COLOR, class_ids=np.arange(len(w))), static=True)
 
     # along mission_time and cycle: the vehicle on the sawtooth, its depth and speed over ground

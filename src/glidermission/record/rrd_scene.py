@@ -29,7 +29,7 @@ def vertical_exaggeration(extent_km: float, deepest_m: float) -> float:
     return float(min(NICE, key=lambda k: abs(math.log(k / max(want, 1e-9)))))
 
 
-def map_zoom(lat: np.ndarray, lon: np.ndarray, pixels: float = 700.0) -> float:
+def map_zoom(lat: np.ndarray, lon: np.ndarray, pixels: float = 400.0) -> float:
     """The Web-Mercator zoom at which the route's extent (with a margin) fills about `pixels` of the view."""
     lat = np.clip(np.asarray(lat, dtype=float), -85.0, 85.0)
     lon = np.asarray(lon, dtype=float)
@@ -123,11 +123,42 @@ def whole_mission():
             for t in TIMELINES]
 
 
-def time_panel():
-    """The time panel on mission time with the cursor at the end (following), nothing playing from +0 s."""
+def plot(origin: str, name: str):
+    """A time-series view whose x axis spans the whole mission: the viewer's default is a window around the
+    cursor, which on a week-long mission shows a few seconds."""
+    import rerun as rr
     import rerun.blueprint as rrb
 
-    return rrb.TimePanel(state="expanded", timeline="mission_time", play_state="following")
+    everything = rr.TimeRange(start=rr.TimeRangeBoundary.infinite(), end=rr.TimeRangeBoundary.infinite())
+    return rrb.TimeSeriesView(origin=origin, name=name, time_ranges=whole_mission(),
+                              axis_x=rrb.TimeAxis(link="independent", view_range=everything))
+
+
+def sea_view(frame: Frame, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
+    """The 3-D view looking north-east at the route from above its south-west, the grid on the deepest floor
+    (at the surface it would be drawn over the whole sea)."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    xy = frame.world(x_m, y_m, np.zeros(len(x_m)))[:, :2]
+    low, high = xy.min(axis=0), xy.max(axis=0)
+    span = max(float(np.max(high - low)), 1.0)
+    floor = -deepest_m / 1000.0 * frame.exaggeration
+    centre = [*(0.5 * (low + high)).tolist(), 0.3 * floor]
+    eye = [centre[0] - 0.45 * span, centre[1] - 0.75 * span, 0.55 * span + 0.2 * abs(floor)]
+    return rrb.Spatial3DView(
+        origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})", time_ranges=whole_mission(),
+        line_grid=rrb.LineGrid3D(plane=rr.components.Plane3D((0.0, 0.0, 1.0), floor)),
+        eye_controls=rrb.EyeControls3D(position=eye, look_target=centre, eye_up=[0.0, 0.0, 1.0]))
+
+
+def panels():
+    """The side panels folded away and the time panel down to its bar, so the views get the window; the bar on
+    mission time with the cursor at the end (following), nothing playing from +0 s."""
+    import rerun.blueprint as rrb
+
+    return [rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+            rrb.TimePanel(state="collapsed", timeline="mission_time", play_state="following")]
 
 
 def cycles_at(times_s: np.ndarray, surfacing_s: np.ndarray) -> np.ndarray:

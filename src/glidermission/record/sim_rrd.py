@@ -18,35 +18,30 @@ from ..ocean.gridmap import GridMap
 from ..sim.run import SimRun
 from ..travel.glide import currents_along
 from ..travel.mission import Mission
-from .rrd_scene import cycles_at, frame_for, log_sea, seafloor, time_panel, whole_mission
+from .rrd_scene import Frame, cycles_at, frame_for, log_sea, panels, plot, sea_view, seafloor, whole_mission
 
 EVENT_COLOR = [255, 60, 60]
 
 
-def blueprint(frame, differs: bool):
+def blueprint(frame: Frame, differs: bool, mission: Mission, deepest_m: float):
+    """The layout sim.rrd opens with; the planned surfacings frame the 3-D view."""
     import rerun.blueprint as rrb
 
-    everything = whole_mission()
     name = "Planned vs flown (km from the start, north up; truth's currents" + (
         ", forecast's under /map/forecast)" if differs else ")")
+    w = mission.waypoints
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial2DView(origin="/map", name=name, time_ranges=everything),
+            rrb.Spatial2DView(origin="/map", name=name, time_ranges=whole_mission()),
             rrb.Vertical(
-                rrb.Spatial3DView(origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})",
-                                  time_ranges=everything),
-                rrb.Grid(
-                    rrb.TimeSeriesView(origin="/series/depth", name="Depth (m, deeper is lower)",
-                                       time_ranges=everything),
-                    rrb.TimeSeriesView(origin="/series/miss", name="Surfacing miss (m)", time_ranges=everything),
-                    rrb.TimeSeriesView(origin="/series/speed_over_ground", name="Speed over ground (m/s)",
-                                       time_ranges=everything),
-                    rrb.TimeSeriesView(origin="/series/current", name="Current at the vehicle (m/s)",
-                                       time_ranges=everything)),
+                sea_view(frame, w.x_m, w.y_m, deepest_m),
+                rrb.Grid(plot("/series/depth", "Depth (m, deeper is lower)"),
+                         plot("/series/miss", "Surfacing miss (m)"),
+                         plot("/series/speed_over_ground", "Speed over ground (m/s)"),
+                         plot("/series/current", "Current at the vehicle (m/s)"), grid_columns=2),
                 row_shares=[3, 2]),
             column_shares=[1, 1]),
-        time_panel(),
-        collapse_panels=False,
+        *panels(),
     )
 
 
@@ -70,7 +65,7 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
                                                     and np.allclose(np.nan_to_num(v), np.nan_to_num(fv), atol=1e-4))
     top = float(np.nanmax(np.hypot(u, v))) if np.isfinite(u).any() else 1.0
     rec = rr.RecordingStream("glidermission", recording_id=f"sim-{path.parent.name}")
-    rec.save(str(path), default_blueprint=blueprint(frame, differs))
+    rec.save(str(path), default_blueprint=blueprint(frame, differs, mission, float(depth.max())))
 
     log_sea(rec, "/map/truth", frame, truth.x0, truth.y0, truth.cell, u, v, depth, top)
     if differs and forecast.shape == depth.shape:

@@ -10,7 +10,7 @@ import numpy as np
 from ..ocean.flow import FlowField
 from ..travel.glide import BEACHED, LEFT_GRID, current_at, fly_cycle
 from ..travel.mission import Mission
-from ..travel.steer import first_guess, seabed_under, solve_cycle
+from ..travel.steer import first_guess, landing, seabed_under, solve_cycle
 
 
 @dataclass(frozen=True)
@@ -22,6 +22,7 @@ class Command:
     target: int
     note: str = ""
     target_xy: tuple[float, float] | None = None  # where the target lies (a re-planned route's own waypoint)
+    expect_xy: tuple[float, float] | None = None  # where the issuer's currents bring the cycle up, if not there
 
 
 class OpenLoop:
@@ -165,10 +166,14 @@ class ClosedLoop:
             if code in (BEACHED, LEFT_GRID):
                 self.stopped_because = f"no glide cycle toward waypoint {j} stays in water in the forecast"
                 return None
-            self.expected = None
+            self.expected = None  # a guess, not a solved cycle: no measure of the forecast's error next time
             return Command(math.degrees(heading) % 360.0, dive, j,
                            "no cycle reaches the waypoint in the forecast: steering by the velocity triangle",
-                           (float(p.x_m[j]), float(p.y_m[j])))
+                           (float(p.x_m[j]), float(p.y_m[j])), (float(track[-1, 1]), float(track[-1, 2])))
         dive = max(dive, g.min_dive_depth_m)  # the shallowest dive worth gliding: overshoot, and steer again
-        self.expected = (float(cycle.track[-1, 1]), float(cycle.track[-1, 2]))
-        return Command(cycle.heading_deg, dive, j, note, (float(p.x_m[j]), float(p.y_m[j])))
+        if dive == cycle.dive_m:
+            self.expected = (float(cycle.track[-1, 1]), float(cycle.track[-1, 2]))
+        else:  # a shorter (or longer) V than the solved one comes up elsewhere in the forecast
+            self.expected = landing(self.forecast, self.free, x, y, t, cycle.heading_deg, dive, g.speed_mps,
+                                    g.glide_ratio, g.water_frame)
+        return Command(cycle.heading_deg, dive, j, note, (float(p.x_m[j]), float(p.y_m[j])), self.expected)

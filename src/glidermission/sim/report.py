@@ -46,7 +46,8 @@ def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any],
             "error_m": s.error_m,
             "command": None if c is None else {"heading_deg": c.heading_deg, "dive_depth_m": c.dive_depth_m,
                                                "target": c.target, "note": c.note,
-                                               "target_xy_m": None if c.target_xy is None else list(c.target_xy)},
+                                               "target_xy_m": None if c.target_xy is None else list(c.target_xy),
+                                               "expect_xy_m": None if c.expect_xy is None else list(c.expect_xy)},
             "events": list(s.events),
         })
     t = run.trace
@@ -64,13 +65,17 @@ def sim_document(mission: Mission, run: SimRun, inputs: dict[str, Any],
     }
 
 
+def _xy(value: list | None) -> tuple[float, float] | None:
+    return None if value is None else (float(value[0]), float(value[1]))
+
+
 def read_replay(path: Path) -> tuple[dict[str, Any], list[Command]]:
     """The inputs and the commands of a recorded run."""
     path = Path(path)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
         commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""),
-                            None if c.get("target_xy_m") is None else tuple(c["target_xy_m"]))
+                            _xy(c.get("target_xy_m")), _xy(c.get("expect_xy_m")))
                     for c in (s["command"] for s in doc["surfacings"]) if c is not None]
         return doc["inputs"], commands
     except FileNotFoundError:

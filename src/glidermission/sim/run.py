@@ -17,7 +17,8 @@ from .commander import Command
 
 @dataclass(frozen=True)
 class Surfacing:
-    """One surfacing: where the vehicle came up, where the plan wanted it, and the command it got."""
+    """One surfacing: where the vehicle came up, where the command meant it to (the waypoint, or short of it
+    when the dive was cut), and the command it got."""
 
     index: int
     t_s: float
@@ -93,7 +94,8 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target
-        planned_xy = command.target_xy or (float(plan.x_m[planned_index]), float(plan.y_m[planned_index]))
+        planned_xy = command.expect_xy or command.target_xy or (float(plan.x_m[planned_index]),
+                                                                float(plan.y_m[planned_index]))
         k += 1
         if code != SURFACED:
             outcome = OUTCOMES[code]

@@ -41,6 +41,14 @@ def _fly(flow: FlowField, seabed: np.ndarray, x: float, y: float, t: float, head
                      water, 0.0)
 
 
+def landing(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: float, heading_deg: float,
+            dive_m: float, vg: float, ratio: float, water: bool) -> tuple[float, float]:
+    """Where a commanded cycle surfaces in `flow`, at the simulator's step: what a surfacing is measured
+    against once its dive was cut short of the solved one."""
+    track, _ = _fly(flow, seabed, x0, y0, t0, math.radians(heading_deg), dive_m / ratio, ratio, vg, FINE_DT, water)
+    return float(track[-1, 1]), float(track[-1, 2])
+
+
 def first_guess(flow: FlowField, x0: float, y0: float, t0: float, x1: float, y1: float, vg: float,
                 water: bool) -> tuple[float, float]:
     """(heading rad, cycle length m) from the velocity triangle with the current at the start."""
