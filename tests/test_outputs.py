@@ -203,7 +203,7 @@ def test_rrd_verifies_and_reads_back(demo):
     from test_recordings import views
 
     out, plan = demo
-    names = [name for name, view in views(out / "plan.rrd").items() if name != "time panel" and view["class"] == "3D"]
+    names = [name for name, view in views(out / "plan.rrd").items() if view["class"] == "3D"]
     exaggeration = float(re.search(r"depth ×([0-9.]+)", names[0]).group(1))  # the view says its scale
     done = subprocess.run([RERUN, "rrd", "verify", str(out / "plan.rrd")], capture_output=True, text=True,
                           timeout=120)

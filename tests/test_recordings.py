@@ -24,27 +24,34 @@ def flown(tmp_path_factory):
     return out, json.loads((out / "plan.json").read_text()), json.loads((out / "sim.json").read_text())
 
 
-def views(path) -> dict[str, dict]:
-    """The blueprint's views by name: class, origin, visible time ranges, map zoom; and the time panel."""
+def blueprint_rows(path) -> dict[str, dict]:
+    """The default blueprint's entities, each with the last value of its components."""
     reader = RrdReader(str(path))
     rows: dict[str, dict] = {}
     for chunk in reader.stream(store=reader.blueprints()[0]):
-        batch = chunk.to_record_batch()
-        last = batch.to_pylist()[-1]
+        last = chunk.to_record_batch().to_pylist()[-1]
         rows.setdefault(chunk.entity_path, {}).update(
             {k: v for k, v in last.items() if k not in ("rerun.controls.RowId", "blueprint", "log_time")})
-    found = {}
-    for entity, row in rows.items():
-        if entity.count("/") == 2 and entity.startswith("/view/"):
-            found[row["ViewBlueprint:display_name"][0]] = {
+    return rows
+
+
+def views(path) -> dict[str, dict]:
+    """The blueprint's views by name: class, origin, visible time ranges, map zoom, time axis, 3-D eye and grid."""
+    rows = blueprint_rows(path)
+    return {row["ViewBlueprint:display_name"][0]: {
                 "class": row["ViewBlueprint:class_identifier"][0], "origin": row["ViewBlueprint:space_origin"][0],
                 "ranges": rows.get(f"{entity}/VisibleTimeRanges", {}).get("VisibleTimeRanges:ranges"),
                 "zoom": rows.get(f"{entity}/MapZoom", {}).get("MapZoom:zoom"),
                 "axis": rows.get(f"{entity}/TimeAxis"), "eye": rows.get(f"{entity}/EyeControls3D"),
                 "grid": rows.get(f"{entity}/LineGrid3D")}
-    found["time panel"] = rows["/time_panel"]
-    found["panels"] = {name: rows[f"/{name}_panel"]["PanelBlueprint:state"] for name in ("blueprint", "selection")}
-    return found
+            for entity, row in rows.items() if entity.count("/") == 2 and entity.startswith("/view/")}
+
+
+def panels(path) -> dict[str, dict]:
+    """The time panel's settings, and the state of the blueprint and selection panels."""
+    rows = blueprint_rows(path)
+    return {"time": rows["/time_panel"],
+            **{name: rows[f"/{name}_panel"]["PanelBlueprint:state"] for name in ("blueprint", "selection")}}
 
 
 COLLAPSED, FOLLOWING, INDEPENDENT = [2], [3], [1]  # PanelState, PlayState, LinkAxis
@@ -53,7 +60,7 @@ COLLAPSED, FOLLOWING, INDEPENDENT = [2], [3], [1]  # PanelState, PlayState, Link
 def plots_span_the_whole_mission(v: dict) -> list[dict]:
     """The time-series views, each checked to query and to draw all of mission time: the viewer's own x axis
     is a window around the cursor."""
-    series = [x for k, x in v.items() if k not in ("time panel", "panels") and x["class"] == "TimeSeries"]
+    series = [x for x in v.values() if x["class"] == "TimeSeries"]
     for x in series:
         assert whole(x["ranges"])
         assert x["axis"]["TimeAxis:link"] == INDEPENDENT
@@ -83,13 +90,14 @@ def whole(ranges) -> bool:
 def test_plan_rrd_opens_on_the_whole_mission(flown):
     out, plan, _ = flown
     v = views(out / "plan.rrd")
-    panel = v["time panel"]
+    shown = panels(out / "plan.rrd")
+    panel = shown["time"]
     assert panel["TimePanelBlueprint:timeline"] == ["mission_time"]
     assert panel["TimePanelBlueprint:play_state"] == FOLLOWING
-    assert v["panels"] == {"blueprint": COLLAPSED, "selection": COLLAPSED}  # the views get the window
+    assert (shown["blueprint"], shown["selection"]) == (COLLAPSED, COLLAPSED)  # the views get the window
     series = plots_span_the_whole_mission(v)
     assert {x["origin"] for x in series} == {"/series/depth", "/series/speed_over_ground"}
-    name, three = next((k, x) for k, x in v.items() if k not in ("time panel", "panels") and x["class"] == "3D")
+    name, three = next((k, x) for k, x in v.items() if x["class"] == "3D")
     assert three["origin"] == "/world" and "depth ×" in name and whole(three["ranges"])
     # the eye looks at the middle of the route (km from the start), from above; the grid lies on the deepest floor
     exaggeration = float(name.split("×")[1].rstrip(")"))
@@ -113,8 +121,7 @@ def test_plan_rrd_opens_on_the_whole_mission(flown):
 
 def test_the_geographic_view_is_framed_on_the_route(flown):
     out, plan, _ = flown
-    geo = next(x for k, x in views(out / "plan.rrd").items() if k not in ("time panel", "panels")
-               and x["class"] == "Map")
+    geo = next(x for x in views(out / "plan.rrd").values() if x["class"] == "Map")
     assert geo["origin"] == "/geo"
     zoom = geo["zoom"][0]
     lat = np.array([w["lat"] for w in plan["waypoints"]])
@@ -144,7 +151,8 @@ def test_sim_rrd_carries_the_sea_it_was_flown_in(flown):
     current = [c[0] for c in column(path, "/series/current", "scalars")]
     assert 0 < max(current) < 5
     v = views(path)
-    assert v["panels"] == {"blueprint": COLLAPSED, "selection": COLLAPSED}
+    shown = panels(path)
+    assert (shown["blueprint"], shown["selection"]) == (COLLAPSED, COLLAPSED)
     series = plots_span_the_whole_mission(v)
     assert {x["origin"] for x in series} == {"/series/depth", "/series/miss", "/series/speed_over_ground",
                                              "/series/current"}
