@@ -108,7 +108,9 @@ def remote(dask_cluster, ensemble_file, tmp_path_factory):
     return out
 
 
-def test_every_member_on_two_workers_matches_an_independent_dijkstra(remote, ensemble_file):
+def test_every_member_on_two_workers_matches_an_independent_dijkstra(remote, ensemble_file, dask_cluster):
+    from distributed import Client
+
     path, us, vs, depth = ensemble_file
     doc = read(remote)
     tmp_path = remote.parent
@@ -121,7 +123,11 @@ def test_every_member_on_two_workers_matches_an_independent_dijkstra(remote, ens
         else:
             assert not row["feasible"] and row["note"]  # reported, not fatal
     assert not rows[-1]["feasible"]  # the wall
-    assert len({r["worker"] for r in rows}) == 2  # both workers planned
+    with Client(dask_cluster, timeout=10) as client:
+        workers = set(client.scheduler_info()["workers"])
+    # planned on the cluster's workers, not in the command's process; which worker takes which member is the
+    # scheduler's choice (on a busy machine one of them may take all six)
+    assert len(workers) == 2 and {r["worker"] for r in rows} <= workers
     s = doc["summary"]
     times = sorted(r["travel_time_s"] for r in rows if r["feasible"])
     assert s["p50_s"] == pytest.approx(float(np.percentile(times, 50)))

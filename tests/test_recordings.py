@@ -98,7 +98,13 @@ def test_plan_rrd_opens_on_the_whole_mission(flown):
     series = plots_span_the_whole_mission(v)
     assert {x["origin"] for x in series} == {"/series/depth", "/series/speed_over_ground"}
     name, three = next((k, x) for k, x in v.items() if x["class"] == "3D")
-    assert three["origin"] == "/world" and "depth ×" in name and whole(three["ranges"])
+    assert three["origin"] == "/world" and "depth ×" in name
+    # the vehicle at the cursor: the 3-D view draws latest-at (no range of its own), and the vehicle is the only
+    # thing in it along the timelines, so nothing else changes with the cursor
+    assert three["ranges"] is None
+    moving = {c.entity_path for c in RrdReader(str(out / "plan.rrd")).stream() if not c.is_static}
+    assert {e for e in moving if e.startswith("/world/")} == {"/world/vehicle"}
+    assert len(column(out / "plan.rrd", "/world/vehicle", "positions")) == len(plan["trajectory"]["t_s"])
     # the eye looks at the middle of the route (km from the start), from above; the grid lies on the deepest floor
     exaggeration = float(name.split("×")[1].rstrip(")"))
     x = np.array([w["x_m"] for w in plan["waypoints"]]) - plan["waypoints"][0]["x_m"]

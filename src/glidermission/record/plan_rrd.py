@@ -15,7 +15,7 @@ import numpy as np
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath
 from ..travel.mission import Mission
-from .rrd_scene import Frame, cycles_at, frame_for, log_sea, map_zoom, panels, plot, sea_view, seafloor, whole_mission
+from .rrd_scene import Frame, cycles_at, frame_for, log_sea, log_vehicle, map_zoom, panels, plot, sea_view, seafloor
 from .snapshots import mission_snapshots
 
 WAYPOINT_COLOR = [255, 210, 0]
@@ -38,8 +38,7 @@ def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray
     geographic = [rrb.MapView(origin="/geo", name=name, zoom=zoom)] if zoom else []
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (km from the start, north up)",
-                                           time_ranges=whole_mission()), *geographic),
+            rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (km from the start, north up)"), *geographic),
             rrb.Vertical(
                 sea_view(frame, x_m, y_m, deepest_m),
                 plot("/series/depth", "Depth (m, deeper is lower)"),
@@ -98,9 +97,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     # along mission_time and cycle: the vehicle on the sawtooth, its depth and speed over ground
     cycle = cycles_at(t.t_s, w.eta_s[1:])
     indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
-    rec.send_columns("/world/vehicle", indexes=indexes,
-                     columns=rr.Points3D.columns(positions=frame.world(t.x_m, t.y_m, t.z_m),
-                                                 radii=[0.6] * len(t.t_s)).partition([1] * len(t.t_s)))
+    log_vehicle(rec, frame, indexes, t.x_m, t.y_m, t.z_m)
     rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)",
                                             colors=[40, 160, 90]), static=True)
     rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))

@@ -20,6 +20,7 @@ ARROWS_ACROSS = 60
 MESH_ACROSS = 200
 NICE = (1, 2, 5, 10, 20, 50, 100, 200)
 TIMELINES = ("mission_time", "cycle")
+VEHICLE_COLOR = np.array([255, 255, 255], dtype=np.uint8)
 
 
 def vertical_exaggeration(extent_km: float, deepest_m: float) -> float:
@@ -123,6 +124,18 @@ def whole_mission():
             for t in TIMELINES]
 
 
+def log_vehicle(rec, frame: Frame, indexes: list, x_m: np.ndarray, y_m: np.ndarray, z_m: np.ndarray) -> None:
+    """The vehicle along the timelines, one position a sample: the views draw it at the cursor (their time
+    range is the viewer's latest-at, while everything else in them is static), a few pixels wide at any zoom."""
+    import rerun as rr
+
+    n = len(x_m)
+    rec.send_columns("/world/vehicle", indexes=indexes,
+                     columns=rr.Points3D.columns(positions=frame.world(x_m, y_m, z_m),
+                                                 radii=np.full(n, rr.Radius.ui_points(7.0)),
+                                                 colors=np.tile(VEHICLE_COLOR, (n, 1))).partition(np.ones(n, int)))
+
+
 def plot(origin: str, name: str):
     """A time-series view whose x axis spans the whole mission: the viewer's default is a window around the
     cursor, which on a week-long mission shows a few seconds."""
@@ -147,7 +160,7 @@ def sea_view(frame: Frame, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
     centre = [*(0.5 * (low + high)).tolist(), 0.3 * floor]
     eye = [centre[0] - 0.45 * span, centre[1] - 0.75 * span, 0.55 * span + 0.2 * abs(floor)]
     return rrb.Spatial3DView(
-        origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})", time_ranges=whole_mission(),
+        origin="/world", name=f"3-D (km; depth ×{frame.exaggeration:g})",
         line_grid=rrb.LineGrid3D(plane=rr.components.Plane3D((0.0, 0.0, 1.0), floor)),
         eye_controls=rrb.EyeControls3D(position=eye, look_target=centre, eye_up=[0.0, 0.0, 1.0]))
 

@@ -18,7 +18,7 @@ from ..ocean.gridmap import GridMap
 from ..sim.run import SimRun
 from ..travel.glide import currents_along
 from ..travel.mission import Mission
-from .rrd_scene import Frame, cycles_at, frame_for, log_sea, panels, plot, sea_view, seafloor, whole_mission
+from .rrd_scene import Frame, cycles_at, frame_for, log_sea, log_vehicle, panels, plot, sea_view, seafloor
 
 EVENT_COLOR = [255, 60, 60]
 
@@ -32,7 +32,7 @@ def blueprint(frame: Frame, differs: bool, mission: Mission, deepest_m: float):
     w = mission.waypoints
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial2DView(origin="/map", name=name, time_ranges=whole_mission()),
+            rrb.Spatial2DView(origin="/map", name=name),
             rrb.Vertical(
                 sea_view(frame, w.x_m, w.y_m, deepest_m),
                 rrb.Grid(plot("/series/depth", "Depth (m, deeper is lower)"),
@@ -104,9 +104,7 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     fixes_t = np.array([f.t_s for f in s])
     cycle = cycles_at(t.t_s, fixes_t[1:])
     indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
-    rec.send_columns("/world/vehicle", indexes=indexes,
-                     columns=rr.Points3D.columns(positions=frame.world(t.x_m, t.y_m, t.z_m),
-                                                 radii=[0.6] * len(t.t_s)).partition([1] * len(t.t_s)))
+    log_vehicle(rec, frame, indexes, t.x_m, t.y_m, t.z_m)
     rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)"), static=True)
     rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))
     rec.log("/series/miss", rr.SeriesPoints(names="distance from the planned surfacing (m)", markers="circle"),
