@@ -101,6 +101,13 @@ def test_the_recordings_show_the_re_planned_routes(stale, tmp_path):
     assert len(routes) == len(made)
     start_ns = 1577836800 * 10**9
     assert [t - start_ns for t, _ in routes] == [round(r["t_s"] * 1e9) for r in made]
+    from rerun.chunk import RrdReader
+
+    drawn = []  # in sim.rrd each route stands at its time, and at the glide cycle it was made in
+    for chunk in RrdReader(str(tmp_path / "r" / "sim.rrd")).stream().filter(content="/map/replanned"):
+        drawn += [(row["mission_time"].total_seconds(), row["cycle"]) for row in chunk.to_record_batch().to_pylist()]
+    fixes = [f["t_s"] for f in sim["surfacings"][1:]]
+    assert sorted(drawn) == [(pytest.approx(r["t_s"], abs=1e-6), sum(t <= r["t_s"] for t in fixes)) for r in made]
 
 
 def moving(grid: GridMap, hours: list[float]) -> tuple[list, list]:

@@ -250,7 +250,7 @@ def test_demo_dates_as_one_forecast_planned_and_flown(tmp_path):
            f"{data}/gebco_2024_n27.0_s20.0_w120.0_e126.0.nc", "--bbox", "121,21,124.8,25.6", "--start", "21.5,122.8",
            "--goal", "24.1,123.3"]
     static = run_cli("plan", *env, "--out", tmp_path / "static", "--formats", "json")
-    moving = run_cli("plan", *env, "--time-varying", "--out", tmp_path / "tv", "--formats", "json,mcap")
+    moving = run_cli("plan", *env, "--time-varying", "--out", tmp_path / "tv", "--formats", "json,mcap,rrd")
     assert static.returncode == 0 and moving.returncode == 0, static.stderr + moving.stderr
     a = json.loads((tmp_path / "static" / "plan.json").read_text())
     b = json.loads((tmp_path / "tv" / "plan.json").read_text())
@@ -260,6 +260,15 @@ def test_demo_dates_as_one_forecast_planned_and_flown(tmp_path):
     with open(tmp_path / "tv" / "plan.mcap", "rb") as f:
         stamps = [m.log_time for _, c, m in make_reader(f).iter_messages() if c.topic == "/environment/currents"]
     assert len(stamps) == 2 and stamps[1] - stamps[0] == 10 * 86400 * 10**9
+    from rerun.chunk import RrdReader
+
+    shown = []  # in plan.rrd each snapshot stands at its time on mission_time and at its glide cycle on cycle
+    for chunk in RrdReader(str(tmp_path / "tv" / "plan.rrd")).stream().filter(content="/map/sea/speed"):
+        if not chunk.is_static:
+            shown += [(row["mission_time"], row["cycle"]) for row in chunk.to_record_batch().to_pylist()]
+    surfacings = [w["eta_s"] for w in b["waypoints"][1:]]
+    assert [(t.total_seconds(), c) for t, c in sorted(shown)] == [
+        (0.0, 0), (10 * 86400.0, sum(eta <= 10 * 86400.0 for eta in surfacings))]
     flown = run_cli("simulate", tmp_path / "tv", "--out", tmp_path / "sim")
     assert flown.returncode == 0, flown.stderr
     sim = json.loads((tmp_path / "sim" / "sim.json").read_text())

@@ -63,9 +63,10 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
 
     snapshots = mission_snapshots(grid, cell_path)
     changing = len(snapshots) > 1
-    for offset, u, v in snapshots:  # with changing currents each snapshot appears at its time on mission_time
+    for offset, u, v in snapshots:  # with changing currents each snapshot appears at its time on both timelines
         if changing:
             rec.set_time("mission_time", duration=offset)
+            rec.set_time("cycle", sequence=int(cycles_at([offset], w.eta_s[1:])[0]))
         log_sea(rec, "/map/sea", frame, x0, y0, cell, u, v, depth, grid.max_current(), static=not changing)
     if changing:
         rec.reset_time()

@@ -74,6 +74,7 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     rec.log("/map/planned", rr.LineStrips2D([frame.plane(plan.x_m, plan.y_m)], colors=[200, 200, 200]), static=True)
     rec.log("/map/flown", rr.LineStrips2D([frame.plane(t.x_m, t.y_m)], colors=[255, 80, 50]), static=True)
     s = run.surfacings
+    fixes_t = np.array([f.t_s for f in s])
     actual = np.array([[f.x_m, f.y_m] for f in s])
     planned = np.array([f.planned_xy for f in s])
     rec.log("/map/fixes", rr.Points2D(frame.plane(actual[:, 0], actual[:, 1]), radii=rr.Radius.ui_points(3.5),
@@ -85,10 +86,11 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
         rec.log(f"/map/events/{k}", rr.Points2D(frame.plane(event["x_m"], event["y_m"])[None], labels=event["message"],
                                                  colors=EVENT_COLOR, radii=rr.Radius.ui_points(7.0),
                                                  show_labels=True), static=True)
-    for r in replans or []:  # each re-planned route appears on mission_time when it was made
+    for r in replans or []:  # each re-planned route appears when it was made, on both timelines
         if not r["waypoints"]:
             continue
         rec.set_time("mission_time", duration=r["t_s"])
+        rec.set_time("cycle", sequence=int(cycles_at([r["t_s"]], fixes_t[1:])[0]))
         xy = np.array([[w["x_m"], w["y_m"]] for w in r["waypoints"]])
         rec.log("/map/replanned", rr.LineStrips2D([frame.plane(xy[:, 0], xy[:, 1])], colors=[80, 200, 255]))
         fix = frame.plane(r["fix"]["x_m"], r["fix"]["y_m"])[None]
@@ -101,7 +103,6 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
             static=True)
     rec.log("/world/flown", rr.LineStrips3D([frame.world(t.x_m, t.y_m, t.z_m)], colors=[255, 80, 50]), static=True)
 
-    fixes_t = np.array([f.t_s for f in s])
     cycle = cycles_at(t.t_s, fixes_t[1:])
     indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
     log_vehicle(rec, frame, indexes, t.x_m, t.y_m, t.z_m)
