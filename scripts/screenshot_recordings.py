@@ -66,9 +66,9 @@ def shoot(recording: Path, picture: Path, env: dict[str, str]) -> None:
         sys.exit(f"the Rerun viewer could not draw {recording.name} here ({tail[-1] if tail else done.returncode}); "
                  "it needs a GPU or software Vulkan (Debian/Ubuntu: sudo apt install mesa-vulkan-drivers)")
     from PIL import Image  # a palette keeps the README's pictures small; the viewer's dark theme has few colours
-
-    Image.open(picture).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(picture,
-                                                                                                 optimize=True)
+    # (the octree keeps a thin plot line's colour, where median cut gives its few pixels to a big grey bucket)
+    Image.open(picture).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(picture,
+                                                                                                  optimize=True)
     print(f"wrote {picture.relative_to(ROOT)}")
 
 
