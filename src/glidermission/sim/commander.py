@@ -22,7 +22,7 @@ class Command:
     target: int
     note: str = ""
     target_xy: tuple[float, float] | None = None  # where the target lies (a re-planned route's own waypoint)
-    expect_xy: tuple[float, float] | None = None  # where the issuer's currents bring the cycle up, if not there
+    expect_xy: tuple[float, float] | None = None  # where it surfaces in the issuer's currents (None: at the target)
 
 
 class OpenLoop:
