@@ -14,20 +14,7 @@ import numpy as np
 from ..ocean.gridmap import GridMap
 from ..plan.moves import neighbourhood
 from ..plan.neural import edge_times
-
-
-def _graph(t: np.ndarray, moves, shape: tuple[int, int]):
-    from scipy.sparse import csr_matrix
-
-    ny, nx = shape
-    idx = np.arange(ny * nx).reshape(ny, nx)
-    src, dst, w = [], [], []
-    for k in range(moves.count):
-        ys, xs = np.nonzero(t[k] >= 0)
-        src.append(idx[ys, xs])
-        dst.append(idx[ys + moves.dy[k], xs + moves.dx[k]])
-        w.append(t[k][ys, xs])
-    return csr_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))), shape=(ny * nx, ny * nx))
+from .reference import move_graph
 
 
 def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
@@ -42,7 +29,7 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
                       grid.cell_size_m)
     ny, nx = grid.shape
     s, g = start[1] * nx + start[0], goal[1] * nx + goal[0]
-    graph = _graph(length, moves, grid.shape)
+    graph = move_graph(length, moves, grid.shape)
     from_start = dijkstra(graph, directed=True, indices=s)
     to_goal = dijkstra(graph.T.tocsr(), directed=True, indices=g)
     best = from_start[g]

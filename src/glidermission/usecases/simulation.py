@@ -85,11 +85,9 @@ def _fingerprint(plan_json: Path) -> str | None:
         return None
 
 
-def _same_plan(replay: Path, record: dict[str, Any], plan_json: Path) -> None:
+def _same_plan(replay: Path, record: dict[str, Any], plan_json: Path, now: str | None) -> None:
     """A replay re-issues commands aimed at the plan's waypoints: only the plan they were issued for will do."""
-    flown = record.get("plan_sha256")
-    now = _fingerprint(plan_json)
-    if now is not None and flown != now:
+    if now is not None and record.get("plan_sha256") != now:
         raise InputFileError(f"{replay} was flown on another plan than {plan_json} holds now (the folder was planned "
                              "again, or the sim.json is older than this check); simulate the plan as it is, or replay "
                              "in a copy of the plan folder the run was flown on")
@@ -167,7 +165,10 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
     if replay is not None:
         record, commands = read_replay(replay)
         request = SimRequest.from_record(record)
-        _same_plan(replay, record, plan_json_path(request.plan))
+    plan_json = plan_json_path(request.plan)
+    fingerprint = _fingerprint(plan_json)  # read once: checked against a replay's, recorded in sim.json
+    if replay is not None:
+        _same_plan(replay, record, plan_json, fingerprint)
     if request.mode not in MODES:
         raise OptionError(f"--mode must be one of {', '.join(MODES)}; got '{request.mode}'")
     if not request.dt > 0:
@@ -191,7 +192,7 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
                                acceptance_m=0.5 * package.grid.cell_size_m)
     report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
     run = fly(mission, truth, commander, dt=request.dt, progress=report)
-    inputs = {**request.record(), "plan_sha256": _fingerprint(plan_json_path(request.plan))}
+    inputs = {**request.record(), "plan_sha256": fingerprint}
     document = sim_document(mission, run, inputs, _replans(package, replanner))
     if replay is not None:
         document["replay_of"] = str(Path(replay).resolve())
