@@ -42,7 +42,7 @@ def labelled(x_m: np.ndarray, y_m: np.ndarray, most: int = 9) -> np.ndarray:
     return np.unique(np.abs(along[None, :] - marks[:, None]).argmin(axis=1))
 
 
-def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
+def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray):
     """The layout plan.rrd opens with; the route's surfacings (`x_m`, `y_m`) frame the 3-D view."""
     import rerun.blueprint as rrb
 
@@ -52,7 +52,7 @@ def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray
         rrb.Horizontal(
             rrb.Vertical(rrb.Spatial2DView(origin="/map", name="Map (km from the start, north up)"), *geographic),
             rrb.Vertical(
-                sea_view(frame, x_m, y_m, deepest_m),
+                sea_view(frame, x_m, y_m),
                 plot("/series/depth", "Depth (m, deeper is lower)"),
                 plot("/series/speed_over_ground", "Speed over ground (m/s)"),
                 row_shares=[3, 2, 2]),
@@ -71,7 +71,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     frame = frame_for(x0, y0, cell, depth, (float(w.x_m[0]), float(w.y_m[0])))
     zoom = map_zoom(w.lat, w.lon) if w.lat is not None else None
     rec = rr.RecordingStream("glidermission", recording_id=f"plan-{path.parent.name}")
-    rec.save(str(path), default_blueprint=blueprint(frame, zoom, w.x_m, w.y_m, float(depth.max())))
+    rec.save(str(path), default_blueprint=blueprint(frame, zoom, w.x_m, w.y_m))
 
     snapshots = mission_snapshots(grid, cell_path)
     changing = len(snapshots) > 1

@@ -48,11 +48,13 @@ def map_zoom(lat: np.ndarray, lon: np.ndarray, pixels: float = 400.0) -> float:
 
 @dataclass(frozen=True)
 class Frame:
-    """The recordings' shared frame: km east/north of the start, depth down scaled by `exaggeration`."""
+    """The recordings' shared frame: km east/north of the start, depth down scaled by `exaggeration` (chosen
+    from `deepest_m`, the deepest water, which also sets where the 3-D view's floor lies)."""
 
     ox: float
     oy: float
     exaggeration: float
+    deepest_m: float = 1000.0
 
     def plane(self, x_m, y_m) -> np.ndarray:
         """2-D view coordinates: km east, and km north drawn upward (the view's y grows down)."""
@@ -67,7 +69,7 @@ def frame_for(x0: float, y0: float, cell: float, depth: np.ndarray, start: tuple
     rows, cols = depth.shape
     extent_km = max(rows, cols) * cell / 1000.0
     deepest = float(np.nanmax(np.where(depth > 0, depth, np.nan))) if (depth > 0).any() else 1000.0
-    return Frame(float(start[0]), float(start[1]), vertical_exaggeration(extent_km, deepest))
+    return Frame(float(start[0]), float(start[1]), vertical_exaggeration(extent_km, deepest), deepest)
 
 
 def log_sea(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, u: np.ndarray, v: np.ndarray,
@@ -149,7 +151,7 @@ def plot(origin: str, name: str):
                               axis_x=rrb.TimeAxis(link="independent", view_range=everything))
 
 
-def sea_view(frame: Frame, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
+def sea_view(frame: Frame, x_m: np.ndarray, y_m: np.ndarray):
     """The 3-D view looking north-east at the route from above its south-west, the grid on the deepest floor
     (at the surface it would be drawn over the whole sea)."""
     import rerun as rr
@@ -158,7 +160,7 @@ def sea_view(frame: Frame, x_m: np.ndarray, y_m: np.ndarray, deepest_m: float):
     xy = frame.world(x_m, y_m, np.zeros(len(x_m)))[:, :2]
     low, high = xy.min(axis=0), xy.max(axis=0)
     span = max(float(np.max(high - low)), 1.0)
-    floor = -deepest_m / 1000.0 * frame.exaggeration
+    floor = -frame.deepest_m / 1000.0 * frame.exaggeration
     centre = [*(0.5 * (low + high)).tolist(), 0.3 * floor]
     eye = [centre[0] - 0.45 * span, centre[1] - 0.75 * span, 0.55 * span + 0.2 * abs(floor)]
     return rrb.Spatial3DView(

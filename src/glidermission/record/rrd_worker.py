@@ -24,7 +24,7 @@ def _warm_up() -> None:
     from .rrd_scene import Frame
 
     rec = rr.RecordingStream("glidermission-warm-up")
-    rec.save(os.devnull, default_blueprint=blueprint(Frame(0.0, 0.0, 1.0), 5.0, np.zeros(2), np.zeros(2), 1.0))
+    rec.save(os.devnull, default_blueprint=blueprint(Frame(0.0, 0.0, 1.0), 5.0, np.zeros(2), np.zeros(2)))
     xy, xyz = np.zeros((1, 2)), np.zeros((3, 3))
     for name, archetype in (
             ("image", rr.Image(np.zeros((2, 2, 3), dtype=np.uint8))), ("move", rr.Transform3D(translation=[0, 0, 0])),

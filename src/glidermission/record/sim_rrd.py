@@ -34,18 +34,17 @@ from .rrd_scene import (
 EVENT_COLOR = [255, 60, 60]
 
 
-def blueprint(frame: Frame, differs: bool, mission: Mission, deepest_m: float):
-    """The layout sim.rrd opens with; the planned surfacings frame the 3-D view."""
+def blueprint(frame: Frame, differs: bool, x_m: np.ndarray, y_m: np.ndarray):
+    """The layout sim.rrd opens with; the planned surfacings (`x_m`, `y_m`) frame the 3-D view."""
     import rerun.blueprint as rrb
 
     name = "Planned vs flown (km from the start, north up; truth's currents" + (
         ", forecast's under /map/forecast)" if differs else ")")
-    w = mission.waypoints
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial2DView(origin="/map", name=name),
             rrb.Vertical(
-                sea_view(frame, w.x_m, w.y_m, deepest_m),
+                sea_view(frame, x_m, y_m),
                 rrb.Grid(plot("/series/depth", "Depth (m, deeper is lower)"),
                          plot("/series/miss", "Surfacing miss (m)"),
                          plot("/series/speed_over_ground", "Speed over ground (m/s)"),
@@ -76,7 +75,7 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
                                                     and np.allclose(np.nan_to_num(v), np.nan_to_num(fv), atol=1e-4))
     top = float(np.nanmax(np.hypot(u, v))) if np.isfinite(u).any() else 1.0
     rec = rr.RecordingStream("glidermission", recording_id=f"sim-{path.parent.name}")
-    rec.save(str(path), default_blueprint=blueprint(frame, differs, mission, float(depth.max())))
+    rec.save(str(path), default_blueprint=blueprint(frame, differs, plan.x_m, plan.y_m))
 
     log_sea(rec, "/map/truth", frame, truth.x0, truth.y0, truth.cell, u, v, depth, top)
     if differs and forecast.shape == depth.shape:
