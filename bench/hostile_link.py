@@ -90,7 +90,7 @@ def main() -> None:
     parser.add_argument("--minutes", type=float, default=10.0)
     args = parser.parse_args()
     spec = load_mission(demo_mission())
-    world = load_environment(spec.environment, spec.vehicle.speed_mps)
+    world = load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
     items = linkkit.synthetic_items(30)
 
     port = linkkit.free_port()

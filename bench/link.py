@@ -45,7 +45,7 @@ def transfer(world, n: int, lossy: bool) -> tuple[float, float]:
 
 def main() -> None:
     spec = load_mission(demo_mission())
-    world = load_environment(spec.environment, spec.vehicle.speed_mps)
+    world = load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
     for n, lossy in ((500, False), (200, True)):
         up, down = transfer(world, n, lossy)
         label = "20% loss each way, 5% duplicates, reordering" if lossy else "no loss"

@@ -77,7 +77,7 @@ def test_waypoint_counts_follow_from_the_path(experiment):
     w = results["waypoints"]
     s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" /
                      "71x158.toml")
-    grid = load_environment(s.environment, s.vehicle.speed_mps)
+    grid = load_environment(s.environment, s.vehicle.speed_mps, s.vehicle.min_water_m)
     assert grid.depth[grid.water].min() > 1010.0  # deep everywhere: ε = λ on every leg
     cells = plan_path(grid, s.route.start.cell, s.route.goal.cell, s.vehicle.speed_mps, PlannerSpec("neural")).cells
     steps = np.diff(cells, axis=0)

@@ -43,7 +43,7 @@ def paper_mission():
     from glidermission.usecases.spec import load_mission
 
     spec = load_mission(f"{DATA}/paper/71x158.toml")
-    grid = load_environment(spec.environment, spec.vehicle.speed_mps)
+    grid = load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
     assert spec.vehicle.glide_frame == "ground"  # the paper's rule, as its mission file says
     path = plan_path(grid, spec.route.start.cell, spec.route.goal.cell, spec.vehicle.speed_mps, spec.planner)
     return grid, plan_mission(grid, path, spec.vehicle)

@@ -18,7 +18,7 @@ ML = linkkit.mavutil.mavlink
 @pytest.fixture(scope="module")
 def world():
     spec = load_mission(demo_mission())
-    return load_environment(spec.environment, spec.vehicle.speed_mps)
+    return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
 
 
 def still_answering(conn, seconds: float = 2.5) -> bool:

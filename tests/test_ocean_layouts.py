@@ -108,14 +108,14 @@ def test_a_cell_with_any_land_sample_is_land(files, tmp_path):
     assert np.all(grid.water[d > 3.0])
 
 
-def test_oscar_v1_nan_land_is_land(tmp_path, files):
+def test_oscar_v1_nan_land_is_land_without_a_fill(tmp_path, files):
     def with_land(lat, lon):
         e, n = east_north(lat, lon)
         land = (lat > 22.9) & (lon < 122.9)
         return np.where(land, np.nan, e), np.where(land, np.nan, n)
 
     currents = layouts.oscar_v1(tmp_path / "oscar_vel.nc", with_land)
-    grid = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=2000.0))
+    grid = build_grid(sources(currents, files["gebco"], BBOX, cell_size_m=2000.0, fill_currents="none"))
     deep_land = (grid.lat > 22.9 + 0.34) & (grid.lon < 122.9 - 0.34)
     assert deep_land.any() and not grid.water[deep_land].any()
 

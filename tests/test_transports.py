@@ -22,7 +22,7 @@ from glidermission.usecases.spec import load_mission
 @pytest.fixture(scope="module")
 def world():
     spec = load_mission(demo_mission())
-    return load_environment(spec.environment, spec.vehicle.speed_mps)
+    return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
 
 
 @pytest.fixture

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import oracle
 from conftest import make_grid, random_field, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 
@@ -63,16 +64,25 @@ def test_only_the_cycles_over_a_shallow_bank_dive_no_deeper_than_the_bank():
     assert w.dive_depth_m[:-1][second] == pytest.approx([0.2 * 2 * math.sqrt(2) * 1000], rel=1e-6)
 
 
-def test_leg_too_shallow_to_glide_names_the_leg(tmp_path):
+def test_a_shoal_on_the_straight_line_is_routed_around(tmp_path):
     u, v, depth = deep_still(3, 12)
-    depth[1, 6] = 15.0
+    depth[1, 6] = 15.0  # shallower than 10 m clearance + 10 m dive: an obstacle, not a refusal
     grid = write_grid_nc(tmp_path / "shoal.nc", u, v, depth)
     out = tmp_path / "o"
     result = run_cli("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "11,1", "--speed", "0.3",
-                     "--out", out)
-    assert result.returncode == 2
-    assert "leg 0" in result.stderr and "15.0 m" in result.stderr and len(result.stderr.strip().splitlines()) == 1
-    assert not out.exists()
+                     "--formats", "json", "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert "1 water cell too shallow" in result.stdout
+    doc = json.loads((out / "plan.json").read_text())
+    assert doc["grid"]["too_shallow_cells"] == 1 and doc["grid"]["min_glidable_depth_m"] == 20.0
+    assert [6, 1] not in doc["path_cells"]
+    # the corner rule holds for shallows as for land: no diagonal cuts past the shoal's corners either
+    cells = np.array(doc["path_cells"])
+    for (x0, y0), (x1, y1) in zip(cells[:-1], cells[1:]):
+        assert (6, 1) not in {(x0, y1), (x1, y0)}
+    glidable = np.where(depth >= 20.0, depth, -1.0)
+    assert doc["travel_time_s"] == pytest.approx(oracle.solve(u, v, glidable, 0.3, 1000.0, (0, 1), (11, 1)),
+                                                 rel=1e-9)
 
 
 def cell_depth_under(grid, x, y):

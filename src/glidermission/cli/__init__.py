@@ -178,6 +178,15 @@ def plan(
     if m is not None and m.waypoints.lat is not None:
         w = m.waypoints
         typer.echo(f"  start {latlon(w.lat[0], w.lon[0])}, goal {latlon(w.lat[-1], w.lon[-1])} (cell centres)")
+    for what, snap in (("start", package.start_snap), ("goal", package.goal_snap)):
+        if snap is not None and snap.moved_from is not None:
+            typer.echo(f"  {what} moved {snap.distance_m / 1000:.1f} km off {snap.moved_from} to the nearest glidable "
+                       f"cell {snap.cell[0]},{snap.cell[1]}")
+    typer.echo(f"  glidable water at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive): "
+               f"{plural(grid.too_shallow_cells, 'water cell')} too shallow, kept out of the route")
+    if grid.filled_cells:
+        typer.echo(f"  currents filled ({grid.fill}) into the product's coastal gap on "
+                   f"{plural(grid.filled_cells, 'water cell')}")
     if path.feasible:
         typer.echo(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
                    f"distance {path.distance_m / 1000:.1f} km")
@@ -251,6 +260,9 @@ def grid_command(
         when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
     typer.echo(f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
                f"max current {grid.max_current():.2f} m/s, time {when}")
+    if grid.filled_cells:
+        typer.echo(f"  currents filled ({grid.fill}) into the product's coastal gap on "
+                   f"{plural(grid.filled_cells, 'water cell')}")
     typer.echo(f"  wrote {out}")
 
 

@@ -42,7 +42,9 @@ METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FIL
             "--speed": "M/S", "--max-depth": "M", "--bottom-clearance": "M", "--glide-ratio": "H/F",
             "--min-dive-depth": "M", "--glide-frame": "water|ground", "--algorithm": "astar|neural|astar-distance",
             "--neighbours": "8|16|32", "--neural-gamma": "G", "--neural-beta": "B", "--neural-schedule": "sweep|paper",
-            "--out": "DIR",
+            "--out": "DIR", "--fill-currents": "nearest|zero|none", "--fill-distance": "M",
+            "--bathymetry-var": "NAME", "--bathymetry-positive": "up|down", "--currents-var": "U,V",
+            "--snap-distance": "M",
             "--formats": "LIST", "--start-time": "TIME"}
 
 
@@ -78,6 +80,17 @@ ENVIRONMENT = (
     Option("--current-depth", "environment", "current_depth", str,
            "Current at M metres, or mean:M (average 0..M m); default the surface."),
     Option("--crs", "environment", "crs", str, "Metric CRS (default: azimuthal equidistant on the box)."),
+    Option("--fill-currents", "environment", "fill_currents", str, "Water where the currents product has no value "
+           "(its coastal gap): nearest (default: the nearest value), zero, or none (not entered).",
+           _spec("parse_fill")),
+    Option("--fill-distance", "environment", "fill_distance_m", float, "How far from the nearest value the gap is "
+           "filled, m (default 50000)."),
+    Option("--bathymetry-var", "environment", "bathymetry_var", str, "The bathymetry variable, when the file's names "
+           "and attributes do not say (e.g. ROSE in NOAA's ETOPO5)."),
+    Option("--bathymetry-positive", "environment", "bathymetry_positive", str, "up (heights, negative under the sea) "
+           "or down (depths), when the file does not say.", _spec("parse_positive")),
+    Option("--currents-var", "environment", "currents_var", str, "The eastward and northward velocity variables, "
+           "when the file's names and attributes do not say.", _spec("parse_var_pair")),
     Option("--time-varying", "environment", "time_varying", bool, "Plan through every snapshot of the currents from "
            "the mission start on (--time START/END bounds the window)."),
     Option("--current-ratio", "environment", "current_ratio", str,
@@ -85,11 +98,14 @@ ENVIRONMENT = (
            _spec("parse_current_ratio")),
 )
 ROUTE = (
-    Option("--start", "route", "start", str, "Start LAT,LON (snapped to the nearest water cell).",
+    Option("--start", "route", "start", str, "Start LAT,LON (snapped to the nearest glidable cell).",
            _spec("parse_latlon")),
-    Option("--goal", "route", "goal", str, "Goal LAT,LON (snapped to the nearest water cell).", _spec("parse_latlon")),
+    Option("--goal", "route", "goal", str, "Goal LAT,LON (snapped to the nearest glidable cell).",
+           _spec("parse_latlon")),
     Option("--start-cell", "route", "start", str, "Start cell X,Y (0-based column,row).", _spec("parse_cell")),
     Option("--goal-cell", "route", "goal", str, "Goal cell X,Y (0-based column,row).", _spec("parse_cell")),
+    Option("--snap-distance", "route", "snap_distance_m", float, "How far a start or goal on land or in water too "
+           "shallow to glide is moved to the nearest glidable cell, m (default 5000)."),
     Option("--depart-window", "route", "depart_window", str, "START/END (ISO 8601): plan every departure in it and "
            "keep the earliest arrival (time-varying currents)."),
     Option("--depart-step", "route", "depart_step", str, "Step between departures of --depart-window, e.g. 6h "

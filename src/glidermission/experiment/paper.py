@@ -54,7 +54,8 @@ def paper_scenarios() -> list[Scenario]:
     found = []
     for entry in sorted(bundled("paper").glob("*.toml")):
         spec = load_mission(entry)
-        found.append(Scenario(entry.stem, spec, load_environment(spec.environment, spec.vehicle.speed_mps)))
+        found.append(Scenario(entry.stem, spec, load_environment(spec.environment, spec.vehicle.speed_mps,
+                                                                      spec.vehicle.min_water_m)))
     return sorted(found, key=lambda sc: sc.grid.rows * sc.grid.cols)
 
 

@@ -33,7 +33,7 @@ def dijkstra_time(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
 
     began = time.perf_counter()
     moves = neighbourhood(neighbours)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, moves.first, moves.count, speed,
+    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, moves.first, moves.count, speed,
                    grid.cell_size_m)
     nx = grid.shape[1]
     graph = move_graph(t, moves, grid.shape)

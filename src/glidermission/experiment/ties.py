@@ -24,8 +24,8 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
 
     moves = neighbourhood(neighbours)
     zero = np.zeros(grid.shape)
-    length = edge_times(zero, zero, grid.water, moves.first, moves.count, 1.0, grid.cell_size_m)  # metres
-    time = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, moves.first, moves.count, speed,
+    length = edge_times(zero, zero, grid.glidable, moves.first, moves.count, 1.0, grid.cell_size_m)  # metres
+    time = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, moves.first, moves.count, speed,
                       grid.cell_size_m)
     ny, nx = grid.shape
     s, g = start[1] * nx + start[0], goal[1] * nx + goal[0]

@@ -20,6 +20,7 @@ from .. import __version__
 from ..errors import InputFileError
 from ..ocean.gridfile import read_grid
 from ..ocean.gridmap import GridMap
+from ..ocean.snap import Snap
 from ..ocean.spec import EnvironmentSpec
 from ..plan.cellpath import CellPath
 from ..plan.spec import PlannerSpec
@@ -48,6 +49,8 @@ class PlanPackage:
     mission_file: Path | None = None
     grid_file: str = GRID_FILE
     departures: tuple[tuple[str, float | None], ...] = ()  # (departure UTC, travel time s) of a departure sweep
+    start_snap: Snap | None = None  # how the start was put onto glidable water
+    goal_snap: Snap | None = None
 
 
 def _list(values: np.ndarray | None) -> list | None:
@@ -108,17 +111,28 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
     }
 
 
+def _snap(snap: Snap | None) -> dict[str, Any] | None:
+    return None if snap is None else {"distance_m": snap.distance_m, "moved_from": snap.moved_from}
+
+
+def _unsnap(record: dict[str, Any] | None, cell: tuple[int, int]) -> Snap | None:
+    return None if record is None else Snap(cell=cell, distance_m=float(record["distance_m"]),
+                                            moved_from=record["moved_from"])
+
+
 def _currents(package: PlanPackage) -> dict[str, Any]:
-    """The forecast the plan flew through: one snapshot, or a series, and whether the mission outlasts it."""
+    """The forecast the plan flew through: one snapshot, or a series, and whether the mission outlasts it; which
+    water's currents were filled into the product's coastal gap, and how."""
     grid, path = package.grid, package.path
     series = grid.series
+    filled = {"fill": grid.fill, "filled_cells": grid.filled_cells}
     if series is None:
         return {"time_varying": False, "snapshots": 1, "first_utc": grid.time, "last_utc": grid.time,
-                "outlasts_forecast_s": None}
+                "outlasts_forecast_s": None, **filled}
     t0 = mission_start(series.t0, None)
     arrival = path.depart_s + (path.travel_time_s or 0.0)
     return {"time_varying": True, "snapshots": len(series), "first_utc": iso(t0), "last_utc": iso(t0, series.end_s),
-            "depart_s": path.depart_s, "outlasts_forecast_s": max(0.0, arrival - series.end_s)}
+            "depart_s": path.depart_s, "outlasts_forecast_s": max(0.0, arrival - series.end_s), **filled}
 
 
 def plan_document(package: PlanPackage) -> dict[str, Any]:
@@ -145,8 +159,10 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
         "path_latlon": None if grid.lat is None else [list(grid.cell_latlon(c)) for c in cells],
         "planner": planner,
         "grid": {"file": package.grid_file, "rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m,
-                 "crs": grid.crs, "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time},
-        "route": {"start_cell": list(package.start_cell), "goal_cell": list(package.goal_cell)},
+                 "crs": grid.crs, "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time,
+                 "min_glidable_depth_m": grid.min_depth_m, "too_shallow_cells": grid.too_shallow_cells},
+        "route": {"start_cell": list(package.start_cell), "goal_cell": list(package.goal_cell),
+                  "start_snap": _snap(package.start_snap), "goal_snap": _snap(package.goal_snap)},
         "vehicle": asdict(package.vehicle),
         "inputs": _provenance(package.environment, package.mission_file),
         "currents": _currents(package),
@@ -235,6 +251,7 @@ def read_plan_package(where: Path) -> PlanPackage:
         raise InputFileError(f"{grid_path}: a {grid.cols}x{grid.rows} grid, but {path.name} was planned on "
                              f"{doc['grid']['cols']}x{doc['grid']['rows']}; re-run 'glidermission plan'")
     vehicle = GlideSettings(**doc["vehicle"])
+    grid = grid.glidable_for(vehicle.min_water_m)
     i = doc["inputs"]
     env = EnvironmentSpec(grid=_path(i.get("grid")), currents=_path(i.get("currents")),
                           bathymetry=_path(i.get("bathymetry")),
@@ -256,4 +273,6 @@ def read_plan_package(where: Path) -> PlanPackage:
                        planner=planner, environment=env,
                        mission_file=_path(i.get("mission")),
                        grid_file=doc["grid"]["file"],
-                       departures=tuple((d["depart_utc"], d["travel_time_s"]) for d in doc["departures"]))
+                       departures=tuple((d["depart_utc"], d["travel_time_s"]) for d in doc["departures"]),
+                       start_snap=_unsnap(doc["route"].get("start_snap"), tuple(doc["route"]["start_cell"])),
+                       goal_snap=_unsnap(doc["route"].get("goal_snap"), tuple(doc["route"]["goal_cell"])))

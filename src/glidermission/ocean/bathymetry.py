@@ -27,30 +27,61 @@ NAME_SIGN = {"elevation": -1.0, "z": -1.0, "topo": -1.0, "height": -1.0, "depth"
 METRES = {"m", "meter", "meters", "metre", "metres", "m above sea level", ""}
 
 
-def _find(ds, path: Path) -> tuple[str, float]:
-    candidates = [(n, v) for n, v in ds.data_vars.items() if v.ndim == 2]
-    for name, var in candidates:
-        standard = var.attrs.get("standard_name")
-        if standard in STANDARD_SIGN:
-            return name, STANDARD_SIGN[standard]
-    for name, _ in candidates:
-        if name.lower() in NAME_SIGN:
-            return name, NAME_SIGN[name.lower()]
-    raise InputFileError(f"{path}: no bathymetry variable (looked for standard names like "
-                         "sea_floor_depth_below_geoid / height_above_mean_sea_level and the names elevation, z, "
-                         "depth); is this a bathymetry file?")
+# words of a long_name that say the values are heights (NOAA's ETOPO5: "Relief Of the Surface of the Earth")
+HEIGHT_WORDS = ("relief", "elevation", "topography", "height")
 
 
-def read_bathymetry(path: Path, extent: Extent) -> GeoField:
-    """Depth (m, positive down) over the extent only; NaN where the file has no value."""
+def _sign_of(name: str, var) -> float | None:
+    """+1 for depths, -1 for heights, from the CF attributes, the usual names or the long name; None: unknown."""
+    positive = str(var.attrs.get("positive", "")).lower()
+    if positive in ("up", "down"):
+        return 1.0 if positive == "down" else -1.0
+    standard = var.attrs.get("standard_name")
+    if standard in STANDARD_SIGN:
+        return STANDARD_SIGN[standard]
+    if name.lower() in NAME_SIGN:
+        return NAME_SIGN[name.lower()]
+    long_name = str(var.attrs.get("long_name", "")).lower()
+    if any(word in long_name for word in HEIGHT_WORDS):
+        return -1.0
+    return None
+
+
+def _find(ds, path: Path, name: str | None, positive: str | None) -> tuple[str, float]:
+    """The bathymetry variable and its sign: as named (--bathymetry-var, --bathymetry-positive), else found."""
+    grids = {n: v for n, v in ds.data_vars.items() if v.ndim == 2}
+    if name is not None and name not in grids:
+        raise InputFileError(f"{path}: no 2-D variable '{name}' (--bathymetry-var); its 2-D variables: "
+                             f"{', '.join(grids) or 'none'}")
+    if name is None:
+        known = [n for n, v in grids.items() if v.attrs.get("standard_name") in STANDARD_SIGN]
+        known += [n for n in grids if n.lower() in NAME_SIGN and n not in known]
+        if not known and len(grids) == 1:
+            known = list(grids)
+        if not known:
+            raise InputFileError(f"{path}: no bathymetry variable (looked for standard names like "
+                                 "sea_floor_depth_below_geoid / height_above_mean_sea_level and the names elevation, "
+                                 f"z, depth among {', '.join(grids) or 'no 2-D variables'}); name it with "
+                                 "--bathymetry-var NAME (and --bathymetry-positive up|down)")
+        name = known[0]
+    if positive is not None:
+        return name, 1.0 if positive == "down" else -1.0
+    sign = _sign_of(name, grids[name])
+    if sign is None:
+        raise InputFileError(f"{path}: '{name}' does not say which way it points (no positive, standard_name or "
+                             "telling name); give --bathymetry-positive up (heights, negative under the sea) or down "
+                             "(depths)")
+    return name, sign
+
+
+def read_bathymetry(path: Path, extent: Extent, name: str | None = None, positive: str | None = None) -> GeoField:
+    """Depth (m, positive down) over the extent only; NaN where the file has no value. `name` and `positive`
+    ("up" or "down") when the file's names and attributes do not say."""
     path = Path(path)
     with open_netcdf(path, "bathymetry") as ds:
         ds = index_dims(ds)
-        name, sign = _find(ds, path)
+        name, sign = _find(ds, path, name, positive)
         var = ds[name]
-        positive = str(var.attrs.get("positive", "")).lower()
-        if positive in ("up", "down"):
-            sign = 1.0 if positive == "down" else -1.0
         units = str(var.attrs.get("units", "")).strip().lower()
         if units not in METRES:
             raise InputFileError(f"{path}: bathymetry '{name}' is in '{units}', not metres; convert the file first")

@@ -8,14 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputFileError, OptionError, PlanningError
+from ..errors import InputFileError, OptionError
 from .bathymetry import read_bathymetry
 from .cache import cached_build
+from .coastal import CoastalFill, fill_gap, original_share
 from .currents import expand, read_currents, snapshot_index
+from .fields import GeoField
 from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
 from .gridmap import GridMap, check_size
-from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth
+from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth, regrid_filled
 from .select import Extent, parse_time
 from .series import CurrentSeries, pack
 from .spec import EnvironmentSpec
@@ -27,10 +29,27 @@ def check_sources(src: EnvironmentSpec) -> None:
     if missing:
         raise OptionError(f"no --{missing[0]} given; real data needs --currents, --bathymetry and --bbox "
                           "(or pass --grid FILE)")
+    coastal_fill(src).check()
+    if src.bathymetry_positive not in (None, "up", "down"):
+        raise OptionError(f"--bathymetry-positive must be up or down; got '{src.bathymetry_positive}'")
     if src.time_interp not in ("nearest", "linear"):
         raise OptionError(f"--time-interp must be nearest or linear; got '{src.time_interp}'")
     if not src.cell_size_m > 0:
         raise OptionError(f"--cell-size must be a positive number of metres; got {src.cell_size_m}")
+
+
+def coastal_fill(src: EnvironmentSpec) -> CoastalFill:
+    return CoastalFill(src.fill_currents, src.fill_distance_m)
+
+
+def onto_cells(frame: GridFrame, currents: GeoField, fill: CoastalFill) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A product's currents on the cells, its coastal gap filled first on its own grid: u, v and the cells whose
+    currents were filled."""
+    filled = fill_gap(currents, fill)
+    u, v = regrid_currents(frame, filled)
+    if filled is currents:
+        return u, v, np.zeros(u.shape, dtype=bool)
+    return u, v, regrid_filled(frame, original_share(currents, filled))
 
 
 def window(text: str | None) -> tuple[str | None, str | None]:
@@ -60,26 +79,32 @@ def _snapshots(pattern: Path, span: tuple[str | None, str | None]) -> list[tuple
     return index[first:last + 1]
 
 
-def _series(src: EnvironmentSpec, frame: GridFrame, member: int | None) -> CurrentSeries | None:
-    """Every snapshot in the window, read and regridded one at a time into packed arrays (None: one snapshot)."""
+def _series(src: EnvironmentSpec, frame: GridFrame, member: int | None) -> tuple[CurrentSeries, np.ndarray] | None:
+    """Every snapshot in the window, read and regridded one at a time into packed arrays, and the cells filled in
+    any of them (None: one snapshot)."""
     snaps = _snapshots(src.currents, window(src.time))
-    return _read_series(snaps, frame, src.current_depth, member) if len(snaps) > 1 else None
+    if len(snaps) <= 1:
+        return None
+    return _read_series(snaps, frame, src.current_depth, coastal_fill(src), member, src.currents_var)
 
 
-def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None,
-                 member: int | None = None) -> CurrentSeries:
+def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None, fill: CoastalFill,
+                 member: int | None = None, names: tuple[str, str] | None = None
+                 ) -> tuple[CurrentSeries, np.ndarray]:
     ny, nx = frame.lat.shape
     check_size(nx, ny, len(snaps))
     u = np.empty((len(snaps), ny, nx), dtype=np.int16)
     v = np.empty((len(snaps), ny, nx), dtype=np.int16)
+    filled = np.zeros((ny, nx), dtype=bool)
     for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
-        east, north = regrid_currents(frame, read_currents(path, frame.extent, when, "nearest", current_depth,
-                                                           member))
+        currents = read_currents(path, frame.extent, when, "nearest", current_depth, member, names)
+        east, north, gap = onto_cells(frame, currents, fill)
         u[i], v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
+        filled |= gap
     times = [t for t, _ in snaps]
     t0 = parse_time(times[0])
     seconds = np.array([(parse_time(t) - t0).total_seconds() for t in times])
-    return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v)
+    return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v), filled
 
 
 def _one_file(src: EnvironmentSpec) -> tuple[Path, str | None]:
@@ -100,45 +125,27 @@ def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
     check_sources(src)
     projection = Projection(src.crs or aeqd_crs(src.bbox))
     frame = grid_frame(src.bbox, src.cell_size_m, projection)
-    series = _series(src, frame, member) if src.time_varying else None
-    if series is not None:
+    read = _series(src, frame, member) if src.time_varying else None
+    series = None
+    if read is not None:
+        series, filled = read
         (u, v), when = series.snapshot(0), series.t0
     else:
         source, time = _one_file(src)
-        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth, member)
-        (u, v), when = regrid_currents(frame, currents), currents.time
-    bathymetry = read_bathymetry(src.bathymetry, frame.extent)
+        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth, member,
+                                 src.currents_var)
+        u, v, filled = onto_cells(frame, currents, coastal_fill(src))
+        when = currents.time
+    bathymetry = read_bathymetry(src.bathymetry, frame.extent, src.bathymetry_var, src.bathymetry_positive)
     depth = regrid_depth(frame, bathymetry)
     lon = normal_lon(frame.lon)
     grid = GridMap(x=frame.x, y=frame.y, u=u, v=v, depth=depth, cell_size_m=float(src.cell_size_m),
-                   lat=frame.lat, lon=lon, crs=projection.text, time=when, series=series)
+                   lat=frame.lat, lon=lon, crs=projection.text, time=when, series=series,
+                   filled=filled & (depth > 0), fill=src.fill_currents)
     if not grid.water.any():
         raise InputFileError(f"every cell of the box {src.bbox} is land or has no current in {Path(src.currents).name} "
                              f"and {src.bathymetry.name}; move the box over open water")
     return grid
-
-
-def nearest_water_cell(grid: GridMap, lat: float, lon: float, what: str) -> tuple[int, int]:
-    """Snap a position to the nearest water cell; refuse when that is more than one cell away."""
-    if grid.crs is None:
-        raise PlanningError(f"the grid has no crs, so {what} cannot be given as lat/lon; use --{what}-cell X,Y")
-    px, py = Projection(grid.crs).forward(np.array([lon]), np.array([lat]))
-    px, py = float(px[0]), float(py[0])
-    half = grid.cell_size_m / 2
-    if not (grid.x[0] - half <= px <= grid.x[-1] + half and grid.y[0] - half <= py <= grid.y[-1] + half):
-        xs = np.array([grid.x[0], grid.x[-1], grid.x[0], grid.x[-1]])
-        ys = np.array([grid.y[0], grid.y[0], grid.y[-1], grid.y[-1]])
-        lats, lons = Projection(grid.crs).latlon(xs, ys)
-        raise PlanningError(f"{what} {lat:.5f},{lon:.5f} is outside the grid, which spans latitude "
-                            f"{lats.min():.3f}..{lats.max():.3f} and longitude {lons.min():.3f}..{lons.max():.3f}; "
-                            f"move the {what} inside it, or build the grid on a box that holds it (--bbox)")
-    ys, xs = np.nonzero(grid.water)
-    dist = np.hypot(grid.x[xs] - px, grid.y[ys] - py)
-    best = int(np.argmin(dist))
-    if dist[best] > np.sqrt(2) * grid.cell_size_m:
-        raise PlanningError(f"{what} {lat:.5f},{lon:.5f} is on land: the nearest water cell is "
-                            f"{dist[best] / 1000:.1f} km away; move the {what} into open water")
-    return int(xs[best]), int(ys[best])
 
 
 def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
@@ -168,8 +175,9 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
     return replace(grid, u=u, v=v, time=new_t0, series=kept)
 
 
-def load_environment(spec: EnvironmentSpec, speed_mps: float) -> GridMap:
-    """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode."""
+def load_environment(spec: EnvironmentSpec, speed_mps: float, min_depth_m: float) -> GridMap:
+    """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode, glidable
+    where the water is at least `min_depth_m` deep."""
     if spec.grid is not None:
         grid = at_time(read_grid(spec.grid), spec)
     elif spec.currents is None and spec.bathymetry is None:
@@ -181,7 +189,7 @@ def load_environment(spec: EnvironmentSpec, speed_mps: float) -> GridMap:
         grid = cached_build(spec, files, lambda: build_grid(spec))
     if spec.current_ratio is not None:
         grid = grid.with_current_ratio(spec.current_ratio, speed_mps)
-    return grid
+    return grid.glidable_for(min_depth_m)
 
 
 def frame_of(grid: GridMap) -> GridFrame:
@@ -202,13 +210,18 @@ def frame_of(grid: GridMap) -> GridFrame:
                      projection=projection)
 
 
+def _fill_of(grid: GridMap) -> CoastalFill:
+    """Another product read onto a grid has its coastal gap filled the way the grid's was (default: nearest)."""
+    return CoastalFill(grid.fill if grid.fill in ("nearest", "zero", "none") else "nearest")
+
+
 def currents_onto(grid: GridMap, path: Path, time: str | None = None, time_interp: str = "nearest",
                   current_depth: str | None = None) -> GridMap:
     """The grid with its currents replaced by another product's, read onto the same cells."""
     frame = frame_of(grid)
     currents = read_currents(path, frame.extent, time, time_interp, current_depth)
-    u, v = regrid_currents(frame, currents)
-    return replace(grid, u=u, v=v, time=currents.time)
+    u, v, filled = onto_cells(frame, currents, _fill_of(grid))
+    return replace(grid, u=u, v=v, time=currents.time, filled=filled & (grid.depth > 0))
 
 
 def bathymetry_onto(grid: GridMap, path: Path) -> GridMap:
@@ -231,9 +244,9 @@ def forecast_onto(grid: GridMap, path: Path) -> GridMap:
     snaps = snapshot_index(path)
     if len(snaps) <= 1:
         return currents_onto(grid, path)
-    series = _read_series(snaps, frame_of(grid), None)
+    series, filled = _read_series(snaps, frame_of(grid), None, _fill_of(grid))
     u, v = series.snapshot(0)
-    return replace(grid, u=u, v=v, time=series.t0, series=series)
+    return replace(grid, u=u, v=v, time=series.t0, series=series, filled=filled & (grid.depth > 0))
 
 
 def issue_time(path: Path) -> str:

@@ -21,7 +21,7 @@ from .gridmap import GridMap
 from .spec import EnvironmentSpec
 
 ENTRIES = 8  # the most recently used grids kept
-FORMAT = 1  # bump when a build would give another grid from the same inputs
+FORMAT = 2  # bump when a build would give another grid from the same inputs
 
 
 def cache_folder() -> Path | None:

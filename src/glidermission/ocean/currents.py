@@ -39,20 +39,35 @@ def unit_factor(units: str, name: str, path: Path) -> float:
                          "convert the file or set its units attribute (e.g. units = \"m s-1\")")
 
 
+def _named(ds, names: tuple[str, str], path: Path) -> tuple[str, str]:
+    """The velocity variables the user named (--currents-var U,V)."""
+    for name in names:
+        if name not in ds.data_vars:
+            found = ", ".join(n for n, v in ds.data_vars.items() if v.ndim >= 2) or "none"
+            raise InputFileError(f"{path}: no variable '{name}' (--currents-var); the file's gridded variables: "
+                                 f"{found}")
+    return names[0], names[1]
+
+
 def read_currents(path: Path, extent: Extent, time: str | None = None, time_interp: str = "nearest",
-                  current_depth: str | None = None, member: int | None = None) -> GeoField:
+                  current_depth: str | None = None, member: int | None = None,
+                  names: tuple[str, str] | None = None) -> GeoField:
     """Read u, v over the extent only: one time (or a blend of two), one depth (or a depth average), one member
-    of an ensemble."""
+    of an ensemble; `names` = (eastward, northward) when the file's names and attributes do not say."""
     path = Path(path)
     with open_netcdf(path, "currents") as ds:
         ds = index_dims(ds)
-        east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
-        north = find_variable(ds, NORTH_STANDARD, NORTH_NAMES)
+        if names is not None:
+            east, north = _named(ds, names, path)
+        else:
+            east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
+            north = find_variable(ds, NORTH_STANDARD, NORTH_NAMES)
         if east is None or north is None:
             missing = "eastward" if east is None else "northward"
             raise InputFileError(f"{path}: no {missing} velocity variable (looked for standard_name "
                                  f"{(EAST_STANDARD if east is None else NORTH_STANDARD)[0]} and the names "
-                                 f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents file?")
+                                 f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents "
+                                 "file? If it is, name its variables with --currents-var U,V")
         axes = find_axes(ds, east, path)
         window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
         picks = []

@@ -155,10 +155,13 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
         lon = _values(ds.variables["lon"]) if "lon" in ds.variables else None
         crs = getattr(ds, "crs", None)
         time = series.t0 if series is not None else getattr(ds, "time", None)
-    if (lat is not None and lat.shape != depth.shape) or (lon is not None and lon.shape != depth.shape):
-        raise InputFileError(f"{path}: lat/lon must have dims ('y', 'x') like depth")
+        filled = _values(ds.variables["filled"]) > 0 if "filled" in ds.variables else None
+        fill = getattr(ds, "current_fill", None)
+    if any(a is not None and a.shape != depth.shape for a in (lat, lon, filled)):
+        raise InputFileError(f"{path}: lat, lon and filled must have dims ('y', 'x') like depth")
     return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
-                   crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series)
+                   crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series,
+                   filled=filled, fill=None if fill is None else str(fill))
 
 
 def save_grid(grid: GridMap, path: str | Path) -> None:
@@ -201,6 +204,12 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
                 var = ds.createVariable(name, "f8", ("y", "x"), **compress)
                 var[:] = values
                 var.units, var.standard_name = units, standard
+        if grid.filled is not None:
+            var = ds.createVariable("filled", "i1", ("y", "x"), **compress)
+            var[:] = grid.filled.astype(np.int8)
+            var.long_name = "currents filled into the product's coastal gap (1) or the product's own (0)"
+        if grid.fill is not None:
+            ds.current_fill = grid.fill
         ds.cell_size_m = float(grid.cell_size_m)
         ds.Conventions = "CF-1.8"
         ds.title = "glidermission grid map"

@@ -32,7 +32,10 @@ class GridMap:
 
     Arrays are indexed ``[y, x]``; row 0 is the southernmost row, columns grow eastward.
     ``x``/``y`` are cell-centre coordinates in metres (east/north) of the mission's local frame.
-    Depth is positive down; a cell with depth <= 0, or with a NaN current, is land.
+    Depth is positive down; a cell with depth <= 0, or with a NaN current, is land. Glidable water is water at
+    least `min_depth_m` deep (bottom clearance + minimum dive, the shallowest water one V fits in): the cells every
+    planner may enter. `filled` marks the water whose currents were filled into the product's coastal gap, by the
+    method `fill` says.
     With `series` (currents that change in time), u and v are its first snapshot and `time` its t0; a cell
     is water only where every snapshot has a current.
     """
@@ -48,6 +51,9 @@ class GridMap:
     crs: str | None = None
     time: str | None = None
     series: CurrentSeries | None = None
+    filled: np.ndarray | None = None
+    fill: str | None = None
+    min_depth_m: float = 0.0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -68,6 +74,27 @@ class GridMap:
         if self.series is not None:
             finite &= self.series.finite()
         return finite & (np.where(finite, self.depth, 0.0) > 0.0)
+
+    @cached_property
+    def glidable(self) -> np.ndarray:
+        """Water deep enough for one V: what the planners move through (shallower water is an obstacle)."""
+        if self.min_depth_m <= 0.0:
+            return self.water
+        return self.water & (np.where(self.water, self.depth, 0.0) >= self.min_depth_m)
+
+    @property
+    def too_shallow_cells(self) -> int:
+        """Water cells shallower than `min_depth_m`."""
+        return int(self.water.sum() - self.glidable.sum())
+
+    @property
+    def filled_cells(self) -> int:
+        """Water cells whose currents were filled into the coastal gap."""
+        return 0 if self.filled is None else int((self.filled & self.water).sum())
+
+    def glidable_for(self, min_depth_m: float) -> GridMap:
+        """The same sea for a vehicle that needs `min_depth_m` of water to glide."""
+        return self if min_depth_m == self.min_depth_m else replace(self, min_depth_m=float(min_depth_m))
 
     def max_current(self) -> float:
         """Largest current speed over water (and over every snapshot), in m/s."""

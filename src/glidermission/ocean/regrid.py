@@ -55,16 +55,28 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
     return GridFrame(x=x, y=y, lat=lat, lon=lon, cell=cell, extent=extent, projection=projection)
 
 
+def _plan(frame: GridFrame, field: GeoField):
+    key = (field.lat.tobytes(), field.lon.tobytes())
+    plan = frame.plans.get(key)
+    if plan is None:
+        plan = frame.plans.setdefault(key, bilinear_plan(field.lat, field.lon, frame.lat, frame.lon))
+    return plan
+
+
+def regrid_filled(frame: GridFrame, share: GeoField) -> np.ndarray:
+    """The cells whose currents come from filled samples only (coastal.original_share, regridded like the
+    currents)."""
+    value = bilinear(share.lat, share.lon, share.values[0], frame.lat, frame.lon, _plan(frame, share))
+    return np.isfinite(value) & (value < 1e-9)
+
+
 def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, np.ndarray]:
     """Bilinear east/north currents at the cell centres, rotated into the grid's x/y axes.
 
     Where each cell falls among the product's samples, and the rotation, are worked out once per frame and
     product window: a forecast's hundreds of snapshots then cost a few array operations each.
     """
-    key = (currents.lat.tobytes(), currents.lon.tobytes())
-    plan = frame.plans.get(key)
-    if plan is None:
-        plan = frame.plans.setdefault(key, bilinear_plan(currents.lat, currents.lon, frame.lat, frame.lon))
+    plan = _plan(frame, currents)
     east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon, plan)
     north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon, plan)
     c, s = frame.rotation

@@ -11,7 +11,8 @@ class EnvironmentSpec:
     """A grid-map file, or real currents and bathymetry with the box, cell size, snapshot and depth to read.
 
     With `time_varying`, every snapshot of the currents in the window `time` = "START/END" (either end may be
-    left out) is kept; otherwise `time` picks one snapshot.
+    left out) is kept; otherwise `time` picks one snapshot. Water where the currents have no value is filled
+    as `fill_currents` says, up to `fill_distance_m` from the nearest value.
     """
 
     grid: Path | None = None
@@ -25,3 +26,8 @@ class EnvironmentSpec:
     current_ratio: float | None = None
     crs: str | None = None
     time_varying: bool = False
+    fill_currents: str = "nearest"  # the coastal gap (ocean/coastal.py): nearest, zero or none
+    fill_distance_m: float = 50_000.0
+    bathymetry_var: str | None = None  # when the file's names and attributes do not say
+    bathymetry_positive: str | None = None  # "up" (heights) or "down" (depths)
+    currents_var: tuple[str, str] | None = None  # eastward, northward

@@ -120,7 +120,7 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
               neighbours: int, depart_s: float = 0.0) -> Search:
     """A* by time (time-dependent where the currents change) or by distance on the given move set."""
     moves = neighbourhood(neighbours)
-    water = grid.water
+    water = grid.glidable
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]

@@ -54,7 +54,7 @@ def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int =
     be travelled)."""
     moves = neighbourhood(neighbours)
     us, vs, scale, times = currents(grid)
-    return path_step_times(us, vs, scale, times, depart_s, grid.water, np.ascontiguousarray(cells, dtype=np.int64),
+    return path_step_times(us, vs, scale, times, depart_s, grid.glidable, np.ascontiguousarray(cells, dtype=np.int64),
                            moves.first, moves.count, speed, grid.cell_size_m)
 
 

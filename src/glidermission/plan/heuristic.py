@@ -21,7 +21,7 @@ SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the tru
 def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
     """The largest ground speed along each move's direction over all water cells and every snapshot (≤ 0: never
     possible)."""
-    water = grid.water
+    water = grid.glidable
     series = grid.series
     snapshots = (series.snapshot(i) for i in range(len(series))) if series is not None else [(grid.u, grid.v)]
     out = np.zeros(moves.count)

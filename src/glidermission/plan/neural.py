@@ -217,7 +217,7 @@ def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
                           "in time; use --algorithm astar with --time-varying")
     params = NeuralParams.of(spec)
     m = neighbourhood(spec.neighbours)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.water, m.first, m.count, speed,
+    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, m.first, m.count, speed,
                    grid.cell_size_m)
     kernel = synchronous_kernel if params.schedule == "paper" else neural_kernel
     tau, stim, sweeps, updates = kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps, m.dx, m.dy)

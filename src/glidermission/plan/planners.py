@@ -8,6 +8,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from types import ModuleType
 
+import numpy as np
+
 from ..errors import Infeasible, OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from . import astar, astar_distance, neural
@@ -49,16 +51,44 @@ def check_cell(grid: GridMap, cell: tuple[int, int], what: str) -> None:
         )
     if not grid.water[y, x]:
         raise PlanningError(f"{what} cell {x},{y} is on land (depth {grid.depth[y, x]:g} m); choose a water cell")
+    if not grid.glidable[y, x]:
+        raise PlanningError(f"{what} cell {x},{y} is in {grid.depth[y, x]:.1f} m of water, shallower than the "
+                            f"{grid.min_depth_m:g} m one glide cycle needs (bottom clearance + minimum dive); choose "
+                            "a deeper cell")
+
+
+def _component(mask: np.ndarray, cell: tuple[int, int]) -> np.ndarray:
+    """The cells joined to `cell` through `mask` by edges: every move set's reach (a diagonal or longer move needs
+    every cell beside it, so it never joins what edges do not)."""
+    from scipy.ndimage import label
+
+    labels, _ = label(mask)
+    return labels == labels[cell[1], cell[0]]
 
 
 def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
-                 algorithm: str) -> PlanningError | Infeasible:
+                 spec: PlannerSpec, depart_s: float) -> PlanningError | Infeasible:
+    """Why no way was found, said of the ocean: land, shallows, the move set, or currents on every way."""
     where = f"from cell {start[0]},{start[1]} to cell {goal[0]},{goal[1]}"
-    if astar_distance.search(grid, start, goal, speed, PlannerSpec(neighbours=32)).cells is None:
+    joined = _component(grid.glidable, start)
+    if not joined[goal[1], goal[0]]:
+        if grid.min_depth_m > 0 and _component(grid.water, start)[goal[1], goal[0]]:
+            ringed = "goal" if _component(grid.glidable, goal).sum() <= joined.sum() else "start"
+            return Infeasible(f"no path {where}: water shallower than {grid.min_depth_m:g} m (bottom clearance + "
+                              f"minimum dive, the shallowest water one glide cycle fits in) rings the {ringed}; "
+                              f"choose a {ringed} beyond the shallows, or lower --bottom-clearance or --min-dive-depth")
         return PlanningError(f"no path {where}: land separates them; choose a goal in the same body of water")
+    if spec.neighbours < 32 or spec.algorithm != "astar":
+        wide = astar.search(grid, start, goal, speed, PlannerSpec(neighbours=32), depart_s)
+        if wide.cells is not None:
+            hours = timed(grid, "astar", wide.cells, speed, 0.0, 0, None, 32, depart_s).travel_time_s / 3600.0
+            return Infeasible(f"no feasible path {where} with {spec.neighbours} moves ({spec.algorithm}): the "
+                              f"currents are stronger than the vehicle's {speed:g} m/s along each of its "
+                              f"{spec.neighbours} headings somewhere on every way, but with 32 moves a way exists "
+                              f"({hours:.1f} h); plan with --neighbours 32")
     return Infeasible(
-        f"no feasible path {where} with {algorithm}: the currents are stronger than the vehicle's "
-        f"{speed:g} m/s on every way through; raise --speed or pick another goal"
+        f"no feasible path {where}: the currents are stronger than the vehicle's {speed:g} m/s on every way "
+        "through, at any of 32 headings; raise --speed or pick another goal"
     )
 
 
@@ -78,7 +108,7 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     found = planner.search(grid, start, goal, speed, spec, depart_s)
     runtime = time.perf_counter() - began
     if found.cells is None:
-        raise _unreachable(grid, start, goal, speed, spec.algorithm)
+        raise _unreachable(grid, start, goal, speed, spec, depart_s)
     path = timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
                  spec.neighbours, depart_s)
     if grid.series is not None and path.feasible:

@@ -108,11 +108,11 @@ def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float,
                 planner: PlannerSpec, glide: GlideSettings) -> Replan:
     """A new mission from the fix (at mission time t) to the goal in this forecast, on the mission clock, its first
     waypoint the fix itself; a Replan without a mission says why there is none."""
-    grid = forecast.grid
+    grid = forecast.grid.glidable_for(glide.min_water_m)
     x, y = fix
     cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
     cell = (min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1))
-    if not grid.water[cell[1], cell[0]] or cell == goal:
+    if not grid.glidable[cell[1], cell[0]] or cell == goal:
         return Replan(t, fix, forecast.name, None, None, "no re-plan from here")
     depart = t + (0.0 if grid.series is None or grid.time is None else (start - _utc(grid.time)).total_seconds())
     try:

@@ -48,6 +48,11 @@ class GlideSettings:
     def water_frame(self) -> bool:
         return self.glide_frame == "water"
 
+    @property
+    def min_water_m(self) -> float:
+        """The shallowest water one V fits in: bottom clearance + minimum dive (glidable water)."""
+        return self.bottom_clearance_m + self.min_dive_depth_m
+
     def check(self) -> None:
         for name, flag in (("max_depth_m", "--max-depth"), ("glide_ratio", "--glide-ratio"),
                            ("min_dive_depth_m", "--min-dive-depth")):

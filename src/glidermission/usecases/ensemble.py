@@ -76,7 +76,7 @@ def members(spec: MissionSpec, ens: EnsembleSpec) -> list[Member]:
     elif ens.perturb:
         if not ens.current_noise_mps > 0:
             raise OptionError("--perturb needs --current-noise σ (m/s) > 0")
-        base = load_environment(env, speed)
+        base = load_environment(env, speed, spec.vehicle.min_water_m)
         out = [Member(f"perturbed-{i}", _noisy(base, ens.current_noise_mps, ens.seed + i)) for i in range(ens.perturb)]
     elif env.grid is not None:
         out = [Member(f"member-{i}", read_grid(env.grid, i)) for i in range(grid_members(env.grid))]
@@ -95,7 +95,7 @@ def members(spec: MissionSpec, ens: EnsembleSpec) -> list[Member]:
                               f"{first.cols}x{first.rows}; every member must be on the same cells")
     if env.current_ratio is not None:
         out = [Member(m.name, m.grid.with_current_ratio(env.current_ratio, speed)) for m in out]
-    return out
+    return [Member(m.name, m.grid.glidable_for(spec.vehicle.min_water_m)) for m in out]
 
 
 # ---- the tasks, run on the workers --------------------------------------------------------------------------------
@@ -178,8 +178,8 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
     spec.vehicle.check()
     ms = members(spec, ens)
     first = ms[0].grid
-    start = resolve_endpoint(first, spec.route.start, "start")
-    goal = resolve_endpoint(first, spec.route.goal, "goal")
+    start = resolve_endpoint(first, spec.route.start, "start", spec.route.snap_distance_m).cell
+    goal = resolve_endpoint(first, spec.route.goal, "goal", spec.route.snap_distance_m).cell
     start_time = mission_start(spec.output.start_time, None) if spec.output.start_time else None
     times = departures(spec, first, start_time)
     if len(ms) * len(times) > MAX_TASKS:

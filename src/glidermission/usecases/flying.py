@@ -27,7 +27,7 @@ def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> t
     environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents"))
     spec = resolve(MissionSpec() if environment_given else load_mission(demo_mission()), given)
     spec.vehicle.check()
-    return load_environment(spec.environment, spec.vehicle.speed_mps), spec.vehicle
+    return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle
 
 
 def surfacings(items: list[MissionItem]) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from dataclasses import replace
@@ -11,8 +12,9 @@ from typing import Any
 
 from ..errors import OptionError, PlanningError
 from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
-from ..ocean.build import load_environment, nearest_water_cell
+from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
+from ..ocean.snap import Snap, snap_cell, snap_position
 from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
 from ..timing import iso, mission_start
@@ -37,13 +39,15 @@ def _check_georeferenced(grid: GridMap, formats: tuple[str, ...]) -> tuple[str, 
     return glider
 
 
-def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str) -> tuple[int, int]:
-    """A cell as given, or the water cell nearest to a lat/lon."""
+def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str, snap_m: float) -> Snap:
+    """A cell as given (exact), or the glidable cell of a lat/lon, else the nearest one within `snap_m`."""
     if endpoint is None:
         raise OptionError(f"no {what} given; pass --{what} LAT,LON or --{what}-cell X,Y")
+    if not (snap_m >= 0 and math.isfinite(snap_m)):
+        raise OptionError(f"--snap-distance must be zero or more metres; got {snap_m}")
     if endpoint.cell is not None:
-        return endpoint.cell
-    return nearest_water_cell(grid, endpoint.latlon[0], endpoint.latlon[1], what)
+        return snap_cell(grid, endpoint.cell, what)
+    return snap_position(grid, endpoint.latlon[0], endpoint.latlon[1], what, snap_m)
 
 
 def departures(spec: MissionSpec, grid: GridMap, start_time: datetime | None) -> list[datetime]:
@@ -79,10 +83,11 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
         first = spec.route.depart_window.partition("/")[0] if spec.route.depart_window else spec.output.start_time
         env = replace(env, time=f"{first}/")  # read the forecast from the (first) departure on
     progress("reading the environment")
-    grid = load_environment(env, spec.vehicle.speed_mps)
+    grid = load_environment(env, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
     _check_georeferenced(grid, spec.output.formats)  # before the search, not after it
-    start = resolve_endpoint(grid, spec.route.start, "start")
-    goal = resolve_endpoint(grid, spec.route.goal, "goal")
+    start_snap = resolve_endpoint(grid, spec.route.start, "start", spec.route.snap_distance_m)
+    goal_snap = resolve_endpoint(grid, spec.route.goal, "goal", spec.route.snap_distance_m)
+    start, goal = start_snap.cell, goal_snap.cell
     t0 = mission_start(None, grid.time)
     tried: list[tuple[datetime, CellPath | None]] = []
     failure = None
@@ -106,7 +111,7 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
     table = tuple((iso(w), None if p is None else p.travel_time_s) for w, p in tried) if len(tried) > 1 else ()
     return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal, start_time=when,
                        vehicle=spec.vehicle, planner=spec.planner, environment=env, mission_file=spec.source,
-                       departures=table)
+                       departures=table, start_snap=start_snap, goal_snap=goal_snap)
 
 
 def _why_no_mission_outputs(package: PlanPackage) -> str | None:

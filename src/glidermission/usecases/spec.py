@@ -37,6 +37,7 @@ class RouteSpec:
     goal: Endpoint | None = None
     depart_window: str | None = None  # "START/END": plan every departure in it (time-varying currents)
     depart_step: str = "6h"
+    snap_distance_m: float = 5000.0  # how far a start or goal off glidable water is moved onto it
 
 
 @dataclass(frozen=True)
@@ -148,6 +149,27 @@ def parse_duration(text: str | float, what: str = "--depart-step") -> float:
     return float(match.group(1)) * {"": 1, "s": 1, "m": 60, "h": 3600, "d": 86400}[match.group(2)]
 
 
+def parse_var_pair(value: str | list, what: str = "--currents-var") -> tuple[str, str]:
+    """U,V: the eastward and northward velocity variables."""
+    parts = [p.strip() for p in (value.split(",") if isinstance(value, str) else value)]
+    if len(parts) != 2 or not all(parts):
+        raise OptionError(f"{what} '{value}' must name two variables, eastward then northward, e.g. uo,vo")
+    return parts[0], parts[1]
+
+
+def parse_choice(choices: tuple[str, ...]):
+    def parse(value: str, what: str) -> str:
+        text = str(value).strip().lower()
+        if text not in choices:
+            raise OptionError(f"{what} must be one of {', '.join(choices)}; got '{value}'")
+        return text
+    return parse
+
+
+parse_fill = parse_choice(("nearest", "zero", "none"))
+parse_positive = parse_choice(("up", "down"))
+
+
 def _file_endpoint(value: Any, what: str) -> Endpoint:
     if isinstance(value, dict) and "cell" in value:
         return Endpoint(cell=(int(value["cell"][0]), int(value["cell"][1])))
@@ -161,6 +183,7 @@ FILE_PARSERS = {
     ("environment", "bbox"): parse_bbox,
     ("environment", "current_ratio"): parse_current_ratio,
     ("environment", "current_depth"): lambda value, what: str(value),
+    ("environment", "currents_var"): parse_var_pair,
     ("route", "start"): _file_endpoint,
     ("route", "goal"): _file_endpoint,
     ("output", "formats"): parse_formats,
