@@ -1,21 +1,24 @@
-"""Generate the bundled demo data: the Kuroshio east of Taiwan, from an analytic field.
+"""Generate the bundled demo data: the Kuroshio east of Taiwan over the real seabed.
 
-Writes two daily current files in the OSCAR v2.0 layout (26 January and 5 February 2016, the
-paper's dates) and a regional bathymetry file in the GEBCO 2024 layout into
-src/glidermission/missions/data/. The field is invented but shaped like the region: a 1.2 m/s jet
-hugging Taiwan's east coast and turning north-east past Yonaguni, eddies drifting west in the
-Philippine Sea, Taiwan and the southern Ryukyu islands, a steep slope, the East China Sea shelf,
-the Okinawa Trough and a seamount bank on the way.
+The bathymetry is real: NOAA's ETOPO5 cut around Taiwan (`etopo5_taiwan.cdf`, exactly as Debian's
+ferret-datasets ships it), copied beside the currents. The currents are invented but shaped like the region:
+a 1.2 m/s jet hugging Taiwan's east coast and turning north-east past Yonaguni along the shelf break, eddies
+drifting west in the Philippine Sea. They are written as two daily files in the OSCAR v2.0 layout at the
+product's 0.25° (26 January and 5 February 2016, the paper's dates), with the product's coastal gap: no value
+at a sample within one product cell (0.25°) of ETOPO5's land.
 
-    python scripts/make_demo.py
+    python scripts/make_demo.py [PATH/TO/etopo5_taiwan.cdf]
 """
 
 from __future__ import annotations
 
+import shutil
 import sys
 from pathlib import Path
 
+import netCDF4
 import numpy as np
+from scipy.spatial import cKDTree
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -23,15 +26,15 @@ sys.path.insert(0, str(ROOT / "tests"))
 import layouts  # noqa: E402
 
 OUT = ROOT / "src" / "glidermission" / "missions" / "data"
+ETOPO5 = ROOT.parent / "shared" / "data" / "etopo5_taiwan.cdf"
 KM_PER_DEG = 111.2
+STEP = 0.25  # OSCAR v2.0's grid, degrees
+LAT = np.arange(19.0, 28.001, STEP)
+LON = np.arange(118.0, 127.001, STEP)
 
 # (lon, lat) of the jet axis, south to north
 AXIS = np.array([(122.15, 19.5), (122.0, 21.0), (121.95, 22.0), (122.0, 23.0), (122.25, 23.9), (122.8, 24.6),
                  (123.6, 25.2), (124.6, 25.8), (126.5, 26.8)])
-ISLANDS = [  # lon, lat, radius in degrees
-    (121.55, 22.05, 0.05), (121.49, 22.66, 0.03), (123.0, 24.46, 0.06), (123.82, 24.33, 0.12),
-    (124.17, 24.43, 0.10), (123.78, 24.06, 0.03), (121.9, 20.45, 0.05), (125.3, 24.78, 0.08),
-]
 
 
 def _local_km(lat, lon, lat0, lon0):
@@ -73,55 +76,49 @@ def _eddies(lat, lon, drift):
     return east, north
 
 
-def land_and_coast_km(lat, lon):
-    """Land mask and distance to the nearest coast (km)."""
-    # Taiwan as a rotated ellipse
-    x, y = _local_km(lat, lon, 23.65, 120.95)
-    a = np.radians(18.0)
-    xr = x * np.cos(a) - y * np.sin(a)
-    yr = x * np.sin(a) + y * np.cos(a)
-    ell = np.hypot(xr / 72.0, yr / 195.0)
-    coast = (ell - 1.0) * 72.0
-    for lon0, lat0, r in ISLANDS:
-        ix, iy = _local_km(lat, lon, lat0, lon0)
-        coast = np.minimum(coast, np.hypot(ix, iy) - r * KM_PER_DEG)
-    return coast <= 0, coast
+def coastal_gap(etopo5: Path):
+    """Where the product has no value: within one product cell of ETOPO5's land (height ≥ 0)."""
+    with netCDF4.Dataset(etopo5) as ds:
+        height = np.ma.filled(ds["ROSE"][:].astype(float), np.nan)
+        lon, lat = ds["ETOPO05_X"][:], ds["ETOPO05_Y"][:]
+    lat2, lon2 = np.meshgrid(lat, lon, indexing="ij")
+    land = ~(height < 0)
+
+    def km(la, lo):
+        return np.stack([lo * KM_PER_DEG * np.cos(np.radians(23.5)), la * KM_PER_DEG], axis=-1)
+
+    tree = cKDTree(km(lat2[land], lon2[land]))
+
+    def gap(la, lo):
+        dist, _ = tree.query(km(la.ravel(), lo.ravel()))
+        return (dist <= STEP * KM_PER_DEG).reshape(la.shape)
+
+    return gap
 
 
-def depth(lat, lon):
-    land, coast = land_and_coast_km(lat, lon)
-    deep = 5200.0 - 1800.0 * np.clip((lat - 23.0) / 2.0, 0, 1)  # Philippine Sea to the Okinawa Trough
-    d = np.minimum(deep, 40.0 + 110.0 * np.maximum(coast, 0.0))
-    shelf = (lat > 25.0) & (lon < 122.8 - 0.8 * (lat - 25.0))  # East China Sea shelf
-    d = np.where(shelf, np.minimum(d, 110.0 + 60.0 * (lat - 25.0)), d)
-    bx, by = _local_km(lat, lon, 22.6, 122.32)  # a seamount bank on the way, 250 m at the crest
-    d = np.minimum(d, 250.0 + 3000.0 * (np.hypot(bx, by) / 45.0) ** 2)
-    return np.where(land, -50.0 - 20.0 * np.maximum(-coast, 0.0), d)
-
-
-def currents(day: int):
+def currents(day: int, gap):
     """The field of the given day (0 = 26 Jan 2016): eddies drift west, the jet shifts a little."""
 
     def field(lat, lon):
         je, jn = _jet(lat, lon, shift=0.02 * day)
         ee, en = _eddies(lat, lon, drift=0.03 * day)
-        land, _ = land_and_coast_km(lat, lon)
-        return np.where(land, np.nan, je + ee), np.where(land, np.nan, jn + en)
+        missing = gap(lat, lon)
+        return np.where(missing, np.nan, je + ee), np.where(missing, np.nan, jn + en)
 
     return field
 
 
 def main() -> None:
+    source = Path(sys.argv[1]) if len(sys.argv) > 1 else ETOPO5
     OUT.mkdir(parents=True, exist_ok=True)
-    lat = np.arange(20.0, 27.001, 0.05)
-    lon = np.arange(120.0, 126.001, 0.05)
+    bathymetry = OUT / source.name
+    shutil.copyfile(source, bathymetry)
+    print("copied", bathymetry, bathymetry.stat().st_size // 1024, "KiB")
+    gap = coastal_gap(bathymetry)
     for stamp, day in (("20160126", 0), ("20160205", 10)):
         target = OUT / f"oscar_currents_final_{stamp}.nc"
-        layouts.oscar_v2(target, currents(day), day=9521.0 + day, calendar="standard", lat=lat, lon=lon)
+        layouts.oscar_v2(target, currents(day, gap), day=9521.0 + day, calendar="standard", lat=LAT, lon=LON)
         print("wrote", target, target.stat().st_size // 1024, "KiB")
-    target = OUT / "gebco_2024_n27.0_s20.0_w120.0_e126.0.nc"
-    layouts.gebco(target, depth, lat=(20.0, 27.0), lon=(120.0, 126.0), arcsec=30.0)
-    print("wrote", target, target.stat().st_size // 1024, "KiB")
 
 
 if __name__ == "__main__":

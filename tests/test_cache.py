@@ -12,11 +12,11 @@ from glidermission.resources import bundled
 
 DATA = bundled("data")
 OSCAR = DATA / "oscar_currents_final_20160126.nc"
-GEBCO = DATA / "gebco_2024_n27.0_s20.0_w120.0_e126.0.nc"
+ETOPO5 = DATA / "etopo5_taiwan.cdf"
 
 
 def plan(tmp_path, currents, out):
-    ran = invoke("plan", "--currents", currents, "--bathymetry", GEBCO, "--bbox", "122,21,124,24", "--start",
+    ran = invoke("plan", "--currents", currents, "--bathymetry", ETOPO5, "--bbox", "122,21,124,24", "--start",
                  "21.5,122.8", "--goal", "23.5,123.3", "--cell-size", "4000", "--formats", "json", "--out",
                  tmp_path / out)
     assert ran.returncode == 0, ran.stderr

@@ -16,8 +16,8 @@ from glidermission.resources import bundled
 
 DATA = bundled("data")
 OSCAR = DATA / "oscar_currents_final_20160126.nc"
-GEBCO = DATA / "gebco_2024_n27.0_s20.0_w120.0_e126.0.nc"
-PRODUCT = ["--bathymetry", GEBCO, "--bbox", "122,21,124,24", "--start", "21.5,122.8", "--goal", "23.5,123.3",
+ETOPO5 = DATA / "etopo5_taiwan.cdf"
+PRODUCT = ["--bathymetry", ETOPO5, "--bbox", "122,21,124,24", "--start", "21.5,122.8", "--goal", "23.5,123.3",
            "--cell-size", "4000"]
 
 
@@ -80,7 +80,7 @@ def _product(tmp: Path, name: str, change) -> Path:
 def test_implausible_values_are_refused_with_where_they_are(tmp_path):
     def fill(values):
         values = values.copy()
-        values[0, 60, 70] = 1e30  # an undeclared fill value
+        values[0, 20, 12] = 1e30  # an undeclared fill value, at 123°E 22°N
         return values
 
     cms = _product(tmp_path, "cms.nc", lambda values: np.where(values == -999.0, values, values * 100))

@@ -45,7 +45,7 @@ def moved(tmp_path_factory):
     inputs = base / "inputs"
     inputs.mkdir()
     currents = Path(shutil.copy(f"{DATA}/oscar_currents_final_20160126.nc", inputs))
-    bathymetry = Path(shutil.copy(f"{DATA}/gebco_2024_n27.0_s20.0_w120.0_e126.0.nc", inputs))
+    bathymetry = Path(shutil.copy(f"{DATA}/etopo5_taiwan.cdf", inputs))
     result = run_cli("plan", "--currents", currents, "--bathymetry", bathymetry, "--bbox", "121,21,124.8,25.6",
                      "--start", "21.5,122.8", "--goal", "24.1,123.3", "--speed", "0.3", "--min-dive-depth", "50",
                      "--out", base / "made", "--formats", "json,waypoints")

@@ -11,44 +11,33 @@ import netCDF4
 import numpy as np
 import pytest
 from conftest import invoke, run_cli
+from seabed import depth_under, etopo5_seabed
 
 import glidermission
 
 MISSIONS = Path(glidermission.__file__).parent / "missions"
 DEMO_CURRENTS = MISSIONS / "data" / "oscar_currents_final_20160126.nc"
-DEMO_BATHY = MISSIONS / "data" / "gebco_2024_n27.0_s20.0_w120.0_e126.0.nc"
+DEMO_BATHY = MISSIONS / "data" / "etopo5_taiwan.cdf"
 
 
 def test_demo_data_is_small():
-    total = sum(p.stat().st_size for p in (MISSIONS / "data").glob("*.nc"))
+    total = sum(p.stat().st_size for p in (MISSIONS / "data").iterdir())
     assert total < 5 * 1024 * 1024
 
 
-def test_plan_with_no_argument_plans_the_demo_in_water_all_the_way(tmp_path):
+def test_plan_with_no_argument_plans_the_demo_in_glidable_water_all_the_way(tmp_path):
     result = run_cli("plan", "--formats", "json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     doc = json.loads((tmp_path / "out" / "plan.json").read_text())
     assert doc["feasible"] and doc["travel_time_s"] > 86400
-    # every path cell lies in water according to the source GEBCO file itself, read with netCDF4
-    with netCDF4.Dataset(DEMO_BATHY) as ds:
-        lat = ds["lat"][:]
-        lon = ds["lon"][:]
-        elevation = ds["elevation"][:]
-    points = [tuple(p) for p in doc["path_latlon"]] + [(w["lat"], w["lon"]) for w in doc["waypoints"]]
-    for plat, plon in points:
-        i = np.abs(lat - plat).argmin()
-        j = np.abs(lon - plon).argmin()
-        window = elevation[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
-        assert (window < 0).all(), (plat, plon)
-    # every dive clears the source seabed around its deepest point, and every point of the flown V's is in water
-    apexes = doc["apexes"]
-    for dive, alat, alon in zip([w["dive_depth_m"] for w in doc["waypoints"][:-1]], apexes["lat"], apexes["lon"]):
-        i = np.abs(lat - alat).argmin()
-        j = np.abs(lon - alon).argmin()
-        assert dive <= -elevation[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2].max()
+    # over the real seabed of the ETOPO5 file itself, read with netCDF4: every path cell is glidable water ...
+    seabed, frame = etopo5_seabed(DEMO_BATHY, tmp_path / "out" / "grid.nc")
+    cells = np.asarray(doc["path_cells"])
+    assert (seabed[cells[:, 1], cells[:, 0]] >= 20.0).all()
+    assert doc["grid"]["too_shallow_cells"] > 0  # the coast has shallows, and the route keeps out of them
+    # ... and every point of the flown V's keeps 10 m of water under it
     t = doc["trajectory"]
-    for z, tlat, tlon in zip(t["z_m"], t["lat"], t["lon"]):
-        assert z <= -elevation[np.abs(lat - tlat).argmin(), np.abs(lon - tlon).argmin()]
+    assert (np.asarray(t["z_m"]) <= depth_under(seabed, frame, t["x_m"], t["y_m"]) - 10.0 + 1e-6).all()
 
 
 def test_paper_mission_runs(tmp_path):

@@ -247,7 +247,7 @@ def test_demo_dates_as_one_forecast_planned_and_flown(tmp_path):
 
     data = glidermission.__file__.replace("__init__.py", "missions/data")
     env = ["--currents", f"{data}/oscar_currents_final_2016*.nc", "--bathymetry",
-           f"{data}/gebco_2024_n27.0_s20.0_w120.0_e126.0.nc", "--bbox", "121,21,124.8,25.6", "--start", "21.5,122.8",
+           f"{data}/etopo5_taiwan.cdf", "--bbox", "121,21,124.8,25.6", "--start", "21.5,122.8",
            "--goal", "24.1,123.3"]
     static = run_cli("plan", *env, "--out", tmp_path / "static", "--formats", "json")
     moving = run_cli("plan", *env, "--time-varying", "--out", tmp_path / "tv", "--formats", "json,mcap,rrd")

@@ -6,8 +6,8 @@ import json
 import math
 
 import numpy as np
-import pytest
 import oracle
+import pytest
 from conftest import make_grid, random_field, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 

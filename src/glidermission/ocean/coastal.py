@@ -72,7 +72,7 @@ def fill_gap(field: GeoField, fill: CoastalFill) -> GeoField:
 
 def original_share(field: GeoField, filled: GeoField) -> GeoField:
     """1 where the product had a value, 0 where it was filled, NaN where it is still missing: regridded like the
-    currents, a cell is filled exactly where this comes out 0 (no corner with a value of its own)."""
+    currents, a cell's current depends on a filled sample exactly where this comes out below 1."""
     had = np.isfinite(field.values[0]) & np.isfinite(field.values[1])
     has = np.isfinite(filled.values[0]) & np.isfinite(filled.values[1])
     return replace(field, values=(np.where(had, 1.0, np.where(has, 0.0, np.nan)),))

@@ -64,10 +64,10 @@ def _plan(frame: GridFrame, field: GeoField):
 
 
 def regrid_filled(frame: GridFrame, share: GeoField) -> np.ndarray:
-    """The cells whose currents come from filled samples only (coastal.original_share, regridded like the
-    currents)."""
+    """The cells whose currents depend on a filled sample (coastal.original_share regridded like the currents:
+    below 1 where a corner with weight was filled)."""
     value = bilinear(share.lat, share.lon, share.values[0], frame.lat, frame.lon, _plan(frame, share))
-    return np.isfinite(value) & (value < 1e-9)
+    return np.isfinite(value) & (value < 1.0 - 1e-9)
 
 
 def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, np.ndarray]:

@@ -24,13 +24,24 @@ class Snap:
     moved_from: str | None = None  # "land", or "12.3 m of water"
 
 
+GAP = "water without currents"
+
+
 def _what_is_at(grid: GridMap, cell: tuple[int, int]) -> str | None:
     x, y = cell
     if grid.glidable[y, x]:
         return None
     if not grid.water[y, x]:
-        return "land" if not (np.isfinite(grid.depth[y, x]) and grid.depth[y, x] > 0) else "water without currents"
+        return "land" if not (np.isfinite(grid.depth[y, x]) and grid.depth[y, x] > 0) else GAP
     return f"{grid.depth[y, x]:.1f} m of water"
+
+
+def _phrase(found: str) -> str:
+    if found == "land":
+        return "on land"
+    if found == GAP:
+        return f"in {GAP} (the product's coastal gap: --fill-currents nearest fills it)"
+    return f"in {found}"
 
 
 def _nearest(grid: GridMap, px: float, py: float) -> tuple[tuple[int, int], float] | None:
@@ -47,12 +58,12 @@ def _refuse(grid: GridMap, what: str, asked: str, found: str, nearest: tuple[tup
     need = f"at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive)" if grid.min_depth_m > 0 \
         else "water"
     if nearest is None:
-        return PlanningError(f"{what} {asked} is on {found}, and no cell of the grid is {need}; plan in deeper water "
+        return PlanningError(f"{what} {asked} is {_phrase(found)}, and no cell of the grid is {need}; plan in deeper water "
                              "or lower --bottom-clearance / --min-dive-depth")
     cell, dist = nearest
     at = grid.cell_latlon(cell)
     where = f"{at[0]:.5f},{at[1]:.5f}" if at else f"cell {cell[0]},{cell[1]}"
-    return PlanningError(f"{what} {asked} is on {found}; the nearest water {need} is {dist / 1000:.1f} km away at "
+    return PlanningError(f"{what} {asked} is {_phrase(found)}; the nearest water {need} is {dist / 1000:.1f} km away at "
                          f"{where}, beyond --snap-distance {snap_m:g} m: move the {what} there or raise "
                          "--snap-distance")
 
@@ -75,11 +86,11 @@ def snap_position(grid: GridMap, lat: float, lon: float, what: str, snap_m: floa
     own = (int(np.clip(round((px - grid.x[0]) / grid.cell_size_m), 0, grid.cols - 1)),
            int(np.clip(round((py - grid.y[0]) / grid.cell_size_m), 0, grid.rows - 1)))
     found = _what_is_at(grid, own)
-    nearest = _nearest(grid, px, py)
-    if nearest is not None and found is None:
+    if found is None:
         return Snap(cell=own, distance_m=float(np.hypot(grid.x[own[0]] - px, grid.y[own[1]] - py)))
+    nearest = _nearest(grid, px, py)
     if nearest is None or nearest[1] > snap_m:
-        raise _refuse(grid, what, f"{lat:.5f},{lon:.5f}", found or "water", nearest, snap_m)
+        raise _refuse(grid, what, f"{lat:.5f},{lon:.5f}", found, nearest, snap_m)
     return Snap(cell=nearest[0], distance_m=nearest[1], moved_from=found)
 
 
@@ -95,5 +106,5 @@ def snap_cell(grid: GridMap, cell: tuple[int, int], what: str) -> Snap:
     nearest = _nearest(grid, float(grid.x[x]), float(grid.y[y]))
     near = "" if nearest is None else (f"; the nearest glidable cell is {nearest[0][0]},{nearest[0][1]}, "
                                        f"{nearest[1] / 1000:.1f} km away")
-    raise PlanningError(f"{what} cell {x},{y} is on {found}, not water one glide cycle fits in (at least "
+    raise PlanningError(f"{what} cell {x},{y} is {_phrase(found)}, not water one glide cycle fits in (at least "
                         f"{grid.min_depth_m:g} m deep){near}; choose a glidable cell")
