@@ -376,7 +376,10 @@ def test_the_shelf_mission_starts_in_the_coastal_gap_and_flies_clear_of_the_seab
         filled = ds["filled"][:] > 0
     depth, frame = etopo5_seabed(ETOPO5, out / "grid.nc")
     sx, sy = doc["route"]["start_cell"]
-    assert filled[sy, sx]  # planned from the coastal gap
+    assert filled[sy, sx] and doc["route"]["start_snap"]["moved_from"] is None  # planned from the coastal gap
+    gap = run_cli("plan", MISSIONS / "shelf.toml", "--fill-currents", "none", "--snap-distance", "1000", "--formats",
+                  "json", "--out", tmp_path / "none")
+    assert gap.returncode == 2 and "in water without currents (the product's coastal gap" in gap.stderr
     # 20-30 km off the real coast: the nearest ETOPO5 land sample, measured on the sphere
     lat, lon, rose = _etopo5()
     la2, lo2 = np.meshgrid(lat, lon, indexing="ij")
@@ -392,3 +395,29 @@ def test_the_shelf_mission_starts_in_the_coastal_gap_and_flies_clear_of_the_seab
     t = doc["trajectory"]
     assert (np.asarray(t["z_m"]) <= depth_under(depth, frame, t["x_m"], t["y_m"]) - 10.0 + 1e-6).all()
     assert "currents filled (nearest) into the product's coastal gap" in result.stdout
+
+
+def test_the_recordings_mark_the_shallows_and_the_filled_currents(tmp_path):
+    from rerun.chunk import RrdReader
+
+    out = tmp_path / "shelf"
+    result = run_cli("plan", MISSIONS / "shelf.toml", "--formats", "json,rrd", "--out", out)
+    assert result.returncode == 0, result.stderr
+    doc = json.loads((out / "plan.json").read_text())
+    images = []
+    for chunk in RrdReader(str(out / "plan.rrd")).stream().filter(content="/map/coast"):
+        batch = chunk.to_record_batch()
+        if "Image:buffer" in batch.schema.names:
+            fmt = batch.column("Image:format").to_pylist()[0][0]
+            buffer = np.asarray(batch.column("Image:buffer").to_pylist()[0][0], dtype=np.uint8)
+            images.append(buffer.reshape(fmt["height"], fmt["width"], 4))
+    (image,) = images
+    assert image.shape[:2] == (doc["grid"]["rows"], doc["grid"]["cols"])
+    with netCDF4.Dataset(out / "grid.nc") as ds:
+        filled = ds["filled"][:] > 0
+        depth = np.ma.filled(ds["depth"][:], np.nan)
+    shallow = (depth > 0) & (depth < doc["grid"]["min_glidable_depth_m"])
+    alpha = image[::-1, :, 3]  # the image's first row is the north
+    np.testing.assert_array_equal(alpha == 210, shallow)
+    np.testing.assert_array_equal(alpha == 90, filled & ~shallow & (depth > 0))
+    assert shallow.sum() == doc["grid"]["too_shallow_cells"] > 0

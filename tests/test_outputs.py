@@ -143,8 +143,14 @@ def test_mcap_reads_back_and_every_message_validates(demo):
     grid = next(json.loads(m.data) for _, c, m in messages if c.topic == "/environment/bathymetry")
     import base64
 
-    depth = np.frombuffer(base64.b64decode(grid["data"]), dtype=np.float32)
-    assert depth.size == plan["grid"]["rows"] * plan["grid"]["cols"] == grid["column_count"] * plan["grid"]["rows"]
+    fields = {f["name"]: f["offset"] // 4 for f in grid["fields"]}
+    assert set(fields) == {"depth", "glidable", "filled_currents"} and grid["cell_stride"] == 4 * len(fields)
+    values = np.frombuffer(base64.b64decode(grid["data"]), dtype=np.float32).reshape(-1, len(fields))
+    assert len(values) == plan["grid"]["rows"] * plan["grid"]["cols"] == grid["column_count"] * plan["grid"]["rows"]
+    depth, glidable = values[:, fields["depth"]], values[:, fields["glidable"]]
+    water = np.isfinite(depth) & (depth > 0)
+    np.testing.assert_array_equal(glidable > 0, water & (depth >= plan["grid"]["min_glidable_depth_m"]))
+    assert int((values[:, fields["filled_currents"]] > 0).sum()) == plan["currents"]["filled_cells"] > 0
 
 
 def test_rerun_checks_the_mcap(demo):

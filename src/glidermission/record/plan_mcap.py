@@ -74,8 +74,10 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
     for offset, u, v in mission_snapshots(grid, cell_path):  # the field as the mission meets it
         ns = ns_at(start, offset)
         log.write("/environment/currents", ns, grid_message(ns, corner_x, corner_y, grid.cell_size_m, {"u": u, "v": v}))
+    filled = np.zeros(grid.shape) if grid.filled is None else (grid.filled & grid.water).astype(float)
     log.write("/environment/bathymetry", t0, grid_message(t0, corner_x, corner_y, grid.cell_size_m,
-                                                          {"depth": grid.depth}))
+                                                          {"depth": grid.depth, "glidable": grid.glidable.astype(float),
+                                                           "filled_currents": filled}))
     for i in range(len(w)):
         ns = ns_at(start, w.eta_s[i])
         log.write("/plan/waypoints", ns, location_fix(ns, w.lat[i], w.lon[i], heading_deg=w.heading_deg[i]))

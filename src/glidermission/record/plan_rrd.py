@@ -20,6 +20,7 @@ from .rrd_scene import (
     Frame,
     cycles_at,
     frame_for,
+    log_coast,
     log_sea,
     log_vehicle,
     map_zoom,
@@ -82,6 +83,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
         log_sea(rec, "/map/sea", frame, x0, y0, cell, u, v, depth, grid.max_current(), static=not changing)
     if changing:
         rec.reset_time()
+    log_coast(rec, "/map/coast", frame, x0, y0, cell, grid.water, grid.glidable, grid.filled)
     cells = cell_path.cells
     rec.log("/map/route", rr.LineStrips2D([frame.plane(x0 + cells[:, 0] * cell, y0 + cells[:, 1] * cell)],
                                           colors=ROUTE_COLOR), static=True)

@@ -95,6 +95,26 @@ def log_sea(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, u: 
             static=static)
 
 
+SHALLOW_RGBA = (255, 140, 0, 210)  # water too shallow to glide: an obstacle like land
+FILLED_RGBA = (255, 255, 255, 90)  # currents assumed: filled into the product's coastal gap
+
+
+def log_coast(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, water: np.ndarray,
+              glidable: np.ndarray, filled: np.ndarray | None) -> None:
+    """Over the current map: the water too shallow to glide, and the water whose currents were filled."""
+    import rerun as rr
+
+    rows = water.shape[0]
+    rgba = np.zeros((*water.shape, 4), dtype=np.uint8)
+    if filled is not None:
+        rgba[filled & glidable] = FILLED_RGBA
+    rgba[water & ~glidable] = SHALLOW_RGBA
+    corner = frame.plane(x0 - cell / 2, y0 + (rows - 0.5) * cell)[0:2]
+    rec.log(path, rr.Transform3D(translation=[corner[0], corner[1], 0.0], scale=[cell / 1000.0, cell / 1000.0, 1.0]),
+            static=True)
+    rec.log(path, rr.Image(rgba[::-1], color_model="RGBA", draw_order=5.0), static=True)
+
+
 def seafloor(frame: Frame, x0: float, y0: float, cell: float, depth: np.ndarray):
     """One mesh of the sea floor, vertex colours by depth and normals for shading; land sits at the surface."""
     import rerun as rr
