@@ -421,3 +421,30 @@ def test_the_recordings_mark_the_shallows_and_the_filled_currents(tmp_path):
     np.testing.assert_array_equal(alpha == 210, shallow)
     np.testing.assert_array_equal(alpha == 90, filled & ~shallow & (depth > 0))
     assert shallow.sum() == doc["grid"]["too_shallow_cells"] > 0
+
+
+def test_ensemble_members_and_surface_re_plans_keep_out_of_the_shallows_too(tmp_path):
+    from datetime import datetime
+
+    from glidermission.sim.replanner import Forecast, replan_from
+    from glidermission.travel import GlideSettings
+    from glidermission.usecases.ensemble import EnsembleSpec, members
+    from glidermission.usecases.spec import MissionSpec
+
+    u, v, depth = shallow_map(np.random.default_rng(5))
+    path = write_grid_nc(tmp_path / "shallows.nc", u, v, depth)
+    glide = GlideSettings(bottom_clearance_m=12.0, min_dive_depth_m=10.0)
+    spec = MissionSpec(vehicle=glide, environment=EnvironmentSpec(grid=path))
+    found = members(spec, EnsembleSpec(perturb=2, current_noise_mps=0.01, seed=1))
+    shallow = int(((depth > 0) & (depth < 22.0)).sum())
+    assert [m.grid.too_shallow_cells for m in found] == [shallow, shallow]
+    # a re-plan from a surfacing fix, in a forecast read without any vehicle settings
+    forecast = Forecast("f", datetime(2016, 1, 26), make_grid(u, v, depth))
+    goal = (depth.shape[1] - 3, depth.shape[0] - 3)
+    replan = replan_from(forecast, datetime(2016, 1, 26), 0.0, (2000.0, 2000.0), goal, PlannerSpec(), glide)
+    assert replan.mission is not None, replan
+    w = replan.mission.waypoints
+    cx, cy = np.rint(w.x_m / 1000.0).astype(int), np.rint(w.y_m / 1000.0).astype(int)
+    assert (depth[cy, cx] >= 22.0).all()  # every surfacing lies over water the re-planned route may use
+    expected = oracle.solve(u, v, np.where(depth >= 22.0, depth, -1.0), 0.3, 1000.0, (2, 2), goal)
+    assert replan.mission.travel_time_s == pytest.approx(expected, rel=0.02)  # the glide cycles of that route

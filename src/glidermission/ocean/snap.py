@@ -55,16 +55,15 @@ def _nearest(grid: GridMap, px: float, py: float) -> tuple[tuple[int, int], floa
 
 def _refuse(grid: GridMap, what: str, asked: str, found: str, nearest: tuple[tuple[int, int], float] | None,
             snap_m: float) -> PlanningError:
-    need = f"at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive)" if grid.min_depth_m > 0 \
-        else "water"
+    deep = f" at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive)" if grid.min_depth_m > 0 else ""
     if nearest is None:
-        return PlanningError(f"{what} {asked} is {_phrase(found)}, and no cell of the grid is {need}; plan in deeper water "
-                             "or lower --bottom-clearance / --min-dive-depth")
+        return PlanningError(f"{what} {asked} is {_phrase(found)}, and no water of the grid is{deep or ' glidable'}; "
+                             "plan in deeper water or lower --bottom-clearance / --min-dive-depth")
     cell, dist = nearest
     at = grid.cell_latlon(cell)
     where = f"{at[0]:.5f},{at[1]:.5f}" if at else f"cell {cell[0]},{cell[1]}"
-    return PlanningError(f"{what} {asked} is {_phrase(found)}; the nearest water {need} is {dist / 1000:.1f} km away at "
-                         f"{where}, beyond --snap-distance {snap_m:g} m: move the {what} there or raise "
+    return PlanningError(f"{what} {asked} is {_phrase(found)}; the nearest water{deep} is {dist / 1000:.1f} km away "
+                         f"at {where}, beyond --snap-distance {snap_m:g} m: move the {what} there or raise "
                          "--snap-distance")
 
 
