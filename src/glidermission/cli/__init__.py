@@ -143,20 +143,11 @@ def plan(
     given: Given,
 ) -> None:
     """Plan a time-optimal mission and write it into the output folder."""
-    from ..resources import demo_mission
     from ..usecases.planning import plan as make_plan
     from ..usecases.planning import skipped_formats, write_package
-    from ..usecases.spec import MissionSpec, load_mission, resolve
+    from ..usecases.spec import mission_spec
 
-    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents",
-                                                                                       "bathymetry"))
-    if mission is not None:
-        base = load_mission(mission)
-    elif environment_given:
-        base = MissionSpec()
-    else:
-        base = load_mission(demo_mission())
-    spec = resolve(base, given)
+    spec = mission_spec(mission, given)
     check_folder(spec.output.dir)
     worker = None
     if "rrd" in spec.output.formats:
@@ -555,14 +546,10 @@ def ensemble(
     given: Given,
 ) -> None:
     """Plan one mission over every member of an ensemble (and every departure of a window) on dask.distributed."""
-    from ..resources import demo_mission
     from ..usecases.ensemble import EnsembleSpec, run_ensemble, write_ensemble
-    from ..usecases.spec import MissionSpec, load_mission, resolve
+    from ..usecases.spec import mission_spec, resolve
 
-    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents"))
-    base = load_mission(mission) if mission is not None else (MissionSpec() if environment_given or members
-                                                              else load_mission(demo_mission()))
-    spec = resolve(base, given)
+    spec = mission_spec(mission, given, own_environment=bool(members))
     spec = resolve(spec, {("output", "dir"): given.get(("output", "dir")) or Path("ensemble")})
     check_folder(spec.output.dir)
     ens = EnsembleSpec(members=tuple(members or ()), perturb=perturb, current_noise_mps=current_noise, seed=seed,

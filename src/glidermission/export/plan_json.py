@@ -61,15 +61,37 @@ def _array(values: list | None, dtype=float) -> np.ndarray | None:
     return None if values is None else np.asarray(values, dtype=dtype)
 
 
+PATHS = ("grid", "currents", "bathymetry")
+PAIRS = ("bbox", "currents_var")  # tuples in the spec, lists in JSON
+
+
 def _provenance(env: EnvironmentSpec, mission_file: Path | None) -> dict[str, Any]:
+    """Every field of the environment spec, paths made absolute; read back by `_environment`."""
     record = {f.name: getattr(env, f.name) for f in fields(env)}
-    for key in ("grid", "currents", "bathymetry"):
+    for key in PATHS:
         if record[key] is not None:
             record[key] = str(Path(record[key]).resolve())
-    if record["bbox"] is not None:
-        record["bbox"] = list(record["bbox"])
+    for key in PAIRS:
+        if record[key] is not None:
+            record[key] = list(record[key])
     record["mission"] = None if mission_file is None else str(Path(mission_file).resolve())
     return record
+
+
+def _environment(record: dict[str, Any], grid: GridMap) -> EnvironmentSpec:
+    """The environment spec `_provenance` wrote (a plan.json of an earlier version lacks some keys: defaults)."""
+    values: dict[str, Any] = {}
+    for f in fields(EnvironmentSpec):
+        if f.name not in record:
+            continue
+        value = record[f.name]
+        if value is not None and f.name in PATHS:
+            value = Path(value)
+        elif value is not None and f.name in PAIRS:
+            value = tuple(value)
+        values[f.name] = value
+    values.setdefault("cell_size_m", grid.cell_size_m)
+    return EnvironmentSpec(**values)
 
 
 def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
@@ -253,12 +275,7 @@ def read_plan_package(where: Path) -> PlanPackage:
     vehicle = GlideSettings(**doc["vehicle"])
     grid = grid.glidable_for(vehicle.min_water_m)
     i = doc["inputs"]
-    env = EnvironmentSpec(grid=_path(i.get("grid")), currents=_path(i.get("currents")),
-                          bathymetry=_path(i.get("bathymetry")),
-                          bbox=None if i.get("bbox") is None else tuple(i["bbox"]),
-                          cell_size_m=float(i.get("cell_size_m", grid.cell_size_m)), time=i.get("time"),
-                          time_interp=i.get("time_interp", "nearest"), current_depth=i.get("current_depth"),
-                          current_ratio=i.get("current_ratio"), crs=i.get("crs"))
+    env = _environment(i, grid)
     p = doc["planner"]
     cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
     planner = PlannerSpec(**p["spec"])

@@ -12,9 +12,8 @@ from ..export.mavlink_items import MAV_CMD_NAV_WAYPOINT, MissionItem
 from ..export.plan_json import read_plan_package
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
-from ..resources import demo_mission
 from ..travel.mission import GlideSettings
-from .spec import MissionSpec, load_mission, resolve
+from .spec import MissionSpec, mission_spec, resolve
 
 
 def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> tuple[GridMap, GlideSettings]:
@@ -24,8 +23,7 @@ def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> t
         package = read_plan_package(plan_dir)
         spec = resolve(MissionSpec(vehicle=package.vehicle), {k: v for k, v in given.items() if k[0] == "vehicle"})
         return package.grid, spec.vehicle
-    environment_given = any(given.get(("environment", key)) is not None for key in ("grid", "currents"))
-    spec = resolve(MissionSpec() if environment_given else load_mission(demo_mission()), given)
+    spec = mission_spec(None, given)
     spec.vehicle.check()
     return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle
 

@@ -231,6 +231,18 @@ def _validate(path: Path, text: str, data: dict) -> None:
     raise InputFileError(f"{where}: {name}: {message}; see schemas/mission.schema.json for the keys and types")
 
 
+def mission_spec(mission: Path | None, given: dict[tuple[str, str], Any], own_environment: bool = False
+                 ) -> MissionSpec:
+    """The one rule for every command's mission: the mission file given, else the bundled demo unless the command
+    line (or the command itself, `own_environment`) brings an environment; then the options over it."""
+    from ..resources import demo_mission
+
+    brought = own_environment or any(given.get(("environment", key)) is not None for key in SOURCES)
+    if mission is None:
+        mission = None if brought else demo_mission()
+    return resolve(MissionSpec() if mission is None else load_mission(mission), given)
+
+
 def load_mission(path: Path) -> MissionSpec:
     """Read and validate a mission TOML file.
 

@@ -1,0 +1,104 @@
+"""plan.json round-trips: what a plan folder says of its inputs, route and sea is what reading it gives back."""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import fields, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import run_cli, write_grid_nc
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from glidermission.export.plan_json import read_plan_package
+from glidermission.ocean.spec import EnvironmentSpec
+from glidermission.usecases.planning import write_package
+
+names = st.text(alphabet="abcdefghijklmnopqrstuvwxyz_", min_size=1, max_size=8)
+paths = st.one_of(st.none(), names.map(lambda n: Path("/data") / f"{n}.nc"))
+environments = st.builds(
+    EnvironmentSpec,
+    grid=paths, currents=paths, bathymetry=paths,
+    bbox=st.one_of(st.none(), st.tuples(*[st.floats(-180, 180, allow_nan=False)] * 4)),
+    cell_size_m=st.floats(1.0, 1e5, allow_nan=False),
+    time=st.one_of(st.none(), st.just("2016-01-26T00:00:00Z/")),
+    time_interp=st.sampled_from(["nearest", "linear"]),
+    current_depth=st.one_of(st.none(), st.just("mean:100")),
+    current_ratio=st.one_of(st.none(), st.floats(0, 3, allow_nan=False)),
+    crs=st.one_of(st.none(), st.just("+proj=aeqd +lat_0=23 +lon_0=122")),
+    time_varying=st.booleans(),
+    fill_currents=st.sampled_from(["nearest", "zero", "none"]),
+    fill_distance_m=st.floats(0, 2e5, allow_nan=False),
+    bathymetry_var=st.one_of(st.none(), names),
+    bathymetry_positive=st.sampled_from([None, "up", "down"]),
+    currents_var=st.one_of(st.none(), st.tuples(names, names)),
+)
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("rt")
+    depth = np.full((10, 14), 300.0)
+    depth[4, 2:9] = 15.0  # too shallow: the route goes round
+    grid = write_grid_nc(folder / "g.nc", np.full((10, 14), 0.1), np.zeros((10, 14)), depth)
+    out = folder / "plan"
+    ran = run_cli("plan", "--grid", grid, "--start-cell", "1,1", "--goal-cell", "12,8", "--formats", "json",
+                  "--out", out)
+    assert ran.returncode == 0, ran.stderr
+    return read_plan_package(out)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(env=environments)
+def test_every_environment_field_survives_plan_json(planned, env):
+    with tempfile.TemporaryDirectory() as folder:
+        write_package(replace(planned, environment=env), ("json",), Path(folder) / "p")
+        back = read_plan_package(Path(folder) / "p")
+    for f in fields(EnvironmentSpec):
+        assert getattr(back.environment, f.name) == getattr(env, f.name), f.name
+
+
+def test_the_route_and_the_sea_survive_plan_json(planned, tmp_path):
+    write_package(planned, ("json",), tmp_path / "again")
+    back = read_plan_package(tmp_path / "again")
+    assert back.start_snap == planned.start_snap and back.goal_snap == planned.goal_snap
+    assert back.grid.min_depth_m == planned.grid.min_depth_m == 20.0
+    assert back.grid.too_shallow_cells == planned.grid.too_shallow_cells == 7
+    np.testing.assert_array_equal(back.path.cells, planned.path.cells)
+    assert back.path.travel_time_s == planned.path.travel_time_s
+
+
+def test_a_time_varying_plan_reads_back_as_time_varying(tmp_path):
+    series = tmp_path / "series.nc"
+    import netCDF4
+
+    with netCDF4.Dataset(series, "w") as ds:
+        ds.createDimension("time", 2)
+        ds.createDimension("y", 6)
+        ds.createDimension("x", 8)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(8) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(6) * 1000.0
+        t = ds.createVariable("time", "f8", ("time",))
+        t.units = "hours since 2016-01-26 00:00:00"
+        t[:] = [0.0, 24.0]
+        for name in ("u", "v"):
+            ds.createVariable(name, "f8", ("time", "y", "x"))[:] = np.zeros((2, 6, 8))
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = np.full((6, 8), 500.0)
+        ds.cell_size_m = 1000.0
+    out = tmp_path / "tv"
+    ran = run_cli("plan", "--grid", series, "--time-varying", "--start-cell", "0,0", "--goal-cell", "7,5",
+                  "--formats", "json", "--out", out)
+    assert ran.returncode == 0, ran.stderr
+    assert read_plan_package(out).environment.time_varying is True
+
+
+@pytest.mark.parametrize("command", [["plan"], ["ensemble", "--perturb", "2", "--current-noise", "0.01"]])
+def test_a_bathymetry_alone_brings_no_demo_currents_to_any_command(command, tmp_path):
+    from conftest import invoke
+
+    etopo5 = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "data" / "etopo5_taiwan.cdf"
+    ran = invoke(*command, "--bathymetry", etopo5, "--out", tmp_path / "o")
+    assert ran.returncode == 2 and "no --currents given" in ran.stderr, ran.stderr
+    assert not (tmp_path / "o").exists()
