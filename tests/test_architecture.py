@@ -101,3 +101,13 @@ def test_the_checker_sees_backward_imports_inside_functions(tmp_path):
     assert sorted(backward(probe, "glidermission.ocean.probe")) == [
         "glidermission.ocean.probe (ocean) imports glidermission.sim.run (sim)",
         "glidermission.ocean.probe (ocean) imports glidermission.travel (travel)"]
+
+
+def test_every_public_top_level_name_says_why_it_is_there():
+    missing = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if (isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and not node.name.startswith("_")
+                    and not ast.get_docstring(node)):
+                missing.append(f"{module_name(path)}.{node.name}")
+    assert not missing, missing

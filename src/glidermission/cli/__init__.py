@@ -76,18 +76,22 @@ def _interrupt(signum: int, frame: Any) -> None:
 
 
 def plural(n: int, word: str) -> str:
+    """'1 cycle', '2 cycles': every count the CLI prints."""
     return f"{n} {word}" + ("" if n == 1 else "s")
 
 
 def latlon(lat: float, lon: float) -> str:
+    """A position as a pilot reads it: hemispheres, not signs."""
     return f"{abs(lat):.5f}°{'N' if lat >= 0 else 'S'} {abs(lon):.5f}°{'E' if lon >= 0 else 'W'}"
 
 
 def utc(start: datetime, seconds: float = 0.0) -> str:
+    """An absolute time to the minute, for the summary lines."""
     return (start + timedelta(seconds=seconds)).strftime("%Y-%m-%d %H:%M UTC")
 
 
 def format_duration(seconds: float) -> str:
+    """Days and hours: missions last days, cycles hours."""
     days, rest = divmod(seconds, 86400.0)
     hours = rest / 3600.0
     return f"{int(days)} d {hours:.1f} h" if days else f"{hours:.2f} h"
@@ -113,6 +117,7 @@ def stage(text: str) -> None:
 
 
 def progress_bar(length: int, label: str):
+    """A progress bar on a terminal; nothing on a pipe or in a log."""
     if sys.stderr.isatty():
         return typer.progressbar(length=length, label=label, file=sys.stderr, show_eta=True)
     return _Quiet()

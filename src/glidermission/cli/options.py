@@ -18,6 +18,7 @@ import typer
 
 @dataclass(frozen=True)
 class Option:
+    """One command-line option and the (section, key) of the mission spec it sets."""
     flag: str
     section: str
     key: str

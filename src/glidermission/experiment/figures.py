@@ -18,6 +18,7 @@ def _pyplot():
 
 
 def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
+    """Figure 11: planning time of each planner against scipy's Dijkstra, per map."""
     plt = _pyplot()
     cells = [r["cells"] for r in rows]
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
@@ -42,6 +43,7 @@ def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
 
 
 def travel_time(rows: list[dict[str, Any]], path: Path) -> None:
+    """Figure 12: travel time per map in the three current modes."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
     x = np.arange(len(rows))

@@ -51,6 +51,7 @@ class Scenario:
 
 
 def paper_scenarios() -> list[Scenario]:
+    """The paper's ten maps, smallest first, each with its mission and grid."""
     found = []
     for entry in sorted(bundled("paper").glob("*.toml")):
         spec = load_mission(entry)
@@ -141,6 +142,7 @@ def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
 
 
 def waypoints(scenarios: list[Scenario]):
+    """Figure 13's waypoints: the 71×158 map's path cut into glide cycles by the paper's rule."""
     sc = _named(scenarios, WAYPOINT_MAP)
     grid = sc.grid
     path = _plan(grid, sc.start, sc.goal, sc.speed, "neural")
@@ -224,6 +226,7 @@ def demo_time_varying() -> dict[str, Any]:
 
 
 def machine() -> dict[str, str]:
+    """What the timings ran on, so a reader can weigh them."""
     import numba
     import scipy
 
@@ -233,6 +236,7 @@ def machine() -> dict[str, str]:
 
 
 def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
+    """Every experiment of the paper, with the results a report is written from."""
     from ..files import dumps, write_all
     from . import figures
     from .report import markdown

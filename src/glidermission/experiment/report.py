@@ -235,6 +235,7 @@ def _departures(r: dict[str, Any]) -> list[str]:
 
 
 def markdown(r: dict[str, Any]) -> str:
+    """The report as Markdown: each claim of the paper, what was measured and what it says."""
     m = r["machine"]
     lines = ["# The paper's experiments on glidermission's maps", "",
              f"glidermission {m['glidermission']}, Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "

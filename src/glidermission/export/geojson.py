@@ -10,6 +10,7 @@ from .plan_json import mission_summary, waypoint_records
 
 
 def plan_geojson(mission: Mission, start: datetime) -> dict[str, Any]:
+    """The mission as GeoJSON features (route, waypoints, deepest points) for any GIS viewer."""
     w = mission.waypoints
     records = waypoint_records(mission, start)
     route = {

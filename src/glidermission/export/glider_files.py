@@ -37,6 +37,7 @@ def ddmm(value: float) -> str:
 
 @dataclass(frozen=True)
 class Segment:
+    """One straight stretch of a glider mission file: its end, heading and dive."""
     first: int  # waypoint indices: the cycles first .. last - 1
     last: int
     target_m: float
@@ -62,6 +63,7 @@ def _floor_dm(depth: float) -> float:
 
 
 def not_georeferenced(formats: tuple[str, ...] = ("slocum", "seaglider", "kml")) -> OptionError:
+    """The error for glider files asked of a grid with no crs: they need latitudes and longitudes."""
     return OptionError(f"{', '.join(formats)} files need latitudes and longitudes, and this plan's grid has no crs: "
                        "plan on real currents and bathymetry (--currents, --bathymetry, --bbox), or give the grid-map "
                        "file a crs attribute (a PROJ string such as EPSG:32618, x/y in metres of that projection)")

@@ -74,6 +74,7 @@ def item_problem(item: MissionItem) -> str | None:
 
 
 def mission_items(mission: Mission) -> list[MissionItem]:
+    """The MAVLink mission of a plan: home, the speed, then per cycle its deepest point and surfacing."""
     w = mission.waypoints
     a = mission.apexes
     if w.lat is None or a.lat is None:

@@ -37,6 +37,7 @@ def _float(text: str, path: Path, line: int) -> float:
 
 
 def read_waypoints(path: Path) -> list[MissionItem]:
+    """A QGC WPL 110 file read back into items, refusing what is malformed with its line."""
     path = Path(path)
     try:
         lines = path.read_text(encoding="utf-8").splitlines()

@@ -95,6 +95,7 @@ def _environment(record: dict[str, Any], grid: GridMap) -> EnvironmentSpec:
 
 
 def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
+    """plan.json's waypoints: each surfacing with its command, dive and ETA."""
     w = mission.waypoints
     return [{
         "index": i,
@@ -114,6 +115,7 @@ def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
 
 
 def mission_summary(mission: Mission) -> dict[str, Any]:
+    """plan.json's summary: the figures a pilot checks first."""
     w = mission.waypoints
     dives = w.dive_depth_m[:-1]
     chord = np.hypot(np.diff(w.x_m), np.diff(w.y_m))
@@ -250,6 +252,7 @@ def _path(value: str | None) -> Path | None:
 
 
 def plan_json_path(where: Path) -> Path:
+    """A plan folder or its plan.json, as the user names either."""
     where = Path(where)
     return where / PLAN_FILE if where.is_dir() else where
 

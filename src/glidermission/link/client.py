@@ -237,6 +237,7 @@ class GroundStation:
 
 
 def status_text(msg: Any) -> str:
+    """A STATUSTEXT message with the severity the vehicle's words deserve."""
     text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
     return text.rstrip("\x00")
 

@@ -13,6 +13,7 @@ ACCEPTED_FRAMES = set(INT_FRAME) | set(FLOAT_FRAME) | {2}  # 2 = MAV_FRAME_MISSI
 
 
 def send_item(mav: Any, target: tuple[int, int], item: MissionItem) -> None:
+    """One mission item on the link, in the frame MAVLink carries it in."""
     frame = INT_FRAME.get(item.frame, item.frame)
     mav.mission_item_int_send(target[0], target[1], item.seq, frame, item.command, item.current, item.autocontinue,
                               *item.params, int(round(item.lat * 1e7)), int(round(item.lon * 1e7)), float(item.alt),

@@ -72,6 +72,7 @@ def link_kind(url: str, role: str) -> str:
 
 
 def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
+    """A MAVLink connection from a user's address (udp, tcp, serial), refused with one line when it is bad."""
     mu = mavutil()
     listening = url.startswith("udpin:")
     if listening:  # bound here without SO_REUSEADDR (pymavlink sets it), so no second process can share the port

@@ -19,6 +19,7 @@ from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, MAX_ITEMS, RETRIES, STALL_TIM
 
 @dataclass
 class Upload:
+    """A mission upload in progress on the vehicle's side: the items received and the one asked next."""
     peer: tuple[int, int]
     count: int
     items: list[MissionItem] = field(default_factory=list)

@@ -12,6 +12,7 @@ from ..sim.commander import Command
 
 
 class Telemetry:
+    """Where the vehicle's state goes while it flies: telemetry.mcap and the link."""
     def __init__(self, mav: Any, log_path: Path | None, echo: Callable[[str], None] | None = None):
         self.mav = mav
         self.echo = echo  # the vehicle's console: every status line, with the mission time

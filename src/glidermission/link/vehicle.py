@@ -29,6 +29,7 @@ MAX_HOLD_S = 600.0  # wall-clock seconds a station's pause may hold the vehicle 
 
 
 class SimulatedGlider:
+    """The vehicle this project ships: a glider on MAVLink that takes missions and flies them in a grid's sea."""
     def __init__(self, url: str, world: GridMap, glide: GlideSettings, speedup: float = 1.0,
                  key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop",
                  surface_wait: float = 0.0, echo: Callable[[str], None] | None = None):

@@ -39,6 +39,7 @@ def check_sources(src: EnvironmentSpec) -> None:
 
 
 def coastal_fill(src: EnvironmentSpec) -> CoastalFill:
+    """How an environment spec asks for the coastal gap to be filled."""
     return CoastalFill(src.fill_currents, src.fill_distance_m)
 
 

@@ -25,6 +25,7 @@ FORMAT = 2  # bump when a build would give another grid from the same inputs
 
 
 def cache_folder() -> Path | None:
+    """Where built grids are kept (None: the cache is off)."""
     chosen = os.environ.get("GLIDERMISSION_CACHE")
     if chosen is not None:
         return None if chosen.strip().lower() in ("off", "0", "no", "") else Path(chosen)

@@ -29,6 +29,7 @@ class BilinearPlan:
 
 
 def bilinear_plan(field_lat: np.ndarray, field_lon: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> BilinearPlan:
+    """Where each point falls among a window's samples, made once for every snapshot."""
     i = np.clip(np.searchsorted(field_lat, lat) - 1, 0, field_lat.size - 2)
     j = np.clip(np.searchsorted(field_lon, lon) - 1, 0, field_lon.size - 2)
     ty = (lat - field_lat[i]) / (field_lat[i + 1] - field_lat[i])

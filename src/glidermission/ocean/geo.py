@@ -25,6 +25,7 @@ def normal_lon(lon: np.ndarray) -> np.ndarray:
 
 
 def box_centre(bbox: tuple[float, float, float, float]) -> tuple[float, float]:
+    """The middle of a box in any longitude convention, for the default projection."""
     w, s, e, n = bbox
     w, e = box_span(w, e)
     return (s + n) / 2.0, float(normal_lon((w + e) / 2.0))

@@ -79,6 +79,7 @@ class Axes:
 
 
 def find_axes(ds, var_name: str, path: Path) -> Axes:
+    """The latitude, longitude, time, depth and member dimensions of a variable, whatever a product calls them."""
     var = ds[var_name]
     lat = lon = time = depth = member = None
     for dim in var.dims:

@@ -47,8 +47,10 @@ def check_depth(depth: np.ndarray, where: Callable[[tuple[int, ...]], str], sour
 
 
 def at_latlon(lat: np.ndarray, lon: np.ndarray) -> Callable[[tuple[int, ...]], str]:
+    """Where a bad value is, in the words of a product on latitude and longitude."""
     return lambda at: f"latitude {float(lat[at[-2]]):.4f}, longitude {float(lon[at[-1]]):.4f}"
 
 
 def at_cell(at: tuple[int, ...]) -> str:
+    """Where a bad value is, in the words of a grid-map file."""
     return f"cell {at[-1]},{at[-2]}" + (f" of snapshot {at[0]}" if len(at) == 3 else "")

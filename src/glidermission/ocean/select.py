@@ -85,6 +85,7 @@ def read_window(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: n
 
 
 def parse_time(text: str) -> datetime:
+    """An ISO 8601 time as naive UTC, refused with an example when it is not one."""
     try:
         value = datetime.fromisoformat(text.replace("Z", "+00:00"))
     except ValueError:

@@ -17,6 +17,7 @@ ISLAND_COUNTS = {"none": 0, "few": 3, "many": 14}
 
 @dataclass(frozen=True)
 class Eddy:
+    """One analytic eddy of the synthetic fields: centre, radius and peak speed."""
     x: float  # fraction of the width
     y: float  # fraction of the height
     radius: float  # fraction of the smaller side

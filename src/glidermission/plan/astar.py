@@ -136,4 +136,5 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
            depart_s: float = 0.0) -> Search:
+    """The planner's search from start to goal: the cells and its effort."""
     return run_astar(grid, start, goal, speed, by_time=True, neighbours=spec.neighbours, depart_s=depart_s)

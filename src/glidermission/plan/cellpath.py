@@ -59,6 +59,7 @@ def step_times(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int =
 
 
 def path_distance(grid: GridMap, cells: np.ndarray) -> float:
+    """The length of a cell path over the ground, in metres."""
     d = np.diff(cells, axis=0)
     return float(grid.cell_size_m * np.hypot(d[:, 0], d[:, 1]).sum())
 

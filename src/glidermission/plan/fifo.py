@@ -45,6 +45,8 @@ def _check(us, vs, scale, times, water, xs, ys, rows, samples, vg, cell):
 
 def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, depart_s: float,
                arrive_s: float, seed: int = 0) -> FifoCheck:
+    """Whether a later departure ever arrives sooner on the moves that matter: the time-dependent A* is exact
+    only where none does."""
     us, vs, scale, times = currents(grid)
     inside = times[(times > depart_s) & (times < arrive_s)]
     marks = np.unique(np.concatenate([[depart_s], inside, [min(arrive_s, times[-1])]]))

@@ -212,6 +212,7 @@ def warm_up() -> None:
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
            depart_s: float = 0.0) -> Search:
+    """The planner's search from start to goal: the cells and its effort."""
     if grid.series is not None:
         raise OptionError("the neural grid is the paper's static model and cannot plan through currents that change "
                           "in time; use --algorithm astar with --time-varying")

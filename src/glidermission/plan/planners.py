@@ -36,6 +36,7 @@ ALGORITHMS = tuple(PLANNERS)
 
 
 def check_spec(spec: PlannerSpec) -> None:
+    """Refuse an unknown planner, move set or neural parameter before anything is read."""
     if spec.algorithm not in PLANNERS:
         raise OptionError(f"unknown algorithm '{spec.algorithm}'; choose one of {', '.join(ALGORITHMS)}")
     neighbourhood(spec.neighbours)
@@ -44,6 +45,7 @@ def check_spec(spec: PlannerSpec) -> None:
 
 
 def check_cell(grid: GridMap, cell: tuple[int, int], what: str) -> None:
+    """Refuse a start or goal cell outside the grid, on land or in water too shallow to glide."""
     x, y = cell
     if not (0 <= x < grid.cols and 0 <= y < grid.rows):
         raise PlanningError(

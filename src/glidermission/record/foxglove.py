@@ -15,6 +15,7 @@ ENU_FRAME = "plan_enu"
 
 
 def identity_pose(x: float = 0.0, y: float = 0.0, z: float = 0.0, yaw: float = 0.0) -> dict[str, Any]:
+    """A foxglove pose at an offset, unrotated."""
     return {"position": {"x": x, "y": y, "z": z},
             "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}}
 
@@ -27,10 +28,12 @@ def enu_transform(ns: int) -> dict[str, Any]:
 
 
 def color(r: float, g: float, b: float, a: float = 1.0) -> dict[str, float]:
+    """A foxglove colour."""
     return {"r": r, "g": g, "b": b, "a": a}
 
 
 def entity(ns: int, ident: str, **primitives: list) -> dict[str, Any]:
+    """A foxglove scene entity of the given primitives."""
     kinds = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
     return {"timestamp": stamp(ns), "frame_id": ENU_FRAME, "id": ident, "lifetime": {"sec": 0, "nsec": 0},
             "frame_locked": False, "metadata": [], **{k: primitives.get(k, []) for k in kinds}}
@@ -38,18 +41,21 @@ def entity(ns: int, ident: str, **primitives: list) -> dict[str, Any]:
 
 def line_strip(x: np.ndarray, y: np.ndarray, z: np.ndarray, rgba: dict[str, float],
                thickness: float = 2.0) -> dict[str, Any]:
+    """A foxglove line strip through the points."""
     points = [{"x": float(a), "y": float(b), "z": float(c)} for a, b, c in zip(x, y, z)]
     return {"type": 0, "pose": identity_pose(), "thickness": thickness, "scale_invariant": True, "points": points,
             "color": rgba, "colors": [], "indices": []}
 
 
 def spheres(x: np.ndarray, y: np.ndarray, z: np.ndarray, size: float, rgba: dict[str, float]) -> list[dict]:
+    """foxglove spheres of one size and colour at the points."""
     return [{"pose": identity_pose(float(a), float(b), float(c)), "size": {"x": size, "y": size, "z": size},
              "color": rgba} for a, b, c in zip(x, y, z)]
 
 
 def arrows(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, scale: float,
            rgba: dict[str, float]) -> list[dict]:
+    """foxglove arrows from the points along the vectors, scaled for the map."""
     out = []
     for a, b, du, dv in zip(x, y, u, v):
         speed = math.hypot(du, dv)

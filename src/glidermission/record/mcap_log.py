@@ -18,6 +18,7 @@ CHUNK_SIZE = 64 * 1024
 
 
 def stamp(ns: int) -> dict[str, int]:
+    """A foxglove timestamp from nanoseconds."""
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
 

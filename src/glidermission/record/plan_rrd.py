@@ -63,6 +63,7 @@ def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray
 
 
 def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: Path) -> None:
+    """plan.rrd: the currents, route, waypoints, shallows, filled currents and the flown sawtooth for Rerun."""
     import rerun as rr
 
     w = mission.waypoints

@@ -16,6 +16,7 @@ STARTUP_S = 3.0  # a viewer still running after this has opened its window
 
 
 def find_recording(path: Path) -> Path:
+    """The recording a review opens: the file named, or the one a plan folder holds."""
     path = Path(path)
     if path.is_dir():
         for name in RECORDINGS:
@@ -63,6 +64,7 @@ def has_display() -> bool:
 
 
 def viewer_command(recording: Path) -> list[str]:
+    """The command that opens a recording in its viewer, so it can be shown or run."""
     exe = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
     return [exe, str(recording.resolve())]
 

@@ -66,6 +66,7 @@ class Frame:
 
 
 def frame_for(x0: float, y0: float, cell: float, depth: np.ndarray, start: tuple[float, float]) -> Frame:
+    """The recordings' frame: kilometres from the start, and how deep the deepest water is."""
     rows, cols = depth.shape
     extent_km = max(rows, cols) * cell / 1000.0
     deepest = float(np.nanmax(np.where(depth > 0, depth, np.nan))) if (depth > 0).any() else 1000.0

@@ -62,6 +62,7 @@ def _surface(flow: FlowField) -> tuple[np.ndarray, np.ndarray]:
 
 def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: GridMap, path: Path,
                   replans: list[dict] | None = None) -> None:
+    """sim.rrd: the run as flown, beside the plan and the sea it was flown in."""
     import rerun as rr
 
     plan = mission.waypoints

@@ -31,6 +31,7 @@ class Forecast:
 
 @dataclass
 class Replan:
+    """A re-plan at the surface: when, from where, with which forecast, and the mission or why there is none."""
     t_s: float
     fix: tuple[float, float]
     forecast: str

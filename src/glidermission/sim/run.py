@@ -43,6 +43,7 @@ class Trace:
 
 @dataclass(frozen=True)
 class SimRun:
+    """What a simulated run did: every surfacing, the track, the commands issued and the events."""
     surfacings: list[Surfacing]
     trace: Trace
     arrived: bool
@@ -53,6 +54,7 @@ class SimRun:
 
 
 class Commander(Protocol):
+    """What issues the heading and dive at each surfacing: the plan open loop, or a pilot steering from each fix."""
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None: ...
 
 

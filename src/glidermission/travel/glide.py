@@ -63,6 +63,7 @@ def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float, scale: float) 
 @njit(cache=True)
 def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
                cell: float, x: float, y: float, z: float, t: float, scale: float = 1.0) -> tuple[float, float]:
+    """The current at a point, depth and time, bilinear between cell centres: what the glide feels."""
     fx = (x - x0) / cell
     fy = (y - y0) / cell
     it, wt = _bracket(times, t)

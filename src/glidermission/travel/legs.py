@@ -39,6 +39,7 @@ def touched_cells(cells: np.ndarray, neighbours: int = 8) -> np.ndarray:
 
 
 def cut_legs(grid: GridMap, cells: np.ndarray, neighbours: int = 8) -> Legs:
+    """Cut a path at its turns, with the shallowest water under each leg."""
     points = inflection_indices(cells)
     bounds = np.stack([points[:-1], points[1:]], axis=1) if len(points) > 1 else np.zeros((0, 2), np.int64)
     shallowest = np.empty(len(bounds))

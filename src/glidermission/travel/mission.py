@@ -118,6 +118,7 @@ class Apexes:
 
 @dataclass(frozen=True)
 class Mission:
+    """A planned mission: surfacing waypoints with their commands, deepest points, legs and the flown sawtooth."""
     waypoints: Waypoints
     apexes: Apexes
     trajectory: Trajectory

@@ -34,6 +34,7 @@ ROBUST = "robust"  # the subfolder holding the most robust route's plan folder
 
 @dataclass(frozen=True)
 class EnsembleSpec:
+    """How an ensemble is made (files, a member dimension or perturbations) and where it runs."""
     members: tuple[Path, ...] = ()  # one file per member (products or grid-map files)
     perturb: int = 0  # or: this many members made by adding smooth noise to the one environment
     current_noise_mps: float = 0.0
@@ -44,6 +45,7 @@ class EnsembleSpec:
 
 @dataclass(frozen=True)
 class Member:
+    """One member of an ensemble: its name and its grid."""
     name: str
     grid: GridMap
 
@@ -139,6 +141,7 @@ def fly_through(mission: Mission, forecast: GridMap, truth: GridMap, depart_s: f
 
 @dataclass
 class EnsembleResult:
+    """An ensemble's outcome: every member × departure, the statistics and the robust route."""
     members: list[Member]
     rows: list[dict[str, Any]]
     departures: list[datetime]
@@ -323,6 +326,7 @@ def _robust(shared: Shared, ms, rows, missions, summary, first, t0):
 
 
 def ensemble_document(result: EnsembleResult) -> dict[str, Any]:
+    """ensemble.json as data."""
     return {"members": [m.name for m in result.members], "departures": [iso(d) for d in result.departures],
             "start_cell": list(result.start), "goal_cell": list(result.goal), "results": result.rows,
             "summary": result.summary, "robust": result.robust}

@@ -35,6 +35,7 @@ def surfacings(items: list[MissionItem]) -> int:
 
 @dataclass(frozen=True)
 class Uploaded:
+    """A verified upload: how many items and how long it took."""
     items: int
     seconds: float
 

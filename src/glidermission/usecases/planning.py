@@ -137,6 +137,7 @@ PLAN_OUTPUTS = frozenset({PLAN_FILE, GRID_FILE, "plan.geojson", "mission.waypoin
 
 
 def is_plan_output(name: str) -> bool:
+    """Whether a file in a plan folder was written by a plan or a run (and so is replaced by the next)."""
     return name in PLAN_OUTPUTS or _NUMBERED.fullmatch(name) is not None
 
 

@@ -50,6 +50,7 @@ class ReplanSpec:
 
 @dataclass(frozen=True)
 class SimRequest:
+    """What a simulation is asked: the plan, the mode, the step, the truth and re-planning."""
     plan: Path
     mode: str = "closed-loop"
     dt: float = 10.0
@@ -225,6 +226,7 @@ def _replans(package: PlanPackage, replanner: Replanner | None) -> list[dict[str
 
 def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path,
                      truth: FlowField) -> list[Path]:
+    """Commit a run's files (sim.json and its recordings) into the folder in one step."""
     from ..files import dumps, write_all
     from ..record.sim_mcap import write_sim_mcap
     from ..record.sim_rrd import write_sim_rrd

@@ -33,6 +33,7 @@ class Endpoint:
 
 @dataclass(frozen=True)
 class RouteSpec:
+    """The `[route]` section: start, goal, how far they may be moved onto glidable water, departures."""
     start: Endpoint | None = None
     goal: Endpoint | None = None
     depart_window: str | None = None  # "START/END": plan every departure in it (time-varying currents)
@@ -42,6 +43,7 @@ class RouteSpec:
 
 @dataclass(frozen=True)
 class OutputSpec:
+    """The `[output]` section: folder, formats and the mission start."""
     dir: Path = Path("out")
     formats: tuple[str, ...] = FORMATS
     start_time: str | None = None
@@ -79,6 +81,7 @@ def resolve(base: MissionSpec, given: dict[tuple[str, str], Any]) -> MissionSpec
 # ---- parsing values, from the command line (text) or the mission file (TOML values) --------------------------
 
 def parse_cell(text: str, what: str) -> Endpoint:
+    """X,Y as a cell endpoint."""
     match = re.fullmatch(r"\s*(-?\d+)\s*,\s*(-?\d+)\s*", text or "")
     if not match:
         raise OptionError(f"{what} '{text}' is not a cell; write it as X,Y (0-based column,row), e.g. 3,7")
@@ -86,6 +89,7 @@ def parse_cell(text: str, what: str) -> Endpoint:
 
 
 def parse_latlon(text: str, what: str) -> Endpoint:
+    """LAT,LON as a position endpoint, with a hint when the two look swapped."""
     parts = (text or "").split(",")
     try:
         lat, lon = (float(p) for p in parts)
@@ -101,6 +105,7 @@ def parse_latlon(text: str, what: str) -> Endpoint:
 
 
 def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, float, float]:
+    """W,S,E,N as a box, with a hint when the corners look swapped or the box crosses the antimeridian."""
     parts = value.split(",") if isinstance(value, str) else value
     try:
         w, s, e, n = (float(p) for p in parts)
@@ -122,6 +127,7 @@ def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, f
 
 
 def parse_current_ratio(value: str | float, what: str = "--current-ratio") -> float:
+    """A number, or one of the paper's modes strong, middle, weak."""
     if isinstance(value, str) and value.strip().lower() in CURRENT_MODES:
         return CURRENT_MODES[value.strip().lower()]
     try:
@@ -134,6 +140,7 @@ def parse_current_ratio(value: str | float, what: str = "--current-ratio") -> fl
 
 
 def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]:
+    """A comma-separated list of output formats, each one known."""
     items = [f.strip().lower() for f in (value.split(",") if isinstance(value, str) else value) if f.strip()]
     bad = [f for f in items if f not in ALL_FORMATS]
     if bad or not items:
@@ -158,6 +165,7 @@ def parse_var_pair(value: str | list, what: str = "--currents-var") -> tuple[str
 
 
 def parse_choice(choices: tuple[str, ...]):
+    """A parser that takes one of a few words, whatever their case."""
     def parse(value: str, what: str) -> str:
         text = str(value).strip().lower()
         if text not in choices:
