@@ -107,7 +107,8 @@ def test_every_public_top_level_name_says_why_it_is_there():
     missing = []
     for path in sorted(PACKAGE.rglob("*.py")):
         for node in ast.parse(path.read_text(encoding="utf-8")).body:
-            if (isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and not node.name.startswith("_")
-                    and not ast.get_docstring(node)):
+            public = not node.name.startswith("_") if hasattr(node, "name") else False
+            if public and isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) \
+                    and not ast.get_docstring(node):
                 missing.append(f"{module_name(path)}.{node.name}")
     assert not missing, missing

@@ -102,3 +102,42 @@ def test_a_bathymetry_alone_brings_no_demo_currents_to_any_command(command, tmp_
     ran = invoke(*command, "--bathymetry", etopo5, "--out", tmp_path / "o")
     assert ran.returncode == 2 and "no --currents given" in ran.stderr, ran.stderr
     assert not (tmp_path / "o").exists()
+
+
+truths = st.builds(
+    __import__("glidermission.usecases.sim_spec", fromlist=["TruthSpec"]).TruthSpec,
+    currents=paths, grid=paths, bathymetry=paths, time=st.one_of(st.none(), st.just("2016-01-27T00:00:00Z")),
+    time_interp=st.sampled_from(["nearest", "linear"]), current_depth=st.one_of(st.none(), st.just("50")),
+    depths_m=st.lists(st.floats(0, 1000, allow_nan=False), max_size=3).map(lambda d: tuple(sorted(d))),
+    current_noise_mps=st.floats(0, 0.5, allow_nan=False), seed=st.integers(0, 2**31))
+
+
+@pytest.fixture(scope="module")
+def simulated(planned, tmp_path_factory):
+    from glidermission.usecases.sim_spec import SimRequest
+    from glidermission.usecases.simulation import run_simulation
+
+    folder = tmp_path_factory.mktemp("sim")
+    write_package(planned, ("json",), folder / "plan")
+    return run_simulation(SimRequest(plan=folder / "plan"))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(truth=truths, mode=st.sampled_from(["closed-loop", "open-loop"]), dt=st.floats(0.5, 60, allow_nan=False),
+       every=st.one_of(st.none(), st.sampled_from(["surfacing", "6h"])))
+def test_a_simulation_reads_back_from_sim_json_as_it_was_asked(simulated, truth, mode, dt, every):
+    import json
+
+    from glidermission.usecases.sim_json import read_replay, sim_document
+    from glidermission.usecases.sim_spec import ReplanSpec
+
+    replan = None if every is None else ReplanSpec((Path("/data/f1.nc"),), every)
+    request = replace(simulated.request, truth=truth, mode=mode, dt=dt, replan=replan)
+    sim = replace(simulated, request=request)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "sim.json"
+        path.write_text(json.dumps(sim_document(sim)))
+        back = read_replay(path)
+    assert back.request == replace(request, plan=(request.plan / "plan.json").resolve())
+    assert back.fingerprint == sim.fingerprint is not None
+    assert back.commands == [s.command for s in sim.run.surfacings if s.command is not None]

@@ -9,7 +9,6 @@ import signal
 import sys
 import time
 from collections.abc import Callable
-from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
@@ -18,6 +17,7 @@ import typer
 from ..errors import GlidermissionError
 from ..files import check_file, check_folder
 from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
+from .present import format_duration, latlon, plural, utc
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"max_content_width": 110},
@@ -73,28 +73,6 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
 
 def _interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
-
-
-def plural(n: int, word: str) -> str:
-    """'1 cycle', '2 cycles': every count the CLI prints."""
-    return f"{n} {word}" + ("" if n == 1 else "s")
-
-
-def latlon(lat: float, lon: float) -> str:
-    """A position as a pilot reads it: hemispheres, not signs."""
-    return f"{abs(lat):.5f}°{'N' if lat >= 0 else 'S'} {abs(lon):.5f}°{'E' if lon >= 0 else 'W'}"
-
-
-def utc(start: datetime, seconds: float = 0.0) -> str:
-    """An absolute time to the minute, for the summary lines."""
-    return (start + timedelta(seconds=seconds)).strftime("%Y-%m-%d %H:%M UTC")
-
-
-def format_duration(seconds: float) -> str:
-    """Days and hours: missions last days, cycles hours."""
-    days, rest = divmod(seconds, 86400.0)
-    hours = rest / 3600.0
-    return f"{int(days)} d {hours:.1f} h" if days else f"{hours:.2f} h"
 
 
 class _Quiet:
@@ -293,7 +271,9 @@ def simulate(
 ) -> None:
     """Fly a plan's commands through the currents (or other currents) and record the run."""
     from ..errors import OptionError
-    from ..usecases.simulation import ReplanSpec, SimRequest, TruthSpec, run_simulation, write_simulation
+    from ..usecases.sim_spec import ReplanSpec, SimRequest, TruthSpec
+    from ..usecases.simulation import default_folder, run_simulation, write_simulation
+    from .present import simulation_lines
 
     if plan_dir is None and replay is None:
         raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
@@ -321,27 +301,12 @@ def simulate(
                 bar.update(step)
                 shown[0] += step
 
-        package, run, document, truth = run_simulation(request, replay=replay, progress=progress)
+        sim = run_simulation(request, replay=replay, progress=progress)
         progress(1.0)
-    plan_folder = Path(document["inputs"]["plan"]).parent
-    target = out or ((replay.parent / "replay") if replay is not None else plan_folder)
-    written = write_simulation(package, run, document, target, truth)
-    planned = package.mission
-    typer.echo(f"{run.outcome}: {'arrived' if run.arrived else 'did not arrive'}, final error "
-               f"{run.final_error_m:.0f} m, {plural(len(run.surfacings) - 1, 'glide cycle')} flown (planned "
-               f"{len(planned.waypoints) - 1}) in {format_duration(run.duration_s)} (planned "
-               f"{format_duration(planned.travel_time_s)})")
-    for event in run.events:
-        typer.echo(f"  event: {event['message']}")
-    replans = document["replans"]
-    if replans:
-        made = [r for r in replans if r["travel_time_s"] is not None]
-        used = sorted({r["forecast"] for r in made})
-        typer.echo(f"  re-planned {len(made)} times ({len(replans) - len(made)} kept the route), with "
-                   f"{', '.join(used) or 'no forecast'}")
-    for path in written:
-        typer.echo(f"  wrote {path}")
-    if not run.arrived:
+    written = write_simulation(sim, out or default_folder(sim))
+    for line in simulation_lines(sim, written):
+        typer.echo(line)
+    if not sim.run.arrived:
         raise typer.Exit(1)
 
 

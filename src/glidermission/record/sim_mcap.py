@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
 from ..ocean.flow import FlowField
+from ..ocean.geo import Projection
 from ..ocean.gridmap import GridMap
+from ..sim.replanner import Replan
 from ..sim.run import SimRun
 from ..travel.mission import Mission
 from .foxglove import (
@@ -34,7 +37,7 @@ LEVELS = {"grounded": ERROR, "beached": ERROR, "left_grid": ERROR, "timed_out": 
 TRACK_POINTS = 5000  # the flown track on the map, evenly thinned
 
 
-def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetime, truth: FlowField,
+def write_sim_mcap(mission: Mission, run: SimRun, replans: Sequence[Replan], start: datetime, truth: FlowField,
                    forecast: GridMap, path: Path) -> None:
     """The run for Foxglove: the sea it was flown in (/environment/*, as in plan.mcap), the flown track and fixes
     on the map and in 3-D, each surfacing's miss as a series, the commands, re-plans and events."""
@@ -59,11 +62,10 @@ def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetim
     if forecast.shape == truth.depth.shape:
         log.write("/environment/forecast_currents", t0, grid_message(t0, corner_x, corner_y, truth.cell,
                                                                      {"u": forecast.u, "v": forecast.v}))
-    if mission.crs:
-        from ..ocean.geo import Projection
-
+    projection = None if mission.crs is None else Projection(mission.crs)
+    if projection is not None:
         keep = np.unique(np.linspace(0, len(run.trace.t_s) - 1, TRACK_POINTS).round().astype(int))
-        lat, lon = Projection(mission.crs).latlon(run.trace.x_m[keep], run.trace.y_m[keep])
+        lat, lon = projection.latlon(run.trace.x_m[keep], run.trace.y_m[keep])
         end_ns = ns_at(start, run.duration_s)
         line = np.stack([lon, lat], -1).tolist()
         flown = {"type": "Feature", "geometry": {"type": "LineString", "coordinates": line},
@@ -80,29 +82,32 @@ def write_sim_mcap(mission: Mission, run: SimRun, document: dict, start: datetim
         entity(end, "planned", lines=[line_strip(p.x_m - ox, p.y_m - oy, -p.z_m, color(0.6, 0.6, 0.6, 0.7))]),
         entity(end, "flown", lines=[line_strip(t.x_m - ox, t.y_m - oy, -t.z_m, color(1.0, 0.3, 0.2))]),
     ]})
-    for s in document["surfacings"]:
-        ns = ns_at(start, s["t_s"])
-        c = s["command"]
-        if s["actual"]["lat"] is not None:
-            log.write("/sim/fixes", ns, location_fix(ns, s["actual"]["lat"], s["actual"]["lon"],
-                                                     heading_deg=None if c is None else c["heading_deg"]))
+    fixes_lat = fixes_lon = [None] * len(run.surfacings)
+    if projection is not None:
+        fixes_lat, fixes_lon = (np.atleast_1d(a).tolist() for a in projection.latlon(
+            np.array([s.x_m for s in run.surfacings]), np.array([s.y_m for s in run.surfacings])))
+    for s, lat, lon in zip(run.surfacings, fixes_lat, fixes_lon):
+        ns = ns_at(start, s.t_s)
+        c = s.command
+        if lat is not None:
+            log.write("/sim/fixes", ns, location_fix(ns, lat, lon, heading_deg=None if c is None else c.heading_deg))
         if c is not None:
-            log.write("/sim/commands", ns, command_message(ns, s["index"], c["target"], c["heading_deg"],
-                                                           c["dive_depth_m"], s["t_s"], s["actual"]["lat"],
-                                                           s["actual"]["lon"]))
-    for r in document.get("replans", []):  # each re-planned route, from the moment it was made
-        if not r["waypoints"] or r["waypoints"][0]["lat"] is None:
+            log.write("/sim/commands", ns, command_message(ns, s.index, c.target, c.heading_deg, c.dive_depth_m,
+                                                           s.t_s, lat, lon))
+    for r in replans:  # each re-planned route, from the moment it was made
+        w = None if r.mission is None else r.mission.waypoints
+        if w is None or w.lat is None:
             continue
-        ns = ns_at(start, r["t_s"])
-        line = [[w["lon"], w["lat"]] for w in r["waypoints"]]
+        ns = ns_at(start, r.t_s)
+        line = np.stack([w.lon, w.lat], -1).tolist()
         feature = {"type": "Feature", "geometry": {"type": "LineString", "coordinates": line},
-                   "properties": {"forecast": r["forecast"], "travel_time_s": r["travel_time_s"], "t_s": r["t_s"]}}
+                   "properties": {"forecast": r.forecast, "travel_time_s": r.travel_time_s, "t_s": r.t_s}}
         log.write("/sim/replans", ns, {"geojson": json.dumps(feature)})
-        log.write("/log", ns, log_entry(ns, f"re-planned with {r['forecast']}: {r['travel_time_s']:.0f} s to go",
+        log.write("/log", ns, log_entry(ns, f"re-planned with {r.forecast}: {r.travel_time_s:.0f} s to go",
                                         INFO, "simulate"))
     for event in run.events:
-        ns = ns_at(start, event["t_s"])
-        log.write("/log", ns, log_entry(ns, event["message"], LEVELS.get(event["kind"], INFO), "simulate"))
+        ns = ns_at(start, event.t_s)
+        log.write("/log", ns, log_entry(ns, event.message, LEVELS.get(event.kind, INFO), "simulate"))
     log.write("/log", end, log_entry(end, f"{run.outcome}: final error {run.final_error_m:.0f} m after "
                                           f"{run.duration_s:.0f} s (plan {mission.travel_time_s:.0f} s)",
                                      INFO, "simulate"))

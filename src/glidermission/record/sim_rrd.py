@@ -9,12 +9,14 @@ the vehicle.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
+from ..sim.replanner import Replan
 from ..sim.run import SimRun
 from ..travel.glide import currents_along
 from ..travel.mission import Mission
@@ -61,7 +63,7 @@ def _surface(flow: FlowField) -> tuple[np.ndarray, np.ndarray]:
 
 
 def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: GridMap, path: Path,
-                  replans: list[dict] | None = None) -> None:
+                  replans: Sequence[Replan] = ()) -> None:
     """sim.rrd: the run as flown, beside the plan and the sea it was flown in."""
     import rerun as rr
 
@@ -94,19 +96,19 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
                                             for k in range(len(s))], colors=[255, 140, 0],
                                            radii=rr.Radius.ui_points(1.5)), static=True)
     for k, event in enumerate(run.events):
-        rec.log(f"/map/events/{k}", rr.Points2D(frame.plane(event["x_m"], event["y_m"])[None], labels=event["message"],
+        rec.log(f"/map/events/{k}", rr.Points2D(frame.plane(event.x_m, event.y_m)[None], labels=event.message,
                                                  colors=EVENT_COLOR, radii=rr.Radius.ui_points(7.0),
                                                  show_labels=True), static=True)
-    for r in replans or []:  # each re-planned route appears when it was made, on both timelines
-        if not r["waypoints"]:
+    for r in replans:  # each re-planned route appears when it was made, on both timelines
+        if r.mission is None:
             continue
-        rec.set_time("mission_time", duration=r["t_s"])
-        rec.set_time("cycle", sequence=int(cycles_at([r["t_s"]], fixes_t[1:])[0]))
-        xy = np.array([[w["x_m"], w["y_m"]] for w in r["waypoints"]])
-        rec.log("/map/replanned", rr.LineStrips2D([frame.plane(xy[:, 0], xy[:, 1])], colors=[80, 200, 255]))
-        fix = frame.plane(r["fix"]["x_m"], r["fix"]["y_m"])[None]
-        rec.log(f"/map/events/replan_{r['t_s']:.0f}", rr.Points2D(fix, labels=f"re-planned: {r['note'] or 'new route'}",
-                                                                   colors=[80, 200, 255], show_labels=True))
+        w = r.mission.waypoints
+        rec.set_time("mission_time", duration=r.t_s)
+        rec.set_time("cycle", sequence=int(cycles_at([r.t_s], fixes_t[1:])[0]))
+        rec.log("/map/replanned", rr.LineStrips2D([frame.plane(w.x_m, w.y_m)], colors=[80, 200, 255]))
+        fix = frame.plane(r.fix[0], r.fix[1])[None]
+        rec.log(f"/map/events/replan_{r.t_s:.0f}", rr.Points2D(fix, labels=f"re-planned: {r.reason or 'new route'}",
+                                                                colors=[80, 200, 255], show_labels=True))
     rec.reset_time()
 
     rec.log("/world/seabed", seafloor(frame, truth.x0, truth.y0, truth.cell, depth), static=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -42,6 +42,18 @@ class Trace:
 
 
 @dataclass(frozen=True)
+class SimEvent:
+    """Something on a run a reviewer must see: the vehicle stopped, grounded, beached or left the grid."""
+
+    t_s: float
+    kind: str  # "stopped", or a glide outcome (travel.glide.OUTCOMES)
+    message: str
+    x_m: float
+    y_m: float
+    z_m: float = 0.0
+
+
+@dataclass(frozen=True)
 class SimRun:
     """What a simulated run did: every surfacing, the track, the commands issued and the events."""
     surfacings: list[Surfacing]
@@ -50,7 +62,7 @@ class SimRun:
     final_error_m: float
     duration_s: float
     outcome: str
-    events: list[dict] = field(default_factory=list)
+    events: tuple[SimEvent, ...] = ()
 
 
 class Commander(Protocol):
@@ -71,7 +83,7 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
     x, y, t = float(plan.x_m[0]), float(plan.y_m[0]), 0.0
     pieces: list[np.ndarray] = [np.array([[t, x, y, 0.0]])]
     surfacings: list[Surfacing] = []
-    events: list[dict] = []
+    events: list[SimEvent] = []
     planned_index = 0
     planned_xy = (x, y)
     outcome = "completed"
@@ -87,7 +99,7 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         if command is None:
             reason = getattr(commander, "stopped_because", None)
             if reason:
-                events.append({"t_s": t, "kind": "stopped", "message": reason, "x_m": x, "y_m": y})
+                events.append(SimEvent(t, "stopped", reason, x, y))
             break
         samples, code = fly_cycle(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
                                   truth.depth, x, y, t, math.radians(command.heading_deg), command.dive_depth_m,
@@ -101,9 +113,8 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         k += 1
         if code != SURFACED:
             outcome = OUTCOMES[code]
-            events.append({"t_s": t, "kind": outcome, "x_m": x, "y_m": y, "z_m": float(samples[-1, 3]),
-                           "message": f"{outcome.replace('_', ' ')} during cycle {k - 1} at depth "
-                                      f"{samples[-1, 3]:.1f} m"})
+            events.append(SimEvent(t, outcome, f"{outcome.replace('_', ' ')} during cycle {k - 1} at depth "
+                                               f"{samples[-1, 3]:.1f} m", x, y, float(samples[-1, 3])))
             surfacings.append(Surfacing(k, t, x, y, planned_index, planned_xy,
                                         math.hypot(x - planned_xy[0], y - planned_xy[1]), None,
                                         (outcome,)))
@@ -112,4 +123,4 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
     final_error = math.hypot(x - gx, y - gy)
     return SimRun(surfacings=surfacings, trace=Trace(track[:, 0], track[:, 1], track[:, 2], track[:, 3]),
                   arrived=outcome == "completed" and final_error <= arrival, final_error_m=final_error,
-                  duration_s=t, outcome=outcome, events=events)
+                  duration_s=t, outcome=outcome, events=tuple(events))

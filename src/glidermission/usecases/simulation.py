@@ -7,9 +7,8 @@ or a grid-map file, read onto the plan's cells), another seabed, or noise are as
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from ..errors import InputFileError, OptionError
 from ..export.plan_json import PlanPackage, plan_json_path, read_plan_package
@@ -19,62 +18,11 @@ from ..ocean.gridfile import is_grid_file, read_grid
 from ..ocean.gridmap import GridMap
 from ..sim.commander import ClosedLoop, OpenLoop, Replay
 from ..sim.replanner import Replanner
-from ..sim.report import read_replay, sim_document
-from ..sim.run import SimRun, fly
+from ..sim.run import fly
+from .sim_json import read_replay
+from .sim_spec import ReplanSpec, SimRequest, Simulation, TruthSpec
 
 MODES = ("closed-loop", "open-loop")
-
-
-@dataclass(frozen=True)
-class TruthSpec:
-    """What the vehicle really meets, where it is not the plan's own grid."""
-
-    currents: Path | None = None  # a currents product (all its snapshots the mission meets) or a grid-map file
-    grid: Path | None = None  # a grid-map file: currents and seabed
-    bathymetry: Path | None = None  # a bathymetry product: the seabed
-    time: str | None = None  # pin one snapshot of `currents`
-    time_interp: str = "nearest"
-    current_depth: str | None = None
-    depths_m: tuple[float, ...] = ()  # depth levels of a 3-D product to fly through
-    current_noise_mps: float = 0.0
-    seed: int = 0
-
-
-@dataclass(frozen=True)
-class ReplanSpec:
-    """Re-plan at the surface with the newest of these forecasts issued by then."""
-
-    forecasts: tuple[Path, ...] = ()
-    every: str = "surfacing"  # or a duration: 6h, 30m, 1d
-
-
-@dataclass(frozen=True)
-class SimRequest:
-    """What a simulation is asked: the plan, the mode, the step, the truth and re-planning."""
-    plan: Path
-    mode: str = "closed-loop"
-    dt: float = 10.0
-    truth: TruthSpec = field(default_factory=TruthSpec)
-    replan: ReplanSpec | None = None
-
-    def record(self) -> dict[str, Any]:
-        truth = {k: (str(Path(v).resolve()) if isinstance(v, Path) else v) for k, v in asdict(self.truth).items()}
-        truth["depths_m"] = list(self.truth.depths_m)
-        replan = None if self.replan is None else {"forecasts": [str(Path(f).resolve()) for f in self.replan.forecasts],
-                                                   "every": self.replan.every}
-        return {"plan": str(plan_json_path(self.plan).resolve()), "mode": self.mode, "dt_s": self.dt, "truth": truth,
-                "replan": replan}
-
-    @staticmethod
-    def from_record(record: dict[str, Any]) -> SimRequest:
-        t = dict(record["truth"])
-        for key in ("currents", "grid", "bathymetry"):
-            t[key] = None if t.get(key) is None else Path(t[key])
-        t["depths_m"] = tuple(float(d) for d in t.get("depths_m", ()))
-        r = record.get("replan")
-        replan = None if r is None else ReplanSpec(tuple(Path(f) for f in r["forecasts"]), r["every"])
-        return SimRequest(plan=Path(record["plan"]), mode=record["mode"], dt=float(record["dt_s"]),
-                          truth=TruthSpec(**t), replan=replan)
 
 
 def _fingerprint(plan_json: Path) -> str | None:
@@ -86,9 +34,9 @@ def _fingerprint(plan_json: Path) -> str | None:
         return None
 
 
-def _same_plan(replay: Path, record: dict[str, Any], plan_json: Path, now: str | None) -> None:
+def _same_plan(replay: Path, recorded: str | None, plan_json: Path, now: str | None) -> None:
     """A replay re-issues commands aimed at the plan's waypoints: only the plan they were issued for will do."""
-    if now is not None and record.get("plan_sha256") != now:
+    if now is not None and recorded != now:
         raise InputFileError(f"{replay} was flown on another plan than {plan_json} holds now (the folder was planned "
                              "again, or the sim.json is older than this check); simulate the plan as it is, or replay "
                              "in a copy of the plan folder the run was flown on")
@@ -158,18 +106,16 @@ def truth_flow(package: PlanPackage, truth: TruthSpec) -> FlowField:
 
 
 def run_simulation(request: SimRequest, replay: Path | None = None,
-                   progress: Callable[[float], None] | None = None
-                   ) -> tuple[PlanPackage, SimRun, dict[str, Any], FlowField]:
-    """Fly a plan (or replay a recorded run's commands) and return the plan, the run, its sim.json and the truth
-    it was flown in."""
+                   progress: Callable[[float], None] | None = None) -> Simulation:
+    """Fly a plan (or replay a recorded run's commands, `request` then comes from its sim.json)."""
     commands = None
     if replay is not None:
-        record, commands = read_replay(replay)
-        request = SimRequest.from_record(record)
+        replayed = read_replay(replay)
+        request, commands = replayed.request, replayed.commands
     plan_json = plan_json_path(request.plan)
     fingerprint = _fingerprint(plan_json)  # read once: checked against a replay's, recorded in sim.json
     if replay is not None:
-        _same_plan(replay, record, plan_json, fingerprint)
+        _same_plan(replay, replayed.fingerprint, plan_json, fingerprint)
     if request.mode not in MODES:
         raise OptionError(f"--mode must be one of {', '.join(MODES)}; got '{request.mode}'")
     if not request.dt > 0:
@@ -193,11 +139,8 @@ def run_simulation(request: SimRequest, replay: Path | None = None,
                                acceptance_m=0.5 * package.grid.cell_size_m)
     report = None if progress is None else (lambda k, t: progress(t / max(mission.travel_time_s, 1.0)))
     run = fly(mission, truth, commander, dt=request.dt, progress=report)
-    inputs = {**request.record(), "plan_sha256": fingerprint}
-    document = sim_document(mission, run, inputs, _replans(package, replanner))
-    if replay is not None:
-        document["replay_of"] = str(Path(replay).resolve())
-    return package, run, document, truth
+    return Simulation(package=package, request=request, run=run, truth=truth, fingerprint=fingerprint,
+                      replans=() if replanner is None else tuple(replanner.replans), replay_of=replay)
 
 
 def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
@@ -211,30 +154,24 @@ def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
                      glide=package.vehicle, start=package.start_time, every=every)
 
 
-def _replans(package: PlanPackage, replanner: Replanner | None) -> list[dict[str, Any]]:
-    if replanner is None:
-        return []
-    from ..export.plan_json import waypoint_records
-
-    out = []
-    for r in replanner.replans:
-        out.append({"t_s": r.t_s, "fix": {"x_m": r.fix[0], "y_m": r.fix[1]}, "forecast": r.forecast,
-                    "travel_time_s": r.travel_time_s, "note": r.reason,
-                    "waypoints": None if r.mission is None else waypoint_records(r.mission, package.start_time)})
-    return out
+def default_folder(sim: Simulation) -> Path:
+    """Where a run's files go unless told: beside its plan, or a replay's in `replay/` beside the sim.json."""
+    if sim.replay_of is not None:
+        return Path(sim.replay_of).parent / "replay"
+    return plan_json_path(sim.request.plan).resolve().parent
 
 
-def write_simulation(package: PlanPackage, run: SimRun, document: dict[str, Any], out: Path,
-                     truth: FlowField) -> list[Path]:
+def write_simulation(sim: Simulation, out: Path) -> list[Path]:
     """Commit a run's files (sim.json and its recordings) into the folder in one step."""
     from ..files import dumps, write_all
     from ..record.sim_mcap import write_sim_mcap
     from ..record.sim_rrd import write_sim_rrd
+    from .sim_json import sim_document
 
+    package, run, truth = sim.package, sim.run, sim.truth
     mission = package.mission
-    text = dumps(document) + "\n"
+    text = dumps(sim_document(sim)) + "\n"
     return write_all(out, [("sim.json", lambda p: p.write_text(text, encoding="utf-8")),
-                           ("sim.mcap", lambda p: write_sim_mcap(mission, run, document, package.start_time,
+                           ("sim.mcap", lambda p: write_sim_mcap(mission, run, sim.replans, package.start_time,
                                                                  truth, package.grid, p)),
-                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, truth, package.grid, p,
-                                                               document.get("replans")))])
+                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, truth, package.grid, p, sim.replans))])
