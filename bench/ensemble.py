@@ -21,7 +21,8 @@ from planners import SPEED, reachable_map  # noqa: E402
 
 from glidermission.plan import PlannerSpec  # noqa: E402
 from glidermission.travel import GlideSettings  # noqa: E402
-from glidermission.usecases.ensemble import _noisy, plan_member  # noqa: E402
+from glidermission.usecases.ensemble import plan_member  # noqa: E402
+from glidermission.usecases.ensemble_members import perturbed  # noqa: E402
 
 
 def main() -> None:
@@ -31,7 +32,7 @@ def main() -> None:
     from distributed import Client, LocalCluster
 
     base, start, goal = reachable_map(500, 500)
-    grids = [_noisy(base, 0.1, seed) for seed in range(args.members)]
+    grids = [perturbed(base, 0.1, seed) for seed in range(args.members)]
     glide, planner = GlideSettings(speed_mps=SPEED), PlannerSpec()
     plan_member(grids[0], 0, start, goal, ("", 0.0), planner, glide)  # load the compiled kernels here too
     began = time.perf_counter()
@@ -47,8 +48,8 @@ def main() -> None:
                    for i, g in enumerate(scattered)]
         parallel = [f.result()[0] for f in futures]
         parallel_s = time.perf_counter() - began
-    same = all(a["travel_time_s"] == b["travel_time_s"] for a, b in zip(serial, parallel))
-    used = len({r["worker"] for r in parallel})
+    same = all(a.travel_time_s == b.travel_time_s for a, b in zip(serial, parallel))
+    used = len({r.worker for r in parallel})
     print(f"{args.members} members of 500x500: serial {serial_s:.1f} s, local cluster of {workers} processes "
           f"{parallel_s:.1f} s (scatter included) on {used} workers: speed-up {serial_s / parallel_s:.2f}x "
           f"(target: >= 1.6x on 2 cores); same travel times: {same}")

@@ -172,11 +172,11 @@ def test_a_worker_killed_mid_run_loses_no_result(ensemble_file, tmp_path):
             result = run_ensemble(spec, EnsembleSpec(), progress, client=client)
     finally:
         stop(processes)
-    assert killed and len(result.rows) == MEMBERS
-    for row in result.rows:
-        best = oracle.solve(us[row["member"]], vs[row["member"]], depth, SPEED, 1000.0, (2, 3), (21, 12))
-        assert (row["travel_time_s"] is None and not np.isfinite(best)) or \
-            row["travel_time_s"] == pytest.approx(best, rel=1e-9)
+    assert killed and len(result.runs) == MEMBERS
+    for run in result.runs:
+        best = oracle.solve(us[run.member], vs[run.member], depth, SPEED, 1000.0, (2, 3), (21, 12))
+        assert (run.travel_time_s is None and not np.isfinite(best)) or \
+            run.travel_time_s == pytest.approx(best, rel=1e-9)
 
 
 def test_no_ensemble_is_one_line(tmp_path):

@@ -141,3 +141,57 @@ def test_a_simulation_reads_back_from_sim_json_as_it_was_asked(simulated, truth,
     assert back.request == replace(request, plan=(request.plan / "plan.json").resolve())
     assert back.fingerprint == sim.fingerprint is not None
     assert back.commands == [s.command for s in sim.run.surfacings if s.command is not None]
+
+
+maybe_time = st.one_of(st.none(), st.floats(1.0, 1e7, allow_nan=False))
+member_runs = st.builds(
+    __import__("glidermission.usecases.ensemble", fromlist=["MemberRun"]).MemberRun,
+    member=st.integers(0, 5), depart_utc=st.sampled_from(["2016-01-26T00:00:00Z", "2016-01-26T06:00:00Z"]),
+    worker=st.sampled_from(["tcp://127.0.0.1:1", "local"]), feasible=st.booleans(), travel_time_s=maybe_time,
+    distance_m=maybe_time, surfacings=st.one_of(st.none(), st.integers(1, 500)), note=names,
+    cells=st.one_of(st.none(), st.lists(st.tuples(st.integers(0, 99), st.integers(0, 99)), min_size=1,
+                                        max_size=5).map(lambda c: np.array(c, dtype=np.int64))),
+).filter(lambda r: not r.feasible or r.travel_time_s is not None)  # a feasible route has a time
+
+
+@settings(max_examples=40, deadline=None)
+@given(runs=st.lists(member_runs, min_size=1, max_size=6), robust=st.booleans())
+def test_an_ensemble_reads_back_from_ensemble_json_as_it_was(runs, robust):
+    import json
+    from datetime import datetime
+
+    from glidermission.plan.cellpath import CellPath
+    from glidermission.usecases.ensemble import (
+        Candidate,
+        EnsembleResult,
+        Member,
+        RobustChoice,
+        _summary,
+    )
+    from glidermission.usecases.ensemble_json import ensemble_document, read_ensemble
+
+    times = [datetime(2016, 1, 26), datetime(2016, 1, 26, 6)]
+    summary = _summary(runs, times)
+    choice = None
+    if robust:
+        path = CellPath(algorithm="astar", neighbours=8, cells=np.zeros((2, 2), np.int64), travel_time_s=1.0,
+                        distance_m=1.0, runtime_s=0.0, expanded=1)
+        choice = RobustChoice("member-1", times[0].strftime("%Y-%m-%dT%H:%M:%SZ"), 6, Candidate(1, 4, 3600.0),
+                              (Candidate(1, 4, 3600.0), Candidate(2, 0, None)), path, None)
+    result = EnsembleResult([Member(f"member-{i}", None) for i in range(6)], runs, times, summary, choice, (1, 2),
+                            (30, 40))
+    with tempfile.TemporaryDirectory() as folder:
+        target = Path(folder) / "ensemble.json"
+        target.write_text(json.dumps(ensemble_document(result)))
+        back = read_ensemble(target)
+    assert back.members == tuple(m.name for m in result.members) and (back.start, back.goal) == ((1, 2), (30, 40))
+    assert back.summary == summary
+    for a, b in zip(back.runs, runs, strict=True):
+        assert replace(a, cells=None) == replace(b, cells=None)
+        assert (a.cells is None and b.cells is None) or np.array_equal(a.cells, b.cells)
+    if choice is None:
+        assert back.robust is None
+    else:
+        assert (back.robust.name, back.robust.depart_utc, back.robust.members, back.robust.chosen,
+                back.robust.candidates) == (choice.name, choice.depart_utc, choice.members, choice.chosen,
+                                            choice.candidates)

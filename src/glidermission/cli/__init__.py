@@ -518,6 +518,7 @@ def ensemble(
     """Plan one mission over every member of an ensemble (and every departure of a window) on dask.distributed."""
     from ..usecases.ensemble import EnsembleSpec, run_ensemble, write_ensemble
     from ..usecases.spec import mission_spec, resolve
+    from .present import ensemble_lines
 
     spec = mission_spec(mission, given, own_environment=bool(members))
     spec = resolve(spec, {("output", "dir"): given.get(("output", "dir")) or Path("ensemble")})
@@ -533,19 +534,8 @@ def ensemble(
 
     result = run_ensemble(spec, ens, progress)
     written = write_ensemble(spec, result, spec.output.dir)
-    s = result.summary
-    typer.echo(f"{len(result.members)} members × {len(result.departures)} departures: "
-               f"{100 * s['feasible_share']:.0f}% feasible, travel time P10/P50/P90 "
-               + "/".join("—" if s[k] is None else format_duration(s[k]) for k in ("p10_s", "p50_s", "p90_s")))
-    workers_used = sorted({r["worker"] for r in result.rows})
-    typer.echo(f"  on {len(workers_used)} workers; best departure {s['best_departure']}")
-    if result.robust is not None:
-        worst = result.robust["worst_arrival_s"]
-        typer.echo(f"  most robust route: {result.robust['name']}'s, arrives in {result.robust['arrives_in']} of "
-                   f"{result.robust['members']} members, worst arrival there "
-                   + ("never (some member does not arrive)" if worst is None else format_duration(worst)))
-    for target in written:
-        typer.echo(f"  wrote {target}")
+    for line in ensemble_lines(result, written):
+        typer.echo(line)
 
 
 experiment_app = typer.Typer(help="Reproduce published experiments.", no_args_is_help=True)

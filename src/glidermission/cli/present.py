@@ -44,3 +44,22 @@ def simulation_lines(sim, written: list[Path]) -> list[str]:
                      f"{', '.join(used) or 'no forecast'}")
     lines += [f"  wrote {path}" for path in written]
     return lines
+
+
+def ensemble_lines(result, written: list[Path]) -> list[str]:
+    """An ensemble in a few lines: feasibility and travel times, the workers, the best departure, the robust route."""
+    s = result.summary
+    times = (s.times.p10_s, s.times.p50_s, s.times.p90_s)
+    lines = [f"{len(result.members)} members × {len(result.departures)} departures: "
+             f"{100 * s.feasible_share:.0f}% feasible, travel time P10/P50/P90 "
+             + "/".join("—" if t is None else format_duration(t) for t in times)]
+    workers = sorted({r.worker for r in result.runs})
+    lines.append(f"  on {len(workers)} workers; best departure {s.best_departure}")
+    r = result.robust
+    if r is not None:
+        worst = r.chosen.worst_arrival_s
+        lines.append(f"  most robust route: {r.name}'s, arrives in {r.chosen.arrives_in} of {r.members} members, "
+                     "worst arrival there " + ("never (some member does not arrive)" if worst is None
+                                               else format_duration(worst)))
+    lines += [f"  wrote {target}" for target in written]
+    return lines

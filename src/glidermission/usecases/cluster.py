@@ -1,0 +1,90 @@
+"""The dask.distributed side of an ensemble: a cluster (local or given), data on every worker, and tasks that
+survive a worker dying: its tasks, its finished but unfetched results and sometimes the data they need are run
+and scattered again elsewhere (the scheduler's retries cover only the first)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import OptionError, PlanningError
+
+RESUBMITS = 3  # a task whose result died with its worker before it was fetched is run again, this often
+
+
+def open_client(scheduler: str | None, workers: int | None):
+    """A client of the cluster at `scheduler`, else of a local cluster of `workers` processes (default: one per
+    core); the local cluster is returned too, for closing."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=10), None
+        except OSError as exc:
+            raise OptionError(f"--scheduler {scheduler}: cannot reach it ({exc}); is the scheduler running?") \
+                from None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    return Client(cluster), cluster
+
+
+@dataclass(frozen=True)
+class Item:
+    """In a task's arguments: shared item i (a member's grid, a route), as it is on the cluster when the task is
+    submitted."""
+
+    index: int
+
+
+class Shared:
+    """Data on every worker (an ensemble's grids, the routes tried through them), scattered again from here when a
+    dead worker took the last copy."""
+
+    def __init__(self, client: Any, items: list[Any]):
+        self.client = client
+        self.items: list[Any] = list(items)
+        self.futures = client.scatter(self.items, broadcast=True)
+
+    def add(self, item: Any) -> Item:
+        self.items.append(item)
+        self.futures.append(self.client.scatter(item, broadcast=True))
+        return Item(len(self.items) - 1)
+
+    def refresh(self) -> None:
+        for i, fut in enumerate(self.futures):
+            if fut.status != "finished":
+                self.futures[i] = self.client.scatter(self.items[i], broadcast=True)
+
+    def submit(self, task: tuple) -> Any:
+        args = [self.futures[a.index] if isinstance(a, Item) else a for a in task]
+        return self.client.submit(*args, retries=3, pure=False)
+
+
+def run_tasks(shared: Shared, tasks: list[tuple], progress: Callable[[int, int], None] | None = None) -> list[Any]:
+    """Run every task (function, *arguments, an Item standing for shared data) and return the results in order."""
+    from distributed import as_completed
+    from distributed.client import FutureCancelledError
+
+    futures = {shared.submit(task): n for n, task in enumerate(tasks)}
+    tries = dict.fromkeys(range(len(tasks)), 0)
+    out: dict[int, Any] = {}
+    pending = as_completed(futures)
+    for f in pending:
+        n = futures.pop(f)
+        try:
+            out[n] = f.result()
+        except (FutureCancelledError, OSError) as exc:
+            tries[n] += 1
+            if tries[n] > RESUBMITS:
+                raise PlanningError(f"ensemble task {n} was lost {tries[n]} times with its workers ({exc}); "
+                                    "check the cluster's workers") from None
+            shared.refresh()
+            again = shared.submit(tasks[n])
+            futures[again] = n
+            pending.add(again)
+            continue
+        if progress is not None:
+            progress(len(out), len(tasks))
+    return [out[n] for n in range(len(tasks))]
