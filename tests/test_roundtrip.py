@@ -145,7 +145,7 @@ def test_a_simulation_reads_back_from_sim_json_as_it_was_asked(simulated, truth,
 
 maybe_time = st.one_of(st.none(), st.floats(1.0, 1e7, allow_nan=False))
 member_runs = st.builds(
-    __import__("glidermission.usecases.ensemble", fromlist=["MemberRun"]).MemberRun,
+    __import__("glidermission.usecases.ensemble_results", fromlist=["MemberRun"]).MemberRun,
     member=st.integers(0, 5), depart_utc=st.sampled_from(["2016-01-26T00:00:00Z", "2016-01-26T06:00:00Z"]),
     worker=st.sampled_from(["tcp://127.0.0.1:1", "local"]), feasible=st.booleans(), travel_time_s=maybe_time,
     distance_m=maybe_time, surfacings=st.one_of(st.none(), st.integers(1, 500)), note=names,
@@ -161,14 +161,10 @@ def test_an_ensemble_reads_back_from_ensemble_json_as_it_was(runs, robust):
     from datetime import datetime
 
     from glidermission.plan.cellpath import CellPath
-    from glidermission.usecases.ensemble import (
-        Candidate,
-        EnsembleResult,
-        Member,
-        RobustChoice,
-        _summary,
-    )
+    from glidermission.usecases.ensemble import _summary
     from glidermission.usecases.ensemble_json import ensemble_document, read_ensemble
+    from glidermission.usecases.ensemble_members import Member
+    from glidermission.usecases.ensemble_results import Candidate, EnsembleResult, RobustChoice
 
     times = [datetime(2016, 1, 26), datetime(2016, 1, 26, 6)]
     summary = _summary(runs, times)

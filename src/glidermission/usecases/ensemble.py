@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -25,101 +24,20 @@ from ..timing import iso, mission_start
 from ..travel.mission import GlideSettings, Mission, plan_mission
 from .cluster import Item, Shared, open_client, run_tasks
 from .ensemble_members import EnsembleSpec, Member, members
+from .ensemble_results import (
+    Candidate,
+    DepartureStats,
+    EnsembleResult,
+    EnsembleSummary,
+    MemberRun,
+    Percentiles,
+    RobustChoice,
+)
 from .spec import MissionSpec
 
 ROBUST_CANDIDATES = 8  # the members' routes tried through every member
 MAX_TASKS = 100_000
 ROBUST = "robust"  # the subfolder holding the most robust route's plan folder
-
-
-# ---- the results ---------------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class MemberRun:
-    """One member × departure: whether and how fast its own optimal route goes, and which worker planned it."""
-
-    member: int
-    depart_utc: str
-    worker: str
-    feasible: bool = False
-    travel_time_s: float | None = None
-    distance_m: float | None = None
-    surfacings: int | None = None
-    note: str = ""  # why there is no route
-    cells: np.ndarray | None = None  # the route, (n, 2) cells
-
-
-@dataclass(frozen=True)
-class Percentiles:
-    """P10, P50 and P90 of the travel times that arrive (None: none does)."""
-
-    p10_s: float | None
-    p50_s: float | None
-    p90_s: float | None
-
-    @staticmethod
-    def of(values: list[float]) -> Percentiles:
-        """The percentiles of these travel times."""
-        if not values:
-            return Percentiles(None, None, None)
-        p10, p50, p90 = np.percentile(values, [10, 50, 90])
-        return Percentiles(float(p10), float(p50), float(p90))
-
-
-@dataclass(frozen=True)
-class DepartureStats:
-    """One departure over the ensemble: the share of members that get through and their travel times."""
-
-    depart_utc: str
-    feasible_share: float
-    times: Percentiles
-
-
-@dataclass(frozen=True)
-class EnsembleSummary:
-    """All runs together, each departure apart, and the departure with the best median."""
-
-    runs: int
-    feasible_share: float
-    times: Percentiles
-    departures: tuple[DepartureStats, ...]
-    best_departure: str | None
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """A member's route flown through every member: in how many it arrives, and its worst arrival there."""
-
-    member: int
-    arrives_in: int
-    worst_arrival_s: float | None
-
-
-@dataclass(frozen=True)
-class RobustChoice:
-    """The most robust route: whose it is, at which departure, how it did, what it was chosen from, and the route
-    itself (path and mission), so that its plan folder is written without planning it again."""
-
-    name: str
-    depart_utc: str
-    members: int
-    chosen: Candidate
-    candidates: tuple[Candidate, ...]
-    path: CellPath
-    mission: Mission
-
-
-@dataclass(frozen=True)
-class EnsembleResult:
-    """An ensemble's outcome: every member × departure, the statistics and the robust route."""
-
-    members: list[Member]
-    runs: list[MemberRun]
-    departures: list[datetime]
-    summary: EnsembleSummary
-    robust: RobustChoice | None
-    start: tuple[int, int]
-    goal: tuple[int, int]
 
 
 # ---- the tasks, run on the workers --------------------------------------------------------------------------------

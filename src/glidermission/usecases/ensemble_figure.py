@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .ensemble import EnsembleResult
+from .ensemble_results import EnsembleResult
 
 
 def figure(result: EnsembleResult, path: Path) -> None:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import InputFileError
 from ..timing import iso
-from .ensemble import Candidate, DepartureStats, EnsembleResult, EnsembleSummary, MemberRun, Percentiles
+from .ensemble_results import Candidate, DepartureStats, EnsembleResult, EnsembleSummary, MemberRun, Percentiles
 
 
 @dataclass(frozen=True)
