@@ -152,3 +152,14 @@ def test_the_paper_schedule_times_and_counts_its_iterations(experiment):
     report = (out / "report.md").read_text()
     assert "## Where this departs from the paper" in report and "0.828–0.882" in report
     assert "neural (paper) ms" in report and "| 8 |" in report
+
+
+def test_results_json_reads_back_to_what_it_says_and_the_report_is_made_from_it(experiment):
+    from glidermission.experiment.report import markdown
+    from glidermission.experiment.results_json import read_results, results_document
+
+    out, results = experiment
+    back = read_results(out / "results.json")
+    assert json.loads(json.dumps(results_document(back))) == results
+    assert markdown(back) == (out / "report.md").read_text()
+    assert back.table1[0].ties.routes == results["table1"][0]["ties"]["routes"]

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+
+from .results import MODES, PlanningTime, Table1Row, TravelTime
 
 
 def _pyplot():
@@ -17,18 +18,19 @@ def _pyplot():
     return plt
 
 
-def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
+def planning_time(rows: tuple[PlanningTime, ...], path: Path) -> None:
     """Figure 11: planning time of each planner against scipy's Dijkstra, per map."""
     plt = _pyplot()
-    cells = [r["cells"] for r in rows]
+    cells = [r.cells for r in rows]
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for label, key, style in (("improved A*", "astar", "o-"),
                               ("neural grid, the paper's synchronous update", "neural_paper", "^-"),
                               ("neural grid, sweeps (default)", "neural", "s-"),
                               ("scipy Dijkstra (reference)", "scipy", "k--")):
-        med = np.array([r[f"{key}_median_s"] for r in rows]) * 1e3
-        lo = med - np.array([r[f"{key}_min_s"] for r in rows]) * 1e3
-        hi = np.array([r[f"{key}_max_s"] for r in rows]) * 1e3 - med
+        spreads = [getattr(r, key) for r in rows]
+        med = np.array([p.median_s for p in spreads]) * 1e3
+        lo = med - np.array([p.min_s for p in spreads]) * 1e3
+        hi = np.array([p.max_s for p in spreads]) * 1e3 - med
         ax.errorbar(cells, med, yerr=[lo, hi], fmt=style, capsize=3, label=label)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -42,15 +44,16 @@ def planning_time(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def travel_time(rows: list[dict[str, Any]], path: Path) -> None:
+def travel_time(rows: tuple[TravelTime, ...], path: Path) -> None:
     """Figure 12: travel time per map in the three current modes."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
     x = np.arange(len(rows))
-    for i, mode in enumerate(("strong", "middle", "weak")):
-        hours = [np.nan if r[mode]["astar_s"] is None else r[mode]["astar_s"] / 3600 for r in rows]
+    for i, mode in enumerate(MODES):
+        times = [r.mode(mode).astar_s for r in rows]
+        hours = [np.nan if t is None else t / 3600 for t in times]
         ax.bar(x + (i - 1) * 0.27, hours, width=0.27, label=mode)
-    ax.set_xticks(x, [r["map"] for r in rows], rotation=30)
+    ax.set_xticks(x, [r.map for r in rows], rotation=30)
     ax.set_ylabel("travel time (h)")
     ax.set_title("Travel time per map and current mode, 8 moves (astar = neural)")
     ax.legend()
@@ -59,7 +62,7 @@ def travel_time(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def table1_routes(grid, rows: list[dict[str, Any]], path: Path) -> None:
+def table1_routes(grid, rows: tuple[Table1Row, ...], path: Path) -> None:
     """Plan view: land, current arrows with a scale, both planners' routes, start and goal labelled, and where a
     traditional route cannot go on."""
     from matplotlib.patches import Patch
@@ -74,13 +77,13 @@ def table1_routes(grid, rows: list[dict[str, Any]], path: Path) -> None:
     ax.quiverkey(arrows, 0.08, -0.1, 0.5, "0.5 m/s", labelpos="E", coordinates="axes")
     handles = [Patch(facecolor="0.7", label="island (land)")]
     for i, r in enumerate(rows):
-        imp = np.array(r["improved_cells"])
-        tra = np.array(r["traditional_cells"])
-        style = "-" if r["traditional_feasible"] else ":"
+        imp = np.array(r.improved_cells)
+        tra = np.array(r.traditional_cells)
+        style = "-" if r.traditional_feasible else ":"
         ax.plot(tra[:, 0], tra[:, 1], "c" + style, marker="h", ms=4, lw=1.5,
                 label="traditional A*" if i == 0 else None)
-        if not r["traditional_feasible"]:
-            x, y = tra[r["traditional_infeasible_step"]]
+        if not r.traditional_feasible:
+            x, y = tra[r.traditional_infeasible_step]
             ax.plot([x], [y], "rx", ms=12, mew=3, label="traditional A*: cannot go on" if i == 0 else None)
         ax.plot(imp[:, 0], imp[:, 1], "m-o", ms=3, label="improved A*" if i == 0 else None)
         for (cx, cy), word in ((imp[0], "start"), (imp[-1], "goal")):

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import os
 import platform
-import statistics
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -22,6 +20,21 @@ from ..travel import plan_mission
 from ..travel.legs import inflection_indices
 from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
 from .reference import dijkstra_time
+from .results import (
+    MODES,
+    BankResult,
+    DemoRun,
+    DemoTimeVarying,
+    ExperimentResults,
+    Machine,
+    ModeTimes,
+    PlanningTime,
+    SeabedRange,
+    Spread,
+    Table1Row,
+    TravelTime,
+    WaypointsResult,
+)
 from .ties import shortest_distance_ties
 
 TABLE1_MAP = "18x38"
@@ -71,10 +84,7 @@ def _timings(grid, start, goal, speed, algorithm: str, repeats: int,
     return [p.runtime_s for p in paths], paths[0].iterations
 
 
-SERIES = ("astar", "neural", "neural_paper", "scipy")  # neural: sweep schedule; neural_paper: the paper's
-
-
-def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, Any]]:
+def planning_times(scenarios: list[Scenario], repeats: int) -> tuple[PlanningTime, ...]:
     """Figure 11: A*, the neural grid on both schedules and scipy's Dijkstra, with the neural iterations."""
     rows = []
     for sc in scenarios:
@@ -83,24 +93,21 @@ def planning_times(scenarios: list[Scenario], repeats: int) -> list[dict[str, An
         neural, sweeps = _timings(grid, start, goal, speed, "neural", repeats)
         synchronous, iterations = _timings(grid, start, goal, speed, "neural", repeats, "paper")
         reference = [dijkstra_time(grid, start, goal, speed)[1] for _ in range(repeats)]
-        series = dict(zip(SERIES, (astar, neural, synchronous, reference)))
-        rows.append({"map": name, "cells": grid.rows * grid.cols, "neural_sweeps": sweeps,
-                     "neural_paper_iterations": iterations,
-                     **{f"{label}_median_s": statistics.median(v) for label, v in series.items()},
-                     **{f"{label}_min_s": min(v) for label, v in series.items()},
-                     **{f"{label}_max_s": max(v) for label, v in series.items()}})
-    return rows
+        rows.append(PlanningTime(map=name, cells=grid.rows * grid.cols, neural_sweeps=sweeps,
+                                 neural_paper_iterations=iterations, astar=Spread.of(astar), neural=Spread.of(neural),
+                                 neural_paper=Spread.of(synchronous), scipy=Spread.of(reference)))
+    return tuple(rows)
 
 
-def travel_times(scenarios: list[Scenario]) -> list[dict[str, Any]]:
+def travel_times(scenarios: list[Scenario]) -> tuple[TravelTime, ...]:
     """Optimal travel time per map and current mode on 8, 16 and 32 moves; both planners and scipy's Dijkstra on
     the same graph must agree on every one (the run stops if they do not)."""
     rows = []
     for sc in scenarios:
-        row: dict[str, Any] = {"map": sc.name}
-        for mode, ratio in CURRENT_MODES.items():
-            grid = sc.grid.with_current_ratio(ratio, sc.speed)
-            by_moves: dict[str, float | None] = {}
+        modes = {}
+        for mode in MODES:
+            grid = sc.grid.with_current_ratio(CURRENT_MODES[mode], sc.speed)
+            by_moves: dict[int, float | None] = {}
             for n in NEIGHBOURHOODS:
                 try:
                     a = _plan(grid, sc.start, sc.goal, sc.speed, "astar", n).travel_time_s
@@ -111,10 +118,10 @@ def travel_times(scenarios: list[Scenario]) -> list[dict[str, Any]]:
                 if a is not None and not (abs(a - b) <= 1e-9 * a and abs(a - best) <= 1e-9 * a):
                     raise AssertionError(f"{sc.name} {mode} {n} moves: astar {a}, neural {b} and Dijkstra {best} "
                                          "disagree")
-                by_moves[str(n)] = a
-            row[mode] = {"astar_s": by_moves["8"], "neural_s": by_moves["8"], "by_moves": by_moves}
-        rows.append(row)
-    return rows
+                by_moves[n] = a
+            modes[mode] = ModeTimes(astar_s=by_moves[8], neural_s=by_moves[8], by_moves=by_moves)
+        rows.append(TravelTime(sc.name, **modes))
+    return tuple(rows)
 
 
 def _named(scenarios: list[Scenario], name: str) -> Scenario:
@@ -124,7 +131,7 @@ def _named(scenarios: list[Scenario], name: str) -> Scenario:
 TABLE1_PAPER = [(None, 45_973.0), (16_462.0, 13_196.0), (35_565.0, 30_091.0)]  # (traditional, improved) s
 
 
-def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
+def table1(scenarios: list[Scenario]) -> tuple[Table1Row, ...]:
     """Table 1, with what the traditional A*'s answer would be under every tie-break among shortest routes."""
     sc = _named(scenarios, TABLE1_MAP)
     rows = []
@@ -132,13 +139,13 @@ def table1(scenarios: list[Scenario]) -> list[dict[str, Any]]:
         improved = _plan(sc.grid, start, goal, sc.speed, "astar")
         traditional = _plan(sc.grid, start, goal, sc.speed, "astar-distance")
         ties = shortest_distance_ties(sc.grid, start, goal, sc.speed)
-        rows.append({"start": list(start), "goal": list(goal), "improved_s": improved.travel_time_s,
-                     "improved_km": improved.distance_m / 1000, "traditional_s": traditional.travel_time_s,
-                     "traditional_km": traditional.distance_m / 1000, "traditional_feasible": traditional.feasible,
-                     "traditional_infeasible_step": traditional.infeasible_step,
-                     "improved_cells": improved.cells.tolist(), "traditional_cells": traditional.cells.tolist(),
-                     "ties": ties, "paper": {"traditional_s": paper_traditional, "improved_s": paper_improved}})
-    return rows
+        rows.append(Table1Row(start=tuple(start), goal=tuple(goal), improved_s=improved.travel_time_s,
+                              improved_km=improved.distance_m / 1000, traditional_s=traditional.travel_time_s,
+                              traditional_km=traditional.distance_m / 1000, traditional_feasible=traditional.feasible,
+                              traditional_infeasible_step=traditional.infeasible_step,
+                              improved_cells=improved.cells.tolist(), traditional_cells=traditional.cells.tolist(),
+                              ties=ties, paper_traditional_s=paper_traditional, paper_improved_s=paper_improved))
+    return tuple(rows)
 
 
 def waypoints(scenarios: list[Scenario]):
@@ -148,11 +155,9 @@ def waypoints(scenarios: list[Scenario]):
     path = _plan(grid, sc.start, sc.goal, sc.speed, "neural")
     mission = plan_mission(grid, path, sc.spec.vehicle)  # the paper's rule: h/f over the ground
     dives = mission.waypoints.dive_depth_m[:-1]
-    result = {"map": WAYPOINT_MAP, "inflection_points": len(inflection_indices(path.cells)),
-              "waypoints": len(mission.waypoints), "max_dive_depth_m": float(dives.max()),
-              "min_dive_depth_m": float(dives.min()), "travel_time_s": path.travel_time_s,
-              "paper": {"inflection_points": 23, "waypoints": 46, "max_dive_depth_m": 848.5281,
-                        "min_dive_depth_m": 200.0}}
+    result = WaypointsResult(map=WAYPOINT_MAP, inflection_points=len(inflection_indices(path.cells)),
+                             waypoints=len(mission.waypoints), max_dive_depth_m=float(dives.max()),
+                             min_dive_depth_m=float(dives.min()), travel_time_s=path.travel_time_s)
     return result, grid, mission
 
 
@@ -161,10 +166,10 @@ BANK_RADIUS_CELLS = 6
 BANK_FLANK_M = 300.0  # per cell, down to the map's own seabed
 
 
-def seabed_range(scenarios: list[Scenario]) -> dict[str, float]:
+def seabed_range(scenarios: list[Scenario]) -> SeabedRange:
     """How deep the paper's maps are: where all water is deeper than λ, no dive is ever cut by the seabed."""
     depths = np.concatenate([sc.grid.depth[sc.grid.water] for sc in scenarios])
-    return {"min_m": float(depths.min()), "max_m": float(depths.max())}
+    return SeabedRange(min_m=float(depths.min()), max_m=float(depths.max()))
 
 
 def with_bank(grid: GridMap, centre: tuple[int, int]) -> GridMap:
@@ -193,16 +198,16 @@ def bank_run(scenarios: list[Scenario]):
     deep = plan_mission(sc.grid, path, sc.spec.vehicle)
     shallow = plan_mission(grid, path, sc.spec.vehicle)
     dives = shallow.waypoints.dive_depth_m[:-1]
-    result = {"bank_depth_m": BANK_DEPTH_M, "bank_radius_cells": BANK_RADIUS_CELLS, "bank_flank_m": BANK_FLANK_M,
-              "waypoints_without_bank": len(deep.waypoints), "waypoints_with_bank": len(shallow.waypoints),
-              "min_dive_depth_m": float(dives.min()), "max_dive_depth_m": float(dives.max()),
-              "cycles_shallower_than_bank_top": int(np.sum(dives <= BANK_DEPTH_M)),
-              "bottom_clearance_m": sc.spec.vehicle.bottom_clearance_m,
-              "least_water_under_the_sawtooth_m": clearance(grid, shallow)}
+    result = BankResult(bank_depth_m=BANK_DEPTH_M, bank_radius_cells=BANK_RADIUS_CELLS, bank_flank_m=BANK_FLANK_M,
+                        waypoints_without_bank=len(deep.waypoints), waypoints_with_bank=len(shallow.waypoints),
+                        min_dive_depth_m=float(dives.min()), max_dive_depth_m=float(dives.max()),
+                        cycles_shallower_than_bank_top=int(np.sum(dives <= BANK_DEPTH_M)),
+                        bottom_clearance_m=sc.spec.vehicle.bottom_clearance_m,
+                        least_water_under_the_sawtooth_m=clearance(grid, shallow))
     return result, grid, shallow
 
 
-def demo_time_varying() -> dict[str, Any]:
+def demo_time_varying() -> DemoTimeVarying:
     """The demo planned on its first OSCAR day alone, and through both days as one forecast (8 and 32 moves)."""
     from dataclasses import replace
 
@@ -218,28 +223,29 @@ def demo_time_varying() -> dict[str, Any]:
         planner = replace(base.planner, neighbours=moves)
         static = plan(replace(base, planner=planner))
         varying = plan(replace(base, planner=planner, environment=both))
-        rows.append({"neighbours": moves, "static_s": static.path.travel_time_s,
-                     "time_varying_s": varying.path.travel_time_s,
-                     "fifo_holds": None if varying.path.fifo is None else varying.path.fifo.holds,
-                     "snapshots": len(varying.grid.series) if varying.grid.series is not None else 1})
-    return {"files": both.currents.name, "rows": rows}
+        rows.append(DemoRun(neighbours=moves, static_s=static.path.travel_time_s,
+                            time_varying_s=varying.path.travel_time_s,
+                            fifo_holds=None if varying.path.fifo is None else varying.path.fifo.holds,
+                            snapshots=len(varying.grid.series) if varying.grid.series is not None else 1))
+    return DemoTimeVarying(files=both.currents.name, rows=tuple(rows))
 
 
-def machine() -> dict[str, str]:
+def machine() -> Machine:
     """What the timings ran on, so a reader can weigh them."""
     import numba
     import scipy
 
-    return {"python": platform.python_version(), "platform": platform.platform(), "processor": platform.machine(),
-            "cpus": str(os.cpu_count()), "glidermission": __version__, "numpy": np.__version__,
-            "scipy": scipy.__version__, "numba": numba.__version__}
+    return Machine(python=platform.python_version(), platform=platform.platform(), processor=platform.machine(),
+                   cpus=str(os.cpu_count()), glidermission=__version__, numpy=np.__version__,
+                   scipy=scipy.__version__, numba=numba.__version__)
 
 
-def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
+def run(out: Path, repeats: int = 5, log=print) -> ExperimentResults:
     """Every experiment of the paper, with the results a report is written from."""
     from ..files import dumps, write_all
     from . import figures
     from .report import markdown
+    from .results_json import results_document
 
     scenarios = paper_scenarios()
     log(f"planning times on {len(scenarios)} maps, {repeats} repetitions ...")
@@ -253,12 +259,13 @@ def run(out: Path, repeats: int = 5, log=print) -> dict[str, Any]:
     bank, bank_grid, bank_mission = bank_run(scenarios)
     log("the demo, static and through both OSCAR days ...")
     demo = demo_time_varying()
-    results = {"machine": machine(), "repeats": repeats, "planning_time": timing, "travel_time": travel,
-               "table1": t1, "waypoints": wp, "seabed": seabed_range(scenarios), "bank": bank,
-               "demo_time_varying": demo}
+    results = ExperimentResults(machine=machine(), repeats=repeats, planning_time=timing, travel_time=travel,
+                                table1=t1, waypoints=wp, seabed=seabed_range(scenarios), bank=bank,
+                                demo_time_varying=demo)
     table1_grid = _named(scenarios, TABLE1_MAP).grid
     text = markdown(results)
-    jobs = [("results.json", lambda p: p.write_text(dumps(results) + "\n", encoding="utf-8")),
+    document = results_document(results)
+    jobs = [("results.json", lambda p: p.write_text(dumps(document) + "\n", encoding="utf-8")),
             ("report.md", lambda p: p.write_text(text, encoding="utf-8")),
             ("planning_time.png", lambda p: figures.planning_time(timing, p)),
             ("travel_time.png", lambda p: figures.travel_time(travel, p)),

@@ -7,18 +7,17 @@ of a Table 1 comparison is the tie-break and not the method.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from ..ocean.gridmap import GridMap
 from ..plan.moves import neighbourhood
 from ..plan.neural import edge_times
 from .reference import move_graph
+from .results import Ties
 
 
 def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
-                           neighbours: int = 8) -> dict[str, Any]:
+                           neighbours: int = 8) -> Ties:
     """How many shortest-distance routes there are, how many the currents let through, and their time range."""
     from scipy.sparse.csgraph import dijkstra
 
@@ -34,7 +33,7 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
     to_goal = dijkstra(graph.T.tocsr(), directed=True, indices=g)
     best = from_start[g]
     if not np.isfinite(best):
-        return {"routes": 0, "feasible": 0, "min_s": None, "max_s": None, "distance_km": None}
+        return Ties(routes=0, feasible=0, min_s=None, max_s=None, distance_km=None)
     tol = 1e-9 * max(best, 1.0)
     routes = np.zeros(ny * nx, dtype=object)  # exact counts (they can outgrow int64 on large open maps)
     feasible = np.zeros(ny * nx, dtype=object)
@@ -59,5 +58,5 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
                 low[b] = min(low[b], low[a] + t)
                 high[b] = max(high[b], high[a] + t)
     ok = feasible[g] > 0
-    return {"routes": int(routes[g]), "feasible": int(feasible[g]), "min_s": float(low[g]) if ok else None,
-            "max_s": float(high[g]) if ok else None, "distance_km": float(best) / 1000}
+    return Ties(routes=int(routes[g]), feasible=int(feasible[g]), min_s=float(low[g]) if ok else None,
+                max_s=float(high[g]) if ok else None, distance_km=float(best) / 1000)
