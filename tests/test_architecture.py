@@ -112,3 +112,34 @@ def test_every_public_top_level_name_says_why_it_is_there():
                     and not ast.get_docstring(node):
                 missing.append(f"{module_name(path)}.{node.name}")
     assert not missing, missing
+
+
+CODECS = {"usecases/sim_json.py", "usecases/ensemble_json.py", "experiment/results_json.py"}  # one per JSON file
+
+
+def string_key_reads(path: Path) -> int:
+    """x["key"] and x.get("key") in a module: how much of it reads results by name instead of by attribute."""
+    count = 0
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Load) and \
+                isinstance(node.slice, ast.Constant) and isinstance(node.slice.value, str) or isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" and \
+                node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
+            count += 1
+    return count
+
+
+def test_results_are_read_by_attribute_outside_the_codecs_and_file_formats():
+    reads = {}
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(PACKAGE).as_posix()
+        if rel.split("/")[0] in ("export", "ocean") or rel in CODECS:
+            continue
+        if n := string_key_reads(path):
+            reads[rel] = n
+    assert sum(reads.values()) <= 20, reads
+
+
+def test_the_key_counter_counts(tmp_path):
+    sample = tmp_path / "m.py"
+    sample.write_text('a = doc["x"]\nb = doc.get("y")\nc = doc[0]\ndoc["z"] = 1\n')
+    assert string_key_reads(sample) == 2

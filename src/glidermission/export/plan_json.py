@@ -117,7 +117,7 @@ def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
 def mission_summary(mission: Mission) -> dict[str, Any]:
     """plan.json's summary: the figures a pilot checks first."""
     w = mission.waypoints
-    dives = w.dive_depth_m[:-1]
+    shallowest, deepest = mission.dive_range_m
     chord = np.hypot(np.diff(w.x_m), np.diff(w.y_m))
     miss = np.zeros(len(chord)) if w.open_loop_miss_m is None else w.open_loop_miss_m[:-1]
     pct = 100.0 * miss / np.maximum(chord, 1e-9)
@@ -129,8 +129,8 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
         "legs": len(mission.legs.bounds),
         "inflection_points": len(mission.legs.bounds) + 1,
         "cycles": mission.cycle_count,
-        "max_dive_depth_m": float(dives.max()) if dives.size else 0.0,
-        "min_dive_depth_m": float(dives.min()) if dives.size else 0.0,
+        "max_dive_depth_m": deepest,
+        "min_dive_depth_m": shallowest,
         "travel_time_s": mission.travel_time_s,
     }
 

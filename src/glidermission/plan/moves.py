@@ -109,18 +109,18 @@ def _tables():
     width_p = max(len(r[1]) for r in rows)
     width_w = max(len(r[2]) for r in rows)
     n = len(rows)
-    out = {name: np.zeros((n, width), dtype=dtype) for name, width, dtype in
-           (("pox", width_p, np.int64), ("poy", width_p, np.int64), ("plen", width_p, np.float64),
-            ("wox", width_w, np.int64), ("woy", width_w, np.int64))}
+    pox, poy = np.zeros((n, width_p), dtype=np.int64), np.zeros((n, width_p), dtype=np.int64)
+    plen = np.zeros((n, width_p), dtype=np.float64)
+    wox, woy = np.zeros((n, width_w), dtype=np.int64), np.zeros((n, width_w), dtype=np.int64)
     for i, (_, pieces, water) in enumerate(rows):
         for j, (ox, oy, length) in enumerate(pieces):
-            out["pox"][i, j], out["poy"][i, j], out["plen"][i, j] = ox, oy, length
+            pox[i, j], poy[i, j], plen[i, j] = ox, oy, length
         for j, (ox, oy) in enumerate(water):
-            out["wox"][i, j], out["woy"][i, j] = ox, oy
+            wox[i, j], woy[i, j] = ox, oy
     dx = np.array([r[0][0] for r in rows], dtype=np.int64)
     dy = np.array([r[0][1] for r in rows], dtype=np.int64)
-    return (dx, dy, np.array([len(r[1]) for r in rows], dtype=np.int64), out["pox"], out["poy"], out["plen"],
-            np.array([len(r[2]) for r in rows], dtype=np.int64), out["wox"], out["woy"])
+    return (dx, dy, np.array([len(r[1]) for r in rows], dtype=np.int64), pox, poy, plen,
+            np.array([len(r[2]) for r in rows], dtype=np.int64), wox, woy)
 
 
 # The tables the compiled kernels read as constants (row = move): direction, pieces, cells that must be water.

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..export.plan_json import mission_summary
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath
 from ..travel.mission import Mission
@@ -43,16 +42,15 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
                           ("/environment/bathymetry", "foxglove.Grid"), ("/plan/commands", "glidermission.Command"),
                           ("/log", "foxglove.Log")):
         log.topic(topic, schema)
-    summary = mission_summary(mission)
+    shallowest, deepest = mission.dive_range_m
     log.write("/plan/summary", t0, {
         "timestamp": stamp(t0), "algorithm": cell_path.algorithm, "travel_time_s": mission.travel_time_s,
-        "distance_m": cell_path.distance_m, "waypoints": summary["waypoints"], "legs": summary["legs"],
-        "max_dive_depth_m": summary["max_dive_depth_m"], "min_dive_depth_m": summary["min_dive_depth_m"],
+        "distance_m": cell_path.distance_m, "waypoints": len(mission.waypoints), "legs": len(mission.legs.bounds),
+        "max_dive_depth_m": deepest, "min_dive_depth_m": shallowest,
         "speed_mps": mission.glide.speed_mps, "start_time": start.isoformat().replace("+00:00", "Z")})
     log.write("/plan/route", t0, {"geojson": json.dumps(geojson)})
-    log.write("/log", t0, log_entry(t0, f"{cell_path.algorithm}: {summary['waypoints']} waypoints, travel time "
-                                        f"{mission.travel_time_s:.0f} s, dives {summary['min_dive_depth_m']:.1f}-"
-                                        f"{summary['max_dive_depth_m']:.1f} m"))
+    log.write("/log", t0, log_entry(t0, f"{cell_path.algorithm}: {len(mission.waypoints)} waypoints, travel time "
+                                        f"{mission.travel_time_s:.0f} s, dives {shallowest:.1f}-{deepest:.1f} m"))
     # the local ENU frame: metres east/north of the start, up positive
     w = mission.waypoints
     ox, oy = float(w.x_m[0]), float(w.y_m[0])

@@ -115,12 +115,12 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
     log_vehicle(rec, frame, indexes, t.x_m, t.y_m, t.z_m)
     rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)",
-                                            colors=SERIES_COLORS["depth"]), static=True)
+                                            colors=list(SERIES_COLORS.depth)), static=True)
     rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))
     dt = np.diff(t.t_s)
     sog = np.hypot(np.diff(t.x_m), np.diff(t.y_m)) / np.where(dt > 0, dt, np.inf)
     rec.log("/series/speed_over_ground", rr.SeriesLines(names="speed over ground (m/s)",
-                                                        colors=SERIES_COLORS["speed_over_ground"]), static=True)
+                                                        colors=list(SERIES_COLORS.speed_over_ground)), static=True)
     rec.send_columns("/series/speed_over_ground",
                      indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1]),
                               rr.TimeColumn("cycle", sequence=cycle[:-1])],

@@ -21,8 +21,17 @@ MESH_ACROSS = 200
 NICE = (1, 2, 5, 10, 20, 50, 100, 200)
 TIMELINES = ("mission_time", "cycle")
 VEHICLE_COLOR = np.array([255, 255, 255], dtype=np.uint8)
-SERIES_COLORS = {"depth": [40, 160, 90], "miss": [80, 200, 210], "speed_over_ground": [220, 90, 160],
-                 "current": [240, 160, 60]}  # the same in both recordings, whatever the viewer would pick
+@dataclass(frozen=True)
+class SeriesColors:
+    """The plots' colours: the same in both recordings, whatever the viewer would pick."""
+
+    depth: tuple[int, int, int] = (40, 160, 90)
+    miss: tuple[int, int, int] = (80, 200, 210)
+    speed_over_ground: tuple[int, int, int] = (220, 90, 160)
+    current: tuple[int, int, int] = (240, 160, 60)
+
+
+SERIES_COLORS = SeriesColors()
 
 
 def vertical_exaggeration(extent_km: float, deepest_m: float) -> float:

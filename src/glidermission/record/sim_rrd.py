@@ -120,10 +120,10 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     indexes = [rr.TimeColumn("mission_time", duration=t.t_s), rr.TimeColumn("cycle", sequence=cycle)]
     log_vehicle(rec, frame, indexes, t.x_m, t.y_m, t.z_m)
     rec.log("/series/depth", rr.SeriesLines(names="depth below the surface (m, shown negative)",
-                                            colors=SERIES_COLORS["depth"]), static=True)
+                                            colors=list(SERIES_COLORS.depth)), static=True)
     rec.send_columns("/series/depth", indexes=indexes, columns=rr.Scalars.columns(scalars=-t.z_m))
     rec.log("/series/miss", rr.SeriesPoints(names="distance from where its command was to surface (m)",
-                                            markers="circle", colors=SERIES_COLORS["miss"]),
+                                            markers="circle", colors=list(SERIES_COLORS.miss)),
             static=True)
     rec.send_columns("/series/miss", indexes=[rr.TimeColumn("mission_time", duration=fixes_t),
                                               rr.TimeColumn("cycle", sequence=np.arange(len(s)))],
@@ -131,14 +131,14 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     dt = np.diff(t.t_s)
     sog = np.hypot(np.diff(t.x_m), np.diff(t.y_m)) / np.where(dt > 0, dt, np.inf)
     rec.log("/series/speed_over_ground", rr.SeriesLines(names="speed over ground (m/s)",
-                                                        colors=SERIES_COLORS["speed_over_ground"]), static=True)
+                                                        colors=list(SERIES_COLORS.speed_over_ground)), static=True)
     rec.send_columns("/series/speed_over_ground", indexes=[rr.TimeColumn("mission_time", duration=t.t_s[:-1]),
                                                            rr.TimeColumn("cycle", sequence=cycle[:-1])],
                      columns=rr.Scalars.columns(scalars=sog))
     here = currents_along(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
                           t.x_m, t.y_m, t.z_m, t.t_s, truth.scale)
     rec.log("/series/current", rr.SeriesLines(names="current speed at the vehicle (m/s)",
-                                              colors=SERIES_COLORS["current"]), static=True)
+                                              colors=list(SERIES_COLORS.current)), static=True)
     rec.send_columns("/series/current", indexes=indexes, columns=rr.Scalars.columns(scalars=np.hypot(*here.T)))
     rec.flush(timeout_sec=30)
     rec.disconnect()

@@ -132,6 +132,12 @@ class Mission:
     def cycle_count(self) -> int:
         return len(self.waypoints) - 1
 
+    @property
+    def dive_range_m(self) -> tuple[float, float]:
+        """The shallowest and the deepest dive of the mission's cycles (0, 0 without cycles)."""
+        dives = self.waypoints.dive_depth_m[:-1]
+        return (float(dives.min()), float(dives.max())) if dives.size else (0.0, 0.0)
+
 
 def _geographic(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
     if grid.crs is None:
