@@ -117,14 +117,18 @@ def test_every_public_top_level_name_says_why_it_is_there():
 CODECS = {"usecases/sim_json.py", "usecases/ensemble_json.py", "experiment/results_json.py"}  # one per JSON file
 
 
+def _named_key(node: ast.AST) -> bool:
+    return isinstance(node, ast.Constant) and isinstance(node.value, str)
+
+
 def string_key_reads(path: Path) -> int:
     """x["key"] and x.get("key") in a module: how much of it reads results by name instead of by attribute."""
     count = 0
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Load) and \
-                isinstance(node.slice, ast.Constant) and isinstance(node.slice.value, str) or isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" and \
-                node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
-            count += 1
+        subscript = isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Load) and _named_key(node.slice)
+        get = isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "get" \
+            and bool(node.args) and _named_key(node.args[0])
+        count += subscript or get
     return count
 
 
