@@ -17,7 +17,7 @@ import typer
 from ..errors import GlidermissionError
 from ..files import check_file, check_folder
 from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
-from .present import format_duration, latlon, plural, utc
+from .present import plural
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"max_content_width": 110},
@@ -129,6 +129,7 @@ def plan(
     from ..usecases.planning import plan as make_plan
     from ..usecases.planning import skipped_formats, write_package
     from ..usecases.spec import mission_spec
+    from .present import plan_lines
 
     spec = mission_spec(mission, given)
     check_folder(spec.output.dir)
@@ -145,65 +146,9 @@ def plan(
     finally:
         if worker is not None:
             worker.close()
-    path, grid = package.path, package.grid
-    typer.echo(f"{path.algorithm}: {plural(len(path.cells), 'cell')} on a {grid.cols}x{grid.rows} grid from cell "
-               f"{package.start_cell[0]},{package.start_cell[1]} to cell {package.goal_cell[0]},{package.goal_cell[1]}")
-    m = package.mission
-    if m is not None and m.waypoints.lat is not None:
-        w = m.waypoints
-        typer.echo(f"  start {latlon(w.lat[0], w.lon[0])}, goal {latlon(w.lat[-1], w.lon[-1])} (cell centres)")
-    for what, snap in (("start", package.start_snap), ("goal", package.goal_snap)):
-        if snap is not None and snap.moved_from is not None:
-            typer.echo(f"  {what} moved {snap.distance_m / 1000:.1f} km off {snap.moved_from} to the nearest glidable "
-                       f"cell {snap.cell[0]},{snap.cell[1]}")
-    typer.echo(f"  glidable water at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive): "
-               f"{plural(grid.too_shallow_cells, 'water cell')} too shallow, kept out of the route")
-    if grid.filled_cells:
-        typer.echo(f"  currents filled ({grid.fill}) into the product's coastal gap on "
-                   f"{plural(grid.filled_cells, 'water cell')}")
-    if path.feasible:
-        typer.echo(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
-                   f"distance {path.distance_m / 1000:.1f} km")
-    else:
-        x, y = path.cells[path.infeasible_step]
-        typer.echo(f"  NOT FEASIBLE: step {path.infeasible_step} from cell {x},{y} cannot be travelled against "
-                   f"the current; distance {path.distance_m / 1000:.1f} km")
-    rounds = "iterations" if spec.planner.neural_schedule == "paper" else "sweeps"
-    extra = f", {path.iterations} {rounds}" if path.iterations is not None else ""
-    typer.echo(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
-    series = grid.series
-    if series is not None:
-        from ..timing import iso, mission_start
-
-        end = mission_start(series.t0, None)
-        typer.echo(f"  currents: {len(series)} snapshots from {series.t0} to {iso(end, series.end_s)}, departing "
-                   f"{iso(package.start_time)}")
-        if path.feasible and path.depart_s + path.travel_time_s > series.end_s:
-            typer.echo(f"  the mission outlasts the forecast by "
-                       f"{format_duration(path.depart_s + path.travel_time_s - series.end_s)}: the currents are held "
-                       "at the last snapshot")
-        if path.fifo is not None:
-            f = path.fifo
-            typer.echo(f"  FIFO holds on the {f.moves_checked} moves checked: the time-dependent A* is exact"
-                       if f.holds else
-                       f"  FIFO FAILS on {f.violations} of {f.moves_checked} moves checked (a later departure "
-                       "arrives earlier, or a move opens by waiting): a plan that waits could be sooner")
-    for when, seconds in package.departures:
-        typer.echo(f"  departure {when}: " + ("no way through" if seconds is None else
-                                              f"travel time {format_duration(seconds)}"))
-    if m is not None:
-        dives = m.waypoints.dive_depth_m[:-1]
-        cycles = len(m.waypoints) - 1
-        typer.echo(f"  {plural(cycles, 'glide cycle')} on {plural(len(m.legs.bounds), 'leg')}, dive depth "
-                   f"{dives.min() if dives.size else 0:.1f}-{dives.max() if dives.size else 0:.1f} m; "
-                   f"{2 * cycles + 2} MAVLink mission items")
-        typer.echo(f"  departs {utc(package.start_time)}, arrives {utc(package.start_time, m.travel_time_s)} "
-                   f"(after {format_duration(m.travel_time_s)} of glide cycles)")
-    for target in sorted(written, key=lambda p: p.name == "plan.rrd"):  # written first (elsewhere), listed last
-        typer.echo(f"  wrote {target}")
-    for note in skipped_formats(package, spec.output.formats):
-        typer.echo(f"  not written: {note}")
-    if not path.feasible:
+    for line in plan_lines(package, written, skipped_formats(package, spec.output.formats)):
+        typer.echo(line)
+    if not package.path.feasible:
         raise typer.Exit(1)
 
 

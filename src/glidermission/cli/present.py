@@ -29,6 +29,73 @@ def format_duration(seconds: float) -> str:
     return f"{int(days)} d {hours:.1f} h" if days else f"{hours:.2f} h"
 
 
+def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
+    """A plan in the words of the README: the route, its ends, the sea it kept to, time and the files."""
+    from ..export.mavlink_items import item_count
+
+    path, grid, m = package.path, package.grid, package.mission
+    lines = [f"{path.algorithm}: {plural(len(path.cells), 'cell')} on a {grid.cols}x{grid.rows} grid from cell "
+             f"{package.start_cell[0]},{package.start_cell[1]} to cell {package.goal_cell[0]},{package.goal_cell[1]}"]
+    if m is not None and m.waypoints.lat is not None:
+        w = m.waypoints
+        lines.append(f"  start {latlon(w.lat[0], w.lon[0])}, goal {latlon(w.lat[-1], w.lon[-1])} (cell centres)")
+    for what, snap in (("start", package.start_snap), ("goal", package.goal_snap)):
+        if snap is not None and snap.moved_from is not None:
+            lines.append(f"  {what} moved {snap.distance_m / 1000:.1f} km off {snap.moved_from} to the nearest "
+                         f"glidable cell {snap.cell[0]},{snap.cell[1]}")
+    lines.append(f"  glidable water at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive): "
+                 f"{plural(grid.too_shallow_cells, 'water cell')} too shallow, kept out of the route")
+    if grid.filled_cells:
+        lines.append(f"  currents filled ({grid.fill}) into the product's coastal gap on "
+                     f"{plural(grid.filled_cells, 'water cell')}")
+    if path.feasible:
+        lines.append(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
+                     f"distance {path.distance_m / 1000:.1f} km")
+    else:
+        x, y = path.cells[path.infeasible_step]
+        lines.append(f"  NOT FEASIBLE: step {path.infeasible_step} from cell {x},{y} cannot be travelled against "
+                     f"the current; distance {path.distance_m / 1000:.1f} km")
+    rounds = "iterations" if package.planner.neural_schedule == "paper" else "sweeps"
+    extra = f", {path.iterations} {rounds}" if path.iterations is not None else ""
+    lines.append(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
+    lines += _forecast_lines(package)
+    lines += [f"  departure {when}: " + ("no way through" if seconds is None else
+                                        f"travel time {format_duration(seconds)}")
+              for when, seconds in package.departures]
+    if m is not None:
+        shallowest, deepest = m.dive_range_m
+        lines.append(f"  {plural(m.cycle_count, 'glide cycle')} on {plural(len(m.legs.bounds), 'leg')}, dive depth "
+                     f"{shallowest:.1f}-{deepest:.1f} m; {item_count(m)} MAVLink mission items")
+        lines.append(f"  departs {utc(package.start_time)}, arrives {utc(package.start_time, m.travel_time_s)} "
+                     f"(after {format_duration(m.travel_time_s)} of glide cycles)")
+    lines += [f"  wrote {target}" for target in sorted(written, key=lambda p: p.name == "plan.rrd")]  # listed last
+    lines += [f"  not written: {note}" for note in skipped]
+    return lines
+
+
+def _forecast_lines(package) -> list[str]:
+    """Currents that change in time: the window, whether the mission outlasts it, and FIFO."""
+    from ..timing import iso, mission_start
+
+    series, path = package.grid.series, package.path
+    if series is None:
+        return []
+    end = mission_start(series.t0, None)
+    lines = [f"  currents: {len(series)} snapshots from {series.t0} to {iso(end, series.end_s)}, departing "
+             f"{iso(package.start_time)}"]
+    if path.feasible and path.depart_s + path.travel_time_s > series.end_s:
+        lines.append(f"  the mission outlasts the forecast by "
+                     f"{format_duration(path.depart_s + path.travel_time_s - series.end_s)}: the currents are held "
+                     "at the last snapshot")
+    f = path.fifo
+    if f is not None:
+        lines.append(f"  FIFO holds on the {f.moves_checked} moves checked: the time-dependent A* is exact"
+                     if f.holds else
+                     f"  FIFO FAILS on {f.violations} of {f.moves_checked} moves checked (a later departure "
+                     "arrives earlier, or a move opens by waiting): a plan that waits could be sooner")
+    return lines
+
+
 def simulation_lines(sim, written: list[Path]) -> list[str]:
     """A simulated run against its plan: outcome, cycles flown, time, events, re-plans and the files."""
     run, planned = sim.run, sim.package.mission

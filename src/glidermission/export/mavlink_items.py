@@ -73,6 +73,11 @@ def item_problem(item: MissionItem) -> str | None:
     return None
 
 
+def item_count(mission: Mission) -> int:
+    """How many MAVLink mission items `mission_items` makes of a mission: home, the speed, two per cycle."""
+    return 2 * mission.cycle_count + 2
+
+
 def mission_items(mission: Mission) -> list[MissionItem]:
     """The MAVLink mission of a plan: home, the speed, then per cycle its deepest point and surfacing."""
     w = mission.waypoints
