@@ -268,3 +268,20 @@ def test_review_with_a_display_variable_but_no_server_prints_the_command(demo):
                           text=True, env=env, timeout=60)
     assert done.returncode == 0 and "opened" not in done.stdout
     assert "no display server answers" in done.stdout and f"rerun {out / 'plan.rrd'}" in done.stdout
+
+
+def test_every_file_of_a_plan_folder_is_declared_by_exactly_one_output_format(tmp_path):
+    from glidermission.usecases.outputs import ALL, DEFAULT, REGISTRY
+
+    out = tmp_path / "all"
+    ran = run_cli("plan", "--formats", ",".join(ALL), "--out", out)
+    assert ran.returncode == 0, ran.stderr
+    written = sorted(p.name for p in out.iterdir())
+    for name in written:
+        owners = [f.name for f in REGISTRY.values() if f.writes(name)]
+        assert len(owners) == 1, (name, owners)
+    for f in REGISTRY.values():  # and every format wrote something
+        assert any(f.writes(name) for name in written), f.name
+    assert set(DEFAULT) == {"json", "geojson", "waypoints", "plan", "mcap", "rrd"}
+    help_text = run_cli("plan", "--help").stdout
+    assert all(name in help_text for name in ALL)

@@ -15,6 +15,8 @@ from typing import Annotated, Any, Optional
 
 import typer
 
+from ..usecases.outputs import DEFAULT, ON_REQUEST
+
 
 @dataclass(frozen=True)
 class Option:
@@ -123,8 +125,8 @@ PLANNER = (
 )
 OUTPUT = (
     Option("--out", "output", "dir", Path, "Output folder (default: out)."),
-    Option("--formats", "output", "formats", str, "Comma-separated outputs: json, geojson, waypoints, plan, mcap, rrd "
-           "(the default), and on request slocum, seaglider, kml (glider mission files; need a grid with a crs).",
+    Option("--formats", "output", "formats", str, f"Comma-separated outputs: {', '.join(DEFAULT)} (the default), and "
+           f"on request {', '.join(ON_REQUEST)} (glider mission files; need a grid with a crs).",
            _spec("parse_formats")),
     Option("--start-time", "output", "start_time", str, "Mission start, ISO 8601 UTC (default: the currents' time)."),
 )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
 from dataclasses import replace
 from datetime import datetime, timedelta
@@ -11,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import OptionError, PlanningError
-from ..export.plan_json import GRID_FILE, PLAN_FILE, PlanPackage
+from ..export.plan_json import PlanPackage
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap, snap_cell, snap_position
@@ -19,10 +18,10 @@ from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
 from ..timing import iso, mission_start
 from ..travel import plan_mission
-from .spec import GLIDER_FORMATS, Endpoint, MissionSpec, parse_duration
+from .outputs import GEOREFERENCED, REGISTRY, PlanOutputs
+from .spec import Endpoint, MissionSpec, parse_duration
 
 MAX_DEPARTURES = 1000
-MISSION_FORMATS = ("geojson", "waypoints", "plan", "mcap", "rrd", *GLIDER_FORMATS)  # they need a mission
 
 
 def _silent(stage: str) -> None:
@@ -31,7 +30,7 @@ def _silent(stage: str) -> None:
 
 def _check_georeferenced(grid: GridMap, formats: tuple[str, ...]) -> tuple[str, ...]:
     """The glider formats asked for; they are refused on a grid without a crs."""
-    glider = tuple(f for f in formats if f in GLIDER_FORMATS)
+    glider = tuple(f for f in formats if f in GEOREFERENCED)
     if glider and grid.crs is None:
         from ..export.glider_files import not_georeferenced
 
@@ -124,75 +123,34 @@ def _why_no_mission_outputs(package: PlanPackage) -> str | None:
 
 def skipped_formats(package: PlanPackage, formats: tuple[str, ...]) -> list[str]:
     """Requested outputs that this plan cannot have, and why (printed by the CLI)."""
-    wanted = [f for f in formats if f in MISSION_FORMATS]
+    wanted = [f for f in formats if REGISTRY[f].needs_mission]
     reason = _why_no_mission_outputs(package)
     return [f"{', '.join(wanted)}: {reason}"] if wanted and reason else []
 
 
-_NUMBERED = re.compile(r"(goto_l|yo)[0-9][0-9]\.ma")
-# Everything a plan folder's runs write: an earlier plan's that a new plan did not rewrite would be taken for its own.
-PLAN_OUTPUTS = frozenset({PLAN_FILE, GRID_FILE, "plan.geojson", "mission.waypoints", "mission.plan", "plan.mcap",
-                          "plan.rrd", "targets", "cmdfile.segments", "plan.kml", "sim.json", "sim.mcap", "sim.rrd",
-                          "telemetry.mcap", "replay"})
+RUN_OUTPUTS = frozenset({"sim.json", "sim.mcap", "sim.rrd", "telemetry.mcap", "replay"})  # simulate, upload
 
 
 def is_plan_output(name: str) -> bool:
     """Whether a file in a plan folder was written by a plan or a run (and so is replaced by the next)."""
-    return name in PLAN_OUTPUTS or _NUMBERED.fullmatch(name) is not None
+    return name in RUN_OUTPUTS or any(f.writes(name) for f in REGISTRY.values())
+
+
+def _numbered(name: str) -> bool:
+    return any(f.numbered and f.writes(name) for f in REGISTRY.values())
 
 
 def package_jobs(package: PlanPackage, formats: tuple[str, ...],
                  rrd_writer: Callable[..., Any] | None = None) -> list[tuple[str, Callable[[Path], Any]]]:
-    """The files of a plan folder, as (name, writer) pairs for one commit; plan.rrd by `rrd_writer` when given
-    (record.rrd_worker: a process that loaded the Rerun SDK meanwhile)."""
-    from ..export.geojson import plan_geojson
-    from ..export.plan_json import plan_document
-    from ..files import dumps
-    from ..ocean.gridfile import save_grid
-
-    mission, start = package.mission, package.start_time
-    glider = _check_georeferenced(package.grid, formats)
-    jobs: list[tuple[str, Callable[[Path], Any]]] = []
-    if "json" in formats:
-        text = dumps(plan_document(package)) + "\n"
-        jobs.append((PLAN_FILE, lambda p: p.write_text(text, encoding="utf-8")))
-        jobs.append((GRID_FILE, lambda p: save_grid(package.grid, p)))
-    if _why_no_mission_outputs(package) is None:
-        geojson = plan_geojson(mission, start)
-        if "geojson" in formats:
-            jobs.append(("plan.geojson", lambda p: p.write_text(dumps(geojson) + "\n", encoding="utf-8")))
-        if "waypoints" in formats or "plan" in formats:
-            from ..export.mavlink_items import mission_items
-            from ..export.mission_files import plan_file, waypoints_text
-
-            items = mission_items(mission)
-            if "waypoints" in formats:
-                jobs.append(("mission.waypoints", lambda p: p.write_text(waypoints_text(items), encoding="utf-8")))
-            if "plan" in formats:
-                qgc = dumps(plan_file(items, mission.glide.speed_mps)) + "\n"
-                jobs.append(("mission.plan", lambda p: p.write_text(qgc, encoding="utf-8")))
-        if "mcap" in formats:
-            from ..record.plan_mcap import write_plan_mcap
-
-            jobs.append(("plan.mcap", lambda p: write_plan_mcap(package.grid, package.path, mission, start, geojson,
-                                                                p)))
-        if "rrd" in formats:
-            if rrd_writer is None:
-                from ..record.plan_rrd import write_plan_rrd as rrd_writer
-            # first: written by another process (record.rrd_worker) while the other files are
-            jobs.insert(0, ("plan.rrd", lambda p: rrd_writer(package.grid, package.path, mission, p)))
-        if glider:
-            from ..export import glider_files
-
-            files: list[tuple[str, str]] = []
-            if "slocum" in formats:
-                files += glider_files.slocum_files(mission, package.grid.cell_size_m)
-            if "seaglider" in formats:
-                files += glider_files.seaglider_files(mission, package.grid.cell_size_m)
-            if "kml" in formats:
-                files.append(("plan.kml", glider_files.kml_document(mission, start)))
-            jobs += [(name, lambda p, text=text: p.write_text(text, encoding="utf-8")) for name, text in files]
-    return jobs
+    """The files of a plan folder, as (name, writer) pairs for one commit, each format's from its module;
+    plan.rrd first, by `rrd_writer` when given (record.rrd_worker: a process that loaded the Rerun SDK meanwhile,
+    writing while the other files are)."""
+    _check_georeferenced(package.grid, formats)
+    out = PlanOutputs(package, rrd_writer)
+    mission_ok = _why_no_mission_outputs(package) is None
+    chosen = [REGISTRY[f] for f in formats if mission_ok or not REGISTRY[f].needs_mission]
+    chosen.sort(key=lambda f: f.name != "rrd")
+    return [job for f in chosen for job in f.jobs(out)]
 
 
 def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
@@ -206,12 +164,12 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
     from ..files import write_all
 
     jobs = package_jobs(package, formats, rrd_writer)
-    renumbered = any(_NUMBERED.fullmatch(name) for name, _ in jobs)
+    renumbered = any(_numbered(name) for name, _ in jobs)
     if replace_folder:
         def keep(name: str) -> bool:
             return not is_plan_output(name)
     else:
         def keep(name: str) -> bool:
-            return not (renumbered and _NUMBERED.fullmatch(name))
+            return not (renumbered and _numbered(name))
     progress(f"writing {', '.join(name for name, _ in jobs)}")
     return write_all(out, jobs, keep)

@@ -16,11 +16,11 @@ from ..ocean.spec import EnvironmentSpec
 from ..plan.spec import PlannerSpec
 from ..resources import schema_text
 from ..travel.mission import GlideSettings
+from .outputs import ALL, DEFAULT
 
 CURRENT_MODES = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
-FORMATS = ("json", "geojson", "waypoints", "plan", "mcap", "rrd")  # the default set
-GLIDER_FORMATS = ("slocum", "seaglider", "kml")  # on request: they need a georeferenced grid
-ALL_FORMATS = FORMATS + GLIDER_FORMATS
+FORMATS = DEFAULT  # the default set (usecases/outputs: one module a format)
+ALL_FORMATS = ALL
 
 
 @dataclass(frozen=True)
