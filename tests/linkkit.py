@@ -25,8 +25,8 @@ def free_port() -> int:
 @contextmanager
 def vehicle_thread(world, port: int | None, key: bytes | None = None, seconds: float = 120.0, glide=None,
                    url: str | None = None, **kw):
-    from glidermission.link.vehicle import SimulatedGlider
     from glidermission.travel import GlideSettings
+    from glidermission.vehicle.glider import SimulatedGlider
 
     glider = SimulatedGlider(url or f"udpin:127.0.0.1:{port}", world, glide or GlideSettings(), key=key, **kw)
     stop = time.monotonic() + seconds

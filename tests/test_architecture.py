@@ -9,8 +9,9 @@ from pathlib import Path
 import glidermission
 
 PACKAGE = Path(glidermission.__file__).parent
-# ocean → plan → travel → {export, sim} → record → link → use cases → experiment → cli; core is below them all.
-RANK = {"core": 0, "ocean": 1, "plan": 2, "travel": 3, "export": 4, "sim": 4, "record": 5, "link": 6,
+# ocean → plan → travel → {export, sim} → {record, link} → vehicle → use cases → experiment → cli; core is below
+# them all. link is the ground station and the protocol; vehicle the simulated glider that speaks it.
+RANK = {"core": 0, "ocean": 1, "plan": 2, "travel": 3, "export": 4, "sim": 4, "record": 5, "link": 5, "vehicle": 6,
         "usecases": 7, "experiment": 8, "cli": 9}
 CORE = {"__init__", "errors", "files", "resources", "timing"}
 

@@ -319,3 +319,24 @@ def test_a_cut_off_frame_does_not_swallow_the_next_datagram(world):
         request = link.recv_match(type="MISSION_REQUEST_INT", blocking=True, timeout=1.0)
         assert request is not None and request.seq == 0
         link.close()
+
+
+def test_the_pymavlink_adapter_supports_the_installed_pymavlink_and_finds_what_it_patches():
+    from glidermission.link import pymavlink_adapter as adapter
+
+    low, high = adapter.SUPPORTED
+    assert low <= adapter.version() < high, f"pymavlink {adapter.version()} is outside {adapter.SUPPORTED}"
+    mu = adapter.mavutil()
+    conn = mu.mavlink_connection("udpin:127.0.0.1:0", source_system=1, source_component=1, dialect="common")
+    try:
+        mav = conn.mav
+        for name in ("buf", "buf_index", "expected_length", "check_signature", "mav_sign_unpacker", "parse_char"):
+            assert hasattr(mav, name), name
+        dialect = __import__("sys").modules[type(mav).__module__]
+        assert hasattr(dialect, "HEADER_LEN_V1") and dialect.WIRE_PROTOCOL_VERSION == "2.0"  # MAVLink 2 chosen
+        frame = mav.heartbeat_encode(6, 8, 0, 0, 4).pack(mav)
+        assert mav.parse_char(frame[:5]) is None  # half a frame waits in the parser ...
+        adapter.reset_parser(mav)
+        assert mav.parse_char(frame).get_type() == "HEARTBEAT"  # ... and is forgotten: the next frame parses
+    finally:
+        conn.close()

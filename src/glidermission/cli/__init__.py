@@ -284,11 +284,11 @@ def vehicle(
     import time as clock
 
     from ..errors import OptionError
-    from ..link.flight import MODES
     from ..link.mavconn import link_kind
     from ..link.mavconn import signing_key as derive
-    from ..link.vehicle import SimulatedGlider
     from ..usecases.flying import vehicle_world
+    from ..vehicle.flight import MODES
+    from ..vehicle.glider import SimulatedGlider
 
     link_kind(listen, "vehicle")
     key = derive(signing_key, signing_passphrase)
@@ -339,6 +339,7 @@ def upload(
     from ..link.client import monitor as follow
     from ..link.mavconn import link_kind
     from ..link.mavconn import signing_key as derive
+    from ..record.telemetry_log import TelemetryLog
     from ..usecases.flying import surfacings, upload_verified
 
     link_kind(to, "station")
@@ -395,7 +396,8 @@ def upload(
             replanner = replanner_of(gs) if replanner_of else None
             previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
             try:
-                last = follow(gs, cycles, target, on_progress, on_surfacing=replanner)
+                with TelemetryLog(target) as sink:
+                    last = follow(gs, cycles, sink, on_progress, on_surfacing=replanner)
             except KeyboardInterrupt:
                 typer.echo(f"interrupted; the telemetry so far is recorded to {target}", err=True)
                 raise typer.Exit(130) from None

@@ -5,12 +5,9 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from ..export.mavlink_items import MissionItem
-from ..record.foxglove import INFO, WARNING, location_fix, log_entry
-from ..record.mcap_log import McapLog
 from .items import item_from_message, send_item
 from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
 from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result
@@ -253,21 +250,23 @@ def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
                             f"{b.lon:.7f} alt {b.alt:.3f}")
 
 
-def monitor(gs: GroundStation, surfacings: int, record_path: Path, on_progress: Callable[[int, str], None],
+class TelemetrySink(Protocol):
+    """Where a followed mission's telemetry goes (record.telemetry_log writes it to MCAP)."""
+
+    def position(self, ns: int, lat: float, lon: float, altitude_m: float) -> None: ...
+
+    def status(self, ns: int, text: str, warning: bool) -> None: ...
+
+
+def monitor(gs: GroundStation, surfacings: int, sink: TelemetrySink, on_progress: Callable[[int, str], None],
             idle_timeout: float = 60.0,
             on_surfacing: Callable[[tuple[float, float], float], None] | None = None) -> str:
-    """Follow a flying vehicle until it reports the mission complete (or stopped), recording its telemetry to an
-    MCAP file; return the vehicle's last word."""
-    record = McapLog(record_path)
-    record.topic("/vehicle/position", "foxglove.LocationFix")
-    record.topic("/vehicle/status", "foxglove.Log")
-    try:
-        return _follow(gs, surfacings, record, on_progress, idle_timeout, on_surfacing)
-    finally:
-        record.finish()
+    """Follow a flying vehicle until it reports the mission complete (or stopped), its telemetry into `sink`;
+    return the vehicle's last word."""
+    return _follow(gs, surfacings, sink, on_progress, idle_timeout, on_surfacing)
 
 
-def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callable[[int, str], None],
+def _follow(gs: GroundStation, surfacings: int, record: TelemetrySink, on_progress: Callable[[int, str], None],
             idle_timeout: float, on_surfacing: Callable[[tuple[float, float], float], None] | None) -> str:
     """Until the vehicle's last word; `on_surfacing((lat, lon), mission seconds)` hears of every surfacing fix,
     while the vehicle waits at the surface."""
@@ -286,13 +285,12 @@ def _follow(gs: GroundStation, surfacings: int, record: Any, on_progress: Callab
         ns = time.time_ns()
         kind = msg.get_type()
         if kind == "GLOBAL_POSITION_INT":
-            record.write("/vehicle/position", ns, location_fix(ns, msg.lat / 1e7, msg.lon / 1e7,
-                                                               msg.relative_alt / 1000.0))
+            record.position(ns, msg.lat / 1e7, msg.lon / 1e7, msg.relative_alt / 1000.0)
             if msg.relative_alt >= 0:  # at the surface: a fix
                 fix, clock = (msg.lat / 1e7, msg.lon / 1e7), msg.time_boot_ms / 1000.0
         elif kind == "STATUSTEXT":
             text = status_text(msg)
-            record.write("/vehicle/status", ns, log_entry(ns, text, INFO if msg.severity >= 6 else WARNING, "vehicle"))
+            record.status(ns, text, warning=msg.severity < 6)
             on_progress(done, f"vehicle: {text}")
             if text.startswith("mission complete") or msg.severity <= 3:
                 return text

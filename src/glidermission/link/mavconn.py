@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 import socket
 import time
-import types
 from typing import Any
 
 from ..errors import GlidermissionError, OptionError
 from .peers import Peers
+from .pymavlink_adapter import check_signatures_with, mavutil, own_socket, reset_parser
 from .signing import check_signature
 
 GCS_SYSTEM = 255
@@ -22,14 +21,6 @@ VEHICLE_COMPONENT = 1  # MAV_COMP_ID_AUTOPILOT1
 
 class LinkError(GlidermissionError):
     """The vehicle refused, timed out or answered wrongly."""
-
-
-def mavutil():
-    """pymavlink's mavutil with the MAVLink 2 dialect (it must be chosen before the first import)."""
-    os.environ["MAVLINK20"] = "1"
-    from pymavlink import mavutil as mu
-
-    return mu
 
 
 def signing_key(hex_key: str | None, passphrase: str | None) -> bytes | None:
@@ -94,13 +85,11 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
         raise LinkError(f"cannot open {url}: {exc.strerror or exc}; check the address (is the port in use, the "
                         "device there, the vehicle listening?)") from None
     if listening:
-        conn.port.close()
-        own.setblocking(False)
-        conn.port, conn.fd = own, own.fileno()
+        own_socket(conn, own)
     if key is not None:
         # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
-        conn.mav.check_signature = types.MethodType(check_signature, conn.mav)
+        check_signatures_with(conn, check_signature)
     return conn
 
 
@@ -137,7 +126,6 @@ def datagram_messages(conn: Any, timeout: float, peers: Peers | None = None) -> 
     pymavlink's stream parser it would swallow the start of the next, good datagram.
     """
     import select
-    import sys
 
     ready, _, _ = select.select([conn.port], [], [], timeout)
     if not ready:
@@ -154,9 +142,7 @@ def datagram_messages(conn: Any, timeout: float, peers: Peers | None = None) -> 
     while msg is not None:
         messages.append(msg)
         msg = mav.parse_char(b"")
-    mav.buf = bytearray()
-    mav.buf_index = 0
-    mav.expected_length = sys.modules[type(mav).__module__].HEADER_LEN_V1 + 2
+    reset_parser(mav)
     if peers is not None:
         now = time.monotonic()
         admitted = peers.heard(address, messages, now)

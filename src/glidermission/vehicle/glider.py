@@ -13,15 +13,15 @@ from typing import Any
 
 from ..errors import PlanningError
 from ..export.mavlink_items import MissionItem
+from ..link import mavconn
+from ..link.mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
+from ..link.peers import Peers
+from ..link.signing import SigningState, follow_clock
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
-from . import mavconn
 from .flight import Flight, Surfaced
-from .mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
 from .mission_server import MissionServer
-from .peers import Peers
-from .signing import SigningState, follow_clock
 from .telemetry import Telemetry
 
 TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight

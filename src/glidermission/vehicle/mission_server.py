@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..export.mavlink_items import MissionItem
-from .items import item_from_message, item_result, send_item
-from .mavconn import mavutil
-from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, MAX_ITEMS, RETRIES, STALL_TIMEOUT
+from ..link.items import item_from_message, item_result, send_item
+from ..link.mavconn import mavutil
+from ..link.protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, MAX_ITEMS, RETRIES, STALL_TIMEOUT
 
 
 @dataclass
