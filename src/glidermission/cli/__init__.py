@@ -7,7 +7,6 @@ import functools
 import os
 import signal
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, Optional
@@ -334,83 +333,36 @@ def upload(
                                                          "--replan.")] = None,
 ) -> None:
     """Upload a mission over MAVLink, download it back and check it item by item."""
-    from ..export.mission_files import read_mission_file
-    from ..link.client import GroundStation
-    from ..link.client import monitor as follow
-    from ..link.mavconn import link_kind
     from ..link.mavconn import signing_key as derive
-    from ..record.telemetry_log import TelemetryLog
-    from ..usecases.flying import surfacings, upload_verified
+    from ..usecases.upload import UploadEvents, UploadRequest
+    from ..usecases.upload import upload as send
+    from .present import UploadPresenter
 
-    link_kind(to, "station")
-    if replan and (not monitor or forecast_dir is None or not mission.is_dir()):
+    if replan and forecast_dir is None:
         from ..errors import OptionError
 
         raise OptionError("--replan needs --monitor, --forecast-dir DIR and a plan folder (not a mission file)")
-    items = read_mission_file(mission)
-    seconds = 10.0 + 0.5 * len(items) if deadline is None else deadline
-    if not seconds > 0:
-        from ..errors import OptionError
-
-        raise OptionError(f"--deadline must be a positive number of seconds; got {deadline}")
-    replanner_of = None
-    if replan:
-        from ..export.plan_json import read_plan_package
-        from ..usecases.flying import OnlineReplanner
-
-        package = read_plan_package(mission)
-        replanner_of = lambda station: OnlineReplanner(package, forecast_dir, station, typer.echo)  # noqa: E731
-    key = derive(signing_key, signing_passphrase)
-    gs = GroundStation(to, key)
-    try:
-        gs.wait_vehicle(timeout)
-        gs.deadline = (time.monotonic() + seconds, f"the upload of {len(items)} items and its read-back")
-        with progress_bar(len(items), "uploading") as bar:
-            sent = [0]
-
-            def progress(done: int, total: int) -> None:
-                bar.update(done - sent[0])
-                sent[0] = done
-
-            done = upload_verified(gs, items, progress)
-        gs.deadline = None
-        typer.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
-                   f"({plural(surfacings(items), 'glide cycle')}), uploaded in {done.seconds:.2f} s and read back")
-        if start or monitor:
-            gs.start()
-            typer.echo("mission started")
-        if monitor:
-            cycles = surfacings(items)
-            target = record or (mission if mission.is_dir() else mission.parent) / "telemetry.mcap"
-            typer.echo(f"following the mission ({plural(cycles, 'glide cycle')}); recording telemetry to {target}")
-            began = time.monotonic()
-
-            def on_progress(reached: int, text: str) -> None:  # a line each, also into logs and pipes
-                line = f"  [{reached}/{cycles}] {text}"
-                if text.startswith("surfaced") and 0 < reached < cycles:
-                    spent = time.monotonic() - began
-                    left = spent / reached * (cycles - reached)
-                    line += f"; about {left / 60:.0f} min to go" if left >= 60 else f"; about {left:.0f} s to go"
-                typer.echo(line)
-
-            replanner = replanner_of(gs) if replanner_of else None
-            previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
-            try:
-                with TelemetryLog(target) as sink:
-                    last = follow(gs, cycles, sink, on_progress, on_surfacing=replanner)
-            except KeyboardInterrupt:
-                typer.echo(f"interrupted; the telemetry so far is recorded to {target}", err=True)
+    request = UploadRequest(mission=mission, to=to, key=derive(signing_key, signing_passphrase), start=start,
+                            monitor=monitor, record=record, timeout_s=timeout, deadline_s=deadline,
+                            forecast_dir=forecast_dir if replan else None)
+    with progress_bar(1, "uploading") as bar:
+        shown = UploadPresenter(typer.echo, bar)
+        previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
+        try:
+            flown = send(request, UploadEvents(progress=shown.progress, uploaded=shown.uploaded, started=shown.started,
+                                               following=shown.following, report=shown.report, say=typer.echo))
+        except KeyboardInterrupt:
+            if shown.followed:
+                typer.echo(f"interrupted; the telemetry so far is recorded to {request.telemetry}", err=True)
                 raise typer.Exit(130) from None
-            finally:
-                signal.signal(signal.SIGTERM, previous)
-            if replanner is not None:
-                typer.echo(f"  re-planned {replanner.replans} times")
-            typer.echo(f"  telemetry recorded to {target}")
-            if not last.startswith("mission complete"):
-                typer.echo(f"the mission failed: {last}", err=True)
-                raise typer.Exit(1)
-    finally:
-        gs.close()
+            raise
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    for line in shown.finished(flown, request.telemetry):
+        typer.echo(line)
+    if flown.failed:
+        typer.echo(f"the mission failed: {flown.last_word}", err=True)
+        raise typer.Exit(1)
 
 
 @app.command("export")

@@ -130,3 +130,55 @@ def ensemble_lines(result, written: list[Path]) -> list[str]:
                                                else format_duration(worst)))
     lines += [f"  wrote {target}" for target in written]
     return lines
+
+
+class UploadPresenter:
+    """What `upload` prints as it goes: the progress bar, the verified upload, a line per report of a followed
+    mission (with an ETA after each surfacing, also into logs and pipes), then the summary."""
+
+    def __init__(self, echo, bar):
+        self.echo, self.bar = echo, bar
+        self.sent = 0
+        self.cycles = 0
+        self.began = 0.0
+        self.followed = False
+
+    def progress(self, done: int, total: int) -> None:
+        """Items sent so far."""
+        if hasattr(self.bar, "length"):
+            self.bar.length = total
+        self.bar.update(done - self.sent)
+        self.sent = done
+
+    def uploaded(self, done, cycles: int) -> None:
+        """The vehicle holds exactly the mission."""
+        self.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
+                  f"({plural(cycles, 'glide cycle')}), uploaded in {done.seconds:.2f} s and read back")
+
+    def started(self) -> None:
+        """The mission was started."""
+        self.echo("mission started")
+
+    def following(self, cycles: int, telemetry: Path) -> None:
+        """The mission is followed from here."""
+        import time
+
+        self.cycles, self.began, self.followed = cycles, time.monotonic(), True
+        self.echo(f"following the mission ({plural(cycles, 'glide cycle')}); recording telemetry to {telemetry}")
+
+    def report(self, reached: int, text: str) -> None:
+        """One report of the vehicle's, with how long the rest should take after a surfacing."""
+        import time
+
+        line = f"  [{reached}/{self.cycles}] {text}"
+        if text.startswith("surfaced") and 0 < reached < self.cycles:
+            left = (time.monotonic() - self.began) / reached * (self.cycles - reached)
+            line += f"; about {left / 60:.0f} min to go" if left >= 60 else f"; about {left:.0f} s to go"
+        self.echo(line)
+
+    def finished(self, flown, telemetry: Path) -> list[str]:
+        """The lines after a followed mission."""
+        if flown.last_word is None:
+            return []
+        lines = [] if flown.replans is None else [f"  re-planned {flown.replans} times"]
+        return lines + [f"  telemetry recorded to {telemetry}"]

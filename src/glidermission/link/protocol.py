@@ -11,6 +11,11 @@ STALL_TIMEOUT = FIRST_TIMEOUT * (RETRIES + 1)  # s an upload may go without a ne
 MAX_ITEMS = 10_000  # the most items the simulated vehicle stores
 
 
+def upload_deadline(items: int) -> float:
+    """Seconds an upload of this many items and its read-back may take in all, retries included."""
+    return 10.0 + 0.5 * items
+
+
 def _name(enum: str, prefix: str, value: int) -> str:
     entry = mavutil().mavlink.enums[enum].get(int(value))
     return entry.name.removeprefix(prefix) if entry is not None else str(value)
