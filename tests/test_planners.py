@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import oracle
 import pytest
@@ -9,7 +11,7 @@ from conftest import make_grid, random_field
 
 from glidermission.errors import PlanningError
 from glidermission.plan import PlannerSpec, plan_path
-from glidermission.plan.velocity import ground_speed, through_water_heading
+from glidermission.plan.velocity import ground_speed
 
 SPEED = 0.4
 
@@ -90,12 +92,9 @@ def test_cross_current_stronger_than_vehicle_makes_move_infeasible():
         plan_path(make_grid(u, v, depth), (0, 0), (5, 0), 0.3, PlannerSpec("astar"))
 
 
-def test_heading_makes_good_the_move_against_a_cross_current():
-    heading = through_water_heading(0.0, 0.2, 1.0, 0.0, 0.3)  # current north, want east
-    w = 0.3 * np.array([np.sin(np.radians(heading)), np.cos(np.radians(heading))])
-    ground = w + np.array([0.0, 0.2])
-    assert ground[1] == pytest.approx(0.0, abs=1e-12) and ground[0] > 0
-    assert 90 < heading < 180  # steer south of east
+def test_ground_speed_against_a_cross_current_is_the_velocity_triangle():
+    speed = ground_speed(0.0, 0.2, 1.0, 0.0, 0.3)  # current north, want east
+    assert speed == pytest.approx(math.sqrt(0.3**2 - 0.2**2), rel=1e-12)  # steer south of east to cancel it
 
 
 @pytest.mark.parametrize("algorithm", ["astar", "neural"])

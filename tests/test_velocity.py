@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from glidermission.plan.moves import neighbourhood
-from glidermission.plan.velocity import ground_speed, through_water_heading
+from glidermission.plan.velocity import ground_speed
 
 MOVE_DX, MOVE_DY = neighbourhood(8).dx, neighbourhood(8).dy
 
@@ -31,6 +31,6 @@ def test_ground_speed_is_the_larger_positive_root(current, theta_c, vg, k):
         assert (not real and got < 0) or tangent
         return
     assert math.isclose(got, max(real), rel_tol=1e-7, abs_tol=1e-9)
-    heading = math.radians(through_water_heading(u, v, MOVE_DX[k] / length, MOVE_DY[k] / length, vg))
-    ground = np.array([vg * math.sin(heading) + u, vg * math.cos(heading) + v])
-    assert np.allclose(ground, got * np.array([MOVE_DX[k], MOVE_DY[k]]) / length, atol=1e-9)
+    # the velocity triangle closes: the water-relative velocity that makes good `got` along the move is Vg long
+    through_water = got * np.array([MOVE_DX[k], MOVE_DY[k]]) / length - np.array([u, v])
+    assert math.isclose(float(np.hypot(*through_water)), vg, rel_tol=1e-7, abs_tol=1e-9)

@@ -122,25 +122,3 @@ def path_step_times(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndar
         out[s] = t
         t_now += t
     return out
-
-
-def through_water_heading(u: float, v: float, ex: float, ey: float, vg: float) -> float:
-    """Heading (degrees clockwise from north) to hold so that Vg plus the current points along e.
-
-    Raises ValueError when the current makes the direction unreachable.
-    """
-    speed = ground_speed(u, v, ex, ey, vg)
-    if speed <= 0.0:
-        raise ValueError("direction not reachable against this current")
-    return compass_deg(speed * ex - u, speed * ey - v)
-
-
-def compass_deg(east: float, north: float) -> float:
-    """Direction of a vector in degrees clockwise from north, in [0, 360)."""
-    angle = float(np.degrees(np.arctan2(east, north)) % 360.0)
-    return 0.0 if angle >= 360.0 else angle
-
-
-def course_deg(ex: float, ey: float) -> float:
-    """Ground-track direction of (ex, ey) in degrees clockwise from north."""
-    return compass_deg(ex, ey)

@@ -10,8 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
-import numpy as np
-
 from ..errors import PlanningError
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
@@ -146,12 +144,3 @@ def _shifted(mission: Mission, t: float, fix: tuple[float, float]) -> Mission:
         lat, lon = w.lat.copy(), w.lon.copy()
         lat[0], lon[0] = float(flat[0]), float(flon[0])
     return replace(mission, waypoints=replace(w, x_m=x, y_m=y, lat=lat, lon=lon, eta_s=w.eta_s + t))
-
-
-def route_of(replan: Replan) -> np.ndarray | None:
-    """(x, y) of the re-planned route's surfacing waypoints."""
-    if replan.mission is None:
-        return None
-    w = replan.mission.waypoints
-    return np.stack([w.x_m, w.y_m], axis=1)
-

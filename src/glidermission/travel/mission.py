@@ -8,7 +8,6 @@ the next surfacing waypoint, which lies on the planned route; every flown V is c
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,61 +15,12 @@ import numpy as np
 from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath, step_times
+from .cycles import Route, cycle_marks, surfacing_stops
 from .legs import Legs, cut_legs, inflection_indices, touched_cells
+from .settings import GlideSettings
 
 SAMPLES_PER_HALF_CYCLE = 8
 MAX_CYCLES = 20_000  # a year of 30-minute cycles; more is a typing error (and gigabytes of plan.json)
-
-
-GLIDE_FRAMES = ("water", "ground")
-# (field, option, lowest, highest, unit, why): values outside are typing errors, not vehicles
-PLAUSIBLE = (
-    ("speed_mps", "--speed", 0.01, 5.0, "m/s", "gliders fly 0.2-0.5 m/s, hybrid AUVs up to about 2"),
-    ("glide_ratio", "--glide-ratio", 0.01, 2.0, "", "h/f of a glide is about tan(pitch)/2: 0.1-0.6 at 10-50°"),
-    ("max_depth_m", "--max-depth", 1.0, 11_000.0, "m", "the deepest ocean is about 11,000 m"),
-    ("bottom_clearance_m", "--bottom-clearance", 0.0, 1_000.0, "m", "metres of water kept under the dive"),
-)
-
-
-@dataclass(frozen=True)
-class GlideSettings:
-    """The vehicle's glide: speed, λ, clearance over the seabed, h/f, the shallowest useful dive, and whether h/f
-    holds through the water (fixed pitch, what a glider does) or over the ground (the paper's rule)."""
-
-    speed_mps: float = 0.3
-    max_depth_m: float = 1000.0
-    bottom_clearance_m: float = 10.0
-    glide_ratio: float = 0.2
-    min_dive_depth_m: float = 10.0
-    glide_frame: str = "water"
-
-    @property
-    def water_frame(self) -> bool:
-        return self.glide_frame == "water"
-
-    @property
-    def min_water_m(self) -> float:
-        """The shallowest water one V fits in: bottom clearance + minimum dive (glidable water)."""
-        return self.bottom_clearance_m + self.min_dive_depth_m
-
-    def check(self) -> None:
-        for name, flag in (("max_depth_m", "--max-depth"), ("glide_ratio", "--glide-ratio"),
-                           ("min_dive_depth_m", "--min-dive-depth")):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise OptionError(f"{flag} must be a positive number; got {value}")
-        if not self.bottom_clearance_m >= 0:
-            raise OptionError(f"--bottom-clearance must be zero or more metres; got {self.bottom_clearance_m}")
-        if self.min_dive_depth_m > self.max_depth_m:
-            raise OptionError("--min-dive-depth is deeper than --max-depth")
-        if self.glide_frame not in GLIDE_FRAMES:
-            raise OptionError(f"--glide-frame must be water or ground; got '{self.glide_frame}'")
-        if not (self.speed_mps > 0 and math.isfinite(self.speed_mps)):
-            raise OptionError(f"--speed must be a positive number of m/s; got {self.speed_mps}")
-        for value, flag, low, high, unit, why in PLAUSIBLE:
-            given = getattr(self, value)
-            if not low <= given <= high:
-                raise OptionError(f"{flag} {given:g} is not plausible: give {low:g}..{high:g} {unit} ({why})")
 
 
 @dataclass(frozen=True)
@@ -174,80 +124,6 @@ def _too_shallow(grid: GridMap, cells: np.ndarray, legs: Legs, step: int, glide:
     )
 
 
-class _Route:
-    """The planned route as a polyline of cell centres, measured by the route clock (water frame: the planner's
-    times) or by distance over the ground (ground frame)."""
-
-    def __init__(self, grid: GridMap, cells: np.ndarray, times: np.ndarray, water: bool):
-        self.x = grid.x[cells[:, 0]]
-        self.y = grid.y[cells[:, 1]]
-        steps = times if water else np.hypot(np.diff(self.x), np.diff(self.y))
-        self.at = np.concatenate([[0.0], np.cumsum(steps)])
-
-    def point(self, u: float) -> tuple[float, float]:
-        return float(np.interp(u, self.at, self.x)), float(np.interp(u, self.at, self.y))
-
-    def step(self, u: float) -> int:
-        return int(np.clip(np.searchsorted(self.at, u, side="right") - 1, 0, len(self.at) - 2))
-
-    def limit(self, limits: np.ndarray, a: float, b: float) -> float:
-        """The tightest ε of the steps the stretch [a, b] runs along."""
-        i, j = self.step(a), self.step(max(a, b - 1e-9 * max(1.0, b)))
-        return float(limits[i:j + 1].min())
-
-
-def _stops(route: _Route, turns: np.ndarray, need: float) -> list[float]:
-    """Where the vehicle must surface: at every turn, except where the stretch from the last stop is too short for
-    one cycle of the minimum dive depth (the cycle then spans the turn)."""
-    stops = [0.0]
-    end = route.at[-1]
-    for i in turns[1:-1]:
-        u = route.at[i]
-        if u - stops[-1] >= need and end - u >= need:
-            stops.append(float(u))
-    stops.append(float(end))
-    return stops
-
-
-def _longest(route: _Route, limits: np.ndarray, u: float, b: float, per_metre: float) -> float:
-    """The farthest end (≤ b) of a cycle from u whose dive fits the tightest ε of every step it runs along."""
-    tightest = np.inf
-    k = route.step(u)
-    while True:
-        start = max(route.at[k], u)
-        with_k = min(tightest, limits[k])
-        reach = u + with_k / per_metre
-        if reach <= start + 1e-9 * max(1.0, start):  # this step's seabed stops the cycle before it
-            return min(start, u + tightest / per_metre) if np.isfinite(tightest) else reach
-        tightest = with_k
-        end = min(route.at[k + 1], b)
-        if reach < end or end >= b - 1e-9 * max(1.0, b):
-            return min(reach, b)
-        k += 1
-
-
-def _cycles(route: _Route, limits: np.ndarray, a: float, b: float, per_metre: float) -> list[float]:
-    """Cycle boundaries along the stretch [a, b]: as few cycles as the seabed allows, equal where they can be.
-
-    `per_metre` turns a stretch of the route measure into a dive depth (γ·Vg in the water frame, γ on the
-    ground)."""
-    greedy = [a]
-    u = a
-    while u < b - 1e-9 * max(1.0, b):
-        greedy.append(_longest(route, limits, u, b, per_metre))
-        u = greedy[-1]
-    n = len(greedy) - 1
-
-    def fits(marks: list[float]) -> bool:
-        return all((q - p) * per_metre <= route.limit(limits, p, q) + 1e-9 for p, q in zip(marks[:-1], marks[1:]))
-
-    for k in range(n, 1, -1):  # the greedy leaves a short last cycle: share the end among as many as fit
-        tail = list(np.linspace(greedy[n - k], b, k + 1))
-        if fits(tail):
-            return greedy[:n - k] + tail
-    return greedy
-
-
 def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission:
     """Cut a feasible path into glide cycles that fly: each surfacing's heading and dive solved so that, held open
     loop in the continuous field, they bring the vehicle up at the next surfacing; dives follow the seabed."""
@@ -268,17 +144,17 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         raise _too_shallow(grid, cells, legs, int(shallow[0]), glide)
     water, vg, ratio = glide.water_frame, glide.speed_mps, glide.glide_ratio
     times = step_times(grid, cells, vg, path.neighbours, path.depart_s)
-    route = _Route(grid, cells, times, water)
+    route = Route(grid, cells, times, water)
     per_metre = ratio * (vg if water else 1.0)
     need = glide.min_dive_depth_m / per_metre
     if route.at[-1] < need * (1 - 1e-9):
         raise PlanningError(f"the route is shorter than one glide cycle of the {glide.min_dive_depth_m:g} m minimum "
                             "dive depth; choose a goal farther away or lower --min-dive-depth")
     turns = inflection_indices(cells)
-    stops = _stops(route, turns, need)
+    stops = surfacing_stops(route, turns, need)
     marks: list[float] = []
     for a, b in zip(stops[:-1], stops[1:]):
-        marks += _cycles(route, limits, a, b, per_metre)[:-1]
+        marks += cycle_marks(route, limits, a, b, per_metre)[:-1]
     marks.append(stops[-1])
     if len(marks) - 1 > MAX_CYCLES:
         raise OptionError(f"the route needs {len(marks) - 1:,} glide cycles, more than the {MAX_CYCLES:,} a mission "
