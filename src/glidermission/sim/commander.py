@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.flow import FlowField
-from ..travel.glide import BEACHED, LEFT_GRID, current_at, fly_cycle
+from ..travel.glide import BEACHED, LEFT_GRID, current_at, glide_through
 from ..travel.mission import Mission
 from ..travel.steer import first_guess, landing, seabed_under, solve_cycle
 
@@ -28,10 +28,17 @@ class Command:
 class OpenLoop:
     """Issue exactly the planned commands, one per surfacing, whatever the vehicle's position."""
 
+    stopped_because: str | None = None  # it never gives up
+
     def __init__(self, mission: Mission):
         self.waypoints = mission.waypoints
 
+    def retarget(self, j: int) -> bool:
+        """The planned commands go by cycle, not by target: it cannot make for another waypoint."""
+        return False
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
+        """The planned command of cycle k."""
         w = self.waypoints
         if k >= len(w) - 1:
             return None
@@ -42,10 +49,17 @@ class OpenLoop:
 class Replay:
     """Issue recorded commands in order: the commands are the single source of truth of a run."""
 
+    stopped_because: str | None = None  # it stops where the recording does
+
     def __init__(self, commands: list[Command]):
         self.commands = commands
 
+    def retarget(self, j: int) -> bool:
+        """A replay re-issues what was issued: it cannot make for another waypoint."""
+        return False
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
+        """The recorded command of cycle k."""
         return self.commands[k] if k < len(self.commands) else None
 
 
@@ -115,6 +129,11 @@ class ClosedLoop:
         here = np.array([[0.0, x, y, 0.0]])
         return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
 
+    def retarget(self, j: int) -> bool:
+        """Make for waypoint j from the next surfacing on."""
+        self.target = j
+        return True
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         p, g = self.plan, self.glide
         if k >= self.max_surfacings:
@@ -159,10 +178,8 @@ class ClosedLoop:
                 self.stopped_because = f"no glide cycle toward waypoint {j}: the forecast seabed is too shallow here"
                 return None
             dive = max(dive, g.min_dive_depth_m)
-            track, code = fly_cycle(self.forecast.u, self.forecast.v, self.forecast.times_s, self.forecast.depths_m,
-                                    self.forecast.x0, self.forecast.y0, self.forecast.cell, self.free, x, y, t, heading,
-                                    dive, g.glide_ratio, g.speed_mps, 60.0, 30 * 86400.0, self.forecast.scale,
-                                    g.water_frame, 0.0)
+            track, code = glide_through(self.forecast, self.free, x, y, t, heading, dive, ratio=g.glide_ratio,
+                                        vg=g.speed_mps, water=g.water_frame, dt=60.0, max_time=30 * 86400.0)
             if code in (BEACHED, LEFT_GRID):
                 self.stopped_because = f"no glide cycle toward waypoint {j} stays in water in the forecast"
                 return None

@@ -88,6 +88,10 @@ class Replanner:
             self.current = forecast
             self.pilot = self._pilot(replan.mission, forecast)
 
+    def retarget(self, j: int) -> bool:
+        """A re-planner makes for the goal by its own routes."""
+        return False
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
         if self._due(k, t):
             self._replan(t, x, y)

@@ -10,7 +10,7 @@ from typing import Protocol
 import numpy as np
 
 from ..ocean.flow import FlowField
-from ..travel.glide import OUTCOMES, SURFACED, fly_cycle
+from ..travel.glide import OUTCOMES, SURFACED, glide_through
 from ..travel.mission import Mission
 from .commander import Command
 
@@ -67,7 +67,12 @@ class SimRun:
 
 class Commander(Protocol):
     """What issues the heading and dive at each surfacing: the plan open loop, or a pilot steering from each fix."""
+
+    stopped_because: str | None  # why it issued nothing more before the goal (None: it did not give up)
+
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None: ...
+
+    def retarget(self, j: int) -> bool: ...
 
 
 def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10.0,
@@ -97,14 +102,13 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         if progress is not None:
             progress(k, t)
         if command is None:
-            reason = getattr(commander, "stopped_because", None)
-            if reason:
-                events.append(SimEvent(t, "stopped", reason, x, y))
+            if commander.stopped_because:
+                events.append(SimEvent(t, "stopped", commander.stopped_because, x, y))
             break
-        samples, code = fly_cycle(truth.u, truth.v, truth.times_s, truth.depths_m, truth.x0, truth.y0, truth.cell,
-                                  truth.depth, x, y, t, math.radians(command.heading_deg), command.dive_depth_m,
-                                  glide.glide_ratio, glide.speed_mps, dt, max_cycle, truth.scale,
-                                  glide.water_frame, glide.bottom_clearance_m)
+        samples, code = glide_through(truth, truth.depth, x, y, t, math.radians(command.heading_deg),
+                                      command.dive_depth_m, ratio=glide.glide_ratio, vg=glide.speed_mps,
+                                      water=glide.water_frame, dt=dt, max_time=max_cycle,
+                                      altitude=glide.bottom_clearance_m)
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target

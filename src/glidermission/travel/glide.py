@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ocean.flow import FlowField
+
 SURFACED = 0
 GROUNDED = 1
 LEFT_GRID = 2
@@ -219,3 +221,12 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
         n += 1
         break
     return out[:n].copy(), code
+
+
+def glide_through(flow: FlowField, seabed: np.ndarray, x: float, y: float, t: float, heading_rad: float,
+                  dive_m: float, *, ratio: float, vg: float, water: bool, dt: float, max_time: float,
+                  altitude: float = 0.0) -> tuple[np.ndarray, int]:
+    """One glide cycle through `flow` over `seabed`: the one place a flow is taken apart for the compiled kernel
+    (`fly_cycle`), so every caller passes the flow as one value."""
+    return fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, seabed, x, y, t,
+                     heading_rad, dive_m, ratio, vg, dt, max_time, flow.scale, water, altitude)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.flow import FlowField
-from .glide import SURFACED, current_at, fly_cycle
+from .glide import SURFACED, current_at, glide_through
 
 COARSE_DT = 60.0  # s: the Newton iterations
 FINE_DT = 10.0  # s: the simulator's default step, for the last corrections and the miss
@@ -36,9 +36,8 @@ class Cycle:
 
 def _fly(flow: FlowField, seabed: np.ndarray, x: float, y: float, t: float, heading: float, length: float,
          ratio: float, vg: float, dt: float, water: bool) -> tuple[np.ndarray, int]:
-    return fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, seabed, x, y, t,
-                     heading, ratio * length, ratio, vg, dt, 4.0 * length / max(vg, 1e-9) + 36000.0, flow.scale,
-                     water, 0.0)
+    return glide_through(flow, seabed, x, y, t, heading, ratio * length, ratio=ratio, vg=vg, water=water, dt=dt,
+                         max_time=4.0 * length / max(vg, 1e-9) + 36000.0)
 
 
 def landing(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: float, heading_deg: float,

@@ -11,7 +11,7 @@ from ..export.mavlink_items import MissionItem, mission_from_items
 from ..ocean.flow import FlowField
 from ..sim.commander import ClosedLoop, Command, OpenLoop
 from ..sim.run import Commander
-from ..travel.glide import OUTCOMES, SURFACED, fly_cycle
+from ..travel.glide import OUTCOMES, SURFACED, glide_through
 from ..travel.mission import GlideSettings
 
 MODES = ("closed-loop", "open-loop")
@@ -31,7 +31,7 @@ class Surfaced:
 
 
 class Flight:
-    """One mission in the air: the commander issues a cycle at each surfacing, fly_cycle flies it."""
+    """One mission in the air: the commander issues a cycle at each surfacing, glide_through flies it."""
 
     def __init__(self, items: list[MissionItem], glide: GlideSettings, world: FlowField, crs: str, mode: str,
                  dt: float, resume: Flight | None = None):
@@ -63,23 +63,20 @@ class Flight:
     def set_current(self, seq: int) -> bool:
         """MISSION_SET_CURRENT: make for the first surfacing at or after item seq; False if there is none."""
         later = [j for j, item in enumerate(self.surfacing_items) if item >= seq and j > 0]
-        if not later or not hasattr(self.commander, "target"):
-            return False
-        self.commander.target = later[0]
-        return True
+        return bool(later) and self.commander.retarget(later[0])
 
     def next_cycle(self) -> Command | None:
         """The command for the cycle from here, flown ahead of time; None when the mission is over."""
         self.command = self.commander.issue(self.cycles, self.x, self.y, self.t)
         if self.command is None:
             self.done = True
-            self.stopped_because = getattr(self.commander, "stopped_because", None)
+            self.stopped_because = self.commander.stopped_because
             return None
         c, f, g = self.command, self.world, self.mission.glide
-        self.samples, self.outcome = fly_cycle(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, f.depth,
-                                               self.x, self.y, self.t, math.radians(c.heading_deg), c.dive_depth_m,
-                                               g.glide_ratio, g.speed_mps, self.dt, MAX_CYCLE_S, f.scale,
-                                               g.water_frame, g.bottom_clearance_m)
+        self.samples, self.outcome = glide_through(f, f.depth, self.x, self.y, self.t, math.radians(c.heading_deg),
+                                                   c.dive_depth_m, ratio=g.glide_ratio, vg=g.speed_mps,
+                                                   water=g.water_frame, dt=self.dt, max_time=MAX_CYCLE_S,
+                                                   altitude=g.bottom_clearance_m)
         return self.command
 
     def depth_now(self) -> float:
