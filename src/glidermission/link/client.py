@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import Any, Protocol
+from typing import Any
 
 from ..export.mavlink_items import MissionItem
 from .items import item_from_message, send_item
 from .mavconn import GCS_COMPONENT, GCS_SYSTEM, LinkError, connect, mavutil
-from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result
+from .protocol import FIRST_TIMEOUT, ITEM_TIMEOUT, RETRIES, command_result, mission_result, status_text
 from .signing import follow_clock
 
 DOWNLOAD_WINDOW = 16  # requests in flight while reading a mission back
@@ -233,12 +233,6 @@ class GroundStation:
         raise self._silence("MAV_CMD_MISSION_START")
 
 
-def status_text(msg: Any) -> str:
-    """A STATUSTEXT message with the severity the vehicle's words deserve."""
-    text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
-    return text.rstrip("\x00")
-
-
 def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
     """Item by item: the vehicle must hold exactly the mission (1e-7°, millimetres)."""
     if len(sent) != len(held):
@@ -248,56 +242,3 @@ def verify(sent: list[MissionItem], held: list[MissionItem]) -> None:
             raise LinkError(f"item {a.seq} differs on the vehicle: sent command {a.command} at {a.lat:.7f},"
                             f"{a.lon:.7f} alt {a.alt:.3f}, vehicle holds command {b.command} at {b.lat:.7f},"
                             f"{b.lon:.7f} alt {b.alt:.3f}")
-
-
-class TelemetrySink(Protocol):
-    """Where a followed mission's telemetry goes (record.telemetry_log writes it to MCAP)."""
-
-    def position(self, ns: int, lat: float, lon: float, altitude_m: float) -> None: ...
-
-    def status(self, ns: int, text: str, warning: bool) -> None: ...
-
-
-def monitor(gs: GroundStation, surfacings: int, sink: TelemetrySink, on_progress: Callable[[int, str], None],
-            idle_timeout: float = 60.0,
-            on_surfacing: Callable[[tuple[float, float], float], None] | None = None) -> str:
-    """Follow a flying vehicle until it reports the mission complete (or stopped), its telemetry into `sink`;
-    return the vehicle's last word."""
-    return _follow(gs, surfacings, sink, on_progress, idle_timeout, on_surfacing)
-
-
-def _follow(gs: GroundStation, surfacings: int, record: TelemetrySink, on_progress: Callable[[int, str], None],
-            idle_timeout: float, on_surfacing: Callable[[tuple[float, float], float], None] | None) -> str:
-    """Until the vehicle's last word; `on_surfacing((lat, lon), mission seconds)` hears of every surfacing fix,
-    while the vehicle waits at the surface."""
-    done = 0
-    reached: set[int] = set()
-    fix: tuple[float, float] | None = None
-    clock = 0.0
-    last_heard = time.monotonic()
-    while True:
-        msg = gs.recv(["MISSION_ITEM_REACHED", "STATUSTEXT", "GLOBAL_POSITION_INT", "MISSION_CURRENT"], 1.0)
-        if msg is None:
-            if time.monotonic() - last_heard > idle_timeout:
-                raise LinkError(f"the vehicle went silent for {idle_timeout:g} s during the mission")
-            continue
-        last_heard = time.monotonic()
-        ns = time.time_ns()
-        kind = msg.get_type()
-        if kind == "GLOBAL_POSITION_INT":
-            record.position(ns, msg.lat / 1e7, msg.lon / 1e7, msg.relative_alt / 1000.0)
-            if msg.relative_alt >= 0:  # at the surface: a fix
-                fix, clock = (msg.lat / 1e7, msg.lon / 1e7), msg.time_boot_ms / 1000.0
-        elif kind == "STATUSTEXT":
-            text = status_text(msg)
-            record.status(ns, text, warning=msg.severity < 6)
-            on_progress(done, f"vehicle: {text}")
-            if text.startswith("mission complete") or msg.severity <= 3:
-                return text
-        elif kind == "MISSION_ITEM_REACHED":
-            reached.add(msg.seq)  # a vehicle pushed back reaches an item again: counted once
-            done = min(len(reached), surfacings)
-            on_progress(done, f"surfaced: reached item {msg.seq}")
-            if on_surfacing is not None and fix is not None:
-                on_surfacing(fix, clock)
-                last_heard = time.monotonic()

@@ -29,3 +29,9 @@ def mission_result(value: int) -> str:
 def command_result(value: int) -> str:
     """MAV_RESULT as its name, e.g. DENIED."""
     return _name("MAV_RESULT", "MAV_RESULT_", value)
+
+
+def status_text(msg) -> str:
+    """The words of a STATUSTEXT message, without its padding."""
+    text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
+    return text.rstrip("\x00")

@@ -65,7 +65,7 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
     """Upload, read back and compare; start and follow when asked; raise GlidermissionError on bad input."""
     from ..export.mission_files import read_mission_file
     from ..link.client import GroundStation
-    from ..link.client import monitor as follow
+    from ..link.follow import monitor as follow
     from ..link.mavconn import link_kind
     from ..link.protocol import upload_deadline
     from ..record.telemetry_log import TelemetryLog
