@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputFileError, OptionError
+from ..timing import iso_of, parse_time
 from .bathymetry import read_bathymetry
 from .cache import cached_build
 from .coastal import CoastalFill, fill_gap, original_share
@@ -18,7 +19,7 @@ from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
 from .gridmap import GridMap, check_size
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth, regrid_filled
-from .select import Extent, parse_time
+from .select import Extent
 from .series import CurrentSeries, pack
 from .spec import EnvironmentSpec
 
@@ -159,7 +160,7 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
     if not spec.time_varying:
         offset = 0.0 if spec.time is None else (parse_time(spec.time) - t0).total_seconds()
         i = int(np.argmin(np.abs(series.times_s - offset)))
-        when = (t0 + timedelta(seconds=float(series.times_s[i]))).strftime("%Y-%m-%dT%H:%M:%SZ")
+        when = iso_of(t0 + timedelta(seconds=float(series.times_s[i])))
         u, v = series.snapshot(i)
         return replace(grid, u=u, v=v, time=when, series=None)
     start, end = window(spec.time)
@@ -170,7 +171,7 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
     hi = int(np.searchsorted(times, b, side="left"))
     keep = slice(max(lo, 0), min(hi + 1, len(times)))
     shift = float(times[keep][0])
-    new_t0 = (t0 + timedelta(seconds=shift)).strftime("%Y-%m-%dT%H:%M:%SZ")
+    new_t0 = iso_of(t0 + timedelta(seconds=shift))
     kept = replace(series.window(keep), t0=new_t0, times_s=times[keep] - shift)
     u, v = kept.snapshot(0)
     return replace(grid, u=u, v=v, time=new_t0, series=kept)
@@ -263,7 +264,7 @@ def issue_time(path: Path) -> str:
         except OSError:
             raise InputFileError(f"{files[0]}: cannot read this forecast as NetCDF; check the file") from None
         if value is not None:
-            return parse_time(str(value)).strftime("%Y-%m-%dT%H:%M:%SZ")
+            return iso_of(parse_time(str(value)))
     if is_grid_file(files[0]):
         grid = read_grid(files[0])
         if grid.time is None:

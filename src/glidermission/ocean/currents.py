@@ -135,7 +135,7 @@ def snapshot_times(path: Path) -> list[str]:
     """The times (UTC ISO 8601) of every snapshot in a currents file, in file order; [] when it has no time."""
     import cftime
 
-    from .select import _iso
+    from ..timing import iso_of
 
     path = Path(path)
     with open_netcdf(path, "currents") as ds:
@@ -149,7 +149,7 @@ def snapshot_times(path: Path) -> list[str]:
         coord = ds[axes.time]
         dates = cftime.num2date(np.asarray(coord.values, dtype=float), str(coord.attrs.get("units", "")),
                                 str(coord.attrs.get("calendar", "standard")))
-        return [_iso(d) for d in np.atleast_1d(dates)]
+        return [iso_of(d) for d in np.atleast_1d(dates)]
 
 
 def expand(pattern: Path) -> list[Path]:

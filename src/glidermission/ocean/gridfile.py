@@ -69,7 +69,7 @@ def _series(ds, path: Path, lead: tuple) -> CurrentSeries:
     """u, v over (time, y, x) with a CF time coordinate: the snapshots, seconds from the first."""
     import cftime
 
-    from .select import iso_of
+    from ..timing import iso_of
 
     if "time" not in ds.variables:
         raise InputFileError(f"{path}: u and v have a time dimension but there is no time coordinate")

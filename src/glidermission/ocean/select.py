@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta
+from datetime import timedelta
 
 import numpy as np
 
 from ..errors import InputFileError, OptionError
+from ..timing import iso_of, parse_time
 from .geo import wrap_to
 
 
@@ -84,17 +85,6 @@ def read_window(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: n
     return data[..., lat_pos, :][..., lon_pos]
 
 
-def parse_time(text: str) -> datetime:
-    """An ISO 8601 time as naive UTC, refused with an example when it is not one."""
-    try:
-        value = datetime.fromisoformat(text.replace("Z", "+00:00"))
-    except ValueError:
-        raise OptionError(f"--time '{text}' is not an ISO 8601 time; write e.g. 2016-01-26T00:00:00Z") from None
-    if value.tzinfo is not None:
-        value = value.astimezone(UTC).replace(tzinfo=None)
-    return value
-
-
 @dataclass(frozen=True)
 class TimePick:
     """Which snapshots to blend: indices with weights, and the time they stand for (ISO 8601 UTC)."""
@@ -102,15 +92,6 @@ class TimePick:
     indices: tuple[int, ...]
     weights: tuple[float, ...]
     iso: str
-
-
-def iso_of(date) -> str:
-    """A cftime or datetime date as UTC ISO 8601 to the second."""
-    return _iso(date)
-
-
-def _iso(date) -> str:
-    return f"{date.year:04d}-{date.month:02d}-{date.day:02d}T{date.hour:02d}:{date.minute:02d}:{date.second:02d}Z"
 
 
 def pick_time(coord, requested: str | None, interp: str, path) -> TimePick:
@@ -124,22 +105,22 @@ def pick_time(coord, requested: str | None, interp: str, path) -> TimePick:
         raise InputFileError(f"{path}: time coordinate has units '{units}', expected '<unit> since <date>'")
     dates = cftime.num2date(values, units, calendar)
     if requested is None:
-        return TimePick((0,), (1.0,), _iso(dates[0]))
+        return TimePick((0,), (1.0,), iso_of(dates[0]))
     target = parse_time(requested)
     wanted = float(cftime.date2num(cftime.datetime(*target.timetuple()[:6], calendar=calendar), units, calendar))
     step = float(np.median(np.diff(values))) if values.size > 1 else float(cftime.date2num(
         cftime.num2date(values[0], units, calendar) + timedelta(days=1), units, calendar) - values[0])
     if not (values.min() - step / 2 <= wanted <= values.max() + step / 2):
-        raise OptionError(f"--time {requested} is outside {path.name}, which covers {_iso(dates[0])} to "
-                          f"{_iso(dates[-1])}; choose a time inside it or another file")
+        raise OptionError(f"--time {requested} is outside {path.name}, which covers {iso_of(dates[0])} to "
+                          f"{iso_of(dates[-1])}; choose a time inside it or another file")
     order = np.argsort(values)
     if interp == "linear" and values.size > 1:
         pos = int(np.clip(np.searchsorted(values[order], wanted), 1, values.size - 1))
         i0, i1 = int(order[pos - 1]), int(order[pos])
         w1 = float(np.clip((wanted - values[i0]) / (values[i1] - values[i0]), 0.0, 1.0))
-        return TimePick((i0, i1), (1.0 - w1, w1), _iso(target))
+        return TimePick((i0, i1), (1.0 - w1, w1), iso_of(target))
     nearest = int(np.argmin(np.abs(values - wanted)))
-    return TimePick((nearest,), (1.0,), _iso(dates[nearest]))
+    return TimePick((nearest,), (1.0,), iso_of(dates[nearest]))
 
 
 @dataclass(frozen=True)
