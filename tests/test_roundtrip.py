@@ -105,7 +105,7 @@ def test_a_bathymetry_alone_brings_no_demo_currents_to_any_command(command, tmp_
 
 
 truths = st.builds(
-    __import__("glidermission.usecases.sim_spec", fromlist=["TruthSpec"]).TruthSpec,
+    __import__("glidermission.ocean.spec", fromlist=["TruthSpec"]).TruthSpec,
     currents=paths, grid=paths, bathymetry=paths, time=st.one_of(st.none(), st.just("2016-01-27T00:00:00Z")),
     time_interp=st.sampled_from(["nearest", "linear"]), current_depth=st.one_of(st.none(), st.just("50")),
     depths_m=st.lists(st.floats(0, 1000, allow_nan=False), max_size=3).map(lambda d: tuple(sorted(d))),

@@ -55,7 +55,8 @@ def simulate(
 ) -> None:
     """Fly a plan's commands through the currents (or other currents) and record the run."""
     from ..errors import OptionError
-    from ..usecases.sim_spec import ReplanSpec, SimRequest, TruthSpec
+    from ..ocean.spec import TruthSpec
+    from ..usecases.sim_spec import ReplanSpec, SimRequest
     from ..usecases.simulation import default_folder, run_simulation, write_simulation
     from .present import simulation_lines
 

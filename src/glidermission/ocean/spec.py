@@ -31,3 +31,18 @@ class EnvironmentSpec:
     bathymetry_var: str | None = None  # when the file's names and attributes do not say
     bathymetry_positive: str | None = None  # "up" (heights) or "down" (depths)
     currents_var: tuple[str, str] | None = None  # eastward, northward
+
+
+@dataclass(frozen=True)
+class TruthSpec:
+    """What the vehicle really meets, where it is not the plan's own grid."""
+
+    currents: Path | None = None  # a currents product (all its snapshots the mission meets) or a grid-map file
+    grid: Path | None = None  # a grid-map file: currents and seabed
+    bathymetry: Path | None = None  # a bathymetry product: the seabed
+    time: str | None = None  # pin one snapshot of `currents`
+    time_interp: str = "nearest"
+    current_depth: str | None = None
+    depths_m: tuple[float, ...] = ()  # depth levels of a 3-D product to fly through
+    current_noise_mps: float = 0.0
+    seed: int = 0

@@ -16,8 +16,9 @@ import numpy as np
 from ..errors import InputFileError
 from ..export.plan_json import plan_json_path, waypoint_records
 from ..ocean.geo import Projection
+from ..ocean.spec import TruthSpec
 from ..sim.commander import Command
-from .sim_spec import ReplanSpec, SimRequest, Simulation, TruthSpec
+from .sim_spec import ReplanSpec, SimRequest, Simulation
 
 PATHS = ("currents", "grid", "bathymetry")
 

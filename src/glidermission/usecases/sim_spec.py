@@ -7,23 +7,9 @@ from pathlib import Path
 
 from ..export.plan_json import PlanPackage
 from ..ocean.flow import FlowField
+from ..ocean.spec import TruthSpec
 from ..sim.replanner import Replan
 from ..sim.run import SimRun
-
-
-@dataclass(frozen=True)
-class TruthSpec:
-    """What the vehicle really meets, where it is not the plan's own grid."""
-
-    currents: Path | None = None  # a currents product (all its snapshots the mission meets) or a grid-map file
-    grid: Path | None = None  # a grid-map file: currents and seabed
-    bathymetry: Path | None = None  # a bathymetry product: the seabed
-    time: str | None = None  # pin one snapshot of `currents`
-    time_interp: str = "nearest"
-    current_depth: str | None = None
-    depths_m: tuple[float, ...] = ()  # depth levels of a 3-D product to fly through
-    current_noise_mps: float = 0.0
-    seed: int = 0
 
 
 @dataclass(frozen=True)
