@@ -228,3 +228,13 @@ def test_simulate_flies_through_every_snapshot_of_the_truth_file(tmp_path):
         moving.stderr + pinned.stderr
     assert b["final_error_m"] < 1000.0  # the plan's own snapshot: open loop lands
     assert a["duration_s"] < 0.8 * b["duration_s"]  # the eastward current grew day by day: sooner there
+
+
+@pytest.mark.parametrize(("given", "said"), [("100,0", "shallowest first"), ("a,b", "separated by commas"),
+                                              ("-5,10", "zero or more")])
+def test_truth_depths_that_are_not_levels_are_one_line_exit_2(still_plan, given, said):
+    from conftest import invoke
+
+    result = invoke("simulate", still_plan / "plan", "--truth-depths", given, "--out", still_plan / "bad")
+    assert result.returncode == 2 and said in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (still_plan / "bad").exists()

@@ -58,19 +58,14 @@ def simulate(
     from ..ocean.spec import TruthSpec
     from ..usecases.sim_spec import ReplanSpec, SimRequest
     from ..usecases.simulation import default_folder, run_simulation, write_simulation
+    from ..usecases.spec import parse_depths
     from .present import simulation_lines
 
     if plan_dir is None and replay is None:
         raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
     if out is not None:
         check_folder(out)
-    try:
-        depths = tuple(float(d) for d in truth_depths.split(",")) if truth_depths else ()
-    except ValueError:
-        raise OptionError(f"--truth-depths '{truth_depths}' must be metres separated by commas, e.g. 0,100,500") \
-            from None
-    if any(d < 0 for d in depths) or list(depths) != sorted(depths):
-        raise OptionError("--truth-depths must be zero or more metres, shallowest first")
+    depths = parse_depths(truth_depths) if truth_depths else ()
     truth = TruthSpec(currents=truth_currents, grid=grid, bathymetry=bathymetry, time=time, time_interp=time_interp,
                       current_depth=current_depth, depths_m=depths, current_noise_mps=current_noise, seed=seed)
     if (forecast or replan_every != "surfacing") and not replan:

@@ -148,6 +148,17 @@ def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]
     return tuple(dict.fromkeys(items))
 
 
+def parse_depths(text: str, what: str = "--truth-depths") -> tuple[float, ...]:
+    """Depth levels in metres, shallowest first: 0,100,500."""
+    try:
+        depths = tuple(float(d) for d in text.split(","))
+    except ValueError:
+        raise OptionError(f"{what} '{text}' must be metres separated by commas, e.g. 0,100,500") from None
+    if any(not d >= 0 for d in depths) or list(depths) != sorted(depths):
+        raise OptionError(f"{what} must be zero or more metres, shallowest first")
+    return depths
+
+
 def parse_duration(text: str | float, what: str = "--depart-step") -> float:
     """Seconds from 90, 90s, 30m, 6h or 1d."""
     match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*([smhd]?)\s*", str(text))
