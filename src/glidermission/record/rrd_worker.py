@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -58,7 +59,7 @@ def _serve(connection: Any) -> None:
         connection.send(f"{type(exc).__name__}: {exc}")
     finally:
         connection.close()
-        os._exit(code)
+    sys.exit(code)
 
 
 class RrdWorker:
