@@ -181,19 +181,19 @@ def upload(
     request = UploadRequest(mission=mission, to=to, key=derive(signing_key, signing_passphrase), start=start,
                             monitor=monitor, record=record, timeout_s=timeout, deadline_s=deadline,
                             forecast_dir=forecast_dir if replan else None)
-    with progress_bar(1, "uploading") as bar:
-        shown = UploadPresenter(typer.echo, bar)
-        previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
-        try:
-            flown = send(request, UploadEvents(progress=shown.progress, uploaded=shown.uploaded, started=shown.started,
-                                               following=shown.following, report=shown.report, say=typer.echo))
-        except KeyboardInterrupt:
-            if shown.followed:
-                typer.echo(f"interrupted; the telemetry so far is recorded to {request.telemetry}", err=True)
-                raise typer.Exit(130) from None
-            raise
-        finally:
-            signal.signal(signal.SIGTERM, previous)
+    shown = UploadPresenter(typer.echo, lambda total: progress_bar(total, "uploading"))
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a plain kill finishes the recording too
+    try:
+        flown = send(request, UploadEvents(progress=shown.progress, uploaded=shown.uploaded, started=shown.started,
+                                           following=shown.following, report=shown.report, say=typer.echo))
+    except KeyboardInterrupt:
+        if shown.followed:
+            typer.echo(f"interrupted; the telemetry so far is recorded to {request.telemetry}", err=True)
+            raise typer.Exit(130) from None
+        raise
+    finally:
+        shown.close_bar()
+        signal.signal(signal.SIGTERM, previous)
     for line in shown.finished(flown, request.telemetry):
         typer.echo(line)
     if flown.failed:

@@ -136,8 +136,9 @@ class UploadPresenter:
     """What `upload` prints as it goes: the progress bar, the verified upload, a line per report of a followed
     mission (with an ETA after each surfacing, also into logs and pipes), then the summary."""
 
-    def __init__(self, echo, bar):
-        self.echo, self.bar = echo, bar
+    def __init__(self, echo, make_bar):
+        self.echo, self.make_bar = echo, make_bar
+        self.bar = None  # made when the item count is known, closed when the upload is done
         self.sent = 0
         self.cycles = 0
         self.began = 0.0
@@ -145,13 +146,21 @@ class UploadPresenter:
 
     def progress(self, done: int, total: int) -> None:
         """Items sent so far."""
-        if hasattr(self.bar, "length"):
-            self.bar.length = total
+        if self.bar is None:
+            self.bar = self.make_bar(total)
+            self.bar.__enter__()
         self.bar.update(done - self.sent)
         self.sent = done
 
+    def close_bar(self) -> None:
+        """The upload is over: no bar under the lines that follow."""
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
+
     def uploaded(self, done, cycles: int) -> None:
         """The vehicle holds exactly the mission."""
+        self.close_bar()
         self.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
                   f"({plural(cycles, 'glide cycle')}), uploaded in {done.seconds:.2f} s and read back")
 

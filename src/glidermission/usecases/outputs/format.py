@@ -5,39 +5,34 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 Job = tuple[str, Callable[[Path], Any]]  # a file's name in the plan folder and what writes it
 
 
-@dataclass
 class PlanOutputs:
     """Built once per plan folder and shared by the formats: the GeoJSON, the MAVLink items and who writes
     plan.rrd (record.rrd_worker's process, when there is one)."""
 
-    package: Any  # export.plan_json.PlanPackage
-    rrd_writer: Callable[..., Any] | None = None
-    _geojson: dict | None = None
-    _items: list | None = None
+    def __init__(self, package: Any, rrd_writer: Callable[..., Any] | None = None):
+        self.package = package  # export.plan_json.PlanPackage
+        self.rrd_writer = rrd_writer
 
-    @property
+    @cached_property
     def geojson(self) -> dict:
         """plan.geojson's document (also inside plan.mcap)."""
-        if self._geojson is None:
-            from ...export.geojson import plan_geojson
+        from ...export.geojson import plan_geojson
 
-            self._geojson = plan_geojson(self.package.mission, self.package.start_time)
-        return self._geojson
+        return plan_geojson(self.package.mission, self.package.start_time)
 
-    @property
+    @cached_property
     def items(self) -> list:
         """The MAVLink mission items (mission.waypoints and mission.plan)."""
-        if self._items is None:
-            from ...export.mavlink_items import mission_items
+        from ...export.mavlink_items import mission_items
 
-            self._items = mission_items(self.package.mission)
-        return self._items
+        return mission_items(self.package.mission)
 
 
 @dataclass(frozen=True)
