@@ -148,3 +148,19 @@ def test_the_key_counter_counts(tmp_path):
     sample = tmp_path / "m.py"
     sample.write_text('a = doc["x"]\nb = doc.get("y")\nc = doc[0]\ndoc["z"] = 1\n')
     assert string_key_reads(sample) == 2
+
+
+def test_the_command_line_only_presents():
+    """cli/ is options, one use-case call and a presenter per command: small, with no long command function."""
+    cli = sorted((PACKAGE / "cli").glob("*.py"))
+    assert sum(len(p.read_text(encoding="utf-8").splitlines()) for p in cli) <= 350
+    long = [f"{p.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+            for p in cli for node in ast.walk(ast.parse(p.read_text(encoding="utf-8")))
+            if isinstance(node, ast.FunctionDef) and node.end_lineno - node.lineno + 1 > 40]
+    assert not long, long
+
+
+def test_no_module_is_over_300_lines():
+    long = {p.relative_to(PACKAGE).as_posix(): n for p in PACKAGE.rglob("*.py")
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 300}
+    assert not long, long

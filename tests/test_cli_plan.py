@@ -133,7 +133,7 @@ def test_help_shows_forms_defaults_and_examples(command):
                      "slocum, seaglider, kml", "--start LAT,LON", "--bbox W,S,E,N"):
             assert said in ran.stdout, said
     if command == "upload":
-        assert "--start / --no-start" in ran.stdout and "tcp:HOST:PORT" in ran.stdout
+        assert "  --start  " in ran.stdout and "--monitor" in ran.stdout and "tcp:HOST:PORT" in ran.stdout
 
 
 def test_the_plan_summary_names_the_snapped_ends_and_the_arrival_in_utc(tmp_path):

@@ -9,7 +9,7 @@ import importlib
 
 from .app import app
 
-for _module in ("plan_commands", "fly_commands", "other_commands"):  # registered in the order --help lists them
+for _module in ("plan_commands", "fly_commands"):  # registered in the order --help lists them
     importlib.import_module(f"{__name__}.{_module}")
 
 __all__ = ["app", "main"]

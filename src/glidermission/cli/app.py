@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from types import SimpleNamespace
 from typing import Annotated, Any, Optional
 
 import typer
@@ -15,35 +17,13 @@ app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_
                   context_settings={"max_content_width": 110},
                   help="Plan time-optimal glider missions through real currents and bathymetry.")
 Opt = Optional
-PLAN_EXAMPLES = """\b
-Examples:
-  glidermission plan                                  the bundled demo, into out/
-  glidermission plan my_mission.toml --out plans/a    a mission file (see missions/demo.toml)
-  glidermission plan --currents oscar.nc --bathymetry gebco.nc --bbox 121,21,125,26 \\
-      --start 21.5,122.8 --goal 24.1,123.3 --neighbours 16 --formats json,waypoints,kml
-  glidermission plan --grid out/grid.nc --start-cell 187,55 --goal-cell 238,343 --out again
-"""
-SIMULATE_EXAMPLES = """\b
-Examples:
-  glidermission simulate out                          fly out/'s commands closed loop in its own currents
-  glidermission simulate out --mode open-loop --current-noise 0.05
-  glidermission simulate out --replan --forecast day2.nc --forecast day3.nc
-  glidermission simulate --replay out/sim.json
-"""
-VEHICLE_EXAMPLES = """\b
-Examples:
-  glidermission vehicle --plan out --speedup 1000     in out/'s grid, on udpin:127.0.0.1:14550
-  glidermission vehicle --listen tcpin:127.0.0.1:5760 --signing-passphrase my-key
-  glidermission vehicle --listen /dev/ttyUSB0,57600   behind a serial radio
-"""
-UPLOAD_EXAMPLES = """\b
-Examples:
-  glidermission upload out                            the plan folder's mission, checked item by item
-  glidermission upload out --monitor                  start it and follow it to the end
-  glidermission upload out/mission.waypoints --to tcp:127.0.0.1:5760
-  glidermission upload out --to /dev/ttyUSB0,57600 --signing-passphrase my-key
-"""
 Given = dict[tuple[str, str], Any]
+
+
+def echo(lines: list[str]) -> None:
+    """Print a presenter's lines."""
+    for line in lines:
+        typer.echo(line)
 
 
 def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
@@ -63,34 +43,45 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
-
-
-class _Quiet:
-    """Stands in for a progress bar when stderr is not a terminal (logs and pipes stay clean)."""
-
-    def __enter__(self) -> _Quiet:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        return None
-
-    def update(self, n: int) -> None:
-        return None
-
-
 def stage(text: str) -> None:
     """Say what a long run is doing, on a terminal only (pipes and logs get the results alone)."""
     if sys.stderr.isatty():
         typer.echo(f"… {text}", err=True)
 
 
-def progress_bar(length: int, label: str):
-    """A progress bar on a terminal; nothing on a pipe or in a log."""
+def progress_bar(length: int, label: str) -> Any:
+    """A progress bar on a terminal; nothing on a pipe or in a log (they get the results alone)."""
     if sys.stderr.isatty():
         return typer.progressbar(length=length, label=label, file=sys.stderr, show_eta=True)
-    return _Quiet()
+    return contextlib.nullcontext(SimpleNamespace(update=lambda n: None))
+
+
+@contextlib.contextmanager
+def fraction_bar(label: str) -> Iterator[Callable[[float], None]]:
+    """A progress bar fed with the fraction done (0..1), full when the run is."""
+    with progress_bar(1000, label) as bar:
+        shown = [0]
+
+        def progress(fraction: float) -> None:
+            step = int(1000 * min(fraction, 1.0)) - shown[0]
+            if step > 0:
+                bar.update(step)
+                shown[0] += step
+
+        yield progress
+        progress(1.0)
+
+
+def tenths(label: str) -> Callable[[int, int], None]:
+    """Progress as a line every tenth of the work, on stderr, also into logs and pipes (long cluster runs)."""
+    shown = [0]
+
+    def progress(done: int, total: int) -> None:
+        if done == total or done * 10 // total > shown[0]:
+            shown[0] = done * 10 // total
+            typer.echo(f"… {label} {done}/{total}", err=True)
+
+    return progress
 
 
 def _version(value: bool) -> None:

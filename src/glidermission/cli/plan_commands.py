@@ -1,91 +1,93 @@
-"""`plan` and `grid`."""
+"""`plan`, `grid`, `export`, `review`, `ensemble` and `experiment paper`: making plans and reading them."""
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ..files import check_file, check_folder
-from .app import (
-    PLAN_EXAMPLES,
-    Given,
-    Opt,
-    app,
-    stage,
-    user_errors,
-)
-from .options import ENVIRONMENT, OUTPUT, PLANNER, ROUTE, VEHICLE, with_options
-from .present import plural
+from ..usecases.flags import ENSEMBLE, ENVIRONMENT, EXPORT, GRID, OUTPUT, PLAN_EXAMPLES, PLANNER, ROUTE, VEHICLE
+from .app import Given, Opt, app, echo, stage, tenths, user_errors
+from .options import with_options
+
+MissionArg = Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")]
+PlanDirArg = Annotated[Path, typer.Argument(help="A plan folder written by 'glidermission plan'.")]
 
 
 @app.command(epilog=PLAN_EXAMPLES)
 @user_errors
 @with_options(ENVIRONMENT, ROUTE, VEHICLE, PLANNER, OUTPUT)
-def plan(
-    mission: Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")] = None,
-    *,
-    given: Given,
-) -> None:
+def plan(mission: MissionArg = None, *, given: Given) -> None:
     """Plan a time-optimal mission and write it into the output folder."""
-    from ..usecases.planning import plan as make_plan
-    from ..usecases.planning import skipped_formats, write_package
+    from ..usecases.planning import plan_folder
     from ..usecases.spec import mission_spec
-    from .present import plan_lines
+    from ..usecases.summary import plan_lines
 
-    spec = mission_spec(mission, given)
-    check_folder(spec.output.dir)
-    worker = None
-    if "rrd" in spec.output.formats:
-        from ..record.rrd_worker import RrdWorker
-
-        with contextlib.suppress(OSError):  # no second process here: plan.rrd is written in this one
-            worker = RrdWorker()  # loads the Rerun SDK on another core while the plan is made
-    try:
-        package = make_plan(spec, progress=stage)
-        written = write_package(package, spec.output.formats, spec.output.dir, progress=stage,
-                                rrd_writer=None if worker is None else worker.write_plan)
-    finally:
-        if worker is not None:
-            worker.close()
-    for line in plan_lines(package, written, skipped_formats(package, spec.output.formats)):
-        typer.echo(line)
-    if not package.path.feasible:
+    folder = plan_folder(mission_spec(mission, given), progress=stage)
+    echo(plan_lines(folder.package, folder.written, folder.skipped))
+    if not folder.package.path.feasible:
         raise typer.Exit(1)
-
-
-GRID_OPTIONS = tuple(o for o in ENVIRONMENT if o.key not in ("grid", "current_ratio"))
 
 
 @app.command("grid")
 @user_errors
-@with_options(GRID_OPTIONS)
-def grid_command(
-    out: Annotated[Path, typer.Option(help="Grid-map file to write.")] = Path("grid.nc"),
-    *,
-    given: Given,
-) -> None:
+@with_options(GRID)
+def grid_command(out: Annotated[Path, typer.Option(help="Grid-map file to write.")] = Path("grid.nc"), *,
+                 given: Given) -> None:
     """Bring currents and bathymetry onto a metric grid and write the grid-map file."""
-    from ..ocean.build import build_grid
-    from ..ocean.gridfile import write_grid
+    from ..ocean.build import write_grid_file
     from ..usecases.spec import MissionSpec, resolve
+    from ..usecases.summary import grid_lines
 
-    check_file(out)
-    grid = build_grid(resolve(MissionSpec(), given).environment)
-    write_grid(grid, out)
-    when = grid.time or "n/a"
-    if grid.series is not None:
-        from ..timing import iso, mission_start
-
-        last = iso(mission_start(grid.time, None), grid.series.end_s)
-        when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
-    typer.echo(f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
-               f"max current {grid.max_current():.2f} m/s, time {when}")
-    if grid.filled_cells:
-        typer.echo(f"  currents filled ({grid.fill}) into the product's coastal gap on "
-                   f"{plural(grid.filled_cells, 'water cell')}")
-    typer.echo(f"  wrote {out}")
+    echo(grid_lines(write_grid_file(resolve(MissionSpec(), given).environment, out), out))
 
 
+@app.command("export")
+@user_errors
+@with_options(EXPORT)
+def export_command(plan_dir: PlanDirArg, *, given: Given) -> None:
+    """Write more formats from an existing plan folder, without planning again."""
+    from ..usecases.planning import export_folder
+
+    folder = export_folder(plan_dir, given, progress=stage)
+    echo([f"  wrote {target}" for target in folder.written] + [f"  not written: {note}" for note in folder.skipped])
+
+
+@app.command()
+@user_errors
+def review(path: Annotated[Path, typer.Argument(help="A .rrd recording or an output folder holding one.")]) -> None:
+    """Open a recording in the Rerun viewer, or print the command that opens it elsewhere."""
+    from ..record.review import open_or_explain
+
+    typer.echo(open_or_explain(path))
+
+
+@app.command()
+@user_errors
+@with_options(ENSEMBLE, ENVIRONMENT, ROUTE, VEHICLE, PLANNER, OUTPUT)
+def ensemble(mission: MissionArg = None, *, given: Given) -> None:
+    """Plan one mission over every member of an ensemble (and every departure of a window) on dask.distributed."""
+    from ..usecases.ensemble import ensemble_specs, run_ensemble, write_ensemble
+    from ..usecases.summary import ensemble_lines
+
+    spec, members = ensemble_specs(mission, given)
+    result = run_ensemble(spec, members, tenths("planned"))
+    echo(ensemble_lines(result, write_ensemble(spec, result, spec.output.dir)))
+
+
+experiment_app = typer.Typer(help="Reproduce published experiments.", no_args_is_help=True)
+app.add_typer(experiment_app, name="experiment")
+
+
+@experiment_app.command("paper")
+@user_errors
+def experiment_paper(
+    out: Annotated[Path, typer.Option(help="Folder for report.md, results.json and the figures.")] = Path("experiment"),
+    repeats: Annotated[int, typer.Option(help="Repetitions of each planning-time measurement.")] = 5,
+) -> None:
+    """The paper's ten maps: planning time, three current modes, Table 1 and the 71x158 waypoints."""
+    from ..experiment.paper import run
+
+    run(out, repeats=repeats, log=typer.echo)
+    typer.echo(f"wrote {out}/report.md, results.json and four figures")

@@ -242,11 +242,15 @@ def machine() -> Machine:
 
 def run(out: Path, repeats: int = 5, log=print) -> ExperimentResults:
     """Every experiment of the paper, with the results a report is written from."""
-    from ..files import dumps, write_all
+    from ..errors import OptionError
+    from ..files import check_folder, dumps, write_all
     from . import figures
     from .report import markdown
     from .results_json import results_document
 
+    if repeats < 1:
+        raise OptionError("--repeats must be at least 1")
+    check_folder(out)
     scenarios = paper_scenarios()
     log(f"planning times on {len(scenarios)} maps, {repeats} repetitions ...")
     timing = planning_times(scenarios, repeats)

@@ -23,7 +23,7 @@ class LinkError(GlidermissionError):
     """The vehicle refused, timed out or answered wrongly."""
 
 
-def signing_key(hex_key: str | None, passphrase: str | None) -> bytes | None:
+def signing_key(hex_key: str | None = None, passphrase: str | None = None) -> bytes | None:
     """32-byte secret from --signing-key HEX, or sha256(passphrase) as MAVProxy derives it."""
     if hex_key and passphrase:
         raise OptionError("give either --signing-key or --signing-passphrase, not both")

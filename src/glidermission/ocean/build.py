@@ -276,3 +276,15 @@ def issue_time(path: Path) -> str:
         raise InputFileError(f"{path}: no forecast_reference_time attribute and no time axis: when was this forecast "
                              "issued? add the attribute")
     return snaps[0][0]
+
+
+def write_grid_file(src: EnvironmentSpec, out: Path) -> GridMap:
+    """`grid`: the environment on its metric grid, written as a grid-map file (refused before any work when `out`
+    cannot be written)."""
+    from ..files import check_file
+    from .gridfile import write_grid
+
+    check_file(out)
+    grid = build_grid(src)
+    write_grid(grid, out)
+    return grid

@@ -33,11 +33,22 @@ from .ensemble_results import (
     Percentiles,
     RobustChoice,
 )
-from .spec import MissionSpec
+from .spec import MissionSpec, mission_spec
 
 ROBUST_CANDIDATES = 8  # the members' routes tried through every member
 MAX_TASKS = 100_000
 ROBUST = "robust"  # the subfolder holding the most robust route's plan folder
+
+
+def ensemble_specs(mission: Path | None, given: dict[tuple[str, str], Any]) -> tuple[MissionSpec, EnsembleSpec]:
+    """The mission and the ensemble of the command line (usecases.flags: ENSEMBLE); output into ensemble/."""
+    from ..files import check_folder
+    from .flags import section
+
+    ens = EnsembleSpec(**section(given, "ensemble"))
+    spec = mission_spec(mission, {("output", "dir"): Path("ensemble"), **given}, own_environment=bool(ens.members))
+    check_folder(spec.output.dir)
+    return spec, ens
 
 
 # ---- the tasks, run on the workers --------------------------------------------------------------------------------

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import OptionError
 from ..export.mavlink_items import MAV_CMD_NAV_WAYPOINT, MissionItem
 from ..export.plan_json import read_plan_package
 from ..ocean.build import load_environment
@@ -26,6 +27,57 @@ def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> t
     spec = mission_spec(None, given)
     spec.vehicle.check()
     return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle
+
+
+@dataclass(frozen=True)
+class GliderRequest:
+    """A simulated glider to serve: where it listens, the sea it flies in, how, and for how long."""
+
+    listen: str
+    world: GridMap
+    glide: GlideSettings
+    speedup: float = 1.0
+    key: bytes | None = None
+    log: Path | None = None
+    mode: str = "closed-loop"
+    duration_s: float | None = None  # wall-clock seconds to serve (default: until stopped)
+    surface_wait_s: float = 0.0
+
+
+def glider_request(given: dict[tuple[str, str], Any]) -> GliderRequest:
+    """The request of the command line (usecases.flags: GLIDER, SIGNING and the environment and vehicle options)."""
+    from ..link.mavconn import signing_key
+    from .flags import section
+
+    return _glider(given, signing_key(**section(given, "link")), **section(given, "glider"))
+
+
+def _glider(given: dict[tuple[str, str], Any], key: bytes | None, listen: str = "udpin:127.0.0.1:14550",
+            plan: Path | None = None, speedup: float = 1.0, mode: str = "closed-loop", surface_wait_s: float = 0.0,
+            **options: Any) -> GliderRequest:
+    from ..link.mavconn import link_kind
+    from ..vehicle.flight import MODES
+
+    link_kind(listen, "vehicle")
+    if not speedup > 0:
+        raise OptionError(f"--speedup must be positive; got {speedup}")
+    if mode not in MODES:
+        raise OptionError(f"--mode must be closed-loop or open-loop; got '{mode}'")
+    if not surface_wait_s >= 0:
+        raise OptionError(f"--surface-wait must be zero or more seconds; got {surface_wait_s}")
+    if plan is not None and any(k[0] == "environment" for k in given):
+        raise OptionError("--plan brings its own grid; leave out --grid, --currents and the other environment options")
+    world, glide = vehicle_world(plan, given)
+    return GliderRequest(listen, world, glide, speedup=speedup, key=key, mode=mode, surface_wait_s=surface_wait_s,
+                         **options)
+
+
+def simulated_glider(request: GliderRequest, echo: Callable[[str], None] | None = None) -> Any:
+    """The vehicle of the request, listening (vehicle.glider.SimulatedGlider)."""
+    from ..vehicle.glider import SimulatedGlider
+
+    return SimulatedGlider(request.listen, request.world, request.glide, speedup=request.speedup, key=request.key,
+                           log_path=request.log, mode=request.mode, surface_wait=request.surface_wait_s, echo=echo)
 
 
 def surfacings(items: list[MissionItem]) -> int:

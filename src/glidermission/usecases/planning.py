@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
 from ..errors import OptionError, PlanningError
-from ..export.plan_json import PlanPackage
+from ..export.plan_json import PlanPackage, read_plan_package
+from ..files import check_folder
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap, snap_cell, snap_position
@@ -173,3 +174,54 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
             return not (renumbered and _numbered(name))
     progress(f"writing {', '.join(name for name, _ in jobs)}")
     return write_all(out, jobs, keep)
+
+
+@dataclass(frozen=True)
+class PlanFolder:
+    """A plan folder written: its package, the files written, and the outputs asked for that the plan cannot have
+    (with why)."""
+
+    package: PlanPackage
+    written: list[Path]
+    skipped: list[str]
+
+
+def plan_folder(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanFolder:
+    """`plan`: plan and commit the plan folder. plan.rrd is written by a process that loads the Rerun SDK on another
+    core while the plan is made (record.rrd_worker), or by this one where no process can be started."""
+    check_folder(spec.output.dir)
+    worker = None
+    if "rrd" in spec.output.formats:
+        import contextlib
+
+        from ..record.rrd_worker import RrdWorker
+
+        with contextlib.suppress(OSError):
+            worker = RrdWorker()
+    try:
+        package = plan(spec, progress)
+        written = write_package(package, spec.output.formats, spec.output.dir, progress=progress,
+                                rrd_writer=None if worker is None else worker.write_plan)
+    finally:
+        if worker is not None:
+            worker.close()
+    return PlanFolder(package, written, skipped_formats(package, spec.output.formats))
+
+
+def export_folder(plan_dir: Path, given: dict[tuple[str, str], Any],
+                  progress: Callable[[str], None] = _silent) -> PlanFolder:
+    """`export`: more formats from a plan folder (usecases.flags: EXPORT), without planning again; the files it has
+    are kept."""
+    from .flags import section
+
+    return _export(plan_dir, progress, **section(given, "export"))
+
+
+def _export(plan_dir: Path, progress: Callable[[str], None], formats: tuple[str, ...] = ("slocum", "seaglider", "kml"),
+            out: Path | None = None) -> PlanFolder:
+    wanted = tuple(f for f in formats if f != "json")  # plan.json is the folder's own
+    package = read_plan_package(plan_dir)
+    folder = out or (plan_dir if plan_dir.is_dir() else plan_dir.parent)
+    check_folder(folder)
+    written = write_package(package, wanted, folder, progress=progress, replace_folder=False)
+    return PlanFolder(package, written, skipped_formats(package, wanted))

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from ..errors import OptionError
 from ..export.plan_json import PlanPackage
+from ..files import check_folder
 from ..ocean.flow import FlowField
 from ..ocean.spec import TruthSpec
 from ..sim.replanner import Replan
@@ -28,6 +31,8 @@ class SimRequest:
     dt: float = 10.0
     truth: TruthSpec = field(default_factory=TruthSpec)
     replan: ReplanSpec | None = None
+    replay: Path | None = None  # re-issue the commands of this sim.json (the rest of the request is its own)
+    out: Path | None = None  # where the run's files go (default: simulation.default_folder)
 
 
 @dataclass(frozen=True)
@@ -42,3 +47,22 @@ class Simulation:
     fingerprint: str | None
     replans: tuple[Replan, ...] = ()
     replay_of: Path | None = None
+
+
+def simulate_request(plan: Path | None, given: dict[tuple[str, str], Any]) -> SimRequest:
+    """The request of the command line (usecases.flags: SIMULATE and TRUTH), checked before anything is flown."""
+    from .flags import section
+    return _request(plan, TruthSpec(**section(given, "truth")), **section(given, "simulate"))
+
+
+def _request(plan: Path | None, truth: TruthSpec, replay: Path | None = None, mode: str = "closed-loop",
+             dt: float = 10.0, out: Path | None = None, replan: bool = False, forecasts: tuple[Path, ...] = (),
+             replan_every: str = "surfacing") -> SimRequest:
+    if plan is None and replay is None:
+        raise OptionError("give a plan folder (PLAN_DIR) or --replay sim.json")
+    if out is not None:
+        check_folder(out)
+    if (forecasts or replan_every != "surfacing") and not replan:
+        raise OptionError("--forecast and --replan-every go with --replan")
+    again = ReplanSpec(tuple(forecasts), replan_every) if replan else None
+    return SimRequest(plan=plan or Path("."), mode=mode, dt=dt, truth=truth, replan=again, replay=replay, out=out)

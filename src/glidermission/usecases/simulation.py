@@ -7,6 +7,7 @@ or a grid-map file, read onto the plan's cells), another seabed, or noise are as
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputFileError, OptionError
@@ -39,13 +40,12 @@ def _same_plan(replay: Path, recorded: str | None, plan_json: Path, now: str | N
                              "in a copy of the plan folder the run was flown on")
 
 
-def run_simulation(request: SimRequest, replay: Path | None = None,
-                   progress: Callable[[float], None] | None = None) -> Simulation:
-    """Fly a plan (or replay a recorded run's commands, `request` then comes from its sim.json)."""
-    commands = None
+def run_simulation(request: SimRequest, progress: Callable[[float], None] | None = None) -> Simulation:
+    """Fly a plan (or replay a recorded run's commands: `request.replay`'s sim.json then gives the request)."""
+    commands, replay = None, request.replay
     if replay is not None:
         replayed = read_replay(replay)
-        request, commands = replayed.request, replayed.commands
+        request, commands = replace(replayed.request, out=request.out), replayed.commands
     plan_json = plan_json_path(request.plan)
     fingerprint = _fingerprint(plan_json)  # read once: checked against a replay's, recorded in sim.json
     if replay is not None:
@@ -90,7 +90,9 @@ def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
 
 
 def default_folder(sim: Simulation) -> Path:
-    """Where a run's files go unless told: beside its plan, or a replay's in `replay/` beside the sim.json."""
+    """Where a run's files go: `--out`, else beside its plan, or a replay's in `replay/` beside the sim.json."""
+    if sim.request.out is not None:
+        return sim.request.out
     if sim.replay_of is not None:
         return Path(sim.replay_of).parent / "replay"
     return plan_json_path(sim.request.plan).resolve().parent

@@ -66,8 +66,9 @@ SOURCES = ("grid", "currents", "bathymetry")  # an environment on the command li
 
 
 def resolve(base: MissionSpec, given: dict[tuple[str, str], Any]) -> MissionSpec:
-    """The one precedence rule: values given (section, key) → value win over `base`; None means not given."""
-    given = {k: v for k, v in given.items() if v is not None}
+    """The one precedence rule: values given (section, key) → value win over `base`; None means not given.
+    Sections that are not the mission's (a command's own options, usecases.flags) are left to their command."""
+    given = {k: v for k, v in given.items() if v is not None and k[0] in SECTIONS}
     env = base.environment
     if any(("environment", key) in given for key in ("grid", "currents")):
         env = replace(env, grid=None, currents=None, bathymetry=None)

@@ -7,6 +7,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..errors import OptionError
 from .flying import Uploaded, surfacings, upload_verified
@@ -30,6 +31,21 @@ class UploadRequest:
     def telemetry(self) -> Path:
         """Where a followed mission's telemetry is recorded."""
         return self.record or (self.mission if self.mission.is_dir() else self.mission.parent) / "telemetry.mcap"
+
+
+def upload_request(mission: Path, given: dict[tuple[str, str], Any]) -> UploadRequest:
+    """The request of the command line (usecases.flags: UPLOAD and SIGNING)."""
+    from ..link.mavconn import signing_key
+    from .flags import section
+
+    return _request(mission, signing_key(**section(given, "link")), **section(given, "upload"))
+
+
+def _request(mission: Path, key: bytes | None, replan: bool = False, forecast_dir: Path | None = None,
+             **options: Any) -> UploadRequest:
+    if replan and forecast_dir is None:
+        raise OptionError("--replan needs --monitor, --forecast-dir DIR and a plan folder (not a mission file)")
+    return UploadRequest(mission=mission, key=key, forecast_dir=forecast_dir if replan else None, **options)
 
 
 @dataclass(frozen=True)

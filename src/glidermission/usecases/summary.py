@@ -1,5 +1,5 @@
-"""What the commands print: results read by attribute, in the words of the README (glide cycles, waypoints,
-MAVLink items)."""
+"""The results in words, as the commands print them (and a library user can): read by attribute, in the words of
+the README (glide cycles, waypoints, MAVLink items)."""
 
 from __future__ import annotations
 
@@ -96,6 +96,28 @@ def _forecast_lines(package) -> list[str]:
     return lines
 
 
+def grid_lines(grid, out: Path) -> list[str]:
+    """A grid-map file written: its size, water, currents and time."""
+    from ..timing import iso, mission_start
+
+    when = grid.time or "n/a"
+    if grid.series is not None:
+        last = iso(mission_start(grid.time, None), grid.series.end_s)
+        when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
+    lines = [f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
+             f"max current {grid.max_current():.2f} m/s, time {when}"]
+    if grid.filled_cells:
+        lines.append(f"  currents filled ({grid.fill}) into the product's coastal gap on "
+                     f"{plural(grid.filled_cells, 'water cell')}")
+    return lines + [f"  wrote {out}"]
+
+
+def glider_line(request) -> str:
+    """A simulated glider listening."""
+    return (f"simulated glider on {request.listen} (system 1, component 1), {request.world.cols}x{request.world.rows} "
+            f"cells, speedup {request.speedup:g}{', signing on' if request.key else ''}; Ctrl-C stops it")
+
+
 def simulation_lines(sim, written: list[Path]) -> list[str]:
     """A simulated run against its plan: outcome, cycles flown, time, events, re-plans and the files."""
     run, planned = sim.run, sim.package.mission
@@ -144,18 +166,25 @@ class UploadPresenter:
         self.began = 0.0
         self.followed = False
 
+    def events(self):
+        """The upload's events (usecases.upload.UploadEvents), told by this presenter."""
+        from .upload import UploadEvents
+
+        return UploadEvents(progress=self.progress, uploaded=self.uploaded, started=self.started,
+                            following=self.following, report=self.report, say=self.echo)
+
     def progress(self, done: int, total: int) -> None:
         """Items sent so far."""
         if self.bar is None:
-            self.bar = self.make_bar(total)
-            self.bar.__enter__()
+            self.bar_context = self.make_bar(total)
+            self.bar = self.bar_context.__enter__()
         self.bar.update(done - self.sent)
         self.sent = done
 
     def close_bar(self) -> None:
         """The upload is over: no bar under the lines that follow."""
         if self.bar is not None:
-            self.bar.__exit__(None, None, None)
+            self.bar_context.__exit__(None, None, None)
             self.bar = None
 
     def uploaded(self, done, cycles: int) -> None:
