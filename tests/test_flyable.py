@@ -82,7 +82,7 @@ def test_the_simulator_flies_each_cycle_onto_the_next_waypoint():
     for k in range(len(w) - 1):
         track, code = fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, flow.depth,
                                 w.x_m[k], w.y_m[k], w.eta_s[k], math.radians(w.heading_deg[k]), w.dive_depth_m[k],
-                                g.glide_ratio, g.speed_mps, 10.0, 1e6, flow.scale, True, 0.0)
+                                g.glide_ratio, g.speed_mps, 10.0, 1e6, flow.scale, True, 0.0, 0.0, 0.0)
         assert code == SURFACED
         pct.append(100 * math.hypot(track[-1, 1] - w.x_m[k + 1], track[-1, 2] - w.y_m[k + 1]) /
                    math.hypot(w.x_m[k + 1] - w.x_m[k], w.y_m[k + 1] - w.y_m[k]))

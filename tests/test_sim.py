@@ -28,7 +28,7 @@ def analytic_flow(u_fn, v_fn, n=200, cell=1000.0) -> FlowField:
 
 def drift(flow: FlowField, x: float, y: float, dive: float = 400.0, ratio: float = 0.2):
     samples, code = fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, flow.depth,
-                              x, y, 0.0, 0.0, dive, ratio, 0.0, 10.0, 1e7, 1.0, False, 0.0)
+                              x, y, 0.0, 0.0, dive, ratio, 0.0, 10.0, 1e7, 1.0, False, 0.0, 0.0, 0.0)
     assert code == SURFACED
     return samples
 

@@ -1,8 +1,10 @@
 """The one MAVLink item list of a mission: files and the uploader all use it.
 
 Home (item 0) is the start at the surface; one DO_CHANGE_SPEED carries the still-water speed; then each
-glide cycle is two NAV_WAYPOINTs: its deepest point (altitude −dive depth, p4 = heading to hold) and the
-next surfacing waypoint (altitude 0). Depth is negated only here (ArduSub: depth is negative altitude).
+glide cycle is two NAV_WAYPOINTs: its deepest point (altitude −dive depth, p4 = heading to hold) and where it
+ends: a surfacing at altitude 0, or a yo's top underwater at altitude −climb depth. A surfacing with a surface
+time is followed by a NAV_LOITER_TIME there (p1 = seconds). Depth is negated only here (ArduSub: depth is
+negative altitude).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from ..travel.legs import Legs
 from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
 
 MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_NAV_LOITER_TIME = 19
 MAV_CMD_DO_CHANGE_SPEED = 178
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
@@ -74,8 +77,9 @@ def item_problem(item: MissionItem) -> str | None:
 
 
 def item_count(mission: Mission) -> int:
-    """How many MAVLink mission items `mission_items` makes of a mission: home, the speed, two per cycle."""
-    return 2 * mission.cycle_count + 2
+    """How many MAVLink mission items `mission_items` makes of a mission: home, the speed, two per cycle, and a
+    loiter at each surfacing with a surface time."""
+    return 2 * mission.cycle_count + 2 + int((mission.waypoints.dwell_s[1:-1] > 0).sum())
 
 
 def mission_items(mission: Mission) -> list[MissionItem]:
@@ -93,11 +97,16 @@ def mission_items(mission: Mission) -> list[MissionItem]:
         MissionItem(1, MAV_CMD_DO_CHANGE_SPEED, frame, (SPEED_TYPE_AIRSPEED, mission.glide.speed_mps, -1.0, 0.0),
                     0.0, 0.0, 0.0),
     ]
+    surfaced, dwell, top = w.surfaced, w.dwell_s, mission.glide.climb_depth_m
     for k in range(mission.cycle_count):
         items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, float(w.heading_deg[k])),
                                  float(a.lat[k]), float(a.lon[k]), -float(w.dive_depth_m[k])))
-        items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, nan),
-                                 float(w.lat[k + 1]), float(w.lon[k + 1]), 0.0))
+        end = (float(w.lat[k + 1]), float(w.lon[k + 1]))
+        items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, nan), *end,
+                                 0.0 if surfaced[k + 1] else -top))
+        if k + 1 < mission.cycle_count and dwell[k + 1] > 0:
+            items.append(MissionItem(len(items), MAV_CMD_NAV_LOITER_TIME, frame, (float(dwell[k + 1]), 0.0, 0.0, nan),
+                                     *end, 0.0))
     return items
 
 
@@ -113,21 +122,24 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str)
 
     speed = glide.speed_mps
     lats, lons, seqs, dives, headings, apex_lat, apex_lon = [items[0].lat], [items[0].lon], [0], [], [], [], []
+    tops, dwell = [0.0], [0.0]
     apex: MissionItem | None = None
     for item in items[1:]:
         if item.command == MAV_CMD_DO_CHANGE_SPEED:
             speed = float(item.params[1])
+        elif item.command == MAV_CMD_NAV_LOITER_TIME and apex is None and tops[-1] == 0 and len(seqs) > 1:
+            dwell[-1] = max(float(item.params[0]), 0.0) if math.isfinite(item.params[0]) else 0.0
         elif item.command != MAV_CMD_NAV_WAYPOINT:
             continue
-        elif item.alt < 0:
-            if apex is not None:
-                raise PlanningError(f"item {item.seq}: a second dive before surfacing (item {apex.seq} dives "
-                                    "already)")
+        elif apex is None:
+            if item.alt >= 0:
+                raise PlanningError(f"item {item.seq}: a surfacing with no dive before it; a glide cycle is a "
+                                    "dive item (altitude below 0) then a surfacing (altitude 0) or a yo's top")
             apex = item
         else:
-            if apex is None:
-                raise PlanningError(f"item {item.seq}: a surfacing with no dive before it; a glide cycle is a "
-                                    "dive item (altitude below 0) then a surfacing (altitude 0)")
+            if -item.alt >= -apex.alt:
+                raise PlanningError(f"item {item.seq}: a second dive before surfacing (item {apex.seq} dives "
+                                    "already, and a yo's top must be shallower than its dive)")
             dives.append(-float(apex.alt))
             headings.append(float(apex.params[3]))
             apex_lat.append(apex.lat)
@@ -135,6 +147,8 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str)
             lats.append(item.lat)
             lons.append(item.lon)
             seqs.append(item.seq)
+            tops.append(max(-float(item.alt), 0.0))
+            dwell.append(0.0)
             apex = None
     if apex is not None:
         raise PlanningError(f"item {apex.seq}: a dive with no surfacing after it")
@@ -149,12 +163,15 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str)
     heading = np.array(headings)
     heading = np.where(np.isfinite(heading), heading, course)
     length = np.hypot(np.diff(x), np.diff(y))
-    eta = np.concatenate([[0.0], np.cumsum(length / speed)])
+    stay = np.array(dwell)
+    eta = np.concatenate([[0.0], np.cumsum(length / speed + stay[:-1])])
     n = len(x)
+    kinds = tuple("surfacing" if top == 0 else "yo" for top in tops[1:-1])
     waypoints = Waypoints(x_m=x, y_m=y, lat=np.array(lats), lon=np.array(lons),
                           dive_depth_m=np.append(np.array(dives), 0.0), heading_deg=np.append(heading, heading[-1]),
                           course_deg=np.append(course, course[-1]), eta_s=eta, leg=np.zeros(n, dtype=np.int64),
-                          kind=("start",) + ("surfacing",) * (n - 2) + ("goal",))
+                          kind=("start",) + kinds + ("goal",), surface_s=stay if stay.any() else None)
+    climb = max(tops) if max(tops) > 0 else glide.climb_depth_m
     mid = (eta[:-1] + eta[1:]) / 2.0
     apexes = Apexes(x_m=ax, y_m=ay, lat=np.array(apex_lat), lon=np.array(apex_lon), t_s=mid)
     zig = np.stack([eta[:-1], mid], axis=1).ravel()
@@ -163,6 +180,7 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str)
                             z_m=np.append(np.stack([np.zeros(n - 1), dives], 1).ravel(), 0.0), lat=None, lon=None)
     mission = Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory,
                       legs=Legs(bounds=np.zeros((0, 2), dtype=np.int64), shallowest_m=np.zeros(0)),
-                      leg_limit_m=np.zeros(0), glide=replace(glide, speed_mps=speed), travel_time_s=float(eta[-1]),
+                      leg_limit_m=np.zeros(0), glide=replace(glide, speed_mps=speed, climb_depth_m=climb),
+                      travel_time_s=float(eta[-1]),
                       crs=crs)
     return mission, seqs

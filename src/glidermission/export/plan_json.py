@@ -1,9 +1,9 @@
 """plan.json, the codec of the travel stage's result: one writer and one reader, side by side.
 
-A plan folder is a mission package: plan.json holds the path, the mission (waypoints, deepest points,
-legs, sawtooth and the vehicle's glide settings), the planner and the route, and names the grid the plan
-was made on (a grid-map file beside it) by a relative path. Input paths are kept as provenance only.
-Numbers are written with Python's shortest round-trip repr, so reading gives back exactly what was written.
+A plan folder is a mission package: plan.json holds the path, the mission (waypoints, deepest points, legs, sawtooth
+and the vehicle's glide settings), the planner and the route, and names the grid the plan was made on (a grid-map
+file beside it) by a relative path. Input paths are kept as provenance only. Numbers are written with Python's
+shortest round-trip repr, so reading gives back exactly what was written.
 """
 
 from __future__ import annotations
@@ -61,8 +61,7 @@ def _array(values: list | None, dtype=float) -> np.ndarray | None:
     return None if values is None else np.asarray(values, dtype=dtype)
 
 
-PATHS = ("grid", "currents", "bathymetry")
-PAIRS = ("bbox", "currents_var")  # tuples in the spec, lists in JSON
+PATHS, PAIRS = ("grid", "currents", "bathymetry"), ("bbox", "currents_var")  # paths; tuples in the spec, JSON lists
 
 
 def _provenance(env: EnvironmentSpec, mission_file: Path | None) -> dict[str, Any]:
@@ -97,6 +96,7 @@ def _environment(record: dict[str, Any], grid: GridMap) -> EnvironmentSpec:
 def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
     """plan.json's waypoints: each surfacing with its command, dive and ETA."""
     w = mission.waypoints
+    depth, dwell = np.where(w.surfaced, 0.0, mission.glide.climb_depth_m), w.dwell_s
     return [{
         "index": i,
         "kind": w.kind[i],
@@ -111,6 +111,8 @@ def waypoint_records(mission: Mission, start: datetime) -> list[dict[str, Any]]:
         "eta_utc": iso(start, w.eta_s[i]),
         "leg": int(w.leg[i]),
         "open_loop_miss_m": 0.0 if w.open_loop_miss_m is None else float(w.open_loop_miss_m[i]),
+        "depth_m": float(depth[i]),
+        "surface_time_s": float(dwell[i]),
     } for i in range(len(w))]
 
 
@@ -129,6 +131,9 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
         "legs": len(mission.legs.bounds),
         "inflection_points": len(mission.legs.bounds) + 1,
         "cycles": mission.cycle_count,
+        "surfacings": mission.surfacings,
+        "surface_time_s": mission.surface_time_s,
+        "yos": int((~w.surfaced[1:]).sum()),
         "max_dive_depth_m": deepest,
         "min_dive_depth_m": shallowest,
         "travel_time_s": mission.travel_time_s,
@@ -137,7 +142,6 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
 
 def _snap(snap: Snap | None) -> dict[str, Any] | None:
     return None if snap is None else {"distance_m": snap.distance_m, "moved_from": snap.moved_from}
-
 
 def _unsnap(record: dict[str, Any] | None, cell: tuple[int, int]) -> Snap | None:
     return None if record is None else Snap(cell=cell, distance_m=float(record["distance_m"]),
@@ -191,11 +195,7 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
         "inputs": _provenance(package.environment, package.mission_file),
         "currents": _currents(package),
         "departures": [{"depart_utc": when, "travel_time_s": t} for when, t in package.departures],
-        "summary": None,
-        "waypoints": None,
-        "apexes": None,
-        "legs": None,
-        "trajectory": None,
+        **dict.fromkeys(("summary", "waypoints", "apexes", "legs", "trajectory")),  # a mission's, when it has one
     }
     mission = package.mission
     if mission is not None:
@@ -231,10 +231,12 @@ def _mission(doc: dict[str, Any], vehicle: GlideSettings, crs: str | None) -> Mi
         values = [r[key] for r in records]
         return None if values[0] is None else np.asarray(values, dtype=dtype)
 
+    dwell = column("surface_time_s")  # None when no time is spent at the surface, as the plan made it
     waypoints = Waypoints(x_m=column("x_m"), y_m=column("y_m"), lat=column("lat"), lon=column("lon"),
                           dive_depth_m=column("dive_depth_m"), heading_deg=column("heading_deg"),
                           course_deg=column("course_deg"), eta_s=column("eta_s"), leg=column("leg", np.int64),
-                          kind=tuple(r["kind"] for r in records), open_loop_miss_m=column("open_loop_miss_m"))
+                          kind=tuple(r["kind"] for r in records), open_loop_miss_m=column("open_loop_miss_m"),
+                          surface_s=dwell if dwell.any() else None)
     a, t, legs = doc["apexes"], doc["trajectory"], doc["legs"]
     apexes = Apexes(x_m=_array(a["x_m"]), y_m=_array(a["y_m"]), lat=_array(a["lat"]), lon=_array(a["lon"]),
                     t_s=_array(a["t_s"]))

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..ocean.flow import FlowField
 from ..travel.glide import BEACHED, LEFT_GRID, current_at, glide_through
-from ..travel.mission import Mission
+from ..travel.mission import Mission, Waypoints
 from ..travel.steer import first_guess, landing, seabed_under, solve_cycle
 
 
@@ -23,6 +23,13 @@ class Command:
     note: str = ""
     target_xy: tuple[float, float] | None = None  # where the target lies (a re-planned route's own waypoint)
     expect_xy: tuple[float, float] | None = None  # where it surfaces in the issuer's currents (None: at the target)
+    surfaces: bool = True  # the cycle ends at the surface (else at the climb depth: a yo, no fix)
+    surface_s: float = 0.0  # then time at the surface, drifting, before the next cycle
+
+
+def _ending(w: Waypoints, j: int) -> tuple[bool, float]:
+    """How a cycle bound for waypoint j ends: at the surface (and for how long) or at a yo's top."""
+    return bool(w.surfaced[j]), float(w.dwell_s[j]) if j < len(w) - 1 else 0.0
 
 
 class OpenLoop:
@@ -43,7 +50,8 @@ class OpenLoop:
         if k >= len(w) - 1:
             return None
         return Command(float(w.heading_deg[k]), float(w.dive_depth_m[k]), k + 1,
-                       target_xy=(float(w.x_m[k + 1]), float(w.y_m[k + 1])))
+                       target_xy=(float(w.x_m[k + 1]), float(w.y_m[k + 1])),
+                       surfaces=_ending(w, k + 1)[0], surface_s=_ending(w, k + 1)[1])
 
 
 class Replay:
@@ -83,6 +91,7 @@ class ClosedLoop:
         self.stopped_because: str | None = None
         self.expected: tuple[float, float] | None = None  # where the forecast said the last cycle would surface
         self.widen = 0  # cells either side of the forecast track whose seabed a dive must clear
+        self.up = True  # at the surface (with a fix), or at a yo's top (dead reckoning)
 
     def _passed(self, j: int, x: float, y: float) -> bool:
         p = self.plan
@@ -129,6 +138,11 @@ class ClosedLoop:
         here = np.array([[0.0, x, y, 0.0]])
         return float(seabed_under(self.forecast, here).min()) - self.glide.bottom_clearance_m
 
+    def _tops(self, j: int) -> tuple[float, float]:
+        """The depths a cycle from here to waypoint j starts and ends at: 0 at the surface, else a yo's top."""
+        top = self.glide.climb_depth_m
+        return 0.0 if self.up else top, 0.0 if self.plan.surfaced[j] else top
+
     def retarget(self, j: int) -> bool:
         """Make for waypoint j from the next surfacing on."""
         self.target = j
@@ -150,8 +164,9 @@ class ClosedLoop:
             off = math.hypot(x - self.expected[0], y - self.expected[1])
             cells = off / self.forecast.cell
             self.widen = 0 if cells < 0.05 else int(min(MAX_WIDEN, 1 + math.ceil(cells)))
-        solve = lambda tx, ty: solve_cycle(self.forecast, self.free, x, y, t, tx, ty,  # noqa: E731
-                                           g.speed_mps, g.glide_ratio, g.water_frame)
+        def solve(tx: float, ty: float):
+            return solve_cycle(self.forecast, self.free, x, y, t, tx, ty, g.speed_mps, g.glide_ratio, g.water_frame,
+                               tops=self._tops(j))
         cycle = solve(float(p.x_m[j]), float(p.y_m[j]))
         while cycle.outcome == 0 and cycle.dive_m < g.min_dive_depth_m and j < len(p) - 1:
             j += 1  # too close for a cycle of the minimum dive: on to the next waypoint
@@ -184,13 +199,17 @@ class ClosedLoop:
                 self.stopped_because = f"no glide cycle toward waypoint {j} stays in water in the forecast"
                 return None
             self.expected = None  # a guess, not a solved cycle: no measure of the forecast's error next time
+            self.up, dwell = _ending(p, j)
             return Command(math.degrees(heading) % 360.0, dive, j,
                            "no cycle reaches the waypoint in the forecast: steering by the velocity triangle",
-                           (float(p.x_m[j]), float(p.y_m[j])), (float(track[-1, 1]), float(track[-1, 2])))
+                           (float(p.x_m[j]), float(p.y_m[j])), (float(track[-1, 1]), float(track[-1, 2])),
+                           surfaces=self.up, surface_s=dwell)
         dive = max(dive, g.min_dive_depth_m)  # the shallowest dive worth gliding: overshoot, and steer again
         if dive == cycle.dive_m:
             self.expected = (float(cycle.track[-1, 1]), float(cycle.track[-1, 2]))
         else:  # a shorter (or longer) V than the solved one comes up elsewhere in the forecast
             self.expected = landing(self.forecast, self.free, x, y, t, cycle.heading_deg, dive, g.speed_mps,
-                                    g.glide_ratio, g.water_frame)
-        return Command(cycle.heading_deg, dive, j, note, (float(p.x_m[j]), float(p.y_m[j])), self.expected)
+                                    g.glide_ratio, g.water_frame, self._tops(j))
+        self.up, dwell = _ending(p, j)
+        return Command(cycle.heading_deg, dive, j, note, (float(p.x_m[j]), float(p.y_m[j])), self.expected,
+                       surfaces=self.up, surface_s=dwell)

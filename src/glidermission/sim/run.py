@@ -10,7 +10,7 @@ from typing import Protocol
 import numpy as np
 
 from ..ocean.flow import FlowField
-from ..travel.glide import OUTCOMES, SURFACED, glide_through
+from ..travel.glide import OUTCOMES, SURFACED, drift_at_surface, glide_through
 from ..travel.mission import Mission
 from .commander import Command
 
@@ -29,6 +29,7 @@ class Surfacing:
     error_m: float
     command: Command | None
     events: tuple[str, ...] = ()
+    surfaced: bool = True  # else the top of a yo: no fix, the commander dead reckons
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,9 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         arrival_m: float | None = None, progress: Callable[[int, float], None] | None = None) -> SimRun:
     """Fly from the mission's start until the commander has nothing more to say or the vehicle is stopped.
 
-    A run arrives when it ends within `arrival_m` of the goal (default: one cell of the truth's grid).
+    At a surfacing the commander gets the fix (after the surface time, drifting in the truth); at a yo's top
+    underwater it gets where it expected the vehicle (dead reckoning: there is no fix underwater). A run arrives
+    when it ends within `arrival_m` of the goal (default: one cell of the truth's grid).
     """
     plan = mission.waypoints
     glide = mission.glide
@@ -94,11 +97,12 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
     outcome = "completed"
     max_cycle = 50.0 * max(mission.travel_time_s, 3600.0) / max(len(plan) - 1, 1) + 3600.0
     k = 0
+    up, reckoned = True, (x, y)
     while True:
         error = math.hypot(x - planned_xy[0], y - planned_xy[1])
-        command = commander.issue(k, x, y, t)
+        command = commander.issue(k, *((x, y) if up else reckoned), t)
         notes = (command.note,) if command is not None and command.note else ()
-        surfacings.append(Surfacing(k, t, x, y, planned_index, planned_xy, error, command, notes))
+        surfacings.append(Surfacing(k, t, x, y, planned_index, planned_xy, error, command, notes, up))
         if progress is not None:
             progress(k, t)
         if command is None:
@@ -108,13 +112,20 @@ def fly(mission: Mission, truth: FlowField, commander: Commander, dt: float = 10
         samples, code = glide_through(truth, truth.depth, x, y, t, math.radians(command.heading_deg),
                                       command.dive_depth_m, ratio=glide.glide_ratio, vg=glide.speed_mps,
                                       water=glide.water_frame, dt=dt, max_time=max_cycle,
-                                      altitude=glide.bottom_clearance_m)
+                                      altitude=glide.bottom_clearance_m,
+                                      tops=(0.0 if up else glide.climb_depth_m,
+                                            0.0 if command.surfaces else glide.climb_depth_m))
         pieces.append(samples[1:])
         t, x, y = float(samples[-1, 0]), float(samples[-1, 1]), float(samples[-1, 2])
         planned_index = command.target
         planned_xy = command.expect_xy or command.target_xy or (float(plan.x_m[planned_index]),
                                                                 float(plan.y_m[planned_index]))
+        up, reckoned = command.surfaces, planned_xy
         k += 1
+        if code == SURFACED and up and command.surface_s > 0:  # the fix and the call, drifting
+            drift = drift_at_surface(truth, x, y, t, command.surface_s)
+            pieces.append(drift[1:])
+            t, x, y = float(drift[-1, 0]), float(drift[-1, 1]), float(drift[-1, 2])
         if code != SURFACED:
             outcome = OUTCOMES[code]
             events.append(SimEvent(t, outcome, f"{outcome.replace('_', ' ')} during cycle {k - 1} at depth "

@@ -2,7 +2,9 @@
 
 Horizontal velocity is Vg along the commanded heading plus the current at the vehicle's position,
 depth and time (bilinear in space, linear in depth and time). Its depth is z(s) = h − |2γ·s − h| after
-s horizontal metres, so a cycle of dive depth h ends after f = h/γ metres, at the surface. At a fixed
+s horizontal metres, so a cycle of dive depth h ends after f = h/γ metres, at the surface. A yo between
+surfacings turns at a top depth instead of the surface: from top a down to h and up to top b, the excursion
+e = h − (a + b)/2 sets f = e/γ, and z(s) = e − |2γ·s − e| + a + (b − a)·s/f. At a fixed
 pitch (the water frame, what a glider does) s is the distance through the water, s = Vg·t, and the cycle
 lasts h/(γ·Vg) wherever the currents carry it; in the paper's ground frame s is the distance made good
 from where the cycle began (the vehicle adjusts its pitch so that h = γ × the distance between surfacings).
@@ -95,8 +97,8 @@ def currents_along(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.n
 
 
 @njit(cache=True)
-def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water):
-    z = h - abs(slope * s - h)
+def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water, a, da):
+    z = h - abs(slope * s - h) + a + da * s
     cu, cv = current_at(u, v, times, depths, x0, y0, cell, x, y, max(z, 0.0), t, scale)
     gx = vg * hx + cu
     gy = vg * hy + cv
@@ -104,14 +106,14 @@ def _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, s
 
 
 @njit(cache=True)
-def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope, scale, water):
-    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water)
+def _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, h, slope, scale, water, a, da):
+    k1x, k1y, k1s = _rate(u, v, times, depths, x0, y0, cell, x, y, s, t, hx, hy, vg, h, slope, scale, water, a, da)
     k2x, k2y, k2s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k1x, y + 0.5 * dt * k1y,
-                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water)
+                          s + 0.5 * dt * k1s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water, a, da)
     k3x, k3y, k3s = _rate(u, v, times, depths, x0, y0, cell, x + 0.5 * dt * k2x, y + 0.5 * dt * k2y,
-                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water)
+                          s + 0.5 * dt * k2s, t + 0.5 * dt, hx, hy, vg, h, slope, scale, water, a, da)
     k4x, k4y, k4s = _rate(u, v, times, depths, x0, y0, cell, x + dt * k3x, y + dt * k3y, s + dt * k3s, t + dt,
-                          hx, hy, vg, h, slope, scale, water)
+                          hx, hy, vg, h, slope, scale, water, a, da)
     return (x + dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x), y + dt / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y),
             s + dt / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s))
 
@@ -129,8 +131,9 @@ def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: f
 
 @njit(cache=True)
 def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
-              max_time, scale, water, altitude):
-    """Fly one cycle from the surface at (x, y, t); return samples (t, x, y, z) and the outcome code.
+              max_time, scale, water, altitude, top0, top1):
+    """Fly one cycle down to `dive_m` from depth `top0` at (x, y, t) up to depth `top1` (0: the surface); return
+    samples (t, x, y, z) and the outcome code.
 
     With `altitude` > 0 the vehicle has an altimeter: on the way down it inflects early where the seabed comes
     within `altitude` below it (a shallower V, as a glider's d_target_altitude does); on the way up a seabed
@@ -139,13 +142,16 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
     hx = math.sin(heading_rad)
     hy = math.cos(heading_rad)
     slope = 2.0 * glide_ratio
+    a = top0
+    dive_m = max(dive_m - 0.5 * (top0 + top1), 0.0)  # the excursion: the V below the line joining its tops
     f = dive_m / glide_ratio if dive_m > 0 else 0.0
+    da = (top1 - top0) / f if f > 0 else 0.0
     cap = int(max_time / dt) + 3
     out = np.empty((cap, 4))
     out[0, 0] = t
     out[0, 1] = x
     out[0, 2] = y
-    out[0, 3] = 0.0
+    out[0, 3] = top0
     n = 1
     s = 0.0
     xs = x
@@ -153,7 +159,8 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
     t_end = t + max_time
     code = TIMED_OUT
     while n < cap:
-        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope, scale, water)
+        nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, dt, hx, hy, vg, dive_m, slope, scale, water,
+                            a, da)
         if not water:
             ns = math.hypot(nx_ - xs, ny_ - ys)  # the distance made good
         step = dt
@@ -162,13 +169,13 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
             for _ in range(4):  # secant steps onto the mark: ground speed changes with depth along the step
                 step = step * (mark - s) / (ns - s) if ns > s else step
                 nx_, ny_, ns = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step, hx, hy, vg, dive_m, slope,
-                                    scale, water)
+                                    scale, water, a, da)
                 if not water:
                     ns = math.hypot(nx_ - xs, ny_ - ys)
                 if abs(ns - mark) <= 1e-9 * max(mark, 1.0):
                     break
             ns = mark
-        z = dive_m - abs(slope * ns - dive_m)
+        z = dive_m - abs(slope * ns - dive_m) + a + da * ns
         floor = _seabed(seabed, x0, y0, cell, nx_, ny_)
         if math.isnan(floor):
             code = LEFT_GRID
@@ -187,8 +194,10 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
                 code = SURFACED
                 break
             if altitude > 0.0 and s < 0.5 * f and floor - z <= altitude:
-                dive_m = z  # inflect here: the apex of a shallower V, which now ends at twice this distance
+                dive_m = slope * s  # inflect here: the apex of a shallower V, which now ends at twice this distance
                 f = dive_m / glide_ratio
+                a = z - dive_m - (top1 - z + dive_m) * s / max(f - s, 1e-9)  # the line to top1 through here
+                da = (top1 - a) / f
             if t >= t_end:
                 code = TIMED_OUT
                 break
@@ -199,10 +208,10 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
         for _ in range(40):
             mid = 0.5 * (lo + hi)
             mx, my, ms = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * mid, hx, hy, vg, dive_m, slope,
-                              scale, water)
+                              scale, water, a, da)
             if not water:
                 ms = math.hypot(mx - xs, my - ys)
-            mz = dive_m - abs(slope * ms - dive_m)
+            mz = dive_m - abs(slope * ms - dive_m) + a + da * ms
             mf = _seabed(seabed, x0, y0, cell, mx, my)
             blocked = math.isnan(mf) or mf <= 0.0 or (code == GROUNDED and mz >= mf)
             if blocked:
@@ -210,14 +219,14 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
             else:
                 lo = mid
         x, y, s = _rk4(u, v, times, depths, x0, y0, cell, x, y, s, t, step * lo, hx, hy, vg, dive_m, slope, scale,
-                       water)
+                       water, a, da)
         if not water:
             s = math.hypot(x - xs, y - ys)
         t = t + step * lo
         out[n, 0] = t
         out[n, 1] = x
         out[n, 2] = y
-        out[n, 3] = max(dive_m - abs(slope * s - dive_m), 0.0)
+        out[n, 3] = max(dive_m - abs(slope * s - dive_m) + a + da * s, 0.0)
         n += 1
         break
     return out[:n].copy(), code
@@ -225,8 +234,38 @@ def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, d
 
 def glide_through(flow: FlowField, seabed: np.ndarray, x: float, y: float, t: float, heading_rad: float,
                   dive_m: float, *, ratio: float, vg: float, water: bool, dt: float, max_time: float,
-                  altitude: float = 0.0) -> tuple[np.ndarray, int]:
+                  altitude: float = 0.0, tops: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, int]:
     """One glide cycle through `flow` over `seabed`: the one place a flow is taken apart for the compiled kernel
     (`fly_cycle`), so every caller passes the flow as one value."""
     return fly_cycle(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, seabed, x, y, t,
-                     heading_rad, dive_m, ratio, vg, dt, max_time, flow.scale, water, altitude)
+                     heading_rad, dive_m, ratio, vg, dt, max_time, flow.scale, water, altitude, tops[0], tops[1])
+
+
+@njit(cache=True)
+def _drift(u, v, times, depths, x0, y0, cell, x, y, t, duration, dt, scale):
+    n = max(int(math.ceil(duration / dt)), 1)
+    step = duration / n
+    out = np.empty((n + 1, 4))
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3] = t, x, y, 0.0
+    for i in range(n):
+        k1x, k1y = current_at(u, v, times, depths, x0, y0, cell, x, y, 0.0, t, scale)
+        k2x, k2y = current_at(u, v, times, depths, x0, y0, cell, x + 0.5 * step * k1x, y + 0.5 * step * k1y, 0.0,
+                              t + 0.5 * step, scale)
+        k3x, k3y = current_at(u, v, times, depths, x0, y0, cell, x + 0.5 * step * k2x, y + 0.5 * step * k2y, 0.0,
+                              t + 0.5 * step, scale)
+        k4x, k4y = current_at(u, v, times, depths, x0, y0, cell, x + step * k3x, y + step * k3y, 0.0, t + step, scale)
+        x += step / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        y += step / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y)
+        t += step
+        out[i + 1, 0], out[i + 1, 1], out[i + 1, 2], out[i + 1, 3] = t, x, y, 0.0
+    return out
+
+
+def drift_at_surface(flow: FlowField, x: float, y: float, t: float, duration_s: float,
+                     dt: float = 60.0) -> np.ndarray:
+    """The vehicle at the surface for `duration_s` (the fix and the call home), carried by the surface current:
+    samples (t, x, y, 0)."""
+    if duration_s <= 0:
+        return np.array([[t, x, y, 0.0]])
+    return _drift(flow.u, flow.v, flow.times_s, flow.depths_m, flow.x0, flow.y0, flow.cell, x, y, t, duration_s,
+                  dt, flow.scale)

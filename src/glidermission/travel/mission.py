@@ -36,11 +36,25 @@ class Waypoints:
     course_deg: np.ndarray
     eta_s: np.ndarray
     leg: np.ndarray
-    kind: tuple[str, ...]
+    kind: tuple[str, ...]  # start, surfacing, turn (a surfacing at a turn), yo, underwater_turn, goal
     open_loop_miss_m: np.ndarray | None = None  # where the cycle's command, flown open loop, surfaces from the next
+    surface_s: np.ndarray | None = None  # time at the surface on arrival (the fix and the call); None: none
 
     def __len__(self) -> int:
         return len(self.x_m)
+
+    @property
+    def surfaced(self) -> np.ndarray:
+        """Whether the vehicle is at the surface at each waypoint (a yo's top is underwater, without a fix)."""
+        return np.array([k not in UNDERWATER for k in self.kind], dtype=bool)
+
+    @property
+    def dwell_s(self) -> np.ndarray:
+        """Seconds at the surface at each waypoint (0 where none is spent)."""
+        return np.zeros(len(self)) if self.surface_s is None else self.surface_s
+
+
+UNDERWATER = ("yo", "underwater_turn")  # waypoint kinds where a cycle ends below the surface
 
 
 @dataclass(frozen=True)
@@ -80,7 +94,18 @@ class Mission:
 
     @property
     def cycle_count(self) -> int:
+        """Glide cycles (V-cycles and yos)."""
         return len(self.waypoints) - 1
+
+    @property
+    def surfacings(self) -> int:
+        """Surfacings on the way, the start and the goal apart: where the surface time is spent."""
+        return int(self.waypoints.surfaced[1:-1].sum())
+
+    @property
+    def surface_time_s(self) -> float:
+        """Time spent at the surface on the way, part of the travel time."""
+        return float(self.waypoints.dwell_s.sum())
 
     @property
     def dive_range_m(self) -> tuple[float, float]:
@@ -128,6 +153,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     """Cut a feasible path into glide cycles that fly: each surfacing's heading and dive solved so that, held open
     loop in the continuous field, they bring the vehicle up at the next surfacing; dives follow the seabed."""
     from ..ocean.flow import FlowField
+    from .glide import drift_at_surface
     from .steer import seabed_margin, solve_cycle
 
     glide.check()
@@ -146,7 +172,8 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     times = step_times(grid, cells, vg, path.neighbours, path.depart_s)
     route = Route(grid, cells, times, water)
     per_metre = ratio * (vg if water else 1.0)
-    need = glide.min_dive_depth_m / per_metre
+    top = glide.yo_top_m  # the excursion of a yo is its dive below the climb depth
+    need = (glide.min_dive_depth_m - top) / per_metre
     if route.at[-1] < need * (1 - 1e-9):
         raise PlanningError(f"the route is shorter than one glide cycle of the {glide.min_dive_depth_m:g} m minimum "
                             "dive depth; choose a goal farther away or lower --min-dive-depth")
@@ -154,7 +181,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     stops = surfacing_stops(route, turns, need)
     marks: list[float] = []
     for a, b in zip(stops[:-1], stops[1:]):
-        marks += cycle_marks(route, limits, a, b, per_metre)[:-1]
+        marks += cycle_marks(route, limits - top, a, b, per_metre)[:-1]
     marks.append(stops[-1])
     if len(marks) - 1 > MAX_CYCLES:
         raise OptionError(f"the route needs {len(marks) - 1:,} glide cycles, more than the {MAX_CYCLES:,} a mission "
@@ -164,12 +191,17 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     seabed = np.where(grid.water, 1e9, -1.0)  # the solve flies free; the V is checked against the seabed after
 
     solved = []
-    t = 0.0
+    t, left = 0.0, 0.0  # the clock, and when the vehicle last left the surface
+    here, up = route.point(marks[0]), True  # where the next cycle starts, and whether at the surface
     queue = [(p, q, 0) for p, q in zip(marks[:-1], marks[1:])]
     while queue:
         p, q, splits = queue.pop(0)
-        (x0, y0), (x1, y1) = route.point(p), route.point(q)
-        cycle = solve_cycle(flow, seabed, x0, y0, t, x1, y1, vg, ratio, water)
+        (x0, y0), (x1, y1) = here, route.point(q)
+        tops = (0.0 if up else top, 0.0 if q == marks[-1] else top)
+        cycle = solve_cycle(flow, seabed, x0, y0, t, x1, y1, vg, ratio, water, tops=tops)
+        if tops[1] > 0 and t + cycle.duration_s - left >= glide.surface_interval:  # time to surface
+            tops = (tops[0], 0.0)
+            cycle = solve_cycle(flow, seabed, x0, y0, t, x1, y1, vg, ratio, water, tops=tops)
         limit = route.limit(limits, p, q)
         fits = (cycle.outcome == 0 and cycle.dive_m <= min(limit, glide.max_depth_m) + 1e-6
                 and seabed_margin(flow, cycle.track, glide.bottom_clearance_m) >= -1e-6)
@@ -183,35 +215,45 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
             mid = (p + q) / 2
             queue[:0] = [(p, mid, splits + 1), (mid, q, splits + 1)]
             continue
-        solved.append((p, q, cycle, t))
         t += cycle.duration_s
+        up = tops[1] == 0.0
+        drift = drift_at_surface(flow, x1, y1, t, glide.surface_time if up and q != marks[-1] else 0.0)
+        solved.append((p, q, cycle, t - cycle.duration_s, tops, drift))
+        t, here = float(drift[-1, 0]), (float(drift[-1, 1]), float(drift[-1, 2]))
+        left = t if up else left
     return _assemble(grid, cells, legs, limits, route, turns, solved, glide, t)
 
 
 def _assemble(grid, cells, legs, limits, route, turns, solved, glide, total) -> Mission:
     n = len(solved)
     turn_marks = {float(route.at[i]) for i in turns[1:-1]}
-    wx = np.array([route.point(p)[0] for p, _, _, _ in solved] + [route.x[-1]])
-    wy = np.array([route.point(p)[1] for p, _, _, _ in solved] + [route.y[-1]])
-    heading = np.array([c.heading_deg for _, _, c, _ in solved] + [solved[-1][2].heading_deg])
+    wx = np.array([route.point(s[0])[0] for s in solved] + [route.x[-1]])
+    wy = np.array([route.point(s[0])[1] for s in solved] + [route.y[-1]])
+    heading = np.array([s[2].heading_deg for s in solved] + [solved[-1][2].heading_deg])
     course = np.array([float(np.degrees(np.arctan2(wx[k + 1] - wx[k], wy[k + 1] - wy[k])) % 360.0)
                        for k in range(n)] + [0.0])
     course[-1] = course[-2]
-    eta = np.array([t for _, _, _, t in solved] + [total])
-    dive = np.array([c.dive_m for _, _, c, _ in solved] + [0.0])
-    miss = np.array([c.miss_m for _, _, c, _ in solved] + [0.0])
-    steps = [route.step(p) for p, _, _, _ in solved] + [len(cells) - 2]
+    eta = np.array([0.0] + [s[3] + s[2].duration_s for s in solved])
+    dwell = np.array([0.0] + [float(s[5][-1, 0] - s[5][0, 0]) for s in solved])
+    dive = np.array([s[2].dive_m for s in solved] + [0.0])
+    miss = np.array([s[2].miss_m for s in solved] + [0.0])
+    steps = [route.step(s[0]) for s in solved] + [len(cells) - 2]
     leg = np.searchsorted(legs.bounds[:, 1], steps, side="right").clip(0, len(legs.bounds) - 1).astype(np.int64)
-    kind = tuple(["start"] + ["turn" if p in turn_marks else "surfacing" for p, _, _, _ in solved[1:]] + ["goal"])
+    kinds = []
+    for s in solved[1:]:
+        turn, surfaced = s[0] in turn_marks, s[4][0] == 0.0
+        kinds.append(("turn" if turn else "surfacing") if surfaced else ("underwater_turn" if turn else "yo"))
+    kind = tuple(["start"] + kinds + ["goal"])
     lat, lon = _geographic(grid, wx, wy)
     waypoints = Waypoints(x_m=wx, y_m=wy, lat=lat, lon=lon, dive_depth_m=dive, heading_deg=heading,
-                          course_deg=course, eta_s=eta, leg=leg, kind=kind, open_loop_miss_m=miss)
-    deepest = [c.track[int(np.argmax(c.track[:, 3]))] for _, _, c, _ in solved]
+                          course_deg=course, eta_s=eta, leg=leg, kind=kind, open_loop_miss_m=miss,
+                          surface_s=dwell if dwell.any() else None)
+    deepest = [s[2].track[int(np.argmax(s[2].track[:, 3]))] for s in solved]
     ax = np.array([d[1] for d in deepest])
     ay = np.array([d[2] for d in deepest])
     alat, alon = _geographic(grid, ax, ay)
     apexes = Apexes(x_m=ax, y_m=ay, lat=alat, lon=alon, t_s=np.array([d[0] for d in deepest]))
-    trajectory = _sawtooth(grid, [c.track for _, _, c, _ in solved])
+    trajectory = _sawtooth(grid, [piece for s in solved for piece in (s[2].track, s[5]) if len(piece) > 1])
     leg_limit = np.array([limits[a:max(b, a + 1)].min() for a, b in legs.bounds])
     return Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory, legs=legs, leg_limit_m=leg_limit,
                    glide=glide, travel_time_s=float(total), crs=grid.crs)

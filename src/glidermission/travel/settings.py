@@ -28,6 +28,19 @@ class GlideSettings:
     glide_ratio: float = 0.2
     min_dive_depth_m: float = 10.0
     glide_frame: str = "water"
+    surface_interval: float | None = None  # s between surfacings, yoing underwater; None: surface every cycle
+    climb_depth_m: float = 5.0  # the top of a yo between surfacings
+    surface_time: float = 0.0  # s at the surface at each surfacing (the fix and the call), drifting
+
+    @property
+    def scheduled(self) -> bool:
+        """Whether the glider yos underwater between surfacings (else every V surfaces: the paper's rule)."""
+        return self.surface_interval is not None
+
+    @property
+    def yo_top_m(self) -> float:
+        """The depth a cycle ends at when it does not surface."""
+        return self.climb_depth_m if self.scheduled else 0.0
 
     @property
     def water_frame(self) -> bool:
@@ -52,7 +65,19 @@ class GlideSettings:
             raise OptionError(f"--glide-frame must be water or ground; got '{self.glide_frame}'")
         if not (self.speed_mps > 0 and math.isfinite(self.speed_mps)):
             raise OptionError(f"--speed must be a positive number of m/s; got {self.speed_mps}")
+        self._check_schedule()
         for value, flag, low, high, unit, why in PLAUSIBLE:
             given = getattr(self, value)
             if not low <= given <= high:
                 raise OptionError(f"{flag} {given:g} is not plausible: give {low:g}..{high:g} {unit} ({why})")
+
+    def _check_schedule(self) -> None:
+        if self.surface_interval is not None and not (self.surface_interval > 0
+                                                      and math.isfinite(self.surface_interval)):
+            raise OptionError(f"--surface-interval must be a positive duration; got {self.surface_interval}")
+        if not (self.surface_time >= 0 and math.isfinite(self.surface_time)) or self.surface_time > 86400:
+            raise OptionError(f"--surface-time must be 0 to 1 day (a Slocum takes 10-20 min); got "
+                              f"{self.surface_time} s")
+        if self.scheduled and not 0 <= self.climb_depth_m < self.min_dive_depth_m:
+            raise OptionError(f"--climb-depth {self.climb_depth_m:g} m must be zero or more and shallower than "
+                              f"--min-dive-depth {self.min_dive_depth_m:g} m (a yo turns between them)")

@@ -35,16 +35,18 @@ class Cycle:
 
 
 def _fly(flow: FlowField, seabed: np.ndarray, x: float, y: float, t: float, heading: float, length: float,
-         ratio: float, vg: float, dt: float, water: bool) -> tuple[np.ndarray, int]:
-    return glide_through(flow, seabed, x, y, t, heading, ratio * length, ratio=ratio, vg=vg, water=water, dt=dt,
-                         max_time=4.0 * length / max(vg, 1e-9) + 36000.0)
+         ratio: float, vg: float, dt: float, water: bool, tops: tuple[float, float]) -> tuple[np.ndarray, int]:
+    return glide_through(flow, seabed, x, y, t, heading, ratio * length + 0.5 * (tops[0] + tops[1]), ratio=ratio,
+                         vg=vg, water=water, dt=dt, max_time=4.0 * length / max(vg, 1e-9) + 36000.0, tops=tops)
 
 
 def landing(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: float, heading_deg: float,
-            dive_m: float, vg: float, ratio: float, water: bool) -> tuple[float, float]:
+            dive_m: float, vg: float, ratio: float, water: bool, tops: tuple[float, float] = (0.0, 0.0)
+            ) -> tuple[float, float]:
     """Where a commanded cycle surfaces in `flow`, at the simulator's step: what a surfacing is measured
     against once its dive was cut short of the solved one."""
-    track, _ = _fly(flow, seabed, x0, y0, t0, math.radians(heading_deg), dive_m / ratio, ratio, vg, FINE_DT, water)
+    length = (dive_m - 0.5 * (tops[0] + tops[1])) / ratio
+    track, _ = _fly(flow, seabed, x0, y0, t0, math.radians(heading_deg), length, ratio, vg, FINE_DT, water, tops)
     return float(track[-1, 1]), float(track[-1, 2])
 
 
@@ -64,14 +66,16 @@ def first_guess(flow: FlowField, x0: float, y0: float, t0: float, x1: float, y1:
 
 
 def solve_cycle(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: float, x1: float, y1: float,
-                vg: float, ratio: float, water: bool, guess: tuple[float, float] | None = None) -> Cycle:
-    """The (heading, dive) whose open-loop cycle from (x0, y0) at t0 surfaces at (x1, y1)."""
+                vg: float, ratio: float, water: bool, guess: tuple[float, float] | None = None,
+                tops: tuple[float, float] = (0.0, 0.0)) -> Cycle:
+    """The (heading, dive) whose open-loop cycle from (x0, y0) at t0 (at depth tops[0]) comes up at (x1, y1) (at
+    depth tops[1]; 0: the surface)."""
     chord = math.hypot(x1 - x0, y1 - y0)
     heading, length = guess or first_guess(flow, x0, y0, t0, x1, y1, vg, water)
     target = np.array([x1, y1])
 
     def miss(h: float, f: float, dt: float) -> tuple[np.ndarray, np.ndarray, int]:
-        track, code = _fly(flow, seabed, x0, y0, t0, h, f, ratio, vg, dt, water)
+        track, code = _fly(flow, seabed, x0, y0, t0, h, f, ratio, vg, dt, water, tops)
         return track[-1, 1:3] - target, track, code
 
     jacobian = None
@@ -96,7 +100,8 @@ def solve_cycle(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: f
             break
     error, track, code = miss(heading, length, FINE_DT)
     duration = float(track[-1, 0] - t0)
-    return Cycle(heading_deg=math.degrees(heading) % 360.0, dive_m=ratio * length, duration_s=duration,
+    return Cycle(heading_deg=math.degrees(heading) % 360.0, dive_m=ratio * length + 0.5 * (tops[0] + tops[1]),
+                 duration_s=duration,
                  miss_m=float(math.hypot(*error)), track=track, outcome=int(code))
 
 

@@ -69,6 +69,14 @@ VEHICLE = (
     Flag("--glide-ratio", "vehicle", "glide_ratio", float, "Dive depth over the horizontal length of a cycle "
            "(default 0.2)."),
     Flag("--min-dive-depth", "vehicle", "min_dive_depth_m", float, "Shallowest dive worth gliding, m (default 10)."),
+    Flag("--surface-interval", "vehicle", "surface_interval", str, "Surface at most once per this duration (e.g. 4h), "
+         "yoing underwater between; default: every cycle (the paper's rule, a Seaglider's).", _spec("parse_duration"),
+         shown="DURATION"),
+    Flag("--climb-depth", "vehicle", "climb_depth_m", float, "The top of a yo between surfacings, m (default 5).",
+         shown="M"),
+    Flag("--surface-time", "vehicle", "surface_time", str, "Time at the surface at each surfacing, drifting with "
+         "the surface current (default 0; a Slocum takes about 15m).", _spec("parse_surface_time"),
+         shown="DURATION"),
     Flag("--glide-frame", "vehicle", "glide_frame", str, "water (default: h/f through the water at a fixed pitch, "
            "as a glider flies) or ground (the paper's rule: h/f over the ground)."),
 )

@@ -64,7 +64,8 @@ def _command(c: Command | None) -> dict[str, Any] | None:
         return None
     return {"heading_deg": c.heading_deg, "dive_depth_m": c.dive_depth_m, "target": c.target, "note": c.note,
             "target_xy_m": None if c.target_xy is None else list(c.target_xy),
-            "expect_xy_m": None if c.expect_xy is None else list(c.expect_xy)}
+            "expect_xy_m": None if c.expect_xy is None else list(c.expect_xy), "surfaces": c.surfaces,
+            "surface_s": c.surface_s}
 
 
 def _xy(value: list | None) -> tuple[float, float] | None:
@@ -88,6 +89,7 @@ def sim_document(sim: Simulation) -> dict[str, Any]:
         "actual": {"x_m": s.x_m, "y_m": s.y_m, "lat": None if lat is None else lat[i],
                    "lon": None if lon is None else lon[i]},
         "error_m": s.error_m,
+        "surfaced": s.surfaced,
         "command": _command(s.command),
         "events": list(s.events),
     } for i, s in enumerate(run.surfacings)]
@@ -119,7 +121,8 @@ def read_replay(path: Path) -> Replayed:
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
         commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""),
-                            _xy(c.get("target_xy_m")), _xy(c.get("expect_xy_m")))
+                            _xy(c.get("target_xy_m")), _xy(c.get("expect_xy_m")), bool(c.get("surfaces", True)),
+                            float(c.get("surface_s", 0.0)))
                     for c in (s["command"] for s in doc["surfacings"]) if c is not None]
         inputs = doc["inputs"]
         return Replayed(_request(inputs), commands, inputs.get("plan_sha256"))

@@ -168,6 +168,11 @@ def parse_duration(text: str | float, what: str = "--depart-step") -> float:
     return float(match.group(1)) * {"": 1, "s": 1, "m": 60, "h": 3600, "d": 86400}[match.group(2)]
 
 
+def parse_surface_time(text: str | float, what: str = "--surface-time") -> float:
+    """Seconds at the surface: 0, or a duration as parse_duration reads it."""
+    return 0.0 if str(text).strip() in ("0", "0.0", "0s") else parse_duration(text, what)
+
+
 def parse_var_pair(value: str | list, what: str = "--currents-var") -> tuple[str, str]:
     """U,V: the eastward and northward velocity variables."""
     parts = [p.strip() for p in (value.split(",") if isinstance(value, str) else value)]
@@ -206,6 +211,8 @@ FILE_PARSERS = {
     ("environment", "currents_var"): parse_var_pair,
     ("route", "start"): _file_endpoint,
     ("route", "goal"): _file_endpoint,
+    ("vehicle", "surface_interval"): parse_duration,
+    ("vehicle", "surface_time"): parse_surface_time,
     ("output", "formats"): parse_formats,
     ("output", "dir"): lambda value, what: Path(value),
 }

@@ -11,7 +11,7 @@ from ..export.mavlink_items import MissionItem, mission_from_items
 from ..ocean.flow import FlowField
 from ..sim.commander import ClosedLoop, Command, OpenLoop
 from ..sim.run import Commander
-from ..travel.glide import OUTCOMES, SURFACED, glide_through
+from ..travel.glide import OUTCOMES, SURFACED, drift_at_surface, glide_through
 from ..travel.mission import GlideSettings
 
 MODES = ("closed-loop", "open-loop")
@@ -28,6 +28,7 @@ class Surfaced:
     lat: float
     lon: float
     error_m: float
+    underwater: bool = False  # a yo's top: reached by dead reckoning, no fix
 
 
 class Flight:
@@ -55,6 +56,8 @@ class Flight:
         self.outcome = SURFACED
         self.done = False
         self.stopped_because: str | None = None
+        self.up = True  # at the surface with a fix, or at a yo's top (dead reckoning)
+        self.reckoned = (self.x, self.y)
 
     @property
     def waypoints(self) -> int:
@@ -67,7 +70,7 @@ class Flight:
 
     def next_cycle(self) -> Command | None:
         """The command for the cycle from here, flown ahead of time; None when the mission is over."""
-        self.command = self.commander.issue(self.cycles, self.x, self.y, self.t)
+        self.command = self.commander.issue(self.cycles, *((self.x, self.y) if self.up else self.reckoned), self.t)
         if self.command is None:
             self.done = True
             self.stopped_because = self.commander.stopped_because
@@ -76,7 +79,12 @@ class Flight:
         self.samples, self.outcome = glide_through(f, f.depth, self.x, self.y, self.t, math.radians(c.heading_deg),
                                                    c.dive_depth_m, ratio=g.glide_ratio, vg=g.speed_mps,
                                                    water=g.water_frame, dt=self.dt, max_time=MAX_CYCLE_S,
-                                                   altitude=g.bottom_clearance_m)
+                                                   altitude=g.bottom_clearance_m,
+                                                   tops=(0.0 if self.up else g.climb_depth_m,
+                                                         0.0 if c.surfaces else g.climb_depth_m))
+        if self.outcome == SURFACED and c.surfaces and c.surface_s > 0:  # the fix and the call, drifting
+            end = self.samples[-1]
+            self.samples = np.concatenate([self.samples, drift_at_surface(f, end[1], end[2], end[0], c.surface_s)[1:]])
         return self.command
 
     def depth_now(self) -> float:
@@ -97,9 +105,12 @@ class Flight:
         if self.outcome != SURFACED:
             self.done = True
             return f"{OUTCOMES[self.outcome]} in cycle {self.cycles}"
-        j = self.command.target
-        lat, lon = self.projection.latlon([self.x], [self.y])
-        self.fix = (float(lat[0]), float(lon[0]))
-        w = self.mission.waypoints
+        c = self.command
+        j, w = c.target, self.mission.waypoints
+        self.up, self.reckoned = c.surfaces, c.expect_xy or c.target_xy or (float(w.x_m[j]), float(w.y_m[j]))
+        if self.up:
+            lat, lon = self.projection.latlon([self.x], [self.y])
+            self.fix = (float(lat[0]), float(lon[0]))
         return Surfaced(waypoint=j, of=self.waypoints, item=self.surfacing_items[j], lat=self.fix[0],
-                        lon=self.fix[1], error_m=math.hypot(self.x - w.x_m[j], self.y - w.y_m[j]))
+                        lon=self.fix[1], error_m=math.hypot(self.x - w.x_m[j], self.y - w.y_m[j]),
+                        underwater=not self.up)

@@ -180,6 +180,11 @@ class SimulatedGlider:
         if not isinstance(event, Surfaced):
             self.telemetry.status(event, f.t, severity=2, announce=True)
             return
+        if event.underwater:  # a yo's top: on by dead reckoning; no fix, no surfacing to report, no surface wait
+            self.conn.mav.mission_current_send(min(event.item + 1, len(self.mission) - 1), len(self.mission), 2, 0)
+            self.telemetry.status(f"yo top {event.waypoint}/{event.of} underwater (dead reckoning)", f.t)
+            self._next_cycle()
+            return
         self.telemetry.position(f.t, f.fix, depth=0.0)
         self.conn.mav.mission_item_reached_send(event.item)
         n = len(self.mission)
