@@ -22,6 +22,6 @@ def plan_geojson(mission: Mission, start: datetime) -> dict[str, Any]:
     points = [{
         "type": "Feature",
         "geometry": {"type": "Point", "coordinates": [round(r["lon"], 8), round(r["lat"], 8)]},
-        "properties": {k: v for k, v in r.items() if k not in ("lat", "lon")},
-    } for r in records]
+        "properties": {**{k: v for k, v in r.items() if k not in ("lat", "lon")}, "surfaced": bool(up)},
+    } for r, up in zip(records, w.surfaced)]
     return {"type": "FeatureCollection", "features": [route, *points]}

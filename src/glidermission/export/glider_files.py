@@ -84,9 +84,13 @@ def _check_numbers(kind: str, count: int) -> None:
 
 
 def slocum_files(mission: Mission, cell_m: float) -> list[tuple[str, str]]:
-    """goto_l*.ma lists (the surfacing waypoints after the start, in route order) and one yo*.ma per segment."""
+    """goto_l*.ma lists (the waypoints after the start, in route order: with a surfacing schedule the surfacings
+    and the turns, the glider yoing on between them), one yo*.ma per segment, and with a schedule the surfac*.ma
+    that brings it up every interval for the surface time."""
     lat, lon = _geographic(mission)
-    points = list(zip(lon[1:], lat[1:]))
+    w, glide = mission.waypoints, mission.glide
+    keep = [k for k in range(1, len(w)) if w.kind[k] != "yo"]
+    points = [(lon[k], lat[k]) for k in keep]
     radius = max(50.0, 0.5 * cell_m)
     segs = segments(mission)
     _check_numbers("goto_l", math.ceil(len(points) / SLOCUM_LIST))
@@ -94,9 +98,10 @@ def slocum_files(mission: Mission, cell_m: float) -> list[tuple[str, str]]:
     files = []
     for n, i in enumerate(range(0, len(points), SLOCUM_LIST)):
         chunk = points[i:i + SLOCUM_LIST]
-        body = "\n".join(f"{ddmm(x)} {ddmm(y)}  # waypoint {i + k + 1}" for k, (x, y) in enumerate(chunk))
+        body = "\n".join(f"{ddmm(x)} {ddmm(y)}  # waypoint {keep[i + k]} ({w.kind[keep[i + k]]})"
+                         for k, (x, y) in enumerate(chunk))
         files.append((f"goto_l{SLOCUM_FIRST + n}.ma", f"""behavior_name=goto_list
-# glidermission: surfacing waypoints {i + 1} to {i + len(chunk)} of {len(points)} (file {n + 1} of \
+# glidermission: waypoints {i + 1} to {i + len(chunk)} of {len(points)} (file {n + 1} of \
 {math.ceil(len(points) / SLOCUM_LIST)}); LON LAT in signed DDMM.MMMM
 <start:b_arg>
 b_arg: start_when(enum) 0  # BAW_IMMEDIATELY
@@ -110,25 +115,45 @@ b_arg: num_waypoints(nodim) {len(chunk)}
 {body}
 <end:waypoints>
 """))
-    pitch = math.atan(2.0 * mission.glide.glide_ratio)  # down to h over half of h / γ
+    pitch = math.atan(2.0 * glide.glide_ratio)  # down to h over half of h / γ
+    climb = glide.climb_depth_m if glide.scheduled else 3.0
     for n, seg in enumerate(segs):
+        halves = 2 * (seg.last - seg.first) if glide.scheduled else -1  # a dive and a climb per yo
         files.append((f"yo{SLOCUM_FIRST + n}.ma", f"""behavior_name=yo
 # glidermission: segment {n + 1}, the cycles from waypoint {seg.first} to waypoint {seg.last}
 <start:b_arg>
 b_arg: start_when(enum) 2  # BAW_PITCH_IDLE
-b_arg: num_half_cycles_to_do(nodim) -1
+b_arg: num_half_cycles_to_do(nodim) {halves}
 b_arg: d_target_depth(m) {seg.target_m:.1f}
 b_arg: d_target_altitude(m) {mission.glide.bottom_clearance_m:.1f}
 b_arg: d_use_pitch(enum) 3  # servo
 b_arg: d_pitch_value(X) {-pitch:.4f}  # rad, {math.degrees(pitch):.1f} deg down
-b_arg: c_target_depth(m) 3.0
+b_arg: c_target_depth(m) {climb:.1f}
 b_arg: c_target_altitude(m) -1
 b_arg: c_use_pitch(enum) 3
 b_arg: c_pitch_value(X) {pitch:.4f}
 b_arg: end_action(enum) 2  # resume
 <end:b_arg>
 """))
+    if glide.scheduled:
+        files.append((f"surfac{SLOCUM_FIRST}.ma", _surfac(glide.surface_interval, glide.surface_time, pitch)))
     return files
+
+
+def _surfac(interval_s: float, surface_s: float, pitch: float) -> str:
+    """The surface behaviour of a schedule: up every interval (and at the end of the list), the surface time there."""
+    return f"""behavior_name=surface
+# glidermission: surface every {interval_s / 3600:.2f} h, {surface_s / 60:.1f} min at the surface
+<start:b_arg>
+b_arg: start_when(enum) 9  # BAW_EVERY_SECS: since the last surfacing
+b_arg: when_secs(sec) {interval_s:.0f}
+b_arg: end_action(enum) 2  # resume
+b_arg: gps_wait_time(sec) {max(surface_s, 60.0):.0f}
+b_arg: keystroke_wait_time(sec) {surface_s:.0f}
+b_arg: c_use_pitch(enum) 3
+b_arg: c_pitch_value(X) {pitch:.4f}
+<end:b_arg>
+"""
 
 
 def seaglider_files(mission: Mission, cell_m: float) -> list[tuple[str, str]]:
@@ -159,24 +184,30 @@ def kml_document(mission: Mission, start: datetime) -> str:
     marks = []
     for k in range(len(w)):
         eta = iso(start, w.eta_s[k])
-        text, data = f"ETA {eta}", [("eta_utc", eta)]
+        where = "at the surface" if w.surfaced[k] else f"underwater at {mission.glide.climb_depth_m:g} m (a yo's top)"
+        text, data = f"{where}; ETA {eta}", [("eta_utc", eta), ("surfaced", str(bool(w.surfaced[k])).lower()),
+                                             ("surface_time_s", f"{w.dwell_s[k]:.0f}")]
         if k < len(w) - 1:  # the goal starts no cycle
             text += f"; dive {w.dive_depth_m[k]:.1f} m, heading {w.heading_deg[k]:.1f} deg"
             data += [("dive_depth_m", f"{w.dive_depth_m[k]:.3f}"), ("heading_deg", f"{w.heading_deg[k]:.3f}")]
         fields = "\n".join(f'      <Data name="{name}"><value>{value}</value></Data>' for name, value in data)
         marks.append(f"""  <Placemark>
     <name>{k} {escape(w.kind[k])}</name>
-    <TimeStamp><when>{eta}</when></TimeStamp>
     <description>{text}</description>
+    <TimeStamp><when>{eta}</when></TimeStamp>
+    <styleUrl>#{"surfacing" if w.surfaced[k] else "underwater"}</styleUrl>
     <ExtendedData>
 {fields}
     </ExtendedData>
-    <Point><coordinates>{lon[k]:.8f},{lat[k]:.8f},0</coordinates></Point>
+    <Point><altitudeMode>absolute</altitudeMode><coordinates>{lon[k]:.8f},{lat[k]:.8f},\
+{0.0 if w.surfaced[k] else -mission.glide.climb_depth_m:g}</coordinates></Point>
   </Placemark>""")
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <kml xmlns="http://www.opengis.net/kml/2.2">
 <Document>
   <name>glidermission plan</name>
+  <Style id="surfacing"><IconStyle><color>ff00ffff</color></IconStyle></Style>
+  <Style id="underwater"><IconStyle><color>ffff8000</color><scale>0.6</scale></IconStyle></Style>
   <Placemark>
     <name>route</name>
     <LineString><tessellate>1</tessellate><coordinates>{coords(lon, lat, np.zeros(len(w)))}</coordinates></LineString>

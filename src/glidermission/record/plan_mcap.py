@@ -37,7 +37,8 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
     t0 = ns_at(start, 0.0)
     log = McapLog(path)
     for topic, schema in (("/plan/summary", "glidermission.Summary"), ("/plan/route", "foxglove.GeoJSON"),
-                          ("/plan/waypoints", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
+                          ("/plan/waypoints", "foxglove.LocationFix"),
+                          ("/plan/yo_tops", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
                           ("/plan/trajectory", "foxglove.SceneUpdate"), ("/environment/currents", "foxglove.Grid"),
                           ("/environment/bathymetry", "foxglove.Grid"), ("/plan/commands", "glidermission.Command"),
                           ("/log", "foxglove.Log")):
@@ -78,7 +79,9 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
                                                            "filled_currents": filled}))
     for i in range(len(w)):
         ns = ns_at(start, w.eta_s[i])
-        log.write("/plan/waypoints", ns, location_fix(ns, w.lat[i], w.lon[i], heading_deg=w.heading_deg[i]))
+        top = 0.0 if w.surfaced[i] else mission.glide.climb_depth_m  # a yo's top lies underwater
+        log.write("/plan/waypoints" if top == 0 else "/plan/yo_tops", ns,
+                  location_fix(ns, w.lat[i], w.lon[i], altitude=-top, heading_deg=w.heading_deg[i]))
         if i < len(w) - 1:
             log.write("/plan/commands", ns, command_message(ns, i, i + 1, w.heading_deg[i], w.dive_depth_m[i],
                                                             w.eta_s[i], w.lat[i], w.lon[i]))

@@ -32,6 +32,7 @@ from .rrd_scene import (
 from .snapshots import mission_snapshots
 
 WAYPOINT_COLOR = [255, 210, 0]
+YO_COLOR = [0, 140, 255]  # a yo's top underwater, apart from the surfacings
 ROUTE_COLOR = [255, 80, 80]
 
 
@@ -88,11 +89,16 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     cells = cell_path.cells
     rec.log("/map/route", rr.LineStrips2D([frame.plane(x0 + cells[:, 0] * cell, y0 + cells[:, 1] * cell)],
                                           colors=ROUTE_COLOR), static=True)
-    labels = [f"WP{k} {'start' if k == 0 else 'goal' if k == len(w) - 1 else f'{w.dive_depth_m[k]:.0f} m'}"
+    labels = [f"WP{k} {'start' if k == 0 else 'goal' if k == len(w) - 1 else f'{w.kind[k]}, {w.dive_depth_m[k]:.0f} m'}"
               for k in range(len(w))]
     xy = frame.plane(w.x_m, w.y_m)
-    rec.log("/map/waypoints", rr.Points2D(xy, radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR, labels=labels,
+    up = w.surfaced
+    colours = np.where(up[:, None], WAYPOINT_COLOR, YO_COLOR).astype(np.uint8)
+    rec.log("/map/waypoints", rr.Points2D(xy, radii=rr.Radius.ui_points(4.0), colors=colours, labels=labels,
                                           show_labels=False), static=True)
+    rec.log("/map/surfacings", rr.Points2D(xy[up], radii=rr.Radius.ui_points(6.0), colors=WAYPOINT_COLOR,
+                                           labels=[labels[k] for k in np.flatnonzero(up)], show_labels=False),
+            static=True)
     shown = labelled(w.x_m, w.y_m)  # every label would cover the map: start, goal and a few between, the rest on hover
     rec.log("/map/labels", rr.Points2D(xy[shown], radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR,
                                        labels=[labels[k] for k in shown], show_labels=True), static=True)
@@ -100,8 +106,9 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     rec.log("/world/seabed", seafloor(frame, x0, y0, cell, depth), static=True)
     rec.log("/world/trajectory", rr.LineStrips3D([frame.world(t.x_m, t.y_m, t.z_m)], colors=[40, 220, 90]),
             static=True)
-    rec.log("/world/waypoints", rr.Points3D(frame.world(w.x_m, w.y_m, np.zeros(len(w))),
-                                            radii=rr.Radius.ui_points(4.0), colors=WAYPOINT_COLOR), static=True)
+    tops = np.where(up, 0.0, mission.glide.climb_depth_m)
+    rec.log("/world/waypoints", rr.Points3D(frame.world(w.x_m, w.y_m, tops), radii=rr.Radius.ui_points(4.0),
+                                            colors=colours), static=True)
 
     if zoom is not None:  # geometry draws without map tiles too; labels through the annotation context
         rec.log("/geo", rr.AnnotationContext([(k, labels[k], WAYPOINT_COLOR) for k in range(len(w))]), static=True)

@@ -42,7 +42,8 @@ def write_sim_mcap(mission: Mission, run: SimRun, replans: Sequence[Replan], sta
     """The run for Foxglove: the sea it was flown in (/environment/*, as in plan.mcap), the flown track and fixes
     on the map and in 3-D, each surfacing's miss as a series, the commands, re-plans and events."""
     log = McapLog(path)
-    for topic, schema in (("/sim/fixes", "foxglove.LocationFix"), ("/tf", "foxglove.FrameTransform"),
+    for topic, schema in (("/sim/fixes", "foxglove.LocationFix"), ("/sim/yo_tops", "foxglove.LocationFix"),
+                          ("/tf", "foxglove.FrameTransform"),
                           ("/sim/track", "foxglove.SceneUpdate"), ("/sim/flown", "foxglove.GeoJSON"),
                           ("/sim/miss", "glidermission.Miss"), ("/sim/commands", "glidermission.Command"),
                           ("/environment/currents", "foxglove.Grid"), ("/environment/bathymetry", "foxglove.Grid"),
@@ -89,8 +90,10 @@ def write_sim_mcap(mission: Mission, run: SimRun, replans: Sequence[Replan], sta
     for s, lat, lon in zip(run.surfacings, fixes_lat, fixes_lon):
         ns = ns_at(start, s.t_s)
         c = s.command
-        if lat is not None:
-            log.write("/sim/fixes", ns, location_fix(ns, lat, lon, heading_deg=None if c is None else c.heading_deg))
+        if lat is not None:  # a fix at a surfacing; a yo's top underwater has none (where the vehicle really was)
+            top = 0.0 if s.surfaced else mission.glide.climb_depth_m
+            log.write("/sim/fixes" if s.surfaced else "/sim/yo_tops", ns,
+                      location_fix(ns, lat, lon, altitude=-top, heading_deg=None if c is None else c.heading_deg))
         if c is not None:
             log.write("/sim/commands", ns, command_message(ns, s.index, c.target, c.heading_deg, c.dive_depth_m,
                                                            s.t_s, lat, lon))

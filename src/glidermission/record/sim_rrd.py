@@ -90,8 +90,12 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     fixes_t = np.array([f.t_s for f in s])
     actual = np.array([[f.x_m, f.y_m] for f in s])
     planned = np.array([f.planned_xy for f in s])
-    rec.log("/map/fixes", rr.Points2D(frame.plane(actual[:, 0], actual[:, 1]), radii=rr.Radius.ui_points(3.5),
+    up = np.array([f.surfaced for f in s])
+    rec.log("/map/fixes", rr.Points2D(frame.plane(actual[up, 0], actual[up, 1]), radii=rr.Radius.ui_points(3.5),
                                       colors=[255, 210, 0]), static=True)
+    if not up.all():  # the tops of the yos between surfacings: no fix there, the vehicle dead reckons
+        rec.log("/map/yo_tops", rr.Points2D(frame.plane(actual[~up, 0], actual[~up, 1]),
+                                            radii=rr.Radius.ui_points(2.0), colors=[0, 140, 255]), static=True)
     rec.log("/map/misses", rr.LineStrips2D([np.stack([frame.plane(*planned[k]), frame.plane(*actual[k])])
                                             for k in range(len(s))], colors=[255, 140, 0],
                                            radii=rr.Radius.ui_points(1.5)), static=True)

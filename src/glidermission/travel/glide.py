@@ -247,6 +247,7 @@ def _drift(u, v, times, depths, x0, y0, cell, x, y, t, duration, dt, scale):
     step = duration / n
     out = np.empty((n + 1, 4))
     out[0, 0], out[0, 1], out[0, 2], out[0, 3] = t, x, y, 0.0
+    t0 = t
     for i in range(n):
         k1x, k1y = current_at(u, v, times, depths, x0, y0, cell, x, y, 0.0, t, scale)
         k2x, k2y = current_at(u, v, times, depths, x0, y0, cell, x + 0.5 * step * k1x, y + 0.5 * step * k1y, 0.0,
@@ -256,7 +257,7 @@ def _drift(u, v, times, depths, x0, y0, cell, x, y, t, duration, dt, scale):
         k4x, k4y = current_at(u, v, times, depths, x0, y0, cell, x + step * k3x, y + step * k3y, 0.0, t + step, scale)
         x += step / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x)
         y += step / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y)
-        t += step
+        t = t0 + duration * (i + 1) / n  # ends exactly after the duration
         out[i + 1, 0], out[i + 1, 1], out[i + 1, 2], out[i + 1, 3] = t, x, y, 0.0
     return out
 

@@ -66,11 +66,25 @@ def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
         shallowest, deepest = m.dive_range_m
         lines.append(f"  {plural(m.cycle_count, 'glide cycle')} on {plural(len(m.legs.bounds), 'leg')}, dive depth "
                      f"{shallowest:.1f}-{deepest:.1f} m; {item_count(m)} MAVLink mission items")
+        lines += _schedule_lines(m)
+        spent = f" and {format_duration(m.surface_time_s)} at the surface" if m.surface_time_s else ""
         lines.append(f"  departs {utc(package.start_time)}, arrives {utc(package.start_time, m.travel_time_s)} "
-                     f"(after {format_duration(m.travel_time_s)} of glide cycles)")
+                     f"(after {format_duration(m.travel_time_s)}: glide cycles{spent})")
     lines += [f"  wrote {target}" for target in sorted(written, key=lambda p: p.name == "plan.rrd")]  # listed last
     lines += [f"  not written: {note}" for note in skipped]
     return lines
+
+
+def _schedule_lines(m) -> list[str]:
+    """When the vehicle comes up: every cycle (the paper's rule), or on the pilot's schedule."""
+    g = m.glide
+    yos = m.cycle_count - m.surfacings - 1
+    if not g.scheduled:
+        return [] if not g.surface_time else [f"  {format_duration(g.surface_time)} at the surface at each of "
+                                              f"{plural(m.surfacings, 'surfacing')} on the way"]
+    return [f"  surfaces {plural(m.surfacings, 'time')} on the way (at most every "
+            f"{format_duration(g.surface_interval)}, {format_duration(g.surface_time)} there) and at the goal; "
+            f"{plural(yos, 'yo')} underwater between {g.climb_depth_m:g} m and the dive depth"]
 
 
 def _forecast_lines(package) -> list[str]:
@@ -125,6 +139,10 @@ def simulation_lines(sim, written: list[Path]) -> list[str]:
              f"{run.final_error_m:.0f} m, {plural(len(run.surfacings) - 1, 'glide cycle')} flown (planned "
              f"{len(planned.waypoints) - 1}) in {format_duration(run.duration_s)} (planned "
              f"{format_duration(planned.travel_time_s)})"]
+    yos = sum(not s.surfaced for s in run.surfacings)
+    if yos:
+        lines.append(f"  {plural(len(run.surfacings) - 1 - yos, 'surfacing')} with a fix (the goal's included), "
+                     f"{plural(yos, 'yo')} underwater on dead reckoning")
     lines += [f"  event: {event.message}" for event in run.events]
     if sim.replans:
         made = [r for r in sim.replans if r.travel_time_s is not None]
