@@ -196,3 +196,24 @@ def test_between_surfacings_the_closed_loop_has_no_fix(drifting, tmp_path):
         assert np.hypot(*(lands - meant)) < 1.0
         reckoned, up = meant, c["surfaces"]
     assert sim["arrived"] and len(off) > 10 and max(off) > 100.0  # the truth had carried it elsewhere
+
+
+def test_the_simulated_vehicle_flies_the_schedule_over_mavlink(shelf, tmp_path):
+    """Uploaded to the vehicle this project ships, the schedule is flown to the goal: a report per surfacing, none
+    at a yo's top (there is no fix underwater)."""
+    import linkkit
+    from test_link import start_vehicle_process, stop
+
+    out, doc, _ = shelf["slocum"]
+    port = linkkit.free_port()
+    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "200000")
+    try:
+        result = run_cli("upload", out, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
+                         tmp_path / "telemetry.mcap", timeout=240)
+    finally:
+        console = stop(proc)
+    assert result.returncode == 0, result.stdout + result.stderr
+    up = doc["summary"]["surfacings"] + 1
+    assert f"({up} surfacings)" in result.stdout
+    assert sum("] surfaced: reached item" in line for line in result.stdout.splitlines()) == up
+    assert f"{doc['summary']['cycles']} glide cycles, closed-loop" in console and "mission complete" in console

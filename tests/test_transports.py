@@ -38,7 +38,7 @@ def test_upload_over_tcp_and_again_after_the_first_station_hung_up(world, missio
         for _ in range(2):  # the vehicle takes the next station once the first has closed its connection
             result = run_cli("upload", mission_file, "--to", f"tcp:127.0.0.1:{port}", timeout=60)
             assert result.returncode == 0, result.stderr
-            assert "holds exactly the mission: 40 MAVLink mission items (19 glide cycles)" in result.stdout
+            assert "holds exactly the mission: 40 MAVLink mission items (19 surfacings)" in result.stdout
         held, sent = glider.mission, read_waypoints(mission_file)
         assert [i.command for i in held] == [i.command for i in sent]
         assert all(abs(a.lat - b.lat) < 1e-7 and abs(a.lon - b.lon) < 1e-7 and a.alt == b.alt  # int32 1e-7 deg

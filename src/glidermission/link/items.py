@@ -5,7 +5,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..export.mavlink_items import DEEPEST_M, MAV_CMD_DO_CHANGE_SPEED, MAV_CMD_NAV_WAYPOINT, MissionItem, item_problem
+from ..export.mavlink_items import (
+    DEEPEST_M,
+    MAV_CMD_DO_CHANGE_SPEED,
+    MAV_CMD_NAV_LOITER_TIME,
+    MAV_CMD_NAV_WAYPOINT,
+    MissionItem,
+    item_problem,
+)
 
 INT_FRAME = {0: 5, 3: 6, 10: 11}  # float-degree frame -> its _INT twin
 FLOAT_FRAME = {v: k for k, v in INT_FRAME.items()}
@@ -35,7 +42,7 @@ def item_from_message(msg: Any) -> MissionItem:
                        int(msg.autocontinue))
 
 
-FLOWN_COMMANDS = (MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED)
+FLOWN_COMMANDS = (MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED, MAV_CMD_NAV_LOITER_TIME)  # LOITER_TIME: at the surface
 
 
 def item_result(item: MissionItem, ml: Any) -> int:

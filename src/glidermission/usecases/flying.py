@@ -81,7 +81,8 @@ def simulated_glider(request: GliderRequest, echo: Callable[[str], None] | None 
 
 
 def surfacings(items: list[MissionItem]) -> int:
-    """Glide cycles in a mission: its surfacing waypoints after home."""
+    """Surfacings in a mission: its waypoints at the surface after home (each V's end under the paper's rule; with
+    a surfacing schedule the yos' tops lie underwater)."""
     return sum(1 for it in items[1:] if it.command == MAV_CMD_NAV_WAYPOINT and it.alt == 0)
 
 

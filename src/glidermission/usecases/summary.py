@@ -209,7 +209,7 @@ class UploadPresenter:
         """The vehicle holds exactly the mission."""
         self.close_bar()
         self.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
-                  f"({plural(cycles, 'glide cycle')}), uploaded in {done.seconds:.2f} s and read back")
+                  f"({plural(cycles, 'surfacing')}), uploaded in {done.seconds:.2f} s and read back")
 
     def started(self) -> None:
         """The mission was started."""
@@ -220,7 +220,7 @@ class UploadPresenter:
         import time
 
         self.cycles, self.began, self.followed = cycles, time.monotonic(), True
-        self.echo(f"following the mission ({plural(cycles, 'glide cycle')}); recording telemetry to {telemetry}")
+        self.echo(f"following the mission ({plural(cycles, 'surfacing')} to come); recording telemetry to {telemetry}")
 
     def report(self, reached: int, text: str) -> None:
         """One report of the vehicle's, with how long the rest should take after a surfacing."""
