@@ -217,3 +217,28 @@ def test_the_simulated_vehicle_flies_the_schedule_over_mavlink(shelf, tmp_path):
     assert f"({up} surfacings)" in result.stdout
     assert sum("] surfaced: reached item" in line for line in result.stdout.splitlines()) == up
     assert f"{doc['summary']['cycles']} glide cycles, closed-loop" in console and "mission complete" in console
+
+
+def test_the_mission_file_says_it_too(shelf, tmp_path):
+    _, doc, _ = shelf["slocum"]
+    text = SHELF.read_text().replace("min_dive_depth_m = 10.0", 'min_dive_depth_m = 10.0\nsurface_interval = "4h"\n'
+                                     'surface_time = "15m"\nclimb_depth_m = 5.0')
+    text = text.replace('"data/', f'"{SHELF.parent}/data/')
+    (tmp_path / "m.toml").write_text(text)
+    result = run_cli("plan", tmp_path / "m.toml", "--out", tmp_path / "o", "--formats", "json")
+    assert result.returncode == 0, result.stderr
+    again = json.loads((tmp_path / "o" / "plan.json").read_text())
+    assert again["summary"] == doc["summary"] and again["vehicle"]["surface_interval"] == 4 * HOUR
+
+
+@pytest.mark.parametrize("options, said", [
+    (["--surface-interval", "0"], "--surface-interval"),
+    (["--surface-interval", "4h", "--climb-depth", "12"], "--climb-depth 12 m must be zero or more and shallower"),
+    (["--surface-time", "-5m"], "--surface-time"),
+    (["--surface-time", "3d"], "--surface-time must be 0 to 1 day"),
+])
+def test_a_schedule_no_glider_can_keep_is_refused_in_one_line(tmp_path, options, said):
+    result = run_cli("plan", SHELF, "--out", tmp_path / "o", "--formats", "json", *options)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1 and said in lines[0], result.stderr
+    assert not (tmp_path / "o").exists()
