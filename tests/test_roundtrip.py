@@ -191,3 +191,31 @@ def test_an_ensemble_reads_back_from_ensemble_json_as_it_was(runs, robust):
         assert (back.robust.name, back.robust.depart_utc, back.robust.members, back.robust.chosen,
                 back.robust.candidates) == (choice.name, choice.depart_utc, choice.members, choice.chosen,
                                             choice.candidates)
+
+
+vehicles = st.builds(
+    lambda interval, climb, dwell: (interval, climb, dwell),
+    st.one_of(st.none(), st.floats(600, 86400, allow_nan=False)), st.floats(0, 9.5, allow_nan=False),
+    st.floats(0, 3600, allow_nan=False))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(schedule=vehicles, kinds=st.lists(st.sampled_from(["surfacing", "turn", "yo", "underwater_turn"]),
+                                          min_size=0, max_size=40))
+def test_the_surfacing_schedule_survives_plan_json(planned, schedule, kinds):
+    """The vehicle's schedule, every waypoint's kind and its time at the surface read back exactly."""
+    interval, climb, dwell = schedule
+    m = planned.mission
+    n = len(m.waypoints)
+    kind = ("start",) + tuple((kinds * n)[:n - 2] if kinds else ["surfacing"] * (n - 2)) + ("goal",)
+    stay = np.array([0.0] + [dwell if k in ("surfacing", "turn") else 0.0 for k in kind[1:-1]] + [0.0])
+    vehicle = replace(planned.vehicle, surface_interval=interval, climb_depth_m=climb, surface_time=dwell)
+    waypoints = replace(m.waypoints, kind=kind, surface_s=stay if stay.any() else None)
+    package = replace(planned, vehicle=vehicle, mission=replace(m, waypoints=waypoints, glide=vehicle))
+    with tempfile.TemporaryDirectory() as folder:
+        write_package(package, ("json",), Path(folder) / "p")
+        back = read_plan_package(Path(folder) / "p")
+    assert back.vehicle == vehicle and back.mission.glide == vehicle
+    assert back.mission.waypoints.kind == kind
+    np.testing.assert_array_equal(back.mission.waypoints.dwell_s, stay)
+    np.testing.assert_array_equal(back.mission.waypoints.surfaced, [k not in ("yo", "underwater_turn") for k in kind])
