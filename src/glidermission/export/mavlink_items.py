@@ -110,21 +110,28 @@ def mission_items(mission: Mission) -> list[MissionItem]:
     return items
 
 
-def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str) -> tuple[Mission, list[int]]:
+def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str,
+                       position: tuple[float, float] | None = None) -> tuple[Mission, list[int]]:
     """The glider encoding read back into a Mission, and the item index of each surfacing (home first).
 
     A vehicle knows only what the items say: the surfacings, each cycle's dive depth and heading, and
     the speed (DO_CHANGE_SPEED wins over the vehicle's own); ETAs are the still-water estimate along the
     straight route and there are no legs (no cell path). A surfacing with no dive before it, or a dive
-    with no surfacing after it, cannot be flown and is refused by item number.
+    with no surfacing after it, cannot be flown and is refused by item number. Home is item 0 when that is a
+    waypoint at the surface (ArduPilot's missions); a mission without one (PX4's, as MAVSDK sends them to an
+    autopilot it does not know as ArduPilot) starts from the vehicle's `position`.
     """
     from ..ocean.geo import Projection
 
     speed = glide.speed_mps
-    lats, lons, seqs, dives, headings, apex_lat, apex_lon = [items[0].lat], [items[0].lon], [0], [], [], [], []
+    home = bool(items) and items[0].command == MAV_CMD_NAV_WAYPOINT and items[0].alt >= 0
+    if not home and position is None:
+        raise PlanningError("the mission has no home (item 0 at the surface) and the vehicle no position")
+    start = (items[0].lat, items[0].lon) if home else position
+    lats, lons, seqs, dives, headings, apex_lat, apex_lon = [start[0]], [start[1]], [0 if home else -1], [], [], [], []
     tops, dwell = [0.0], [0.0]
     apex: MissionItem | None = None
-    for item in items[1:]:
+    for item in items[1:] if home else items:
         if item.command == MAV_CMD_DO_CHANGE_SPEED:
             speed = float(item.params[1])
         elif item.command == MAV_CMD_NAV_LOITER_TIME and apex is None and tops[-1] == 0 and len(seqs) > 1:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -36,6 +37,9 @@ def _udp_port_closed(url: str) -> str | None:
     return None
 
 
+REPORTS = ("STATUSTEXT", "MISSION_ITEM_REACHED", "GLOBAL_POSITION_INT", "MISSION_CURRENT")
+
+
 class GroundStation:
     """One link to one vehicle; every operation retries on silence and fails with a LinkError that says why."""
 
@@ -48,6 +52,7 @@ class GroundStation:
         self.vehicle_signs = False
         self.next_heartbeat = 0.0
         self.deadline: tuple[float, str] | None = None  # (monotonic end, what must be done by then)
+        self.pending: deque = deque(maxlen=4096)  # the vehicle's reports that came while we waited for others
 
     def close(self) -> None:
         self.conn.close()
@@ -95,19 +100,32 @@ class GroundStation:
         return LinkError(f"the vehicle did not answer {what} after {RETRIES} retries{hint}")
 
     def recv(self, types: list[str], timeout: float) -> Any:
-        """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers)."""
+        """The next message of these types from our vehicle and for us (a vehicle's replies reach all its peers).
+        Its reports (REPORTS) that come meanwhile are kept for whoever asks for them next: an upload in the middle
+        of a followed mission loses none of its surfacings."""
+        for i, kept in enumerate(self.pending):
+            if kept.get_type() in types:
+                del self.pending[i]
+                return kept
         now = time.monotonic()
         if self.deadline is not None and now > self.deadline[0]:
             raise LinkError(f"{self.deadline[1]}: not done by its deadline; the vehicle keeps answering but never "
                             "finishes (a broken or hostile peer?), or give it longer with --deadline")
         if now >= self.next_heartbeat:  # 1 Hz, as every station: the vehicle forgets silent peers
             self._heartbeat()
-        msg = self.conn.recv_match(type=types, blocking=True, timeout=timeout)
-        if msg is None or msg.get_srcSystem() != self.target[0]:
-            return None
-        if getattr(msg, "target_system", 0) not in (0, self.conn.source_system):
-            return None
-        return msg
+        end = now + timeout
+        while True:
+            msg = self.conn.recv_match(type=list(set(types) | set(REPORTS)), blocking=True,
+                                       timeout=max(end - time.monotonic(), 0.0))
+            if msg is None or msg.get_srcSystem() != self.target[0]:
+                return None
+            if getattr(msg, "target_system", 0) not in (0, self.conn.source_system):
+                return None
+            if msg.get_type() in types:
+                return msg
+            self.pending.append(msg)
+            if time.monotonic() >= end:
+                return None
 
     def upload(self, items: list[MissionItem], progress: Callable[[int, int], None] | None = None) -> None:
         """MISSION_COUNT, then each item the vehicle asks for, until its MISSION_ACK."""

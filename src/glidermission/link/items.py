@@ -19,9 +19,9 @@ FLOAT_FRAME = {v: k for k, v in INT_FRAME.items()}
 ACCEPTED_FRAMES = set(INT_FRAME) | set(FLOAT_FRAME) | {2}  # 2 = MAV_FRAME_MISSION for DO_ commands
 
 
-def send_item(mav: Any, target: tuple[int, int], item: MissionItem) -> None:
-    """One mission item on the link, in the frame MAVLink carries it in."""
-    frame = INT_FRAME.get(item.frame, item.frame)
+def send_item(mav: Any, target: tuple[int, int], item: MissionItem, frame: int | None = None) -> None:
+    """One mission item on the link, in the frame MAVLink carries it in (or in `frame`: the one it came in)."""
+    frame = INT_FRAME.get(item.frame, item.frame) if frame is None else frame
     mav.mission_item_int_send(target[0], target[1], item.seq, frame, item.command, item.current, item.autocontinue,
                               *item.params, int(round(item.lat * 1e7)), int(round(item.lon * 1e7)), float(item.alt),
                               0)

@@ -35,3 +35,26 @@ def status_text(msg) -> str:
     """The words of a STATUSTEXT message, without its padding."""
     text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
     return text.rstrip("\x00")
+
+
+class StatusText:
+    """STATUSTEXT as the vehicle meant it: MAVLink 2 sends a text over 50 bytes in chunks of one `id`, the last
+    shorter than 50; the whole text comes out when its last chunk is in."""
+
+    def __init__(self) -> None:
+        self.parts: dict[int, dict[int, str]] = {}
+
+    def feed(self, msg) -> str | None:
+        """The text, once whole (None while chunks are missing)."""
+        text = status_text(msg)
+        ident = int(getattr(msg, "id", 0) or 0)
+        if ident == 0:
+            return text
+        parts = self.parts.setdefault(ident, {})
+        parts[int(getattr(msg, "chunk_seq", 0))] = text
+        if len(text.encode()) >= 50:
+            while len(self.parts) > 16:  # chunks of texts whose end never came
+                del self.parts[next(iter(self.parts))]
+            return None
+        del self.parts[ident]
+        return "".join(parts[k] for k in sorted(parts))

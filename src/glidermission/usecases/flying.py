@@ -42,6 +42,7 @@ class GliderRequest:
     mode: str = "closed-loop"
     duration_s: float | None = None  # wall-clock seconds to serve (default: until stopped)
     surface_wait_s: float = 0.0
+    position: tuple[float, float] | None = None  # where it is deployed: the plan's start (default: mid-sea)
 
 
 def glider_request(given: dict[tuple[str, str], Any]) -> GliderRequest:
@@ -68,8 +69,13 @@ def _glider(given: dict[tuple[str, str], Any], key: bytes | None, listen: str = 
     if plan is not None and any(k[0] == "environment" for k in given):
         raise OptionError("--plan brings its own grid; leave out --grid, --currents and the other environment options")
     world, glide = vehicle_world(plan, given)
+    position = None
+    if plan is not None:
+        w = read_plan_package(plan).mission
+        position = None if w is None or w.waypoints.lat is None else (float(w.waypoints.lat[0]),
+                                                                       float(w.waypoints.lon[0]))
     return GliderRequest(listen, world, glide, speedup=speedup, key=key, mode=mode, surface_wait_s=surface_wait_s,
-                         **options)
+                         position=position, **options)
 
 
 def simulated_glider(request: GliderRequest, echo: Callable[[str], None] | None = None) -> Any:
@@ -77,7 +83,8 @@ def simulated_glider(request: GliderRequest, echo: Callable[[str], None] | None 
     from ..vehicle.glider import SimulatedGlider
 
     return SimulatedGlider(request.listen, request.world, request.glide, speedup=request.speedup, key=request.key,
-                           log_path=request.log, mode=request.mode, surface_wait=request.surface_wait_s, echo=echo)
+                           log_path=request.log, mode=request.mode, surface_wait=request.surface_wait_s, echo=echo,
+                           position=request.position)
 
 
 def surfacings(items: list[MissionItem]) -> int:
@@ -119,31 +126,32 @@ class OnlineReplanner:
         self.current = self.folder.forecasts[0]
         self.replans = 0
 
-    def __call__(self, fix: tuple[float, float], t: float) -> None:
+    def __call__(self, fix: tuple[float, float], t: float) -> int | None:
         """At a surfacing fix: hold the vehicle there while the forecasts are read and, with a newer one, the
-        mission is re-planned, uploaded and made current; then let it dive on."""
+        mission is re-planned, uploaded and made current; then let it dive on. The new mission's surfacings, or
+        None when the mission stands."""
         if not self.station.hold(True):  # it has dived on already: the next surfacing will do
-            return
+            return None
         try:
-            self._replan(fix, t)
+            return self._replan(fix, t)
         finally:
             self.station.hold(False)
 
-    def _replan(self, fix: tuple[float, float], t: float) -> None:
+    def _replan(self, fix: tuple[float, float], t: float) -> int | None:
         from ..export.mavlink_items import mission_items
         from ..ocean.geo import Projection
         from ..sim.replanner import newest, replan_from
 
         forecast = newest(self.folder.scan(), self.package.start_time, t)
         if forecast is self.current:
-            return
+            return None
         p = self.package
         x, y = Projection(p.grid.crs).forward([fix[1]], [fix[0]])
         replan = replan_from(forecast, p.start_time, t, (float(x[0]), float(y[0])), p.goal_cell, p.planner, p.vehicle)
         if replan.mission is None:
             self.say(f"  re-plan with {forecast.name} at {t / 3600:.1f} h: none ({replan.reason})")
             self.current = forecast
-            return
+            return None
         items = mission_items(replan.mission)
         done = upload_verified(self.station, items)
         self.station.set_current(1)
@@ -151,3 +159,4 @@ class OnlineReplanner:
         self.replans += 1
         self.say(f"  re-planned with {forecast.name} at {t / 3600:.1f} h: {len(items)} items uploaded and verified in "
                  f"{done.seconds:.2f} s, {replan.travel_time_s / 3600:.1f} h to go")
+        return surfacings(items)

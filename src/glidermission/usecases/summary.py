@@ -222,10 +222,12 @@ class UploadPresenter:
         self.cycles, self.began, self.followed = cycles, time.monotonic(), True
         self.echo(f"following the mission ({plural(cycles, 'surfacing')} to come); recording telemetry to {telemetry}")
 
-    def report(self, reached: int, text: str) -> None:
-        """One report of the vehicle's, with how long the rest should take after a surfacing."""
+    def report(self, reached: int, total: int, text: str) -> None:
+        """One report of the vehicle's, with how long the rest should take after a surfacing (the total follows a
+        re-plan)."""
         import time
 
+        self.cycles = total
         line = f"  [{reached}/{self.cycles}] {text}"
         if text.startswith("surfaced") and 0 < reached < self.cycles:
             left = (time.monotonic() - self.began) / reached * (self.cycles - reached)

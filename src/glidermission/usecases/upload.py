@@ -73,7 +73,7 @@ class UploadEvents:
     uploaded: Callable[[Uploaded, int], None] = lambda done, cycles: None
     started: Callable[[], None] = lambda: None
     following: Callable[[int, Path], None] = lambda cycles, telemetry: None
-    report: Callable[[int, str], None] = lambda reached, text: None
+    report: Callable[[int, int, str], None] = lambda reached, total, text: None
     say: Callable[[str], None] = lambda text: None
 
 

@@ -35,11 +35,13 @@ class Flight:
     """One mission in the air: the commander issues a cycle at each surfacing, glide_through flies it."""
 
     def __init__(self, items: list[MissionItem], glide: GlideSettings, world: FlowField, crs: str, mode: str,
-                 dt: float, resume: Flight | None = None):
-        """A new flight from the mission's home, or from where `resume` (a flight at the surface) is, on its clock."""
+                 dt: float, resume: Flight | None = None, position: tuple[float, float] | None = None):
+        """A new flight from the mission's home (or `position`, where the vehicle is, when the mission has none), or
+        from where `resume` (a flight at the surface) is, on its clock."""
         from ..ocean.geo import Projection
 
-        self.mission, self.surfacing_items = mission_from_items(items, glide, crs)
+        here = resume.fix if resume is not None else position
+        self.mission, self.surfacing_items = mission_from_items(items, glide, crs, here)
         self.projection = Projection(crs)
         self.world = world
         self.dt = dt

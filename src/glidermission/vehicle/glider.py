@@ -20,19 +20,21 @@ from ..link.signing import SigningState, follow_clock
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..travel.mission import GlideSettings
+from . import modes
+from .commands import Commands
 from .flight import Flight, Surfaced
 from .mission_server import MissionServer
 from .telemetry import Telemetry
 
 TELEMETRY_PERIOD = 0.5  # wall-clock seconds between position reports in flight
-MAX_HOLD_S = 600.0  # wall-clock seconds a station's pause may hold the vehicle at the surface
 
 
-class SimulatedGlider:
+class SimulatedGlider(Commands):
     """The vehicle this project ships: a glider on MAVLink that takes missions and flies them in a grid's sea."""
     def __init__(self, url: str, world: GridMap, glide: GlideSettings, speedup: float = 1.0,
                  key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop",
-                 surface_wait: float = 0.0, echo: Callable[[str], None] | None = None):
+                 surface_wait: float = 0.0, echo: Callable[[str], None] | None = None,
+                 position: tuple[float, float] | None = None):
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
         self.datagrams = mavconn.link_kind(url, "vehicle") == "udpin"  # else TCP or serial: one station at a time
@@ -55,6 +57,8 @@ class SimulatedGlider:
         self.last_wall = time.monotonic()
         self.errors = 0
         self.running = True
+        self.acceptance_m = 0.5 * world.cell_size_m  # a surfacing this near its waypoint has reached it
+        self.position = position  # where it is deployed (default: the middle of its sea)
 
     @property
     def mission(self) -> list[MissionItem]:
@@ -82,47 +86,6 @@ class SimulatedGlider:
                                   "mission cleared in flight: stopped", self._clock(), severity=4, announce=True)
         if items:
             self.telemetry.status(f"mission of {len(items)} items accepted", self._clock(), announce=True)
-
-    def _on_pause(self, msg: Any, peer: tuple[int, int]) -> None:
-        """MAV_CMD_DO_PAUSE_CONTINUE at the surface: param1 0 holds there (a station re-planning), 1 dives on.
-        Under water there is nothing to hold: TEMPORARILY_REJECTED."""
-        ml = self.ml
-        now = time.monotonic()
-        if int(msg.param1) == 0:
-            result = ml.MAV_RESULT_TEMPORARILY_REJECTED
-            if self.holding_until is not None:
-                self.holding_until = now + MAX_HOLD_S
-                result = ml.MAV_RESULT_ACCEPTED
-        else:
-            if self.holding_until is not None:
-                self.holding_until = now
-            result = ml.MAV_RESULT_ACCEPTED
-        self.conn.mav.command_ack_send(ml.MAV_CMD_DO_PAUSE_CONTINUE, result, 0, 0, *peer)
-
-    def _on_command(self, msg: Any, peer: tuple[int, int]) -> None:
-        ml = self.ml
-        if msg.command == ml.MAV_CMD_DO_PAUSE_CONTINUE:
-            self._on_pause(msg, peer)
-            return
-        if msg.command != ml.MAV_CMD_MISSION_START:
-            self.conn.mav.command_ack_send(msg.command, ml.MAV_RESULT_UNSUPPORTED, 0, 0, *peer)
-            return
-        reason = None
-        if self.world.crs is None:
-            reason = "no crs in the world: cannot place the mission"
-        else:
-            try:
-                flight = Flight(self.mission, self.glide, self.flow, self.world.crs, self.mode, self.dt)
-            except PlanningError as exc:
-                reason = str(exc)
-        if reason is not None:
-            self.conn.mav.command_ack_send(ml.MAV_CMD_MISSION_START, ml.MAV_RESULT_DENIED, 0, 0, *peer)
-            self.telemetry.status(f"refused: {reason}", self._clock(), severity=3, announce=True)
-            return
-        self.conn.mav.command_ack_send(ml.MAV_CMD_MISSION_START, ml.MAV_RESULT_ACCEPTED, 0, 0, *peer)
-        self.flight = flight
-        self.telemetry.status(f"mission started: {flight.waypoints} glide cycles, {self.mode}", 0.0, announce=True)
-        self._next_cycle()
 
     def handle(self, msg: Any) -> None:
         kind = msg.get_type()
@@ -155,6 +118,8 @@ class SimulatedGlider:
                 self.conn.mav.mission_current_send(seq, n, 2, 0)
         elif kind == "COMMAND_LONG":
             self._on_command(msg, peer)
+        elif kind == "SET_MODE" and int(msg.base_mode) & self.ml.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+            self._on_mode(self.ml.MAV_CMD_DO_SET_MODE, *modes.decoded(int(msg.custom_mode)), peer)
 
     # ---- flying --------------------------------------------------------------------------------------------
     def _next_cycle(self) -> None:
@@ -186,10 +151,13 @@ class SimulatedGlider:
             self._next_cycle()
             return
         self.telemetry.position(f.t, f.fix, depth=0.0)
-        self.conn.mav.mission_item_reached_send(event.item)
         n = len(self.mission)
-        self.conn.mav.mission_current_send(min(event.item + 1, n - 1), n, 2, 0)
-        self.telemetry.status(f"surfacing {event.waypoint}/{event.of}, {event.error_m:.0f} m off the waypoint", f.t)
+        reached = event.error_m <= self.acceptance_m  # only a waypoint really reached is reported reached
+        if reached:
+            self.conn.mav.mission_item_reached_send(event.item)
+        self.conn.mav.mission_current_send(min(event.item + 1, n - 1) if reached else event.item, n, 2, 0)
+        self.telemetry.status(f"surfacing {event.waypoint}/{event.of}, {event.error_m:.0f} m off the waypoint"
+                              + ("" if reached else " (not reached)"), f.t)
         self.telemetry.surfaced(f.t, f.fix)
         if self.surface_wait > 0:
             self.holding_until = time.monotonic() + self.surface_wait
@@ -197,13 +165,39 @@ class SimulatedGlider:
             self._next_cycle()
 
     # ---- the loop ---------------------------------------------------------------------------------------------
+    def _heartbeat(self) -> None:
+        """HEARTBEAT (modes.py: who it is and its mode) and, at the same 1 Hz, where it is and how it is."""
+        ml, f = self.ml, self.flight
+        flying = f is not None and not f.done
+        sub = (modes.SUB_LOITER if self.holding_until is not None else modes.SUB_MISSION) if flying else \
+            modes.SUB_READY
+        base = ml.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (ml.MAV_MODE_FLAG_AUTO_ENABLED if flying else 0)
+        self.conn.mav.heartbeat_send(ml.MAV_TYPE_SUBMARINE, ml.MAV_AUTOPILOT_GENERIC, base, modes.custom_mode(sub),
+                                     ml.MAV_STATE_ACTIVE if flying else ml.MAV_STATE_STANDBY)
+        heading = 0.0 if f is None or f.command is None else f.command.heading_deg
+        t = self._clock()
+        self.telemetry.vitals(t, heading, self.glide.speed_mps if flying else 0.0, f.depth_now() if flying else 0.0,
+                              0.0)
+        if not flying:
+            fix = self._idle_fix()
+            if fix is not None:
+                self.telemetry.position(t, fix, 0.0)
+
+    def _idle_fix(self) -> tuple[float, float] | None:
+        """Where a vehicle not flying is: where its flight ended, the home of the mission it holds, where it was
+        deployed, else the middle of its sea."""
+        if self.flight is not None:
+            return self.flight.fix
+        first = self.mission[0] if self.mission else None
+        if first is not None and first.command == self.ml.MAV_CMD_NAV_WAYPOINT and first.alt >= 0:
+            return first.lat, first.lon
+        return self.position or self.world.cell_latlon((self.world.cols // 2, self.world.rows // 2))
+
     def tick(self) -> None:
         now = time.monotonic()
         if now >= self.next_heartbeat:
             follow_clock(self.conn.mav)
-            flying = self.flight is not None and not self.flight.done
-            state = self.ml.MAV_STATE_ACTIVE if flying else self.ml.MAV_STATE_STANDBY
-            self.conn.mav.heartbeat_send(self.ml.MAV_TYPE_SUBMARINE, self.ml.MAV_AUTOPILOT_ARDUPILOTMEGA, 0, 0, state)
+            self._heartbeat()
             self.next_heartbeat = now + 1.0
         self.server.tick(now)
         if self.datagrams:

@@ -23,6 +23,7 @@ class Upload:
     peer: tuple[int, int]
     count: int
     items: list[MissionItem] = field(default_factory=list)
+    frames: list[int] = field(default_factory=list)  # as each item came: returned so
     asked_at: float = 0.0
     retries: int = 0
     progress_at: float = field(default_factory=time.monotonic)  # when the last new item came
@@ -37,6 +38,7 @@ class MissionServer:
         self.ml = mavutil().mavlink
         self.on_change = on_change
         self.mission: list[MissionItem] = []
+        self.frames: list[int] = []  # the frame each item of the mission was sent in: it is read back in it
         self.upload: Upload | None = None
         self.completed: tuple[tuple[int, int], int] | None = None
         self.stalled: dict[tuple[int, int], float] = {}  # peers whose upload stalled: DENIED until then
@@ -51,8 +53,9 @@ class MissionServer:
             self.mav.mission_request_int_send(up.peer[0], up.peer[1], seq, 0)
         up.asked_at = time.monotonic()
 
-    def _replace(self, items: list[MissionItem]) -> None:
+    def _replace(self, items: list[MissionItem], frames: list[int] | None = None) -> None:
         self.mission = items
+        self.frames = frames or [item.frame for item in items]
         self.on_change(items)
 
     def on_count(self, msg: Any, peer: tuple[int, int]) -> None:
@@ -95,6 +98,7 @@ class MissionServer:
             self._ack(peer, result)
             return
         up.items.append(item)
+        up.frames.append(int(msg.frame))
         up.retries = 0
         up.progress_at = time.monotonic()
         if len(up.items) < up.count:
@@ -102,7 +106,7 @@ class MissionServer:
             return
         self.upload = None
         self.completed = (peer, up.count)
-        self._replace(up.items)  # the new mission replaces the old one only now, whole
+        self._replace(up.items, up.frames)  # the new mission replaces the old one only now, whole
         self._ack(peer, self.ml.MAV_MISSION_ACCEPTED)
 
     def on_request(self, msg: Any, peer: tuple[int, int], as_int: bool) -> None:
@@ -111,11 +115,11 @@ class MissionServer:
         seq = int(msg.seq)
         if not 0 <= seq < len(self.mission):
             return
-        item = self.mission[seq]
+        item, frame = self.mission[seq], self.frames[seq]
         if as_int:
-            send_item(self.mav, peer, item)
+            send_item(self.mav, peer, item, frame)
         else:
-            self.mav.mission_item_send(peer[0], peer[1], item.seq, item.frame, item.command, item.current,
+            self.mav.mission_item_send(peer[0], peer[1], item.seq, frame, item.command, item.current,
                                        item.autocontinue, *item.params, item.lat, item.lon, item.alt, 0)
 
     def on_request_list(self, peer: tuple[int, int]) -> None:

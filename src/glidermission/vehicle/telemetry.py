@@ -15,6 +15,7 @@ class Telemetry:
     """Where the vehicle's state goes while it flies: telemetry.mcap and the link."""
     def __init__(self, mav: Any, log_path: Path | None, echo: Callable[[str], None] | None = None):
         self.mav = mav
+        self.text_id = 0  # of the last chunked STATUSTEXT
         self.echo = echo  # the vehicle's console: every status line, with the mission time
         self.log: McapLog | None = None
         if log_path is not None:
@@ -25,8 +26,18 @@ class Telemetry:
 
     def status(self, text: str, t_s: float, severity: int = 6, announce: bool = False) -> None:
         """STATUSTEXT (MAV_SEVERITY: 6 info, 3 error) and the same line in the log; `announce`: on the console too
-        (missions received, started, finished: a few lines a mission, never one per surfacing or per message)."""
-        self.mav.statustext_send(severity, text[:50].encode())
+        (missions received, started, finished: a few lines a mission, never one per surfacing or per message).
+        A text over 50 bytes goes in chunks of one `id` (MAVLink 2), the last one shorter than 50."""
+        data = text.encode()
+        chunks = [data[i:i + 50] for i in range(0, len(data), 50)] or [b""]
+        ident = 0
+        if len(chunks) > 1:
+            if len(chunks[-1]) == 50:
+                chunks.append(b"")
+            self.text_id = self.text_id % 65535 + 1
+            ident = self.text_id
+        for seq, chunk in enumerate(chunks):
+            self.mav.statustext_send(severity, chunk, ident, seq)
         if announce and self.echo is not None:
             hours, rest = divmod(int(t_s), 3600)
             self.echo(f"[T+{hours:02d}:{rest // 60:02d}:{rest % 60:02d}] {text}")
@@ -43,6 +54,20 @@ class Telemetry:
         fix_type = 3 if depth <= 0.0 else 0
         self.mav.gps_raw_int_send(t_ms * 1000, fix_type, int(lat * 1e7), int(lon * 1e7), int(-depth * 1000), 65535,
                                   65535, 0, 65535, 10 if fix_type else 0)
+
+    def vitals(self, t_s: float, heading_deg: float, speed_mps: float, depth: float, climb_mps: float) -> None:
+        """SYS_STATUS, BATTERY_STATUS, ATTITUDE and VFR_HUD, at all times (a station shows the vehicle before its
+        mission starts): a glider's battery lasts months, so it falls by a percent a day of mission."""
+        import math
+
+        remaining = max(0, 100 - int(t_s / 86400.0))
+        sensors = 0x20 | 0x40 | 0x20000  # GPS, position, battery (MAV_SYS_STATUS_SENSOR)
+        self.mav.sys_status_send(sensors, sensors, sensors, 100, 15000, -1, remaining, 0, 0, 0, 0, 0, 0)
+        self.mav.battery_status_send(0, 1, 1, 32767, [15000] + [65535] * 9, -1, -1, -1, remaining)
+        yaw = math.radians(heading_deg)
+        self.mav.attitude_send(int(t_s * 1000) & 0xFFFFFFFF, 0.0, 0.0, math.atan2(math.sin(yaw), math.cos(yaw)),
+                               0.0, 0.0, 0.0)
+        self.mav.vfr_hud_send(speed_mps, speed_mps, int(round(heading_deg)) % 360, 0, -depth, climb_mps)
 
     def surfaced(self, t_s: float, fix: tuple[float, float]) -> None:
         if self.log is not None:
