@@ -191,3 +191,19 @@ def test_degenerate_missions_are_refused_not_planned_empty(tmp_path, grid):
                         "shorter than one glide cycle of the 10 m minimum dive depth")):
         assert said in one_line(invoke("plan", *args, "--out", tmp_path / "o"))
         assert not (tmp_path / "o").exists()
+
+
+def test_the_readme_builds_the_grid_once_in_the_folder_it_is_in(tmp_path):
+    """The README's "build the grid once" lines, word for word, in a fresh folder holding the bundled missions: a
+    single output file may go into the folder you are in (only plan folders may not)."""
+    import shlex
+
+    text = (Path(__file__).parents[1] / "README.md").read_text()
+    block = text.split("# build the grid once", 1)[1].split("\n", 1)[1].split("```", 1)[0].replace("\\\n", " ")
+    shutil.copytree(bundled("data"), tmp_path / "missions" / "data")
+    commands = [shlex.split(line) for line in block.splitlines() if line.strip()]
+    assert [c[:2] for c in commands] == [["glidermission", "grid"], ["glidermission", "plan"]]
+    for command in commands:
+        ran = invoke(*command[1:], cwd=tmp_path)
+        assert ran.returncode == 0, ran.stderr
+    assert (tmp_path / "grid.nc").is_file() and json.loads((tmp_path / "again" / "plan.json").read_text())["feasible"]

@@ -59,6 +59,11 @@ def check_folder(folder: Path, option: str = "--out") -> Path:
     if folder == Path.cwd() or folder in Path.cwd().parents:
         raise OutputError(f"{option} {folder} is the folder you are in (or holds it); an output folder is replaced as "
                           "a whole when written, so give a subfolder such as out/")
+    return _writable(folder, option)
+
+
+def _writable(folder: Path, option: str) -> Path:
+    """A folder that can be written in, or created."""
     if folder.exists() and (not os.access(folder, os.W_OK | os.X_OK) or not folder.stat().st_mode & 0o222):
         raise OutputError(f"{option} {folder} is read-only; give a folder you can write to")
     parent = folder.parent
@@ -77,7 +82,7 @@ def check_file(path: Path, option: str = "--out") -> Path:
         raise OutputError(f"{option} {path} is a folder; give a file name such as {path / 'grid.nc'}")
     if path.exists() and not path.is_file():
         raise OutputError(f"{option} {path} is not a regular file; give a file name such as grid.nc")
-    check_folder(path.parent, option)
+    _writable(path.parent, option)  # a single file is written beside the others: the folder you are in will do
     return path
 
 
