@@ -273,3 +273,59 @@ def test_demo_dates_as_one_forecast_planned_and_flown(tmp_path):
     assert flown.returncode == 0, flown.stderr
     sim = json.loads((tmp_path / "sim" / "sim.json").read_text())
     assert sim["arrived"] and abs(sim["duration_s"] / b["travel_time_s"] - 1.0) < 0.03
+
+
+@pytest.mark.parametrize("when, interp, expected", [("2016-01-27T12:00:00Z", "linear", 0.25),
+                                                    ("2016-01-27T14:00:00Z", "nearest", 0.3),
+                                                    ("2016-01-26T00:00:00Z", "linear", 0.1)])
+def test_a_pattern_of_daily_files_honours_time_and_interpolation_as_one_file_does(tmp_path, when, interp, expected):
+    """Three daily OSCAR files of 0.1, 0.2 and 0.3 m/s east: --time and --time-interp pick from and between them,
+    read back from the grid file with xarray."""
+    import xarray as xr
+    from layouts import oscar_v2
+
+    import glidermission
+
+    lat, lon = np.arange(20.0, 24.01, 0.25), np.arange(121.0, 125.01, 0.25)
+    for k in range(3):
+        oscar_v2(tmp_path / f"oscar_currents_final_201601{26 + k}.nc",
+                 lambda la, lo, k=k: (np.full(la.shape, 0.1 * (k + 1)), np.zeros(la.shape)), day=9521.0 + k,
+                 lat=lat, lon=lon)
+    etopo = glidermission.__file__.replace("__init__.py", "missions/data/etopo5_taiwan.cdf")
+    ran = run_cli("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
+                  "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", when, "--time-interp", interp, "--out",
+                  tmp_path / "g.nc")
+    assert ran.returncode == 0, ran.stderr
+    with xr.open_dataset(tmp_path / "g.nc") as g:
+        u = g["u"].values[g["depth"].values > 0]
+    assert u == pytest.approx(expected, abs=1e-5)  # east rotated onto the projection's axes: a few µm/s
+
+
+def test_a_time_outside_a_pattern_of_files_is_refused(tmp_path):
+    from layouts import oscar_v2
+
+    import glidermission
+
+    lat, lon = np.arange(20.0, 24.01, 0.25), np.arange(121.0, 125.01, 0.25)
+    for k in range(2):
+        oscar_v2(tmp_path / f"oscar_currents_final_201601{26 + k}.nc",
+                 lambda la, lo: (np.full(la.shape, 0.1), np.zeros(la.shape)), day=9521.0 + k, lat=lat, lon=lon)
+    etopo = glidermission.__file__.replace("__init__.py", "missions/data/etopo5_taiwan.cdf")
+    ran = run_cli("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
+                  "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", "2017-01-01", "--out", tmp_path / "g.nc")
+    lines = ran.stderr.strip().splitlines()
+    assert ran.returncode == 2 and len(lines) == 1 and "is outside" in lines[0] and not (tmp_path / "g.nc").exists()
+
+
+def test_the_vehicle_flies_a_grid_with_a_time_axis_as_it_changes(tmp_path):
+    import glidermission
+    from glidermission.usecases.flying import glider_request
+
+    data = glidermission.__file__.replace("__init__.py", "missions/data")
+    ran = run_cli("grid", "--currents", f"{data}/oscar_currents_final_2016*.nc", "--bathymetry",
+                  f"{data}/etopo5_taiwan.cdf", "--bbox", "121,21,124.8,25.6", "--cell-size", "4000", "--time-varying",
+                  "--out", tmp_path / "series.nc")
+    assert ran.returncode == 0, ran.stderr
+    given = {("environment", "grid"): tmp_path / "series.nc", ("glider", "listen"): "udpin:127.0.0.1:9"}
+    assert len(glider_request(given).world.series) == 2
+    assert glider_request({**given, ("environment", "time_varying"): False}).world.series is None  # --one-snapshot

@@ -109,17 +109,34 @@ def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth:
     return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v), filled
 
 
-def _one_file(src: EnvironmentSpec) -> tuple[Path, str | None]:
-    """The file (of a pattern) holding the snapshot asked for, nearest to --time (else the first), and the time."""
+def _currents_at(src: EnvironmentSpec, extent, member: int | None) -> GeoField:
+    """The currents at --time (the first snapshot when none is given), nearest or linear, from one file or from a
+    pattern of files exactly alike: a pattern's snapshots are its files', and a time outside them is refused."""
     files = expand(src.currents)
+    requested = src.time.partition("/")[0] or None if src.time else None
     if len(files) == 1:
-        return files[0], src.time.partition("/")[0] or None if src.time else None
+        return read_currents(files[0], extent, requested, src.time_interp, src.current_depth, member,
+                             src.currents_var)
     index = snapshot_index(src.currents)
-    if src.time is None:
-        return index[0][1], index[0][0]
-    wanted = parse_time(src.time.partition("/")[0])
-    when, path = min(index, key=lambda tf: abs((parse_time(tf[0]) - wanted).total_seconds()))
-    return path, when
+
+    def read(k: int) -> GeoField:
+        return read_currents(index[k][1], extent, index[k][0], "nearest", src.current_depth, member,
+                             src.currents_var)
+
+    if requested is None:
+        return read(0)
+    target = parse_time(requested)
+    seconds = np.array([(parse_time(t) - target).total_seconds() for t, _ in index])
+    step = float(np.median(np.diff(seconds))) if len(seconds) > 1 else 86400.0
+    if not seconds[0] - step / 2 <= 0.0 <= seconds[-1] + step / 2:
+        raise OptionError(f"--time {requested} is outside {src.currents}, whose files cover {index[0][0]} to "
+                          f"{index[-1][0]}; choose a time inside them or other files")
+    if src.time_interp != "linear":
+        return read(int(np.argmin(np.abs(seconds))))
+    after = int(np.clip(np.searchsorted(seconds, 0.0), 1, len(seconds) - 1))
+    w = float(np.clip(-seconds[after - 1] / (seconds[after] - seconds[after - 1]), 0.0, 1.0))
+    a, b = read(after - 1), read(after)
+    return replace(a, values=tuple((1 - w) * x + w * y for x, y in zip(a.values, b.values)), time=iso_of(target))
 
 
 def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
@@ -133,9 +150,7 @@ def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
         series, filled = read
         (u, v), when = series.snapshot(0), series.t0
     else:
-        source, time = _one_file(src)
-        currents = read_currents(source, frame.extent, time, src.time_interp, src.current_depth, member,
-                                 src.currents_var)
+        currents = _currents_at(src, frame.extent, member)
         u, v, filled = onto_cells(frame, currents, coastal_fill(src))
         when = currents.time
     bathymetry = read_bathymetry(src.bathymetry, frame.extent, src.bathymetry_var, src.bathymetry_positive)

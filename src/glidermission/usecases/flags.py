@@ -226,7 +226,10 @@ EXPORT = (
     Flag("--out", "export", "out", Path, "Folder for the files (default: the plan folder).", shown="DIR"),
 )
 GRID = tuple(f for f in ENVIRONMENT if f.key not in ("grid", "current_ratio"))
-VEHICLE_ENVIRONMENT = tuple(f for f in ENVIRONMENT if f.key not in ("time_interp", "crs", "current_ratio"))
+VEHICLE_ENVIRONMENT = tuple(f for f in ENVIRONMENT if f.key not in ("time_interp", "crs", "current_ratio",
+                                                                   "time_varying")) + (
+    Flag("--one-snapshot", "environment", "time_varying", bool, "Fly in the one snapshot at --time (default: in "
+         "every snapshot of the currents, as they change).", lambda value, flag: not value),)
 
 # The examples each command's --help ends with.
 PLAN_EXAMPLES = """\b

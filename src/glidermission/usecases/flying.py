@@ -19,12 +19,13 @@ from .spec import MissionSpec, mission_spec, resolve
 
 def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> tuple[GridMap, GlideSettings]:
     """Where a simulated vehicle flies and how it glides: a plan folder's own grid and vehicle settings, or the
-    environment and vehicle options given (the bundled demo's sea when none is), options winning."""
+    environment and vehicle options given (the bundled demo's sea when none is), options winning; currents that
+    change in time change for the vehicle too, unless --one-snapshot."""
     if plan_dir is not None:
         package = read_plan_package(plan_dir)
         spec = resolve(MissionSpec(vehicle=package.vehicle), {k: v for k, v in given.items() if k[0] == "vehicle"})
         return package.grid, spec.vehicle
-    spec = mission_spec(None, given)
+    spec = mission_spec(None, {("environment", "time_varying"): True, **given})  # the sea as it changes
     spec.vehicle.check()
     return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle
 
