@@ -104,3 +104,26 @@ def invoke(*args: str, cwd: Path | None = None) -> Ran:
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@dataclass(frozen=True)
+class Program:
+    """A third-party program to run: its command line and environment."""
+
+    argv: list[str]
+    env: dict[str, str]
+
+
+@pytest.fixture(scope="session")
+def mavproxy(tmp_path_factory) -> Program:
+    """MAVProxy, installed for the tests without its map and video dependencies (opencv, vtk, wx): the wp and
+    signing modules the tests drive need none of them, and they would double the test install."""
+    import importlib.util
+
+    env = dict(os.environ)
+    if importlib.util.find_spec("MAVProxy") is None:
+        target = tmp_path_factory.mktemp("mavproxy")
+        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target),
+                        "mavproxy>=1.8"], check=True, timeout=600, capture_output=True)
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(target), env.get("PYTHONPATH")]))
+    return Program([sys.executable, "-m", "MAVProxy.mavproxy"], env)

@@ -5,11 +5,8 @@ mission file; a raw pymavlink link checks what the vehicle says before and durin
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
-import sys
 import time
-from pathlib import Path
 
 import linkkit
 import numpy as np
@@ -64,20 +61,17 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
     assert f"mission started: {cycles} glide cycles" in console and "mission complete" in console
 
 
-@pytest.mark.skipif(shutil.which("mavproxy.py") is None and not Path(sys.executable).with_name("mavproxy.py").exists(),
-                    reason="MAVProxy is installed with the test extra")
-def test_mavproxy_loads_and_lists_a_mission_in_the_frames_of_the_file(planned, tmp_path):
+def test_mavproxy_loads_and_lists_a_mission_in_the_frames_of_the_file(planned, tmp_path, mavproxy):
     out, _ = planned
     port = linkkit.free_port()
     proc = start_vehicle_process(port)
-    exe = shutil.which("mavproxy.py") or str(Path(sys.executable).with_name("mavproxy.py"))
     listed = tmp_path / "listed.waypoints"
     try:
-        station = subprocess.Popen([exe, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
+        station = subprocess.Popen([*mavproxy.argv, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
                                     "--target-component=1", "--no-state", "--default-modules=wp",
                                     f"--cmd=wp load {out / 'mission.waypoints'}"],
                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                   cwd=tmp_path)
+                                   cwd=tmp_path, env=mavproxy.env)
         deadline, said = time.monotonic() + 40, []
         while time.monotonic() < deadline:
             line = station.stdout.readline()

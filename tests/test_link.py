@@ -6,12 +6,10 @@ import hashlib
 import json
 import math
 import random
-import shutil
 import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import linkkit
 import pytest
@@ -112,21 +110,19 @@ def test_our_client_against_an_independent_vehicle():
     assert len(stored) == 40 and stored[5].frame == 6 and stored[5].x == round(items[5].lat * 1e7)
 
 
-@pytest.mark.skipif(shutil.which("mavproxy.py") is None and not Path(sys.executable).with_name("mavproxy.py").exists(),
-                    reason="MAVProxy is installed with the test extra")
 @pytest.mark.parametrize("passphrase", [None, "our-secret"])
-def test_mavproxy_uploads_our_mission_to_our_vehicle(world, demo_plan, tmp_path, passphrase):
+def test_mavproxy_uploads_our_mission_to_our_vehicle(world, demo_plan, tmp_path, passphrase, mavproxy):
     """The README's MAVProxy recipe, word for word (its passphrase has no space: `signing key` takes one word)."""
     port = linkkit.free_port()
-    exe = shutil.which("mavproxy.py") or str(Path(sys.executable).with_name("mavproxy.py"))
     key = None if passphrase is None else hashlib.sha256(passphrase.encode()).digest()
     commands = ([] if passphrase is None else [f"signing key {passphrase}"]) + [
         f"wp load {demo_plan / 'mission.waypoints'}"]
     with linkkit.vehicle_thread(world, port, key=key, seconds=40) as glider:
-        proc = subprocess.Popen([exe, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
+        proc = subprocess.Popen([*mavproxy.argv, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
                                  "--target-component=1", "--no-state", "--non-interactive",
                                  "--default-modules=wp,signing", f"--cmd={'; '.join(commands)}"],
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=tmp_path,
+                                env=mavproxy.env)
         output = []
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline:

@@ -206,3 +206,12 @@ def test_the_ground_station_re_plans_a_flying_vehicle_over_mavlink(stale, tmp_pa
                 if c.topic == "/vehicle/status"]
     assert any(text.startswith("new mission of") for text in said)
     assert not any("stopped" in text for text in said)
+    surfacings = [text for text in said if text.startswith("surfacing ")]  # the vehicle's own log of them
+    printed = [line for line in result.stdout.splitlines() if "] vehicle: surfacing " in line]
+    assert len(printed) == len(surfacings) > 3  # every one printed, through the re-plan's upload too
+    done, total = result.stdout.split("] vehicle: mission complete")[0].rsplit("[", 1)[1].split("/")
+    assert done == total and int(total) == len(surfacings)  # the count follows the re-plan to the end
+    with open(tmp_path / "telemetry.mcap", "rb") as f:
+        recorded = [json.loads(m.data)["message"] for _, c, m in make_reader(f).iter_messages()
+                    if c.topic.endswith("status")]
+    assert sum(text.startswith("surfacing ") for text in recorded) == len(surfacings)
