@@ -40,6 +40,10 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
         system = sdk.first_autopilot(10.0)
         assert system is not None
         mission = MissionRaw(system)
+        wpl = mission.import_mission_planner_mission(str(out / "mission.waypoints")).mission_items
+        rows = (out / "mission.waypoints").read_text().splitlines()[1:]
+        home = [(round(float(r.split("\t")[8]) * 1e7), round(float(r.split("\t")[9]) * 1e7)) for r in rows[:1]]
+        assert len(wpl) == len(rows) and sum((w.x, w.y) == home[0] and w.z == 0 for w in wpl) == 1
         items = mission.import_qgroundcontrol_mission(str(out / "mission.plan")).mission_items
         cycles = doc["summary"]["cycles"]
         waypoints = [it for it in items if it.command == 16]
