@@ -13,7 +13,7 @@ from ..timing import iso_of, parse_time
 from .bathymetry import read_bathymetry
 from .cache import cached_build
 from .coastal import CoastalFill, fill_gap, original_share
-from .currents import expand, read_currents, snapshot_index
+from .currents import currents_at, expand, read_currents, snapshot_index
 from .fields import GeoField
 from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
@@ -109,36 +109,6 @@ def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth:
     return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v), filled
 
 
-def _currents_at(src: EnvironmentSpec, extent, member: int | None) -> GeoField:
-    """The currents at --time (the first snapshot when none is given), nearest or linear, from one file or from a
-    pattern of files exactly alike: a pattern's snapshots are its files', and a time outside them is refused."""
-    files = expand(src.currents)
-    requested = src.time.partition("/")[0] or None if src.time else None
-    if len(files) == 1:
-        return read_currents(files[0], extent, requested, src.time_interp, src.current_depth, member,
-                             src.currents_var)
-    index = snapshot_index(src.currents)
-
-    def read(k: int) -> GeoField:
-        return read_currents(index[k][1], extent, index[k][0], "nearest", src.current_depth, member,
-                             src.currents_var)
-
-    if requested is None:
-        return read(0)
-    target = parse_time(requested)
-    seconds = np.array([(parse_time(t) - target).total_seconds() for t, _ in index])
-    step = float(np.median(np.diff(seconds))) if len(seconds) > 1 else 86400.0
-    if not seconds[0] - step / 2 <= 0.0 <= seconds[-1] + step / 2:
-        raise OptionError(f"--time {requested} is outside {src.currents}, whose files cover {index[0][0]} to "
-                          f"{index[-1][0]}; choose a time inside them or other files")
-    if src.time_interp != "linear":
-        return read(int(np.argmin(np.abs(seconds))))
-    after = int(np.clip(np.searchsorted(seconds, 0.0), 1, len(seconds) - 1))
-    w = float(np.clip(-seconds[after - 1] / (seconds[after] - seconds[after - 1]), 0.0, 1.0))
-    a, b = read(after - 1), read(after)
-    return replace(a, values=tuple((1 - w) * x + w * y for x, y in zip(a.values, b.values)), time=iso_of(target))
-
-
 def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
     """Read the box of both products (one `member` of an ensemble) and bring them onto one metric grid."""
     check_sources(src)
@@ -150,7 +120,8 @@ def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
         series, filled = read
         (u, v), when = series.snapshot(0), series.t0
     else:
-        currents = _currents_at(src, frame.extent, member)
+        currents = currents_at(src.currents, frame.extent, src.time, src.time_interp, src.current_depth, member,
+                               src.currents_var)
         u, v, filled = onto_cells(frame, currents, coastal_fill(src))
         when = currents.time
     bathymetry = read_bathymetry(src.bathymetry, frame.extent, src.bathymetry_var, src.bathymetry_positive)
@@ -236,7 +207,7 @@ def currents_onto(grid: GridMap, path: Path, time: str | None = None, time_inter
                   current_depth: str | None = None) -> GridMap:
     """The grid with its currents replaced by another product's, read onto the same cells."""
     frame = frame_of(grid)
-    currents = read_currents(path, frame.extent, time, time_interp, current_depth)
+    currents = currents_at(path, frame.extent, time, time_interp, current_depth)  # a file, or a pattern of them
     u, v, filled = onto_cells(frame, currents, _fill_of(grid))
     return replace(grid, u=u, v=v, time=currents.time, filled=filled & (grid.depth > 0))
 

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputFileError, OptionError
+from ..timing import iso_of, parse_time
 from .fields import GeoField
 from .netcdf import find_axes, find_variable, index_dims, open_netcdf
 from .plausible import at_latlon, check_currents
@@ -173,3 +175,35 @@ def snapshot_index(pattern: Path) -> list[tuple[str, Path]]:
         bad = next(f for f in files if not snapshot_times(f))
         raise InputFileError(f"{bad}: a currents file without a time axis among several; each file must say its time")
     return sorted(found, key=lambda tf: tf[0])
+
+
+def currents_at(source: Path, extent: Extent, time: str | None, time_interp: str = "nearest",
+                current_depth: str | None = None, member: int | None = None,
+                names: tuple[str, str] | None = None) -> GeoField:
+    """The currents at --time (the first snapshot when none is given), nearest or linear, from one file or from a
+    pattern of files exactly alike: a pattern's snapshots are its files', and a time outside them is refused."""
+    files = expand(source)
+    requested = time.partition("/")[0] or None if time else None
+    if len(files) == 1:
+        return read_currents(files[0], extent, requested, time_interp, current_depth, member,
+                             names)
+    index = snapshot_index(source)
+
+    def read(k: int) -> GeoField:
+        return read_currents(index[k][1], extent, index[k][0], "nearest", current_depth, member,
+                             names)
+
+    if requested is None:
+        return read(0)
+    target = parse_time(requested)
+    seconds = np.array([(parse_time(t) - target).total_seconds() for t, _ in index])
+    step = float(np.median(np.diff(seconds))) if len(seconds) > 1 else 86400.0
+    if not seconds[0] - step / 2 <= 0.0 <= seconds[-1] + step / 2:
+        raise OptionError(f"--time {requested} is outside {source}, whose files cover {index[0][0]} to "
+                          f"{index[-1][0]}; choose a time inside them or other files")
+    if time_interp != "linear":
+        return read(int(np.argmin(np.abs(seconds))))
+    after = int(np.clip(np.searchsorted(seconds, 0.0), 1, len(seconds) - 1))
+    w = float(np.clip(-seconds[after - 1] / (seconds[after] - seconds[after - 1]), 0.0, 1.0))
+    a, b = read(after - 1), read(after)
+    return replace(a, values=tuple((1 - w) * x + w * y for x, y in zip(a.values, b.values)), time=iso_of(target))
