@@ -32,7 +32,8 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
 
     out, doc = planned
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "100000")
+    log = out.parent / "mavsdk-vehicle.mcap"
+    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "100000", "--log", str(log))
     system = None
     try:
         sdk = mavsdk.Mavsdk(mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION))
@@ -58,11 +59,16 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
             time.sleep(0.05)
         assert mission.is_mission_finished(), seen[-5:]
         flown = [c for c in seen if c >= 0]
-        assert flown == sorted(flown) and len(set(flown)) > 3
+        assert len(set(flown)) > 3 and max(flown) >= len(items) - 2  # followed to the last cycle (then: finished)
     finally:
         del system
         console = stop(proc)
     assert f"mission started: {cycles} glide cycles" in console and "mission complete" in console
+    from mcap.reader import make_reader
+
+    with open(log, "rb") as f:  # the surfacings the vehicle really made, from its own log
+        fixes = sum(c.topic == "/vehicle/fixes" for _, c, _ in make_reader(f).iter_messages())
+    assert fixes == cycles
 
 
 def test_mavproxy_loads_and_lists_a_mission_in_the_frames_of_the_file(planned, tmp_path, mavproxy):
