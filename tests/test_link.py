@@ -171,16 +171,15 @@ def test_a_second_uploader_is_denied(world):
         second.close()
 
 
-def test_garbage_for_ten_seconds_leaves_the_vehicle_answering(world):
+def test_a_flood_of_garbage_leaves_the_vehicle_answering(world):
     port = linkkit.free_port()
     rng = random.Random(7)
     with linkkit.vehicle_thread(world, port, seconds=40) as glider:
         sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         mav = linkkit.mavutil.mavlink.MAVLink(None, srcSystem=77, srcComponent=1)
         good = mav.mission_count_encode(99, 1, 3, 0).pack(mav)  # for another system, should any survive
-        end = time.monotonic() + 10
         sent = 0
-        while time.monotonic() < end:
+        while sent < 30_000:  # a count, not a duration: the same flood on a fast or a busy machine
             kind = rng.random()
             if kind < 0.4:
                 data = bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 300)))
@@ -214,11 +213,11 @@ def test_signing_rejects_strangers_and_admits_the_key(world, tmp_path):
     items = linkkit.synthetic_items(8)
     path.write_text(waypoints_text(items))
     with linkkit.vehicle_thread(world, port, key=key, seconds=60) as glider:
-        unsigned = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--timeout", "5")
+        unsigned = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--timeout", "3")
         assert unsigned.returncode == 2
         assert "sign" in unsigned.stderr and len(unsigned.stderr.strip().splitlines()) == 1
         wrong = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase", "wrong",
-                        "--timeout", "5")
+                        "--timeout", "3")
         assert wrong.returncode == 2
         signed = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase",
                          "correct horse")
