@@ -116,9 +116,10 @@ def test_every_flown_v_clears_the_seabed():
     w = mission.waypoints
     # re-fly every V with the RK4 above, densely, and look under every point of it
     for k in range(len(w) - 1):
+        x, y = w.x_m[k], w.y_m[k]
         for frac in np.linspace(0.0, 1.0, 21):  # every ~200 m of a 4 km cycle, under 1 km cells
-            x, y = fly(grid, w.x_m[k], w.y_m[k], w.heading_deg[k], w.dive_depth_m[k] * frac, glide, dt=5.0) \
-                if frac > 0 else (w.x_m[k], w.y_m[k])
+            if frac > 0:  # on by a twentieth of the cycle's time (the water frame: a twentieth of its dive)
+                x, y = fly(grid, x, y, w.heading_deg[k], w.dive_depth_m[k] / 20, glide, dt=5.0)
             z = w.dive_depth_m[k] * (1 - abs(2 * frac - 1))  # the V in time: down at a fixed rate, back up
             fx = (x - grid.x[0]) / grid.cell_size_m + 0.5
             fy = (y - grid.y[0]) / grid.cell_size_m + 0.5
