@@ -21,14 +21,17 @@ MEMBERS = 6
 DASK = str(Path(sys.executable).with_name("dask"))
 
 
-def cluster(workers: int):
-    """`dask scheduler` and `dask worker` processes on 127.0.0.1; (address, worker processes, all processes)."""
+def cluster(workers: int, nanny: bool = True):
+    """`dask scheduler` and `dask worker` processes on 127.0.0.1; (address, worker processes, all processes).
+    Without a nanny a worker is its own process: killing it kills the worker (and the scheduler sees its
+    connection drop at once)."""
     port = linkkit.free_port()
     address = f"tcp://127.0.0.1:{port}"
     scheduler = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     started = [subprocess.Popen([DASK, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
-                                 "--name", f"w{i}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                 "--name", f"w{i}", *([] if nanny else ["--no-nanny"])],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                for i in range(workers)]
     from distributed import Client
 
@@ -157,7 +160,7 @@ def test_a_worker_killed_mid_run_loses_no_result(ensemble_file, tmp_path):
     from glidermission.usecases.spec import Endpoint, MissionSpec, resolve
 
     path, us, vs, depth = ensemble_file
-    address, workers, processes = cluster(2)
+    address, workers, processes = cluster(2, nanny=False)
     try:
         spec = resolve(MissionSpec(), {("environment", "grid"): path, ("route", "start"): Endpoint(cell=(2, 3)),
                                        ("route", "goal"): Endpoint(cell=(21, 12)), ("vehicle", "speed_mps"): SPEED})
