@@ -206,6 +206,11 @@ SPEED = 1  # the DO_CHANGE_SPEED item of synthetic_items
     (2, {"frame": 7}, ML.MAV_MISSION_UNSUPPORTED_FRAME),
     (SPEED, {"params": (0.0, -0.3, -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),
     (SPEED, {"params": (0.0, float("inf"), -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),
+    (SPEED, {"params": (0.0, 1e-6, -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),  # would fly nowhere, never end
+    (SPEED, {"params": (0.0, 40.0, -1.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM2),
+    (2, {"command": 19, "params": (-5.0, 0.0, 0.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM1),  # LOITER_TIME
+    (2, {"command": 19, "params": (1e9, 0.0, 0.0, 0.0)}, ML.MAV_MISSION_INVALID_PARAM1),
+    (2, {"params": (0.0, 0.0, 0.0, 1e4)}, ML.MAV_MISSION_INVALID_PARAM4),  # a heading of 10 000°
     (2, {"alt": 1e30}, ML.MAV_MISSION_INVALID_PARAM7),
     (2, {"alt": -1e30}, ML.MAV_MISSION_INVALID_PARAM7),
     (3, {"params": (float("inf"), 0.0, 0.0, 0.0)}, ML.MAV_MISSION_INVALID),

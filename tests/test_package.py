@@ -195,3 +195,23 @@ def test_the_vehicle_never_dives_shallower_than_its_minimum(short_legs, tmp_path
     assert result.returncode == 0, result.stderr
     dives = _vehicle_dives(log)
     assert dives and min(dives) >= 50.0 - 1e-9
+
+
+@pytest.mark.parametrize("tamper, said", [
+    (lambda text: text.replace('"travel_time_s": ', '"travel_time_s": NaN, "was": ', 1), "NaN is not a number"),
+    (lambda text: text.replace('"distance_m": ', '"distance_m": Infinity, "was": ', 1), "Infinity is not a number"),
+    (lambda text: text.replace('"spec": {', '"spec": {"turbo": true, ', 1), "turbo"),
+])
+def test_a_tampered_plan_json_is_one_line_for_every_reader(moved, tmp_path, tamper, said):
+    """NaN, Infinity (Python's json takes both) and unknown keys: refused in one line by simulate and export."""
+    import shutil
+
+    folder = tmp_path / "plan"
+    shutil.copytree(moved[0], folder)
+    plan = folder / "plan.json"
+    plan.write_text(tamper(plan.read_text()))
+    for command in (["simulate", folder], ["export", folder, "--formats", "kml"]):
+        result = run_cli(*command)
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode == 2 and len(lines) == 1 and said in lines[0], (command, result.stderr)
+    assert not (folder / "plan.kml").exists()

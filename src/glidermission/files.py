@@ -201,6 +201,15 @@ def write_file(path: Path, job: Callable[[Path], None]) -> Path:
 _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]*?)\s*\]")
 
 
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number: this file was not written by glidermission")
+
+
+def loads(text: str) -> object:
+    """JSON as `dumps` writes it: NaN and Infinity (which Python's json would take) are refused."""
+    return json.loads(text, parse_constant=_no_constant)
+
+
 def dumps(obj: object) -> str:
     """Indented JSON with lists of numbers kept on one line, so that long paths stay readable."""
     text = json.dumps(obj, indent=1, allow_nan=False)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputFileError
+from ..files import loads
 from .results import (
     MODES,
     PAPER_WAYPOINTS,
@@ -83,7 +83,7 @@ def read_results(path: Path) -> ExperimentResults:
     """results.json read back, refused with one line when it is not one."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = loads(path.read_text(encoding="utf-8"))
         waypoints = {k: v for k, v in doc["waypoints"].items() if k != "paper"}
         demo = doc["demo_time_varying"]
         return ExperimentResults(
@@ -99,6 +99,6 @@ def read_results(path: Path) -> ExperimentResults:
             demo_time_varying=DemoTimeVarying(demo["files"], tuple(DemoRun(**d) for d in demo["rows"])))
     except FileNotFoundError:
         raise InputFileError(f"{path}: no such results.json") from None
-    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
+    except (OSError, KeyError, TypeError, ValueError) as exc:  # JSONDecodeError is a ValueError
         raise InputFileError(f"{path}: not a results.json written by 'glidermission experiment paper' ({exc})") \
             from None

@@ -53,6 +53,8 @@ class MissionItem:
 
 
 MAX_WIRE_ITEMS = 65_535  # MISSION_COUNT is a uint16
+SPEEDS = (0.01, 5.0)  # m/s a vehicle may be told to fly (travel.settings.PLAUSIBLE)
+LOITER_S = 86_400.0  # the longest time at the surface an item may ask for
 DEEPEST_M = 11_000.0  # the deepest ocean: an altitude below −this is not a depth
 
 
@@ -71,8 +73,13 @@ def item_problem(item: MissionItem) -> str | None:
         return f"position {item.lat}, {item.lon} is not a latitude in [-90, 90] and a longitude in [-180, 180]"
     if not -DEEPEST_M <= item.alt <= 1000.0:
         return f"altitude {item.alt} m is out of range for a glider (−{DEEPEST_M:.0f} to 1000 m)"
-    if item.command == MAV_CMD_DO_CHANGE_SPEED and not (math.isfinite(item.params[1]) and item.params[1] > 0):
-        return f"DO_CHANGE_SPEED needs a positive finite speed; got {item.params[1]}"
+    if item.command == MAV_CMD_DO_CHANGE_SPEED and not SPEEDS[0] <= item.params[1] <= SPEEDS[1]:
+        return (f"DO_CHANGE_SPEED {item.params[1]:g} m/s is no glider's speed: give {SPEEDS[0]:g}..{SPEEDS[1]:g} m/s "
+                "(gliders fly 0.2-0.5 m/s, hybrid AUVs up to about 2)")
+    if item.command == MAV_CMD_NAV_LOITER_TIME and not 0.0 <= item.params[0] <= LOITER_S:
+        return f"NAV_LOITER_TIME of {item.params[0]:g} s: give 0..{LOITER_S:g} s at the surface"
+    if item.command == MAV_CMD_NAV_WAYPOINT and not (math.isnan(item.params[3]) or -360.0 <= item.params[3] <= 360.0):
+        return f"NAV_WAYPOINT heading {item.params[3]:g}°: give -360..360° (or none)"
     return None
 
 

@@ -8,7 +8,6 @@ shortest round-trip repr, so reading gives back exactly what was written.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, fields, replace
 from datetime import datetime
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputFileError
+from ..files import loads
 from ..ocean.gridfile import read_grid
 from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap
@@ -214,7 +214,7 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
 def _validate(doc: Any, where: Path) -> None:
     from jsonschema import Draft202012Validator
 
-    errors = sorted(Draft202012Validator(json.loads(schema_text("plan.schema.json"))).iter_errors(doc),
+    errors = sorted(Draft202012Validator(loads(schema_text("plan.schema.json"))).iter_errors(doc),
                     key=lambda e: list(e.absolute_path))
     if errors:
         at = "/".join(str(p) for p in errors[0].absolute_path) or "(top level)"
@@ -263,10 +263,10 @@ def read_plan_package(where: Path) -> PlanPackage:
     """A plan folder (or its plan.json) and the grid it names, as written by plan_document."""
     path = plan_json_path(where)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputFileError(f"{path}: no plan.json here; run 'glidermission plan --out DIR' first") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise InputFileError(f"{path}: not a readable plan.json ({exc})") from None
     _validate(doc, path)
     grid_path = path.parent / doc["grid"]["file"]

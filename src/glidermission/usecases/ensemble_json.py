@@ -6,7 +6,6 @@ The reader gives back what a reviewer compares: every member × departure, the s
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -14,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputFileError
+from ..files import loads
 from ..timing import iso
 from .ensemble_results import Candidate, DepartureStats, EnsembleResult, EnsembleSummary, MemberRun, Percentiles
 
@@ -80,7 +80,7 @@ def read_ensemble(path: Path) -> EnsembleRecord:
     """ensemble.json read back, refused with one line when it is not one."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = loads(path.read_text(encoding="utf-8"))
         s = doc["summary"]
         runs = tuple(MemberRun(r["member"], r["depart_utc"], r["worker"], r["feasible"], r["travel_time_s"],
                                r["distance_m"], r["surfacings"], r["note"],
@@ -97,5 +97,5 @@ def read_ensemble(path: Path) -> EnsembleRecord:
                               tuple(doc["goal_cell"]), runs, summary, robust)
     except FileNotFoundError:
         raise InputFileError(f"{path}: no such ensemble.json") from None
-    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
+    except (OSError, KeyError, TypeError, ValueError) as exc:  # JSONDecodeError is a ValueError
         raise InputFileError(f"{path}: not an ensemble.json written by 'glidermission ensemble' ({exc})") from None

@@ -6,7 +6,6 @@ track, and the request and plan fingerprint that replay it exactly.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ import numpy as np
 
 from ..errors import InputFileError
 from ..export.plan_json import plan_json_path, waypoint_records
+from ..files import loads
 from ..ocean.geo import Projection
 from ..ocean.spec import TruthSpec
 from ..sim.commander import Command
@@ -119,7 +119,7 @@ def read_replay(path: Path) -> Replayed:
     """The request, the commands and the plan fingerprint of a recorded run."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = loads(path.read_text(encoding="utf-8"))
         commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""),
                             _xy(c.get("target_xy_m")), _xy(c.get("expect_xy_m")), bool(c.get("surfaces", True)),
                             float(c.get("surface_s", 0.0)))
@@ -128,5 +128,5 @@ def read_replay(path: Path) -> Replayed:
         return Replayed(_request(inputs), commands, inputs.get("plan_sha256"))
     except FileNotFoundError:
         raise InputFileError(f"{path}: no such sim.json") from None
-    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
+    except (OSError, KeyError, TypeError, ValueError) as exc:  # JSONDecodeError is a ValueError
         raise InputFileError(f"{path}: not a sim.json written by 'glidermission simulate' ({exc})") from None
