@@ -55,3 +55,41 @@ def test_a_kill_at_any_step_leaves_the_old_set_or_the_new_set(tmp_path):
     assert not [p for k in kills for p in k["litter"] if p.endswith(".part")]
     assert all(len(k["litter"]) <= 1 for k in kills)  # at most the hidden staging folder of the killed run
     assert after == {"files": new, "litter": []}  # the next run sweeps it
+
+
+def test_files_a_user_writes_into_the_folder_while_a_plan_runs_stay(tmp_path):
+    """The demo planned into out/ while another program writes a file there every few milliseconds, before,
+    during and after the commit: every one of its files is still there, and the plan is complete."""
+    import json
+    import subprocess
+    import sys
+    import threading
+    import time
+
+    out = tmp_path / "out"
+    out.mkdir()
+    written, stop = [], threading.Event()
+
+    def user() -> None:
+        while not stop.is_set():
+            name = out / f"notes-{len(written)}.txt"
+            try:
+                name.write_text("mine")
+                written.append(name.name)
+            except FileNotFoundError:  # the instant the folder is swapped: try again
+                pass
+            time.sleep(0.003)
+
+    thread = threading.Thread(target=user)
+    thread.start()
+    try:
+        ran = subprocess.run([sys.executable, "-m", "glidermission", "plan", "--out", str(out), "--formats",
+                              "json,geojson,waypoints,plan"], capture_output=True, text=True, timeout=300)
+    finally:
+        time.sleep(0.05)
+        stop.set()
+        thread.join()
+    assert ran.returncode == 0, ran.stderr
+    missing = [name for name in written if not (out / name).exists()]
+    assert len(written) > 20 and not missing, missing
+    assert json.loads((out / "plan.json").read_text())["feasible"]

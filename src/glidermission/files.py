@@ -142,23 +142,25 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
         raise OutputError(f"cannot write into {folder}: {exc.strerror or exc}") from None
     try:
         names = {name for name, _ in jobs}
-        if folder.is_dir():
-            os.chmod(stage, stat.S_IMODE(folder.stat().st_mode))
-            for entry in folder.iterdir():
-                if entry.name not in names and keep(entry.name):
-                    _link_tree(entry, stage / entry.name)
-        else:
-            os.chmod(stage, 0o777 & ~_umask())
+        os.chmod(stage, stat.S_IMODE(folder.stat().st_mode) if folder.is_dir() else 0o777 & ~_umask())
         waits = [job(stage / name) for name, job in jobs]
         for wait in waits:
             if callable(wait):  # a file written elsewhere: done before the commit
                 wait()
         if folder.is_dir():
-            if not _exchange(stage, folder):
+            for entry in folder.iterdir():  # the old entries kept, as they are now that the set is written
+                if entry.name not in names and keep(entry.name):
+                    _link_tree(entry, stage / entry.name)
+            if _exchange(stage, folder):
+                old = stage
+            else:
                 aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}{STAGING}{os.getpid()}-", dir=folder.parent))
                 os.rename(folder, aside / "old")
                 os.rename(stage, folder)
-                stage = aside
+                stage, old = aside, aside / "old"
+            for entry in old.iterdir():  # what came in meanwhile (a user's file written during the run) stays too
+                if entry.name not in names and keep(entry.name) and not os.path.lexists(folder / entry.name):
+                    os.rename(entry, folder / entry.name)
         else:
             os.rename(stage, folder)
     except OSError as exc:
