@@ -189,3 +189,44 @@ def test_no_ensemble_is_one_line(tmp_path):
     result = run_cli("ensemble", "--grid", grid, "--start-cell", "0,0", "--goal-cell", "3,3", "--perturb", "3",
                      "--out", tmp_path / "o")
     assert result.returncode == 2 and "--current-noise" in result.stderr and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("peer, said", [("silent", "no answer as a dask scheduler"), ("garbage", "cannot use it"),
+                                        ("none", "cannot use it")])
+def test_a_scheduler_that_is_not_one_is_one_line(monkeypatch, peer, said):
+    """A server that accepts and says nothing (distributed alone would wait for ever), one that answers garbage,
+    and nothing at all: OptionError in one line, in bounded time."""
+    import socket
+    import threading
+
+    from glidermission.errors import OptionError
+    from glidermission.usecases import cluster as clusters
+
+    monkeypatch.setattr(clusters, "CONNECT_S", 1.0)
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    port = server.getsockname()[1]
+    held = []
+
+    def serve() -> None:
+        server.listen(4)
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if peer == "garbage":
+                conn.sendall(b"HTTP/1.1 200 OK\r\n\r\n" + b"\xff" * 64)
+
+    if peer == "none":
+        server.close()
+    else:
+        threading.Thread(target=serve, daemon=True).start()
+    began = time.monotonic()
+    with pytest.raises(OptionError) as refused:
+        clusters.open_client(f"tcp://127.0.0.1:{port}", None)
+    assert said in str(refused.value) and "\n" not in str(refused.value) and time.monotonic() - began < 10
+    server.close()
+    for conn in held:
+        conn.close()

@@ -20,14 +20,49 @@ def open_client(scheduler: str | None, workers: int | None):
     from distributed import Client, LocalCluster
 
     if scheduler:
-        try:
-            return Client(scheduler, timeout=10), None
-        except OSError as exc:
-            raise OptionError(f"--scheduler {scheduler}: cannot reach it ({exc}); is the scheduler running?") \
-                from None
+        return _remote(scheduler), None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=None)
     return Client(cluster), cluster
+
+
+CONNECT_S = 10.0  # for a scheduler to answer as one, and then to have a worker
+
+
+def _remote(scheduler: str):
+    """A client of the scheduler, or one line saying why not: a malformed address, nothing there, something that
+    says nothing (distributed would wait for ever) or garbage, or a scheduler without workers."""
+    import threading
+
+    from distributed import Client
+    from distributed.comm.addressing import parse_address
+
+    try:
+        parse_address(scheduler)
+    except ValueError as exc:
+        raise OptionError(f"--scheduler {scheduler}: not an address ({exc}); give tcp://HOST:PORT") from None
+    got: list[Any] = []
+
+    def connect() -> None:
+        try:
+            client = Client(scheduler, timeout=CONNECT_S)
+            client.wait_for_workers(1, timeout=CONNECT_S)
+            got.append(client)
+        except BaseException as exc:  # whatever a peer that is not a scheduler makes distributed raise
+            got.append(exc)
+
+    thread = threading.Thread(target=connect, daemon=True)
+    thread.start()
+    thread.join(2 * CONNECT_S + 1.0)
+    if not got:
+        raise OptionError(f"--scheduler {scheduler}: no answer as a dask scheduler in {2 * CONNECT_S + 1:.0f} s; is "
+                          "it a dask scheduler's address?")
+    if isinstance(got[0], BaseException):
+        exc = got[0]
+        why = "it has no worker" if isinstance(exc, TimeoutError) and "worker" in str(exc).lower() else \
+            f"cannot use it ({type(exc).__name__}: {str(exc)[:120]})"
+        raise OptionError(f"--scheduler {scheduler}: {why}; is the scheduler running, with workers?")
+    return got[0]
 
 
 @dataclass(frozen=True)
@@ -65,12 +100,24 @@ class Shared:
 def run_tasks(shared: Shared, tasks: list[tuple], progress: Callable[[int, int], None] | None = None) -> list[Any]:
     """Run every task (function, *arguments, an Item standing for shared data) and return the results in order."""
     from distributed import as_completed
-    from distributed.client import FutureCancelledError
 
     futures = {shared.submit(task): n for n, task in enumerate(tasks)}
     tries = dict.fromkeys(range(len(tasks)), 0)
     out: dict[int, Any] = {}
-    pending = as_completed(futures)
+    pending = as_completed(futures, timeout=TASK_S)
+    try:
+        return _collect(shared, tasks, futures, tries, out, pending, progress)
+    except TimeoutError:
+        raise PlanningError(f"no ensemble task finished in {TASK_S / 60:.0f} minutes; the cluster's workers are gone "
+                            "or stuck: check them") from None
+
+
+TASK_S = 1800.0  # the longest a cluster may go without finishing a task
+
+
+def _collect(shared, tasks, futures, tries, out, pending, progress) -> list[Any]:
+    from distributed.client import FutureCancelledError
+
     for f in pending:
         n = futures.pop(f)
         try:
