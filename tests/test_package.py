@@ -215,3 +215,19 @@ def test_a_tampered_plan_json_is_one_line_for_every_reader(moved, tmp_path, tamp
         lines = result.stderr.strip().splitlines()
         assert result.returncode == 2 and len(lines) == 1 and said in lines[0], (command, result.stderr)
     assert not (folder / "plan.kml").exists()
+
+
+def test_a_grid_of_another_sea_swapped_into_a_plan_folder_is_refused(moved, tmp_path):
+    """The same number of cells, 40 km further east (written by xarray): not the grid the plan was made on."""
+    import xarray as xr
+
+    folder = tmp_path / "swapped"
+    shutil.copytree(moved[0], folder)
+    with xr.open_dataset(folder / "grid.nc") as grid:
+        other = grid.load()
+    other = other.assign_coords(x=other["x"] + 40_000.0)
+    (folder / "grid.nc").unlink()
+    other.to_netcdf(folder / "grid.nc")
+    result = run_cli("simulate", folder)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1 and "not the grid plan.json was planned on" in lines[0], lines

@@ -164,6 +164,16 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
     result = run_cli("simulate", stale / "plan", "--replan", "--forecast", old, "--out", tmp_path / "o")
     assert result.returncode == 2 and "old.nc" in result.stderr and "before the mission starts" in result.stderr
     assert not (tmp_path / "o").exists()
+    from dataclasses import replace
+
+    for name, other in (("shifted", replace(grid, x=grid.x + 50_000.0)),  # the same size of grid, 50 km east
+                        ("reprojected", replace(grid, crs="+proj=aeqd +lat_0=10 +lon_0=100 +units=m"))):
+        path = write_forecast(tmp_path / f"{name}.nc", other, [np.zeros(grid.shape)] * 2,
+                              [np.zeros(grid.shape)] * 2, [6.0, 96.0], "2020-01-01T06:00:00Z")
+        result = run_cli("simulate", stale / "plan", "--replan", "--forecast", path, "--out", tmp_path / "o")
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode == 2 and len(lines) == 1 and "another sea" in lines[0], result.stderr
+        assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("signed", [False, True])

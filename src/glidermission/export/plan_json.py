@@ -273,17 +273,17 @@ def read_plan_package(where: Path) -> PlanPackage:
     if not grid_path.is_file():
         raise InputFileError(f"{path}: the plan's grid {doc['grid']['file']} is missing beside it; copy the whole "
                              "plan folder, or re-run 'glidermission plan'")
-    grid = read_grid(grid_path)
-    if grid.shape != (doc["grid"]["rows"], doc["grid"]["cols"]):
-        raise InputFileError(f"{grid_path}: a {grid.cols}x{grid.rows} grid, but {path.name} was planned on "
-                             f"{doc['grid']['cols']}x{doc['grid']['rows']}; re-run 'glidermission plan'")
-    vehicle = GlideSettings(**doc["vehicle"])
+    grid, g, vehicle = read_grid(grid_path), doc["grid"], GlideSettings(**doc["vehicle"])
+    if grid.shape != (g["rows"], g["cols"]) or grid.crs != g["crs"] or \
+            max(abs(grid.x[0] - g["x0_m"]), abs(grid.y[0] - g["y0_m"])) > 1e-3 * grid.cell_size_m:
+        raise InputFileError(f"{grid_path}: not the grid {path.name} was planned on (a {grid.cols}x{grid.rows} grid, "
+                             f"projection {grid.crs}, first cell at {grid.x[0]:.0f},{grid.y[0]:.0f} m; planned on "
+                             f"{g['cols']}x{g['rows']}, {g['crs']}, {g['x0_m']:.0f},{g['y0_m']:.0f} m); re-run "
+                             "'glidermission plan'")
     grid = grid.glidable_for(vehicle.min_water_m)
-    i = doc["inputs"]
-    env = _environment(i, grid)
-    p = doc["planner"]
+    i, p = doc["inputs"], doc["planner"]
+    env, planner = _environment(i, grid), PlannerSpec(**p["spec"])
     cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
-    planner = PlannerSpec(**p["spec"])
     cell_path = CellPath(algorithm=doc["algorithm"], neighbours=planner.neighbours, cells=cells,
                          travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
                          runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),

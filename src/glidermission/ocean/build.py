@@ -228,6 +228,12 @@ def forecast_onto(grid: GridMap, path: Path) -> GridMap:
             raise InputFileError(f"{path}: a {other.cols}x{other.rows} grid of {other.cell_size_m:g} m, but the plan's "
                                  f"is {grid.cols}x{grid.rows} of {grid.cell_size_m:g} m; give a forecast of the plan's "
                                  "cells or a product file")
+        origin = (float(other.x[0]), float(other.y[0])), (float(grid.x[0]), float(grid.y[0]))
+        if other.crs != grid.crs or max(abs(a - b) for a, b in zip(*origin)) > 1e-3 * grid.cell_size_m:
+            raise InputFileError(f"{path}: the same size of grid, but of another sea (projection {other.crs}, first "
+                                 f"cell at {origin[0][0]:.0f},{origin[0][1]:.0f} m; the plan's {grid.crs}, "
+                                 f"{origin[1][0]:.0f},{origin[1][1]:.0f} m); give a forecast of the plan's cells or a "
+                                 "product file")
         return replace(grid, u=other.u, v=other.v, time=other.time, series=other.series)
     snaps = snapshot_index(path)
     if len(snaps) <= 1:
