@@ -14,7 +14,7 @@ import linkkit
 import netCDF4
 import numpy as np
 import pytest
-from conftest import make_grid, run_cli
+from conftest import invoke, make_grid, run_cli
 
 import glidermission
 from glidermission.export.plan_json import read_plan_package
@@ -211,7 +211,7 @@ def test_a_tampered_plan_json_is_one_line_for_every_reader(moved, tmp_path, tamp
     plan = folder / "plan.json"
     plan.write_text(tamper(plan.read_text()))
     for command in (["simulate", folder], ["export", folder, "--formats", "kml"]):
-        result = run_cli(*command)
+        result = invoke(*command)
         lines = result.stderr.strip().splitlines()
         assert result.returncode == 2 and len(lines) == 1 and said in lines[0], (command, result.stderr)
     assert not (folder / "plan.kml").exists()
@@ -228,6 +228,6 @@ def test_a_grid_of_another_sea_swapped_into_a_plan_folder_is_refused(moved, tmp_
     other = other.assign_coords(x=other["x"] + 40_000.0)
     (folder / "grid.nc").unlink()
     other.to_netcdf(folder / "grid.nc")
-    result = run_cli("simulate", folder)
+    result = invoke("simulate", folder)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1 and "not the grid plan.json was planned on" in lines[0], lines

@@ -7,7 +7,7 @@ import json
 import netCDF4
 import numpy as np
 import pytest
-from conftest import run_cli
+from conftest import invoke, run_cli
 
 from glidermission.ocean import write_grid
 from glidermission.ocean.gridmap import GridMap
@@ -170,7 +170,7 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
                         ("reprojected", replace(grid, crs="+proj=aeqd +lat_0=10 +lon_0=100 +units=m"))):
         path = write_forecast(tmp_path / f"{name}.nc", other, [np.zeros(grid.shape)] * 2,
                               [np.zeros(grid.shape)] * 2, [6.0, 96.0], "2020-01-01T06:00:00Z")
-        result = run_cli("simulate", stale / "plan", "--replan", "--forecast", path, "--out", tmp_path / "o")
+        result = invoke("simulate", stale / "plan", "--replan", "--forecast", path, "--out", tmp_path / "o")
         lines = result.stderr.strip().splitlines()
         assert result.returncode == 2 and len(lines) == 1 and "another sea" in lines[0], result.stderr
         assert not (tmp_path / "o").exists()

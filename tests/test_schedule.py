@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import run_cli, write_grid_nc
+from conftest import invoke, run_cli, write_grid_nc
 from test_glider_files import mafile, numbered
 
 SHELF = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "shelf.toml"
@@ -47,7 +47,7 @@ def shelf(tmp_path_factory):
     plans = {}
     for name, extra in (("paper", []), ("slocum", ["--surface-interval", "4h", "--surface-time", "15m"])):
         out = base / name
-        result = run_cli("plan", SHELF, "--out", out, "--formats", "json,waypoints,slocum,kml", *extra)
+        result = invoke("plan", SHELF, "--out", out, "--formats", "json,waypoints,slocum,kml", *extra)
         assert result.returncode == 0, result.stderr
         plans[name] = (out, json.loads((out / "plan.json").read_text()), result.stdout)
     return plans
@@ -143,9 +143,9 @@ def drifting(tmp_path_factory):
     base = tmp_path_factory.mktemp("drift")
     shape = (20, 60)
     write_grid_nc(base / "g.nc", np.full(shape, 0.1), np.zeros(shape), np.full(shape, 200.0))
-    result = run_cli("plan", "--grid", base / "g.nc", "--start-cell", "2,10", "--goal-cell", "57,10", "--out",
-                     base / "plan", "--formats", "json", "--surface-interval", "2h", "--surface-time", "1h",
-                     "--max-depth", "150")
+    result = invoke("plan", "--grid", base / "g.nc", "--start-cell", "2,10", "--goal-cell", "57,10", "--out",
+                    base / "plan", "--formats", "json", "--surface-interval", "2h", "--surface-time", "1h",
+                    "--max-depth", "150")
     assert result.returncode == 0, result.stderr
     return base, json.loads((base / "plan" / "plan.json").read_text())
 
@@ -161,7 +161,7 @@ def test_at_the_surface_the_vehicle_drifts_with_the_current(drifting):
         assert (zs[at] == 0).all()
         assert xs[at][-1] - xs[at][0] == pytest.approx(360.0, abs=1e-3)
 
-    result = run_cli("simulate", base / "plan", "--mode", "open-loop", "--out", base / "open")
+    result = invoke("simulate", base / "plan", "--mode", "open-loop", "--out", base / "open")
     assert result.returncode == 0, result.stdout + result.stderr
     sim = json.loads((base / "open" / "sim.json").read_text())
     assert sim["arrived"] and sim["duration_s"] == pytest.approx(doc["summary"]["travel_time_s"], abs=1.0)
@@ -175,7 +175,7 @@ def test_between_surfacings_the_closed_loop_has_no_fix(drifting, tmp_path):
     base, doc = drifting
     shape = (20, 60)
     write_grid_nc(tmp_path / "truth.nc", np.full(shape, 0.13), np.full(shape, 0.02), np.full(shape, 200.0))
-    result = run_cli("simulate", base / "plan", "--truth-currents", tmp_path / "truth.nc", "--out", tmp_path / "s")
+    result = invoke("simulate", base / "plan", "--truth-currents", tmp_path / "truth.nc", "--out", tmp_path / "s")
     assert result.returncode == 0, result.stdout + result.stderr
     sim = json.loads((tmp_path / "s" / "sim.json").read_text())
     v = doc["vehicle"]
@@ -206,7 +206,7 @@ def test_the_simulated_vehicle_flies_the_schedule_over_mavlink(shelf, tmp_path):
 
     out, doc, _ = shelf["slocum"]
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "200000")
+    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "1000000")
     try:
         result = run_cli("upload", out, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
                          tmp_path / "telemetry.mcap", timeout=240)
@@ -225,7 +225,7 @@ def test_the_mission_file_says_it_too(shelf, tmp_path):
                                      'surface_time = "15m"\nclimb_depth_m = 5.0')
     text = text.replace('"data/', f'"{SHELF.parent}/data/')
     (tmp_path / "m.toml").write_text(text)
-    result = run_cli("plan", tmp_path / "m.toml", "--out", tmp_path / "o", "--formats", "json")
+    result = invoke("plan", tmp_path / "m.toml", "--out", tmp_path / "o", "--formats", "json")
     assert result.returncode == 0, result.stderr
     again = json.loads((tmp_path / "o" / "plan.json").read_text())
     assert again["summary"] == doc["summary"] and again["vehicle"]["surface_interval"] == 4 * HOUR
@@ -238,7 +238,7 @@ def test_the_mission_file_says_it_too(shelf, tmp_path):
     (["--surface-time", "3d"], "--surface-time must be 0 to 1 day"),
 ])
 def test_a_schedule_no_glider_can_keep_is_refused_in_one_line(tmp_path, options, said):
-    result = run_cli("plan", SHELF, "--out", tmp_path / "o", "--formats", "json", *options)
+    result = invoke("plan", SHELF, "--out", tmp_path / "o", "--formats", "json", *options)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1 and said in lines[0], result.stderr
     assert not (tmp_path / "o").exists()

@@ -292,9 +292,9 @@ def test_a_pattern_of_daily_files_honours_time_and_interpolation_as_one_file_doe
                  lambda la, lo, k=k: (np.full(la.shape, 0.1 * (k + 1)), np.zeros(la.shape)), day=9521.0 + k,
                  lat=lat, lon=lon)
     etopo = glidermission.__file__.replace("__init__.py", "missions/data/etopo5_taiwan.cdf")
-    ran = run_cli("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
-                  "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", when, "--time-interp", interp, "--out",
-                  tmp_path / "g.nc")
+    ran = invoke("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
+                 "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", when, "--time-interp", interp, "--out",
+                 tmp_path / "g.nc")
     assert ran.returncode == 0, ran.stderr
     with xr.open_dataset(tmp_path / "g.nc") as g:
         u = g["u"].values[g["depth"].values > 0]
@@ -311,8 +311,8 @@ def test_a_time_outside_a_pattern_of_files_is_refused(tmp_path):
         oscar_v2(tmp_path / f"oscar_currents_final_201601{26 + k}.nc",
                  lambda la, lo: (np.full(la.shape, 0.1), np.zeros(la.shape)), day=9521.0 + k, lat=lat, lon=lon)
     etopo = glidermission.__file__.replace("__init__.py", "missions/data/etopo5_taiwan.cdf")
-    ran = run_cli("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
-                  "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", "2017-01-01", "--out", tmp_path / "g.nc")
+    ran = invoke("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
+                 "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", "2017-01-01", "--out", tmp_path / "g.nc")
     lines = ran.stderr.strip().splitlines()
     assert ran.returncode == 2 and len(lines) == 1 and "is outside" in lines[0] and not (tmp_path / "g.nc").exists()
 
