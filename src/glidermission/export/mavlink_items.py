@@ -73,13 +73,26 @@ def item_problem(item: MissionItem) -> str | None:
         return f"position {item.lat}, {item.lon} is not a latitude in [-90, 90] and a longitude in [-180, 180]"
     if not -DEEPEST_M <= item.alt <= 1000.0:
         return f"altitude {item.alt} m is out of range for a glider (−{DEEPEST_M:.0f} to 1000 m)"
-    if item.command == MAV_CMD_DO_CHANGE_SPEED and not SPEEDS[0] <= item.params[1] <= SPEEDS[1]:
-        return (f"DO_CHANGE_SPEED {item.params[1]:g} m/s is no glider's speed: give {SPEEDS[0]:g}..{SPEEDS[1]:g} m/s "
-                "(gliders fly 0.2-0.5 m/s, hybrid AUVs up to about 2)")
-    if item.command == MAV_CMD_NAV_LOITER_TIME and not 0.0 <= item.params[0] <= LOITER_S:
-        return f"NAV_LOITER_TIME of {item.params[0]:g} s: give 0..{LOITER_S:g} s at the surface"
-    if item.command == MAV_CMD_NAV_WAYPOINT and not (math.isnan(item.params[3]) or -360.0 <= item.params[3] <= 360.0):
-        return f"NAV_WAYPOINT heading {item.params[3]:g}°: give -360..360° (or none)"
+    wrong = param_out_of_range(item)
+    return None if wrong is None else wrong[1]
+
+
+# (command, its name, parameter index, lowest, highest, unit and why, whether NaN means "none" and is fine)
+PARAM_RANGES = (
+    (MAV_CMD_DO_CHANGE_SPEED, "DO_CHANGE_SPEED", 1, *SPEEDS, "m/s (gliders fly 0.2-0.5 m/s, hybrid AUVs up to 2)",
+     False),
+    (MAV_CMD_NAV_LOITER_TIME, "NAV_LOITER_TIME", 0, 0.0, LOITER_S, "s at the surface", False),
+    (MAV_CMD_NAV_WAYPOINT, "NAV_WAYPOINT", 3, -360.0, 360.0, "degrees of heading (or none)", True),
+)
+
+
+def param_out_of_range(item: MissionItem) -> tuple[int, str] | None:
+    """The parameter (0-based) of one of our commands that no glider can keep, and why; None when all can be (a
+    speed of 1e-6 m/s would start a flight that never flies nor ends)."""
+    for command, name, k, low, high, unit, none_ok in PARAM_RANGES:
+        value = item.params[k]
+        if item.command == command and not (low <= value <= high or (none_ok and math.isnan(value))):
+            return k, f"{name} parameter {k + 1} is {value:g}: give {low:g}..{high:g} {unit}"
     return None
 
 

@@ -133,7 +133,7 @@ def mission_summary(mission: Mission) -> dict[str, Any]:
         "cycles": mission.cycle_count,
         "surfacings": mission.surfacings,
         "surface_time_s": mission.surface_time_s,
-        "yos": int((~w.surfaced[1:]).sum()),
+        "yos": mission.yos,
         "max_dive_depth_m": deepest,
         "min_dive_depth_m": shallowest,
         "travel_time_s": mission.travel_time_s,

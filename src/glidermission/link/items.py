@@ -7,13 +7,12 @@ from typing import Any
 
 from ..export.mavlink_items import (
     DEEPEST_M,
-    LOITER_S,
     MAV_CMD_DO_CHANGE_SPEED,
     MAV_CMD_NAV_LOITER_TIME,
     MAV_CMD_NAV_WAYPOINT,
-    SPEEDS,
     MissionItem,
     item_problem,
+    param_out_of_range,
 )
 
 INT_FRAME = {0: 5, 3: 6, 10: 11}  # float-degree frame -> its _INT twin
@@ -63,10 +62,7 @@ def item_result(item: MissionItem, ml: Any) -> int:
         return ml.MAV_MISSION_INVALID_PARAM6_Y
     if not (math.isfinite(item.alt) and -DEEPEST_M <= item.alt <= 1000.0):
         return ml.MAV_MISSION_INVALID_PARAM7
-    if item.command == MAV_CMD_DO_CHANGE_SPEED and not SPEEDS[0] <= item.params[1] <= SPEEDS[1]:
-        return ml.MAV_MISSION_INVALID_PARAM2  # 1e-6 m/s would fly nowhere and never end
-    if item.command == MAV_CMD_NAV_LOITER_TIME and not 0.0 <= item.params[0] <= LOITER_S:
-        return ml.MAV_MISSION_INVALID_PARAM1
-    if item.command == MAV_CMD_NAV_WAYPOINT and not (math.isnan(item.params[3]) or -360.0 <= item.params[3] <= 360.0):
-        return ml.MAV_MISSION_INVALID_PARAM4
+    wrong = param_out_of_range(item)
+    if wrong is not None:
+        return getattr(ml, f"MAV_MISSION_INVALID_PARAM{wrong[0] + 1}")
     return ml.MAV_MISSION_ACCEPTED if item_problem(item) is None else ml.MAV_MISSION_INVALID

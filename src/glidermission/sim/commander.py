@@ -49,9 +49,9 @@ class OpenLoop:
         w = self.waypoints
         if k >= len(w) - 1:
             return None
+        surfaces, dwell = _ending(w, k + 1)
         return Command(float(w.heading_deg[k]), float(w.dive_depth_m[k]), k + 1,
-                       target_xy=(float(w.x_m[k + 1]), float(w.y_m[k + 1])),
-                       surfaces=_ending(w, k + 1)[0], surface_s=_ending(w, k + 1)[1])
+                       target_xy=(float(w.x_m[k + 1]), float(w.y_m[k + 1])), surfaces=surfaces, surface_s=dwell)
 
 
 class Replay:

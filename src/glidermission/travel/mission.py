@@ -9,6 +9,8 @@ the next surfacing waypoint, which lies on the planned route; every flown V is c
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -18,6 +20,9 @@ from ..plan.cellpath import CellPath, step_times
 from .cycles import Route, cycle_marks, surfacing_stops
 from .legs import Legs, cut_legs, inflection_indices, touched_cells
 from .settings import GlideSettings
+
+if TYPE_CHECKING:
+    from .steer import Cycle
 
 SAMPLES_PER_HALF_CYCLE = 8
 MAX_CYCLES = 20_000  # a year of 30-minute cycles; more is a typing error (and gigabytes of plan.json)
@@ -43,9 +48,10 @@ class Waypoints:
     def __len__(self) -> int:
         return len(self.x_m)
 
-    @property
+    @cached_property
     def surfaced(self) -> np.ndarray:
-        """Whether the vehicle is at the surface at each waypoint (a yo's top is underwater, without a fix)."""
+        """Whether the vehicle is at the surface at each waypoint (a yo's top is underwater, without a fix); read
+        per cycle by the commanders, so made once."""
         return np.array([k not in UNDERWATER for k in self.kind], dtype=bool)
 
     @property
@@ -101,6 +107,11 @@ class Mission:
     def surfacings(self) -> int:
         """Surfacings on the way, the start and the goal apart: where the surface time is spent."""
         return int(self.waypoints.surfaced[1:-1].sum())
+
+    @property
+    def yos(self) -> int:
+        """Cycles that end underwater, at a yo's top."""
+        return int((~self.waypoints.surfaced[1:]).sum())
 
     @property
     def surface_time_s(self) -> float:
@@ -218,42 +229,53 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         t += cycle.duration_s
         up = tops[1] == 0.0
         drift = drift_at_surface(flow, x1, y1, t, glide.surface_time if up and q != marks[-1] else 0.0)
-        solved.append((p, q, cycle, t - cycle.duration_s, tops, drift))
+        solved.append(Solved(p, cycle, t - cycle.duration_s, tops, drift))
         t, here = float(drift[-1, 0]), (float(drift[-1, 1]), float(drift[-1, 2]))
         left = t if up else left
     return _assemble(grid, cells, legs, limits, route, turns, solved, glide, t)
 
 
+class Solved(NamedTuple):
+    """One cycle of the mission as solved: where it starts on the route clock, the cycle, when it starts, the
+    depths it starts and ends at (0: the surface) and its drift at the surface after it (one sample: none)."""
+
+    at: float
+    cycle: Cycle
+    start_s: float
+    tops: tuple[float, float]
+    drift: np.ndarray
+
+
 def _assemble(grid, cells, legs, limits, route, turns, solved, glide, total) -> Mission:
     n = len(solved)
     turn_marks = {float(route.at[i]) for i in turns[1:-1]}
-    wx = np.array([route.point(s[0])[0] for s in solved] + [route.x[-1]])
-    wy = np.array([route.point(s[0])[1] for s in solved] + [route.y[-1]])
-    heading = np.array([s[2].heading_deg for s in solved] + [solved[-1][2].heading_deg])
+    wx = np.array([route.point(s.at)[0] for s in solved] + [route.x[-1]])
+    wy = np.array([route.point(s.at)[1] for s in solved] + [route.y[-1]])
+    heading = np.array([s.cycle.heading_deg for s in solved] + [solved[-1].cycle.heading_deg])
     course = np.array([float(np.degrees(np.arctan2(wx[k + 1] - wx[k], wy[k + 1] - wy[k])) % 360.0)
                        for k in range(n)] + [0.0])
     course[-1] = course[-2]
-    eta = np.array([0.0] + [s[3] + s[2].duration_s for s in solved])
-    dwell = np.array([0.0] + [float(s[5][-1, 0] - s[5][0, 0]) for s in solved])
-    dive = np.array([s[2].dive_m for s in solved] + [0.0])
-    miss = np.array([s[2].miss_m for s in solved] + [0.0])
-    steps = [route.step(s[0]) for s in solved] + [len(cells) - 2]
+    eta = np.array([0.0] + [s.start_s + s.cycle.duration_s for s in solved])
+    dwell = np.array([0.0] + [float(s.drift[-1, 0] - s.drift[0, 0]) for s in solved])
+    dive = np.array([s.cycle.dive_m for s in solved] + [0.0])
+    miss = np.array([s.cycle.miss_m for s in solved] + [0.0])
+    steps = [route.step(s.at) for s in solved] + [len(cells) - 2]
     leg = np.searchsorted(legs.bounds[:, 1], steps, side="right").clip(0, len(legs.bounds) - 1).astype(np.int64)
     kinds = []
     for s in solved[1:]:
-        turn, surfaced = s[0] in turn_marks, s[4][0] == 0.0
+        turn, surfaced = s.at in turn_marks, s.tops[0] == 0.0
         kinds.append(("turn" if turn else "surfacing") if surfaced else ("underwater_turn" if turn else "yo"))
     kind = tuple(["start"] + kinds + ["goal"])
     lat, lon = _geographic(grid, wx, wy)
     waypoints = Waypoints(x_m=wx, y_m=wy, lat=lat, lon=lon, dive_depth_m=dive, heading_deg=heading,
                           course_deg=course, eta_s=eta, leg=leg, kind=kind, open_loop_miss_m=miss,
                           surface_s=dwell if dwell.any() else None)
-    deepest = [s[2].track[int(np.argmax(s[2].track[:, 3]))] for s in solved]
+    deepest = [s.cycle.track[int(np.argmax(s.cycle.track[:, 3]))] for s in solved]
     ax = np.array([d[1] for d in deepest])
     ay = np.array([d[2] for d in deepest])
     alat, alon = _geographic(grid, ax, ay)
     apexes = Apexes(x_m=ax, y_m=ay, lat=alat, lon=alon, t_s=np.array([d[0] for d in deepest]))
-    trajectory = _sawtooth(grid, [piece for s in solved for piece in (s[2].track, s[5]) if len(piece) > 1])
+    trajectory = _sawtooth(grid, [piece for s in solved for piece in (s.cycle.track, s.drift) if len(piece) > 1])
     leg_limit = np.array([limits[a:max(b, a + 1)].min() for a, b in legs.bounds])
     return Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory, legs=legs, leg_limit_m=leg_limit,
                    glide=glide, travel_time_s=float(total), crs=grid.crs)

@@ -17,17 +17,21 @@ from ..travel.mission import GlideSettings
 from .spec import MissionSpec, mission_spec, resolve
 
 
-def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]) -> tuple[GridMap, GlideSettings]:
-    """Where a simulated vehicle flies and how it glides: a plan folder's own grid and vehicle settings, or the
-    environment and vehicle options given (the bundled demo's sea when none is), options winning; currents that
-    change in time change for the vehicle too, unless --one-snapshot."""
+def vehicle_world(plan_dir: Path | None, given: dict[tuple[str, str], Any]
+                  ) -> tuple[GridMap, GlideSettings, tuple[float, float] | None]:
+    """Where a simulated vehicle flies, how it glides and where it is deployed: a plan folder's own grid, vehicle
+    settings and start, or the environment and vehicle options given (the bundled demo's sea when none is; no
+    deployment position), options winning; currents that change in time change for the vehicle too, unless
+    --one-snapshot."""
     if plan_dir is not None:
         package = read_plan_package(plan_dir)
         spec = resolve(MissionSpec(vehicle=package.vehicle), {k: v for k, v in given.items() if k[0] == "vehicle"})
-        return package.grid, spec.vehicle
+        w = None if package.mission is None else package.mission.waypoints
+        start = None if w is None or w.lat is None else (float(w.lat[0]), float(w.lon[0]))
+        return package.grid, spec.vehicle, start
     spec = mission_spec(None, {("environment", "time_varying"): True, **given})  # the sea as it changes
     spec.vehicle.check()
-    return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle
+    return load_environment(spec.environment, spec.vehicle.speed_mps, spec.vehicle.min_water_m), spec.vehicle, None
 
 
 @dataclass(frozen=True)
@@ -69,12 +73,7 @@ def _glider(given: dict[tuple[str, str], Any], key: bytes | None, listen: str = 
         raise OptionError(f"--surface-wait must be zero or more seconds; got {surface_wait_s}")
     if plan is not None and any(k[0] == "environment" for k in given):
         raise OptionError("--plan brings its own grid; leave out --grid, --currents and the other environment options")
-    world, glide = vehicle_world(plan, given)
-    position = None
-    if plan is not None:
-        w = read_plan_package(plan).mission
-        position = None if w is None or w.waypoints.lat is None else (float(w.waypoints.lat[0]),
-                                                                       float(w.waypoints.lon[0]))
+    world, glide, position = vehicle_world(plan, given)  # the plan folder read once
     return GliderRequest(listen, world, glide, speedup=speedup, key=key, mode=mode, surface_wait_s=surface_wait_s,
                          position=position, **options)
 

@@ -78,13 +78,12 @@ def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
 def _schedule_lines(m) -> list[str]:
     """When the vehicle comes up: every cycle (the paper's rule), or on the pilot's schedule."""
     g = m.glide
-    yos = m.cycle_count - m.surfacings - 1
     if not g.scheduled:
         return [] if not g.surface_time else [f"  {format_duration(g.surface_time)} at the surface at each of "
                                               f"{plural(m.surfacings, 'surfacing')} on the way"]
     return [f"  surfaces {plural(m.surfacings, 'time')} on the way (at most every "
             f"{format_duration(g.surface_interval)}, {format_duration(g.surface_time)} there) and at the goal; "
-            f"{plural(yos, 'yo')} underwater between {g.climb_depth_m:g} m and the dive depth"]
+            f"{plural(m.yos, 'yo')} underwater between {g.climb_depth_m:g} m and the dive depth"]
 
 
 def _forecast_lines(package) -> list[str]:
