@@ -53,6 +53,8 @@ goal = {{ cell = [{gx}, {gy}] }}
 
 [planner]
 algorithm = "astar"
+neighbours = 8    # the paper's model: 8 moves, the graph's route as it is
+refine = false
 """
 
 

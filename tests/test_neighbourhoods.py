@@ -12,8 +12,8 @@ from conftest import make_grid, random_field
 
 from glidermission.errors import PlanningError
 from glidermission.plan import PlannerSpec, plan_path
+from glidermission.plan.cellpath import inflection_indices
 from glidermission.travel import GlideSettings, plan_mission
-from glidermission.travel.legs import inflection_indices
 
 SPEED = 0.4
 CASES = [(seed, n, ratio, islands) for n in (16, 32)

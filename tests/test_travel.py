@@ -13,9 +13,8 @@ from jsonschema import Draft202012Validator
 
 from glidermission.errors import PlanningError
 from glidermission.plan import PlannerSpec, plan_path
-from glidermission.plan.cellpath import timed
+from glidermission.plan.cellpath import inflection_indices, timed
 from glidermission.travel import GlideSettings, plan_mission
-from glidermission.travel.legs import inflection_indices
 
 SCHEMA = json.loads((__import__("pathlib").Path(__file__).parents[1] / "schemas" / "plan.schema.json").read_text())
 

@@ -14,10 +14,10 @@ from ..errors import PlanningError
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
 from ..plan import PlannerSpec, plan_path
+from ..plan.cellpath import inflection_indices
 from ..plan.moves import NEIGHBOURHOODS
 from ..resources import bundled
 from ..travel import plan_mission
-from ..travel.legs import inflection_indices
 from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
 from .reference import dijkstra_time
 from .results import (
@@ -75,7 +75,7 @@ def paper_scenarios() -> list[Scenario]:
 
 def _plan(grid, start, goal, speed, algorithm: str, neighbours: int = 8, schedule: str = "sweep"):
     return plan_path(grid, start, goal, speed, PlannerSpec(algorithm=algorithm, neighbours=neighbours,
-                                                           neural_schedule=schedule))
+                                                           refine=False, neural_schedule=schedule))
 
 
 def _timings(grid, start, goal, speed, algorithm: str, repeats: int,

@@ -8,7 +8,7 @@ shortest round-trip repr, so reading gives back exactly what was written.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, fields
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,8 @@ from ..resources import schema_text
 from ..timing import iso, mission_start
 from ..travel.legs import Legs
 from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
+from .json_arrays import as_array, as_list
+from .route_json import read_route, route_record
 
 GRID_FILE = "grid.nc"
 PLAN_FILE = "plan.json"
@@ -51,14 +53,6 @@ class PlanPackage:
     departures: tuple[tuple[str, float | None], ...] = ()  # (departure UTC, travel time s) of a departure sweep
     start_snap: Snap | None = None  # how the start was put onto glidable water
     goal_snap: Snap | None = None
-
-
-def _list(values: np.ndarray | None) -> list | None:
-    return None if values is None else np.asarray(values).tolist()
-
-
-def _array(values: list | None, dtype=float) -> np.ndarray | None:
-    return None if values is None else np.asarray(values, dtype=dtype)
 
 
 PATHS, PAIRS = ("grid", "currents", "bathymetry"), ("bbox", "currents_var")  # paths; tuples in the spec, JSON lists
@@ -166,26 +160,10 @@ def _currents(package: PlanPackage) -> dict[str, Any]:
 def plan_document(package: PlanPackage) -> dict[str, Any]:
     """plan.json as data (schemas/plan.schema.json)."""
     path, grid, start = package.path, package.grid, package.start_time
-    planner: dict[str, Any] = {"runtime_s": path.runtime_s, "expanded": int(path.expanded),
-                               "spec": asdict(package.planner)}
-    if path.iterations is not None:
-        planner["iterations"] = int(path.iterations)
-    if path.fifo is not None:
-        planner["fifo"] = {**asdict(path.fifo), "worst_gain_s": None if not np.isfinite(path.fifo.worst_gain_s)
-                           else path.fifo.worst_gain_s}
-    cells = [(int(x), int(y)) for x, y in path.cells]
     doc: dict[str, Any] = {
         "glidermission_version": __version__,
-        "algorithm": path.algorithm,
-        "feasible": path.feasible,
-        "travel_time_s": path.travel_time_s,
-        "distance_m": path.distance_m,
-        "infeasible_step": path.infeasible_step,
+        **route_record(path, grid, package.planner),
         "start_time": iso(start),
-        "path_cells": [list(c) for c in cells],
-        "path_xy_m": [list(grid.cell_xy(c)) for c in cells],
-        "path_latlon": None if grid.lat is None else [list(grid.cell_latlon(c)) for c in cells],
-        "planner": planner,
         "grid": {"file": package.grid_file, "rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m,
                  "crs": grid.crs, "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time,
                  "min_glidable_depth_m": grid.min_depth_m, "too_shallow_cells": grid.too_shallow_cells},
@@ -202,12 +180,12 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
         a, t = mission.apexes, mission.trajectory
         doc["summary"] = mission_summary(mission)
         doc["waypoints"] = waypoint_records(mission, start)
-        doc["apexes"] = {"t_s": _list(a.t_s), "x_m": _list(a.x_m), "y_m": _list(a.y_m), "lat": _list(a.lat),
-                         "lon": _list(a.lon)}
-        doc["legs"] = {"bounds": _list(mission.legs.bounds), "shallowest_m": _list(mission.legs.shallowest_m),
-                       "dive_limit_m": _list(mission.leg_limit_m)}
-        doc["trajectory"] = {"t_s": _list(t.t_s), "x_m": _list(t.x_m), "y_m": _list(t.y_m), "z_m": _list(t.z_m),
-                             "lat": _list(t.lat), "lon": _list(t.lon)}
+        doc["apexes"] = {"t_s": as_list(a.t_s), "x_m": as_list(a.x_m), "y_m": as_list(a.y_m), "lat": as_list(a.lat),
+                         "lon": as_list(a.lon)}
+        doc["legs"] = {"bounds": as_list(mission.legs.bounds), "shallowest_m": as_list(mission.legs.shallowest_m),
+                       "dive_limit_m": as_list(mission.leg_limit_m)}
+        doc["trajectory"] = {"t_s": as_list(t.t_s), "x_m": as_list(t.x_m), "y_m": as_list(t.y_m), "z_m": as_list(t.z_m),
+                             "lat": as_list(t.lat), "lon": as_list(t.lon)}
     return doc
 
 
@@ -238,14 +216,14 @@ def _mission(doc: dict[str, Any], vehicle: GlideSettings, crs: str | None) -> Mi
                           kind=tuple(r["kind"] for r in records), open_loop_miss_m=column("open_loop_miss_m"),
                           surface_s=dwell if dwell.any() else None)
     a, t, legs = doc["apexes"], doc["trajectory"], doc["legs"]
-    apexes = Apexes(x_m=_array(a["x_m"]), y_m=_array(a["y_m"]), lat=_array(a["lat"]), lon=_array(a["lon"]),
-                    t_s=_array(a["t_s"]))
-    trajectory = Trajectory(t_s=_array(t["t_s"]), x_m=_array(t["x_m"]), y_m=_array(t["y_m"]), z_m=_array(t["z_m"]),
-                            lat=_array(t["lat"]), lon=_array(t["lon"]))
+    apexes = Apexes(x_m=as_array(a["x_m"]), y_m=as_array(a["y_m"]), lat=as_array(a["lat"]), lon=as_array(a["lon"]),
+                    t_s=as_array(a["t_s"]))
+    trajectory = Trajectory(t_s=as_array(t["t_s"]), x_m=as_array(t["x_m"]), y_m=as_array(t["y_m"]),
+                            z_m=as_array(t["z_m"]), lat=as_array(t["lat"]), lon=as_array(t["lon"]))
     bounds = np.asarray(legs["bounds"], dtype=np.int64).reshape(-1, 2)
     return Mission(waypoints=waypoints, apexes=apexes, trajectory=trajectory,
-                   legs=Legs(bounds=bounds, shallowest_m=_array(legs["shallowest_m"])),
-                   leg_limit_m=_array(legs["dive_limit_m"]), glide=vehicle,
+                   legs=Legs(bounds=bounds, shallowest_m=as_array(legs["shallowest_m"])),
+                   leg_limit_m=as_array(legs["dive_limit_m"]), glide=vehicle,
                    travel_time_s=float(doc["summary"]["travel_time_s"]), crs=crs)
 
 
@@ -281,14 +259,9 @@ def read_plan_package(where: Path) -> PlanPackage:
                              f"{g['cols']}x{g['rows']}, {g['crs']}, {g['x0_m']:.0f},{g['y0_m']:.0f} m); re-run "
                              "'glidermission plan'")
     grid = grid.glidable_for(vehicle.min_water_m)
-    i, p = doc["inputs"], doc["planner"]
-    env, planner = _environment(i, grid), PlannerSpec(**p["spec"])
-    cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
-    cell_path = CellPath(algorithm=doc["algorithm"], neighbours=planner.neighbours, cells=cells,
-                         travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
-                         runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),
-                         infeasible_step=doc["infeasible_step"])
-    return PlanPackage(grid=grid, path=replace(cell_path, depart_s=float(doc["currents"].get("depart_s", 0.0))),
+    i = doc["inputs"]
+    env, planner = _environment(i, grid), PlannerSpec(**doc["planner"]["spec"])
+    return PlanPackage(grid=grid, path=read_route(doc, planner, float(doc["currents"].get("depart_s", 0.0))),
                        mission=_mission(doc, vehicle, grid.crs),
                        start_cell=tuple(doc["route"]["start_cell"]), goal_cell=tuple(doc["route"]["goal_cell"]),
                        start_time=mission_start(doc["start_time"], None), vehicle=vehicle,

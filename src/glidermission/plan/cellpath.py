@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,12 +12,27 @@ from .moves import neighbourhood
 from .spec import FifoCheck
 from .velocity import path_step_times
 
+TURN_DEG = 15.0  # a bend of a line of any heading sharper than this is a turn (the vehicle surfaces there)
+
+
+@dataclass(frozen=True)
+class Line:
+    """The route as it is flown: vertices in metres (start and goal are cell centres), each segment's time, and the
+    vertices where the vehicle turns (start and goal included): every change of move on the graph's route, the sharp
+    bends of a refined one."""
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    time_s: np.ndarray
+    turns: np.ndarray
+
 
 @dataclass(frozen=True)
 class CellPath:
     """A path of grid cells from start to goal and what it costs under the velocity model.
 
-    ``travel_time_s`` is None when some step cannot be travelled (``infeasible_step`` then names it).
+    ``travel_time_s`` is the route's time (the refined line's when refined, else ``graph_time_s``, the cells' under
+    the edge model); None when some step cannot be travelled (``infeasible_step`` then names it).
     """
 
     algorithm: str
@@ -30,6 +46,8 @@ class CellPath:
     infeasible_step: int | None = None
     depart_s: float = 0.0  # departure, seconds after the first snapshot of time-varying currents
     fifo: FifoCheck | None = None  # where the currents change in time
+    graph_time_s: float | None = None  # the cells' time under the edge model
+    line: Line | None = None  # the refined route; None: the cells' centres are the route
 
     @property
     def feasible(self) -> bool:
@@ -70,6 +88,33 @@ def timed(grid: GridMap, algorithm: str, cells: np.ndarray, speed: float, runtim
     times = step_times(grid, cells, speed, neighbours, depart_s)
     bad = np.flatnonzero(~np.isfinite(times))
     total = None if bad.size else float(times.sum())
-    return CellPath(algorithm=algorithm, neighbours=neighbours, cells=cells, travel_time_s=total,
+    return CellPath(algorithm=algorithm, neighbours=neighbours, cells=cells, travel_time_s=total, graph_time_s=total,
                     distance_m=path_distance(grid, cells), runtime_s=runtime, expanded=expanded, iterations=iterations,
                     infeasible_step=int(bad[0]) if bad.size else None, depart_s=depart_s)
+
+
+def inflection_indices(cells: np.ndarray) -> np.ndarray:
+    """Path indices where the move direction changes, start and goal included."""
+    if len(cells) < 2:
+        return np.array([0], dtype=np.int64)
+    steps = np.diff(cells, axis=0)
+    turns = np.flatnonzero(np.any(steps[1:] != steps[:-1], axis=1)) + 1
+    return np.concatenate([[0], turns, [len(cells) - 1]]).astype(np.int64)
+
+
+def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
+    """The line the vehicle follows at `speed`: the refined one, or the cell centres timed under the edge model,
+    turning at every change of move."""
+    if path.line is not None:
+        return path.line
+    cells = np.asarray(path.cells, dtype=np.int64)
+    return Line(x_m=grid.x[cells[:, 0]], y_m=grid.y[cells[:, 1]],
+                time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=inflection_indices(cells))
+
+
+def sharp_bends(px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """The vertices where the line bends by more than TURN_DEG, start and goal included."""
+    course = np.arctan2(np.diff(py), np.diff(px))
+    bend = np.abs((np.diff(course) + np.pi) % (2 * np.pi) - np.pi)
+    inner = np.flatnonzero(bend > math.radians(TURN_DEG)) + 1
+    return np.concatenate([[0], inner, [len(px) - 1]]).astype(np.int64)

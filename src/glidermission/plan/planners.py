@@ -12,8 +12,8 @@ import numpy as np
 
 from ..errors import Infeasible, OptionError, PlanningError
 from ..ocean.gridmap import GridMap
-from . import astar, astar_distance, neural
-from .cellpath import CellPath, timed
+from . import astar, astar_distance, levelset, neural
+from .cellpath import CellPath, Line, sharp_bends, timed
 from .moves import neighbourhood
 from .spec import PlannerSpec, Search
 
@@ -31,7 +31,7 @@ def _planner(module: ModuleType) -> Planner:
 
 
 PLANNERS: dict[str, Planner] = {"astar": _planner(astar), "neural": _planner(neural),
-                                "astar-distance": _planner(astar_distance)}
+                                "astar-distance": _planner(astar_distance), "levelset": _planner(levelset)}
 ALGORITHMS = tuple(PLANNERS)
 
 
@@ -94,6 +94,19 @@ def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
     )
 
 
+def _any_heading(grid: GridMap, found: Search, speed: float, runtime: float, depart_s: float) -> CellPath:
+    """A route of any heading (the level-set planner's), timed in the continuous model."""
+    from .continuous import line_times
+    from .refine import field_of
+
+    px, py = found.line
+    times = line_times(*field_of(grid), grid.glidable, px, py, depart_s, speed)
+    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py))
+    return CellPath(algorithm="levelset", neighbours=8, cells=found.cells, travel_time_s=float(times.sum()),
+                    distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()), runtime_s=runtime,
+                    expanded=found.expanded, depart_s=depart_s, graph_time_s=found.front_s, line=line)
+
+
 def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float,
               spec: PlannerSpec | None = None, depart_s: float = 0.0) -> CellPath:
     """Plan from start to goal, departing `depart_s` after the first snapshot where the currents change in time;
@@ -109,13 +122,23 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     began = time.perf_counter()
     found = planner.search(grid, start, goal, speed, spec, depart_s)
     runtime = time.perf_counter() - began
+    if found.cells is None and spec.refine and spec.algorithm in ("astar", "neural"):
+        found = levelset.search(grid, start, goal, speed, spec, depart_s)  # a way between the graph's headings
+        runtime = time.perf_counter() - began
     if found.cells is None:
         raise _unreachable(grid, start, goal, speed, spec, depart_s)
-    path = timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
-                 spec.neighbours, depart_s)
-    if grid.series is not None and path.feasible:
+    if found.line is not None:
+        path = _any_heading(grid, found, speed, runtime, depart_s)
+    else:
+        path = timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
+                     spec.neighbours, depart_s)
+    if grid.series is not None and path.feasible and path.line is None:
         from .fifo import check_fifo
 
         arrive = depart_s + path.travel_time_s
         path = replace(path, fifo=check_fifo(grid, path.cells, speed, spec.neighbours, depart_s, arrive))
+    if spec.refine and spec.algorithm != "astar-distance":  # the distance planner is the untimed comparison
+        from .refine import refine
+
+        path = refine(grid, path, speed)
     return path

@@ -9,11 +9,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PlannerSpec:
-    """The algorithm, the move set (8: the paper's model; 16 or 32: the piecewise model; plan/moves.py) and the
-    neural grid's γ and β (plan/neural.py)."""
+    """The algorithm, the move set (8: the paper's model; 16 or 32: the piecewise model; plan/moves.py), whether the
+    route is refined to any heading after the search (plan/refine.py) and the neural grid's γ and β
+    (plan/neural.py)."""
 
     algorithm: str = "astar"
-    neighbours: int = 8
+    neighbours: int = 32
+    refine: bool = True
     neural_gamma: float = 0.0005
     neural_beta: float = 1.0
     neural_schedule: str = "sweep"  # or "paper": the paper's synchronous update (plan/neural.py)
@@ -26,6 +28,8 @@ class Search:
     cells: np.ndarray | None  # (n, 2) int, (x, y) from start to goal
     expanded: int
     iterations: int | None = None
+    line: tuple[np.ndarray, np.ndarray] | None = None  # a route of any heading (x, y metres), where one is found
+    front_s: float | None = None  # the level-set front's arrival at the goal
 
 
 @dataclass(frozen=True)

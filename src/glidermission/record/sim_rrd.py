@@ -16,9 +16,9 @@ import numpy as np
 
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
+from ..ocean.sample import currents_along
 from ..sim.replanner import Replan
 from ..sim.run import SimRun
-from ..travel.glide import currents_along
 from ..travel.mission import Mission
 from .rrd_scene import (
     SERIES_COLORS,

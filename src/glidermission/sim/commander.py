@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.flow import FlowField
-from ..travel.glide import BEACHED, LEFT_GRID, current_at, glide_through
+from ..ocean.sample import current_at
+from ..travel.glide import BEACHED, LEFT_GRID, glide_through
 from ..travel.mission import Mission, Waypoints
 from ..travel.steer import first_guess, landing, seabed_under, solve_cycle
 

@@ -5,17 +5,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ocean.gridmap import GridMap
+from ..plan.cellpath import Line
 
 
 class Route:
-    """The planned route as a polyline of cell centres, measured by the route clock (water frame: the planner's
-    times) or by distance over the ground (ground frame)."""
+    """The planned route's line, measured by the route clock (water frame: the planner's times) or by distance over
+    the ground (ground frame)."""
 
-    def __init__(self, grid: GridMap, cells: np.ndarray, times: np.ndarray, water: bool):
-        self.x = grid.x[cells[:, 0]]
-        self.y = grid.y[cells[:, 1]]
-        steps = times if water else np.hypot(np.diff(self.x), np.diff(self.y))
+    def __init__(self, line: Line, water: bool):
+        self.x = line.x_m
+        self.y = line.y_m
+        steps = line.time_s if water else np.hypot(np.diff(self.x), np.diff(self.y))
         self.at = np.concatenate([[0.0], np.cumsum(steps)])
 
     def point(self, u: float) -> tuple[float, float]:

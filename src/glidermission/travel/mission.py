@@ -16,9 +16,9 @@ import numpy as np
 
 from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
-from ..plan.cellpath import CellPath, step_times
+from ..plan.cellpath import CellPath, route_line
 from .cycles import Route, cycle_marks, surfacing_stops
-from .legs import Legs, cut_legs, inflection_indices, touched_cells
+from .legs import Legs, cut_legs, segment_depths
 from .settings import GlideSettings
 
 if TYPE_CHECKING:
@@ -136,21 +136,17 @@ def _geographic(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray
 MAX_SPLITS = 6  # halvings of a cycle whose flown V would not clear the seabed
 
 
-def _step_limits(grid: GridMap, cells: np.ndarray, neighbours: int, glide: GlideSettings) -> np.ndarray:
-    """ε of each step of the path: min(λ, shallowest water the step passes over or touches − clearance)."""
-    limits = np.empty(len(cells) - 1)
-    for k in range(len(cells) - 1):
-        touched = touched_cells(cells[k:k + 2], neighbours)
-        limits[k] = min(glide.max_depth_m, grid.depth[touched[:, 1], touched[:, 0]].min() - glide.bottom_clearance_m)
-    return limits
+def _cell(grid: GridMap, x: float, y: float) -> tuple[int, int]:
+    return (int(np.clip(round((x - grid.x[0]) / grid.cell_size_m), 0, grid.cols - 1)),
+            int(np.clip(round((y - grid.y[0]) / grid.cell_size_m), 0, grid.rows - 1)))
 
 
-def _too_shallow(grid: GridMap, cells: np.ndarray, legs: Legs, step: int, glide: GlideSettings) -> PlanningError:
+def _too_shallow(grid: GridMap, route: Route, legs: Legs, step: int, glide: GlideSettings) -> PlanningError:
     leg = int(np.searchsorted(legs.bounds[:, 1], step, side="right"))
     leg = min(leg, len(legs.bounds) - 1)
-    a, b = legs.bounds[leg]
-    where = f"cells {cells[a][0]},{cells[a][1]} to {cells[b][0]},{cells[b][1]}"
-    latlon = grid.cell_latlon((int(cells[step][0]), int(cells[step][1])))
+    a, b = (_cell(grid, route.x[k], route.y[k]) for k in legs.bounds[leg])
+    where = f"cells {a[0]},{a[1]} to {b[0]},{b[1]}"
+    latlon = grid.cell_latlon(_cell(grid, route.x[step], route.y[step]))
     if latlon:
         where += f" (at {latlon[0]:.4f},{latlon[1]:.4f})"
     return PlanningError(
@@ -170,25 +166,25 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     glide.check()
     if not path.feasible:
         raise PlanningError("the path cannot be travelled, so it has no waypoints; plan with astar or neural")
-    cells = np.asarray(path.cells, dtype=np.int64)
-    if len(cells) < 2:
+    if len(path.cells) < 2:
         raise PlanningError("the start and the goal are the same cell: there is nothing to glide; choose a goal "
                             "at least one glide cycle away")
-    legs = cut_legs(grid, cells, path.neighbours)
-    limits = _step_limits(grid, cells, path.neighbours, glide)
+    water, vg, ratio = glide.water_frame, glide.speed_mps, glide.glide_ratio
+    line = route_line(grid, path, vg)
+    depths = segment_depths(grid, line)
+    legs = cut_legs(line, depths)  # ε of each segment: min(λ, shallowest water it passes over − clearance)
+    limits = np.minimum(glide.max_depth_m, depths - glide.bottom_clearance_m)
+    route = Route(line, water)
     shallow = np.flatnonzero(limits < glide.min_dive_depth_m)
     if shallow.size:
-        raise _too_shallow(grid, cells, legs, int(shallow[0]), glide)
-    water, vg, ratio = glide.water_frame, glide.speed_mps, glide.glide_ratio
-    times = step_times(grid, cells, vg, path.neighbours, path.depart_s)
-    route = Route(grid, cells, times, water)
+        raise _too_shallow(grid, route, legs, int(shallow[0]), glide)
     per_metre = ratio * (vg if water else 1.0)
     top = glide.yo_top_m  # the excursion of a yo is its dive below the climb depth
     need = (glide.min_dive_depth_m - top) / per_metre
     if route.at[-1] < need * (1 - 1e-9):
         raise PlanningError(f"the route is shorter than one glide cycle of the {glide.min_dive_depth_m:g} m minimum "
                             "dive depth; choose a goal farther away or lower --min-dive-depth")
-    turns = inflection_indices(cells)
+    turns = line.turns
     stops = surfacing_stops(route, turns, need)
     marks: list[float] = []
     for a, b in zip(stops[:-1], stops[1:]):
@@ -218,7 +214,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
                 and seabed_margin(flow, cycle.track, glide.bottom_clearance_m) >= -1e-6)
         if not fits:
             if splits >= MAX_SPLITS or (q - p) / 2 < need:
-                where = grid.cell_latlon(tuple(int(c) for c in cells[route.step(p)]))
+                where = grid.cell_latlon(_cell(grid, x0, y0))
                 raise PlanningError(
                     f"no glide cycle from {x0:.0f},{y0:.0f} m" + (f" ({where[0]:.4f},{where[1]:.4f})" if where else "")
                     + " clears the seabed and stays in water in these currents; lower --bottom-clearance, raise "
@@ -232,7 +228,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         solved.append(Solved(p, cycle, t - cycle.duration_s, tops, drift))
         t, here = float(drift[-1, 0]), (float(drift[-1, 1]), float(drift[-1, 2]))
         left = t if up else left
-    return _assemble(grid, cells, legs, limits, route, turns, solved, glide, t)
+    return _assemble(grid, legs, limits, route, turns, solved, glide, t)
 
 
 class Solved(NamedTuple):
@@ -246,7 +242,7 @@ class Solved(NamedTuple):
     drift: np.ndarray
 
 
-def _assemble(grid, cells, legs, limits, route, turns, solved, glide, total) -> Mission:
+def _assemble(grid, legs, limits, route, turns, solved, glide, total) -> Mission:
     n = len(solved)
     turn_marks = {float(route.at[i]) for i in turns[1:-1]}
     wx = np.array([route.point(s.at)[0] for s in solved] + [route.x[-1]])
@@ -259,7 +255,7 @@ def _assemble(grid, cells, legs, limits, route, turns, solved, glide, total) -> 
     dwell = np.array([0.0] + [float(s.drift[-1, 0] - s.drift[0, 0]) for s in solved])
     dive = np.array([s.cycle.dive_m for s in solved] + [0.0])
     miss = np.array([s.cycle.miss_m for s in solved] + [0.0])
-    steps = [route.step(s.at) for s in solved] + [len(cells) - 2]
+    steps = [route.step(s.at) for s in solved] + [len(route.x) - 2]
     leg = np.searchsorted(legs.bounds[:, 1], steps, side="right").clip(0, len(legs.bounds) - 1).astype(np.int64)
     kinds = []
     for s in solved[1:]:

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ocean.flow import FlowField
-from .glide import SURFACED, current_at, glide_through
+from ..ocean.sample import current_at
+from .glide import SURFACED, glide_through
 
 COARSE_DT = 60.0  # s: the Newton iterations
 FINE_DT = 10.0  # s: the simulator's default step, for the last corrections and the miss

@@ -43,8 +43,9 @@ METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FIL
             "--crs": "CRS", "--current-ratio": "R|strong|middle|weak", "--start": "LAT,LON", "--goal": "LAT,LON",
             "--start-cell": "X,Y", "--goal-cell": "X,Y", "--depart-window": "START/END", "--depart-step": "DURATION",
             "--speed": "M/S", "--max-depth": "M", "--bottom-clearance": "M", "--glide-ratio": "H/F",
-            "--min-dive-depth": "M", "--glide-frame": "water|ground", "--algorithm": "astar|neural|astar-distance",
-            "--neighbours": "8|16|32", "--neural-gamma": "G", "--neural-beta": "B", "--neural-schedule": "sweep|paper",
+            "--min-dive-depth": "M", "--glide-frame": "water|ground",
+            "--algorithm": "astar|neural|astar-distance|levelset", "--neighbours": "8|16|32", "--refine": "on|off",
+            "--neural-gamma": "G", "--neural-beta": "B", "--neural-schedule": "sweep|paper",
             "--out": "DIR", "--fill-currents": "nearest|zero|none", "--fill-distance": "M",
             "--bathymetry-var": "NAME", "--bathymetry-positive": "up|down", "--currents-var": "U,V",
             "--snap-distance": "M",
@@ -123,9 +124,12 @@ ROUTE = (
            "(default), 30m, 1d."),
 )
 PLANNER = (
-    Flag("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance."),
-    Flag("--neighbours", "planner", "neighbours", int, "Moves per cell: 8 (default, the paper's model), 16 or 32 "
-           "(any heading, the piecewise model)."),
+    Flag("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance | levelset (the "
+           "earliest-arrival front, any heading)."),
+    Flag("--neighbours", "planner", "neighbours", int, "Moves per cell: 32 (default) or 16 (the piecewise model), or "
+           "8 (the paper's model)."),
+    Flag("--refine", "planner", "refine", str, "on (default): pull the route taut to any heading in the continuous "
+           "field after the search; off: the move graph's route as it is.", _spec("parse_switch")),
     Flag("--neural-gamma", "planner", "neural_gamma", float, "Neural grid γ (weights exp(-γ·t)); default 0.0005."),
     Flag("--neural-beta", "planner", "neural_beta", float, "Neural grid β of g, in (0, 1]; default 1."),
     Flag("--neural-schedule", "planner", "neural_schedule", str, "sweep (default: Gauss-Seidel sweeps) or paper "

@@ -191,6 +191,16 @@ def parse_choice(choices: tuple[str, ...]):
     return parse
 
 
+def parse_switch(value: str | bool, what: str = "--refine") -> bool:
+    """on/off (the command line) or true/false (a mission file) as a bool."""
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text not in ("on", "off"):
+        raise OptionError(f"{what} must be on or off; got '{value}'")
+    return text == "on"
+
+
 parse_fill = parse_choice(("nearest", "zero", "none"))
 parse_positive = parse_choice(("up", "down"))
 

@@ -1,0 +1,325 @@
+"""The level-set planner: the earliest-arrival front of ẋ = Vg·(cos θ, sin θ) + c(x, t) from the start, any
+heading (Lolla et al. 2012-2014), and the optimal route backtracked from the goal along the arrival-time gradient.
+
+The front is the zero level of φ, moved by φ_t + Vg·|∇φ| + c·∇φ = 0 (Godunov upwinding for the normal motion,
+upwinding for the advection, second-order ENO differences and two-stage TVD Runge-Kutta steps at CFL 0.5), in a
+band that follows it: φ is held at BAND cells ahead of the front and left alone BAND cells behind it, so only the
+band moves (compiled). It starts as the reachable disk of the
+current at the start, exact for a current uniform over it; land and water too shallow to glide are walls that
+the front slides along. A cell's arrival time is when φ crosses zero there (linear within the step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..errors import PlanningError
+from ..ocean.gridmap import GridMap
+from ..ocean.sample import current_at
+from .cellpath import currents
+from .spec import PlannerSpec, Search
+from .velocity import bracket
+
+BAND = 4.0  # cells of φ kept either side of the front
+CFL = 0.5
+DISK = 6.0  # cells: the radius the front starts at (less where land is nearer)
+QUIET = 400  # steps without a newly reached cell: the front has stopped
+AFTER = 50  # steps past the goal for the water around it (at the edge of the reachable cone some never is)
+MAX_CELLS = 25_000_000  # φ, the arrival times and the band: about 40 bytes a cell
+
+
+@njit(cache=True, inline="always")
+def _side(phi, glidable, x, y, dx, dy):
+    """φ one and two cells along (dx, dy); beyond a wall the last value on this side of it (no gradient across)."""
+    ny, nx = phi.shape
+    a = phi[y, x]
+    x1, y1 = x + dx, y + dy
+    if not (0 <= x1 < nx and 0 <= y1 < ny and glidable[y1, x1]):
+        return a, a
+    b = phi[y1, x1]
+    x2, y2 = x1 + dx, y1 + dy
+    if not (0 <= x2 < nx and 0 <= y2 < ny and glidable[y2, x2]):
+        return b, b
+    return b, phi[y2, x2]
+
+
+@njit(cache=True, inline="always")
+def _minmod(a, b):
+    if a * b <= 0.0:
+        return 0.0
+    return a if abs(a) < abs(b) else b
+
+
+@njit(cache=True, inline="always")
+def _eno(phi, glidable, x, y, dx, dy, cell):
+    """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
+    a = phi[y, x]
+    m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
+    p1, p2 = _side(phi, glidable, x, y, dx, dy)
+    here = p1 - 2.0 * a + m1
+    back = (a - m1) / cell + 0.5 * _minmod(a - 2.0 * m1 + m2, here) / cell
+    fwd = (p1 - a) / cell - 0.5 * _minmod(p2 - 2.0 * p1 + a, here) / cell
+    return back, fwd
+
+
+@njit(cache=True, inline="always")
+def _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell):
+    """Vg·|∇φ| + c·∇φ at a cell, upwinded."""
+    dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
+    dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
+    grad = math.sqrt(max(dmx, 0.0) ** 2 + min(dpx, 0.0) ** 2 + max(dmy, 0.0) ** 2 + min(dpy, 0.0) ** 2)
+    cu = ((1.0 - w) * us[i, y, x] + w * us[j, y, x]) * scale
+    cv = ((1.0 - w) * vs[i, y, x] + w * vs[j, y, x]) * scale
+    return vg * grad + cu * (dmx if cu > 0.0 else dpx) + cv * (dmy if cv > 0.0 else dpy)
+
+
+@njit(cache=True)
+def _done(arrival, glidable, gx, gy):
+    """The goal and the water around it are reached: the gradient there is known."""
+    ny, nx = arrival.shape
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            x, y = gx + dx, gy + dy
+            if 0 <= x < nx and 0 <= y < ny and glidable[y, x] and not math.isfinite(arrival[y, x]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, umax):
+    """Move the front from t0 until the goal is reached or the front stops; return the steps taken."""
+    ny, nx = phi.shape
+    band = BAND * cell
+    settled = -band + 0.05 * cell
+    dt = CFL * cell / (umax + math.sqrt(2.0) * vg)
+    work = np.empty(ny * nx, dtype=np.int64)
+    nxt = np.empty(ny * nx, dtype=np.int64)
+    new = np.empty(ny * nx)
+    stamp = np.full(ny * nx, -1, dtype=np.int64)
+    count = 0
+    for y in range(ny):
+        for x in range(nx):
+            if glidable[y, x] and -band < phi[y, x] < band:
+                work[count] = y * nx + x
+                count += 1
+    t = t0
+    quiet = 0
+    step = 0
+    after = 0
+    half = phi.copy()  # the first stage of each step (Heun's two-stage TVD Runge-Kutta)
+    while count > 0 and quiet < QUIET:
+        i, j, w = bracket(times, t)
+        for k in range(count):
+            c = work[k]
+            y, x = c // nx, c % nx
+            new[k] = phi[y, x] - dt * _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell)
+        for k in range(count):
+            c = work[k]
+            half[c // nx, c % nx] = new[k]
+        i, j, w = bracket(times, t + dt)
+        for k in range(count):
+            c = work[k]
+            y, x = c // nx, c % nx
+            new[k] = 0.5 * (phi[y, x] + half[y, x] - dt * _rate(half, glidable, us, vs, scale, i, j, w, x, y, vg,
+                                                                 cell))
+        reached = 0
+        for k in range(count):
+            c = work[k]
+            y, x = c // nx, c % nx
+            a, b = phi[y, x], min(new[k], band)
+            if a > 0.0 >= b and not math.isfinite(arrival[y, x]):
+                arrival[y, x] = t + dt * a / (a - b)
+                reached += 1
+            if b <= settled:
+                b = -band  # behind the front φ only settles toward its neighbours: put it past them, done
+            phi[y, x] = b
+            half[y, x] = b
+        step += 1
+        t += dt
+        quiet = 0 if reached else quiet + 1
+        if math.isfinite(arrival[gy, gx]):
+            after += 1
+            if after > AFTER or _done(arrival, glidable, gx, gy):
+                break
+        size = 0
+        for k in range(count):
+            c = work[k]
+            y, x = c // nx, c % nx
+            if not -band < phi[y, x] < band:
+                continue  # well behind the front (done), or ahead of it, where only its neighbours move it
+            for d in range(5):
+                xx = x + (0, 1, -1, 0, 0)[d]
+                yy = y + (0, 0, 0, 1, -1)[d]
+                if 0 <= xx < nx and 0 <= yy < ny and glidable[yy, xx] and phi[yy, xx] > -band:
+                    cc = yy * nx + xx
+                    if stamp[cc] != step:
+                        stamp[cc] = step
+                        nxt[size] = cc
+                        size += 1
+        work, nxt = nxt, work
+        count = size
+    return step
+
+
+def _first_arrival(c: np.ndarray, d: np.ndarray, vg: float) -> np.ndarray:
+    """The earliest t ≥ 0 with |d − c·t| = Vg·t (a uniform current c, offsets d (…, 2)); inf where none."""
+    a = c @ c - vg * vg
+    b = -2.0 * (d @ c)
+    q = (d * d).sum(axis=-1)
+    if abs(a) < 1e-12:
+        return np.where(b < 0, -q / np.where(b < 0, b, -1.0), np.inf)
+    disc = b * b - 4 * a * q
+    root = np.sqrt(np.maximum(disc, 0.0))
+    r1, r2 = (-b - root) / (2 * a), (-b + root) / (2 * a)
+    lo, hi = np.minimum(r1, r2), np.maximum(r1, r2)
+    t = np.where(lo >= 0, lo, np.where(hi >= 0, hi, np.inf))
+    return np.where(disc >= 0, t, np.inf)
+
+
+def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, depart_s: float
+                  ) -> tuple[np.ndarray, float]:
+    """Seconds after `depart_s` at which the front from the start reaches each cell (inf: not reached), and until
+    when they are exact (the disk the front starts as)."""
+    if grid.rows * grid.cols > MAX_CELLS:
+        raise PlanningError(f"the level-set planner holds its front in memory for at most {MAX_CELLS:,} cells; this "
+                            f"grid has {grid.rows * grid.cols:,}: use a coarser --cell-size or --algorithm astar")
+    us, vs, scale, times = currents(grid)
+    i, j, w = bracket(times, depart_s)
+    sx, sy = start
+    c0 = np.array([(1 - w) * us[i, sy, sx] + w * us[j, sy, sx], (1 - w) * vs[i, sy, sx] + w * vs[j, sy, sx]]) * scale
+    cell = grid.cell_size_m
+    yy, xx = np.mgrid[0:grid.rows, 0:grid.cols]
+    offsets = np.stack([(xx - sx) * cell, (yy - sy) * cell], axis=-1).astype(np.float64)
+    edges = min(sx, sy, grid.cols - 1 - sx, grid.rows - 1 - sy) + 1.0
+    walls = min(np.hypot(*(offsets[~grid.glidable] / cell).T).min() if (~grid.glidable).any() else np.inf, edges)
+    room = min(DISK, 0.25 * math.hypot(goal[0] - sx, goal[1] - sy), (walls - 1.0) / (1.0 + math.hypot(*c0) / speed))
+    r0 = max(room, 0.5) * cell  # the disk and the water swept on the way to it stay clear of walls
+    t0 = r0 / speed
+    centre = c0 * t0
+    phi = np.hypot(offsets[..., 0] - centre[0], offsets[..., 1] - centre[1]) - r0
+    phi = np.minimum(np.where(grid.glidable, phi, BAND * cell), BAND * cell)
+    first = _first_arrival(c0, offsets, speed)
+    arrival = np.where(grid.glidable & (first <= t0 * (1 + 1e-9)), depart_s + first, np.inf)
+    water = grid.glidable
+    umax = float(np.abs(us[:, water].astype(np.float64)).max() + np.abs(vs[:, water].astype(np.float64)).max()) * scale
+    _march(us, vs, scale, times, grid.glidable, cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1], umax)
+    return arrival - depart_s, t0
+
+
+@njit(cache=True)
+def _bilinear(f, fx, fy):
+    """f at fractional cell coordinates, non-finite corners left out (nan where none is finite)."""
+    ny, nx = f.shape
+    i = min(max(int(math.floor(fx)), 0), max(nx - 2, 0))
+    j = min(max(int(math.floor(fy)), 0), max(ny - 2, 0))
+    tx = min(max(fx - i, 0.0), 1.0)
+    ty = min(max(fy - j, 0.0), 1.0)
+    total = 0.0
+    weight = 0.0
+    for dj in range(2):
+        for di in range(2):
+            w = (tx if di else 1.0 - tx) * (ty if dj else 1.0 - ty)
+            val = f[min(j + dj, ny - 1), min(i + di, nx - 1)]
+            if w > 0.0 and math.isfinite(val):
+                total += w * val
+                weight += w
+    return total / weight if weight > 0.0 else math.nan
+
+
+@njit(cache=True)
+def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, py, qx, qy, radius, exact, vg):
+    """From the goal (qx, qy) back to within `radius` of the start (px, py), or into the water the front reached by
+    `exact` (where the straight way from the start is the fastest): each step against the velocity of the heading
+    down the arrival-time gradient; the points, goal first (an empty array: the gradient ran out)."""
+    limit = 8 * (gx.shape[0] + gx.shape[1]) * 4
+    xs = np.empty(limit)
+    ys = np.empty(limit)
+    n = 0
+    x, y = qx, qy
+    while n < limit:
+        xs[n], ys[n] = x, y
+        n += 1
+        fx, fy = (x - x0) / cell, (y - y0) / cell
+        t = _bilinear(arrival, fx, fy)
+        if math.hypot(x - px, y - py) <= radius or t <= exact:
+            return xs[:n], ys[:n]
+        ax, ay = _bilinear(gx, fx, fy), _bilinear(gy, fx, fy)
+        norm = math.hypot(ax, ay)
+        if not (norm > 0.0 and math.isfinite(t)):
+            break
+        cu, cv = current_at(us, vs, times, depths, x0, y0, cell, x, y, 0.0, t, scale)
+        vx, vy = vg * ax / norm + cu, vg * ay / norm + cv
+        speed = math.hypot(vx, vy)
+        if speed <= 0.0:
+            break
+        x -= 0.25 * cell * vx / speed
+        y -= 0.25 * cell * vy / speed
+    return xs[:0], ys[:0]
+
+
+def _gradient(arrival: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """∂T/∂x, ∂T/∂y at cell centres: central where both neighbours are reached, one-sided where one is."""
+    with np.errstate(invalid="ignore"):  # inf − inf where neither neighbour is reached: left out below
+        gx, gy = (_derivative(arrival, cell, axis) for axis in (1, 0))
+    return gx, gy
+
+
+def _derivative(arrival: np.ndarray, cell: float, axis: int) -> np.ndarray:
+    fwd = (np.roll(arrival, -1, axis) - arrival) / cell
+    back = (arrival - np.roll(arrival, 1, axis)) / cell
+    edge = [slice(None)] * 2
+    edge[axis] = -1
+    fwd[tuple(edge)] = np.inf
+    edge[axis] = 0
+    back[tuple(edge)] = np.inf
+    f_ok, b_ok = np.isfinite(fwd), np.isfinite(back)
+    g = np.where(f_ok & b_ok, 0.5 * (np.where(f_ok, fwd, 0) + np.where(b_ok, back, 0)),
+                 np.where(f_ok, fwd, np.where(b_ok, back, np.nan)))
+    return np.where(np.isfinite(arrival), g, np.nan)
+
+
+def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
+           depart_s: float) -> Search:
+    """The front from the start, and the route backtracked from the goal down its arrival-time gradient."""
+    from .continuous import line_times, segment_cells
+    from .refine import field_of
+
+    arrival, exact = arrival_times(grid, start, goal, speed, depart_s)
+    reached = int(np.isfinite(arrival).sum())
+    if not np.isfinite(arrival[goal[1], goal[0]]):
+        return Search(cells=None, expanded=reached)
+    field = field_of(grid)
+    cell = grid.cell_size_m
+    gx, gy = _gradient(arrival + depart_s, cell)
+    sx, sy = float(grid.x[start[0]]), float(grid.y[start[1]])
+    xs, ys = _backtrack(*field[:-1], field[-1], gx, gy, arrival + depart_s, sx, sy, float(grid.x[goal[0]]),
+                        float(grid.y[goal[1]]), 1.5 * cell, depart_s + exact, speed)
+    qx, qy = float(grid.x[goal[0]]), float(grid.y[goal[1]])
+    straight = (np.array([sx, qx]), np.array([sy, qy]))
+    every = (np.concatenate([[sx], xs[::-1]]), np.concatenate([[sy], ys[::-1]])) if xs.size else straight
+    keep = np.zeros(every[0].size, dtype=bool)
+    keep[::4] = keep[-1] = True
+    # a vertex a cell apart; all of them where that cuts a corner of land or leaves the cone of ground directions a
+    # strong current allows; the straight way where the gradient runs out (the goal on the edge of that cone)
+    for px, py in ((every[0][keep], every[1][keep]), every, straight):
+        if np.isfinite(line_times(*field, grid.glidable, px, py, depart_s, speed)).all():
+            break
+    else:
+        return Search(cells=None, expanded=reached)
+    fx, fy = (px - grid.x[0]) / cell, (py - grid.y[0]) / cell
+    cells = np.concatenate([segment_cells(grid.rows, grid.cols, fx[k], fy[k], fx[k + 1], fy[k + 1])
+                            for k in range(px.size - 1)])
+    cells = cells[np.concatenate([[True], np.any(np.diff(cells, axis=0) != 0, axis=1)])]
+    return Search(cells=cells, expanded=reached, line=(px, py), front_s=float(arrival[goal[1], goal[0]]))
+
+
+def warm_up() -> None:
+    """Load the compiled kernels once so that planner timings exclude loading them."""
+    glidable = np.ones((3, 3), dtype=np.bool_)
+    for z in (np.zeros((1, 3, 3)), np.zeros((1, 3, 3), dtype=np.int16)):
+        phi = np.full((3, 3), 1.0)
+        phi[1, 1] = -1.0
+        _march(z, z, 1.0, np.zeros(1), glidable, 1.0, 1.0, phi, np.full((3, 3), np.inf), 0.0, 2, 2, 0.0)

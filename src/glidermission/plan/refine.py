@@ -1,0 +1,196 @@
+"""Any-angle refinement: the graph's cell path pulled taut and its vertices optimised in the continuous model
+(plan/continuous.py), so that the route takes any heading the water allows, not only the move graph's.
+
+Line of sight first (each vertex joined to the farthest later one whose straight segment is clear and no slower),
+then coarse to fine: every vertex moved by a pattern search on the time of its two segments, the segments halved,
+again, down to a cell; last, vertices that a straight segment replaces at no cost are dropped. The result is kept
+only when it is faster than the graph's own route in the same model: never slower.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from numba import njit
+
+from ..ocean.gridmap import GridMap
+from .cellpath import CellPath, Line, currents, sharp_bends
+from .continuous import line_times, segment_time
+
+SWEEPS = 400  # pattern-search sweeps per level, at most
+MIN_STEP = 1e-4  # of a cell: a vertex is where it should be
+MAX_SEGMENTS = 1024  # the finest level's segments, at most
+DROP = 1e-7  # relative time a dropped vertex may cost
+
+
+@njit(cache=True)
+def _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, bx, by, t0, vg):
+    first = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, t0, vg)
+    if not math.isfinite(first):
+        return math.inf
+    return first + segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, bx, by, t0 + first, vg)
+
+
+@njit(cache=True)
+def _shortcut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, i, j, t, vg, along):
+    direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[i], py[i], px[j], py[j], t, vg)
+    return direct, direct <= along[j] - along[i]
+
+
+@njit(cache=True)
+def _taut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
+    """Line of sight: the kept vertices, each joined to the farthest later one (found by doubling, then halving)
+    whose segment is clear and no slower than the route between them."""
+    seg = line_times(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg)
+    along = np.zeros(px.size)
+    along[1:] = np.cumsum(seg)
+    keep = [0]
+    i, t = 0, t0
+    n = px.size
+    while i < n - 1:
+        best, best_t, bad = i + 1, seg[i], -1
+        span = 2
+        while best < n - 1:
+            j = min(i + span, n - 1)
+            direct, ok = _shortcut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, i, j, t, vg, along)
+            if not ok:
+                bad = j
+                break
+            best, best_t = j, direct
+            span *= 2
+        lo = best
+        while bad > lo + 1:
+            mid = (lo + bad) // 2
+            direct, ok = _shortcut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, i, mid, t, vg,
+                                   along)
+            if ok:
+                lo, best, best_t = mid, mid, direct
+            else:
+                bad = mid
+        keep.append(best)
+        t += best_t
+        i = best
+    return np.array(keep)
+
+
+@njit(cache=True)
+def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0):
+    """Move each inner vertex (in place) along and across its chord while the time of its two segments falls."""
+    n = px.size
+    steps = np.full(n, step0)
+    least = MIN_STEP * cell
+    for _ in range(SWEEPS):
+        t = t0
+        for k in range(1, n - 1):
+            base = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k], py[k],
+                         px[k + 1], py[k + 1], t, vg)
+            cx, cy = px[k + 1] - px[k - 1], py[k + 1] - py[k - 1]
+            chord = math.hypot(cx, cy)
+            if steps[k] >= least and chord > 0.0 and math.isfinite(base):
+                ax, ay = cx / chord, cy / chord
+                h = steps[k]
+                moved = False
+                for d in range(4):
+                    dx = (-ay, ay, ax, -ax)[d] * h
+                    dy = (ax, -ax, ay, -ay)[d] * h
+                    trial = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1],
+                                  px[k] + dx, py[k] + dy, px[k + 1], py[k + 1], t, vg)
+                    if trial < base:
+                        base = trial
+                        px[k] += dx
+                        py[k] += dy
+                        moved = True
+                steps[k] = min(2.0 * h, step0) if moved else 0.5 * h
+            t += segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k],
+                              py[k], t, vg)
+        if n <= 2 or steps[1:n - 1].max() < least:
+            break
+
+
+@njit(cache=True)
+def _halve(px, py, longest):
+    """Every segment longer than `longest` split in two: the same line, with vertices free to move."""
+    xs, ys = [px[0]], [py[0]]
+    for k in range(px.size - 1):
+        if math.hypot(px[k + 1] - px[k], py[k + 1] - py[k]) > longest:
+            xs.append(0.5 * (px[k] + px[k + 1]))
+            ys.append(0.5 * (py[k] + py[k + 1]))
+        xs.append(px[k + 1])
+        ys.append(py[k + 1])
+    return np.array(xs), np.array(ys)
+
+
+@njit(cache=True)
+def _drop(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
+    """The vertices a straight segment replaces at no cost (within DROP of the time), as a keep mask."""
+    keep = np.ones(px.size, dtype=np.bool_)
+    last, t = 0, t0
+    for k in range(1, px.size - 1):
+        kept = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k], py[k],
+                     px[k + 1], py[k + 1], t, vg)
+        direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k + 1],
+                              py[k + 1], t, vg)
+        if direct <= kept * (1.0 + DROP):
+            keep[k] = False
+        else:
+            t += segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k], py[k],
+                              t, vg)
+            last = k
+    return keep
+
+
+def refine_line(field: tuple, glidable: np.ndarray, px: np.ndarray, py: np.ndarray, t0: float, vg: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The refined vertices (x, y metres) and segment times of a clear polyline, or None when refining does not
+    make it faster. `field` is (us[t, 1, y, x], vs, times, depths, x0, y0, cell, scale)."""
+    args = (*field, glidable)
+    cell = field[6]
+    px, py = np.array(px, dtype=np.float64), np.array(py, dtype=np.float64)
+    before = line_times(*args, px, py, t0, vg).sum()
+    if not math.isfinite(before):
+        return None
+    kept = _taut(*args, px, py, t0, vg)
+    px, py = px[kept], py[kept]
+    length = float(np.hypot(np.diff(px), np.diff(py)).sum())
+    finest = max(cell, length / MAX_SEGMENTS)
+    while True:
+        seg_len = np.hypot(np.diff(px), np.diff(py))
+        _optimise(*args, px, py, t0, vg, 0.25 * float(np.median(seg_len)))
+        if seg_len.max() <= 2.0 * finest:
+            break
+        px, py = _halve(px, py, 2.0 * finest)
+    keep = _drop(*args, px, py, t0, vg)
+    px, py = px[keep], py[keep]
+    times = line_times(*args, px, py, t0, vg)
+    if not times.sum() < before:
+        return None
+    return px, py, times
+
+
+def field_of(grid: GridMap) -> tuple:
+    """The planners' currents as the continuous model reads them: (us[t, 1, y, x], vs, times, depths, x0, y0, cell,
+    scale)."""
+    us, vs, scale, times = currents(grid)
+    return (us[:, None], vs[:, None], times, np.zeros(1), float(grid.x[0]), float(grid.y[0]),
+            float(grid.cell_size_m), scale)
+
+
+def refine(grid: GridMap, path: CellPath, speed: float) -> CellPath:
+    """The path with its refined line (and the line's time as its travel time), or as it is when refining does not
+    make it faster."""
+    if not path.feasible or len(path.cells) < 2:
+        return path
+    if path.line is not None:
+        px, py = path.line.x_m, path.line.y_m
+    else:
+        cells = np.asarray(path.cells)
+        px, py = grid.x[cells[:, 0]], grid.y[cells[:, 1]]
+    found = refine_line(field_of(grid), grid.glidable, px, py, path.depart_s, speed)
+    if found is None:
+        return path
+    px, py, times = found
+    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py))
+    return replace(path, line=line, travel_time_s=float(times.sum()),
+                   distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()))
