@@ -29,7 +29,7 @@ def test_plan_writes_plan_json_valid_against_schema(tmp_path, grid_file, algorit
     path, (u, v, depth) = grid_file
     out = tmp_path / "out"
     result = run_cli("plan", "--grid", path, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4",
-                     "--algorithm", algorithm, "--out", out, "--formats", "json")
+                     "--algorithm", algorithm, "--neighbours", "8", "--out", out, "--formats", "json")
     assert result.returncode == 0, result.stderr
     assert "travel time" in result.stdout or "NOT FEASIBLE" in result.stdout
     doc = json.loads((out / "plan.json").read_text())
@@ -38,7 +38,7 @@ def test_plan_writes_plan_json_valid_against_schema(tmp_path, grid_file, algorit
     assert doc["path_cells"][0] == [2, 2] and doc["path_cells"][-1] == [27, 17]
     assert doc["grid"] == {**doc["grid"], "rows": 20, "cols": 30, "cell_size_m": 1000.0}
     if algorithm != "astar-distance":
-        assert doc["travel_time_s"] == pytest.approx(oracle.solve(u, v, depth, 0.4, 1000.0, (2, 2), (27, 17)),
+        assert doc["planner"]["graph_time_s"] == pytest.approx(oracle.solve(u, v, depth, 0.4, 1000.0, (2, 2), (27, 17)),
                                                      rel=1e-9)
     if algorithm == "neural":
         assert doc["planner"]["iterations"] >= 1
@@ -48,11 +48,11 @@ def test_current_ratio_word_rescales_the_field(tmp_path, grid_file):
     path, (u, v, depth) = grid_file
     out = tmp_path / "out"
     result = run_cli("plan", "--grid", path, "--start-cell", "2,2", "--goal-cell", "27,17", "--speed", "0.4",
-                     "--current-ratio", "weak", "--out", out, "--formats", "json")
+                     "--current-ratio", "weak", "--neighbours", "8", "--out", out, "--formats", "json")
     assert result.returncode == 0, result.stderr
     k = 0.5 * 0.4 / np.hypot(u, v)[depth > 0].max()
     expected = oracle.solve(u * k, v * k, depth, 0.4, 1000.0, (2, 2), (27, 17))
-    assert json.loads((out / "plan.json").read_text())["travel_time_s"] == pytest.approx(expected, rel=1e-9)
+    assert json.loads((out / "plan.json").read_text())["planner"]["graph_time_s"] == pytest.approx(expected, rel=1e-9)
 
 
 def _error_cases(tmp: Path, grid: Path):

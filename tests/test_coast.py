@@ -49,7 +49,7 @@ def test_plan_time_is_the_dijkstra_optimum_over_glidable_cells(algorithm, neighb
     glidable_only = np.where(depth >= NEED, depth, -1.0)  # the oracle knows only water and land
     expected = oracle.solve_n(u, v, glidable_only, 0.3, 1000.0, start, goal, neighbours)
     assert np.isfinite(expected)
-    assert path.travel_time_s == pytest.approx(expected, rel=1e-9)
+    assert path.graph_time_s == pytest.approx(expected, rel=1e-9)
     cells = np.asarray(path.cells)
     assert (depth[cells[:, 1], cells[:, 0]] >= NEED).all()
     assert (depth.shape[1] // 2, depth.shape[0] // 3) in {tuple(c) for c in cells.tolist()}  # through the gap
@@ -109,12 +109,12 @@ def test_time_varying_plans_keep_out_of_the_shallows_too(tmp_path):
         ds.cell_size_m = 1000.0
     out = tmp_path / "o"
     result = run_cli("plan", "--grid", path, "--time-varying", "--start-cell", "2,2", "--goal-cell",
-                     f"{nx - 3},{ny - 3}", "--formats", "json", "--out", out)
+                     f"{nx - 3},{ny - 3}", "--neighbours", "8", "--formats", "json", "--out", out)
     assert result.returncode == 0, result.stderr
     doc = json.loads((out / "plan.json").read_text())
     assert doc["currents"]["time_varying"] is True
     expected = oracle.solve(u, v, np.where(depth >= NEED, depth, -1.0), 0.3, 1000.0, (2, 2), (nx - 3, ny - 3))
-    assert doc["travel_time_s"] == pytest.approx(expected, rel=1e-4)  # a series is kept packed at 0.2 mm/s
+    assert doc["planner"]["graph_time_s"] == pytest.approx(expected, rel=1e-4)  # a series is kept packed at 0.2 mm/s
 
 
 # ---- the move set, said honestly -------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ from conftest import make_grid, random_field
 
 from glidermission.errors import Infeasible
 from glidermission.plan import PlannerSpec, plan_path
+from glidermission.plan.spec import DEFAULT_PLANNER
 from glidermission.travel import GlideSettings, plan_mission
 
 VG = 0.3
@@ -49,9 +50,9 @@ def test_the_default_plan_flies_the_straight_line_optimum_in_every_direction(rat
         best = exact(c, np.subtract(goal, start) * 1000.0)
         if best is None:  # the water does not allow it: neither may the plan
             with pytest.raises(Infeasible):
-                plan_path(grid, start, goal, VG)
+                plan_path(grid, start, goal, VG, DEFAULT_PLANNER)
             continue
-        mission = plan_mission(grid, plan_path(grid, start, goal, VG), glide)
+        mission = plan_mission(grid, plan_path(grid, start, goal, VG, DEFAULT_PLANNER), glide)
         assert mission.travel_time_s <= best * 1.003, (bearing, mission.travel_time_s / best)
         assert mission.travel_time_s >= best * (1 - 1e-6), (bearing, mission.travel_time_s / best)
         checked += 1
@@ -63,8 +64,8 @@ def test_a_goal_between_the_graphs_headings_is_reached():
     grid, c = uniform(1.2, 30.0, n=80)
     start, goal = (40, 40), (43, 75)  # 4.9° inside the edge of the cone
     with pytest.raises(Infeasible):
-        plan_path(grid, start, goal, VG, PlannerSpec(refine=False))
-    mission = plan_mission(grid, plan_path(grid, start, goal, VG), GlideSettings(speed_mps=VG))
+        plan_path(grid, start, goal, VG, PlannerSpec(neighbours=32))
+    mission = plan_mission(grid, plan_path(grid, start, goal, VG, DEFAULT_PLANNER), GlideSettings(speed_mps=VG))
     best = exact(c, np.subtract(goal, start) * 1000.0)
     assert best * (1 - 1e-6) <= mission.travel_time_s <= best * 1.003
 
@@ -74,9 +75,9 @@ def test_refine_off_is_the_graph_route_and_refined_is_never_slower():
     u, v, depth = random_field(rng, 40, 40, 0.8, VG, islands=0.08)
     depth[:3, :3] = depth[-3:, -3:] = 3000.0
     grid = make_grid(u, v, depth)
-    graph = plan_path(grid, (1, 1), (38, 38), VG, PlannerSpec(refine=False))
+    graph = plan_path(grid, (1, 1), (38, 38), VG, PlannerSpec(neighbours=32))
     assert graph.line is None and graph.travel_time_s == graph.graph_time_s
-    refined = plan_path(grid, (1, 1), (38, 38), VG)
+    refined = plan_path(grid, (1, 1), (38, 38), VG, DEFAULT_PLANNER)
     assert refined.graph_time_s == graph.graph_time_s
     assert refined.travel_time_s <= graph.travel_time_s
     line = refined.line
@@ -131,7 +132,7 @@ def test_the_default_plan_is_within_0_3_percent_of_the_level_set(field, start, g
     grid = field(61, 1000.0)
     level = plan_path(grid, start, goal, VG, PlannerSpec(algorithm="levelset", refine=False)).travel_time_s
     assert abs(level / fine[0] - 1) < 0.003  # converging: the front at half the cell size agrees
-    path = plan_path(grid, start, goal, VG)
+    path = plan_path(grid, start, goal, VG, DEFAULT_PLANNER)
     mission = plan_mission(grid, path, GlideSettings(speed_mps=VG))
     assert path.travel_time_s <= level * 1.003
     assert mission.travel_time_s <= level * 1.003, mission.travel_time_s / level

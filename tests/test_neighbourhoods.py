@@ -42,7 +42,7 @@ def test_optimum_matches_an_independent_dijkstra(seed, neighbours, ratio, island
                 plan_path(grid, start, goal, SPEED, spec)
             continue
         path = plan_path(grid, start, goal, SPEED, spec)
-        assert path.travel_time_s == pytest.approx(best, rel=1e-9), algorithm
+        assert path.graph_time_s == pytest.approx(best, rel=1e-9), algorithm
         # the path re-timed under the model equals the reported time
         assert oracle.path_cost_n(u, v, depth, SPEED, 1000.0, path.cells, neighbours) == pytest.approx(
             path.travel_time_s, rel=1e-9)
@@ -93,9 +93,9 @@ def test_eight_moves_stay_the_papers_model():
     u[0, 1] = 0.2  # a current in the middle cell only
     grid = make_grid(u, np.zeros((1, 3)), np.full((1, 3), 100.0))
     paper = plan_path(grid, (0, 0), (2, 0), 0.3, PlannerSpec("astar", neighbours=8))
-    assert paper.travel_time_s == pytest.approx(1000 / 0.3 + 1000 / 0.5, rel=1e-12)
+    assert paper.graph_time_s == pytest.approx(1000 / 0.3 + 1000 / 0.5, rel=1e-12)
     longer = plan_path(grid, (0, 0), (2, 0), 0.3, PlannerSpec("astar", neighbours=16))
-    assert longer.travel_time_s == pytest.approx(500 / 0.3 + 1000 / 0.5 + 500 / 0.3, rel=1e-12)
+    assert longer.graph_time_s == pytest.approx(500 / 0.3 + 1000 / 0.5 + 500 / 0.3, rel=1e-12)
 
 
 def test_a_long_move_through_a_corner_needs_both_cells_beside_it():

@@ -41,7 +41,7 @@ def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
                 plan_path(grid, start, goal, SPEED, spec)
             continue
         path = plan_path(grid, start, goal, SPEED, spec)
-        assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+        assert path.graph_time_s == pytest.approx(best, rel=1e-9)
         if spec.neural_schedule == "paper":  # one move per iteration: at least the optimal path's moves, plus one
             assert path.iterations >= len(path.cells)
         assert oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) == pytest.approx(best, rel=1e-9)
@@ -68,10 +68,10 @@ def still(ny, nx, depth=100.0):
 def test_still_water_straight_and_diagonal(algorithm):
     grid = make_grid(*still(6, 10))
     straight = plan_path(grid, (0, 2), (9, 2), 0.5, PlannerSpec(algorithm))
-    assert straight.travel_time_s == pytest.approx(9 * 1000.0 / 0.5, rel=1e-12)
+    assert straight.graph_time_s == pytest.approx(9 * 1000.0 / 0.5, rel=1e-12)
     assert straight.distance_m == pytest.approx(9000.0)
     diagonal = plan_path(grid, (0, 0), (5, 5), 0.5, PlannerSpec(algorithm))
-    assert diagonal.travel_time_s == pytest.approx(5 * np.sqrt(2) * 1000.0 / 0.5, rel=1e-12)
+    assert diagonal.graph_time_s == pytest.approx(5 * np.sqrt(2) * 1000.0 / 0.5, rel=1e-12)
     assert len(diagonal.cells) == 6
 
 
@@ -80,7 +80,7 @@ def test_uniform_current_along_the_move_adds_to_speed(algorithm):
     u, v, depth = still(3, 12)
     u[:] = 0.25
     path = plan_path(make_grid(u, v, depth), (0, 1), (11, 1), 0.3, PlannerSpec(algorithm))
-    assert path.travel_time_s == pytest.approx(11 * 1000.0 / 0.55, rel=1e-12)
+    assert path.graph_time_s == pytest.approx(11 * 1000.0 / 0.55, rel=1e-12)
 
 
 def test_cross_current_stronger_than_vehicle_makes_move_infeasible():
@@ -104,7 +104,7 @@ def test_direct_line_blocked_by_current_forces_a_detour(algorithm):
     grid = make_grid(u, v, depth)
     path = plan_path(grid, (0, 5), (20, 5), 0.3, PlannerSpec(algorithm))
     best = oracle.solve(u, v, depth, 0.3, 1000.0, (0, 5), (20, 5))
-    assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+    assert path.graph_time_s == pytest.approx(best, rel=1e-9)
     assert path.travel_time_s > 20 * 1000 / 0.3
     assert any(y != 5 for _, y in path.cells)
 
@@ -119,7 +119,7 @@ def test_neural_finds_the_optimum_on_a_month_long_corridor():
     assert best > 30 * 86400
     assert np.exp(-0.0005 * best) == 0.0  # the literal activity would underflow to nothing
     path = plan_path(make_grid(u, v, depth), (0, 1), (449, 2), 0.15, PlannerSpec("neural"))
-    assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+    assert path.graph_time_s == pytest.approx(best, rel=1e-9)
 
 
 def test_neural_beta_below_one_is_a_per_hop_penalty():

@@ -130,7 +130,7 @@ def test_time_dependent_astar_matches_label_setting(seed, neighbours):
     if not np.isfinite(want):
         pytest.skip("unreachable for this seed")
     path = plan_path(grid, start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours), depart_s=depart)
-    assert path.travel_time_s == pytest.approx(want, rel=1e-9)
+    assert path.graph_time_s == pytest.approx(want, rel=1e-9)
     assert path.fifo is not None and path.fifo.moves_checked > 0
 
 
@@ -159,9 +159,9 @@ def test_a_uniform_current_that_reverses_at_a_known_time():
     path = plan_path(grid, (0, 0), (10, 0), vg, PlannerSpec("astar"))
     # moves 1-5 depart at 0, 1333.3, …, 5333.3 s, before T = 6665.7 s; moves 6-10 at 6666.7 s and later, after
     expected = 5 * cell / (vg + c) + 5 * cell / (vg - c)
-    assert path.travel_time_s == pytest.approx(expected, rel=1e-12)
+    assert path.graph_time_s == pytest.approx(expected, rel=1e-12)
     later = plan_path(grid, (0, 0), (10, 0), vg, PlannerSpec("astar"), depart_s=reverse + 10.0)
-    assert later.travel_time_s == pytest.approx(10 * cell / (vg - c), rel=1e-12)
+    assert later.graph_time_s == pytest.approx(10 * cell / (vg - c), rel=1e-12)
 
 
 def write_series_file(path, u, v, depth, times, t0="2020-01-01 00:00:00", cell=1000.0):
@@ -194,7 +194,7 @@ def test_plan_reads_a_grid_file_over_time_and_sweeps_departures(tmp_path):
     result = invoke("plan", "--grid", path, "--time-varying", "--start-cell", f"{start[0]},{start[1]}",
                     "--goal-cell", f"{goal[0]},{goal[1]}", "--speed", str(SPEED), "--depart-window",
                     "2020-01-01T00:00:00Z/2020-01-01T12:00:00Z", "--depart-step", "3h", "--out", out,
-                    "--formats", "json")
+                    "--formats", "json", "--neighbours", "8", "--refine", "off")
     assert result.returncode == 0, result.stderr
     doc = json.loads((out / "plan.json").read_text())
     table = doc["departures"]

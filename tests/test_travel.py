@@ -69,7 +69,7 @@ def test_a_shoal_on_the_straight_line_is_routed_around(tmp_path):
     grid = write_grid_nc(tmp_path / "shoal.nc", u, v, depth)
     out = tmp_path / "o"
     result = run_cli("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "11,1", "--speed", "0.3",
-                     "--formats", "json", "--out", out)
+                     "--neighbours", "8", "--formats", "json", "--out", out)
     assert result.returncode == 0, result.stderr
     assert "1 water cell too shallow" in result.stdout
     doc = json.loads((out / "plan.json").read_text())
@@ -80,7 +80,7 @@ def test_a_shoal_on_the_straight_line_is_routed_around(tmp_path):
     for (x0, y0), (x1, y1) in zip(cells[:-1], cells[1:]):
         assert (6, 1) not in {(x0, y1), (x1, y0)}
     glidable = np.where(depth >= 20.0, depth, -1.0)
-    assert doc["travel_time_s"] == pytest.approx(oracle.solve(u, v, glidable, 0.3, 1000.0, (0, 1), (11, 1)),
+    assert doc["planner"]["graph_time_s"] == pytest.approx(oracle.solve(u, v, glidable, 0.3, 1000.0, (0, 1), (11, 1)),
                                                  rel=1e-9)
 
 

@@ -18,7 +18,6 @@ from numba import njit
 
 from ..errors import PlanningError
 from ..ocean.gridmap import GridMap
-from ..ocean.sample import current_at
 from .cellpath import currents
 from .spec import PlannerSpec, Search
 from .velocity import bracket
@@ -209,106 +208,21 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     return arrival - depart_s, t0
 
 
-@njit(cache=True)
-def _bilinear(f, fx, fy):
-    """f at fractional cell coordinates, non-finite corners left out (nan where none is finite)."""
-    ny, nx = f.shape
-    i = min(max(int(math.floor(fx)), 0), max(nx - 2, 0))
-    j = min(max(int(math.floor(fy)), 0), max(ny - 2, 0))
-    tx = min(max(fx - i, 0.0), 1.0)
-    ty = min(max(fy - j, 0.0), 1.0)
-    total = 0.0
-    weight = 0.0
-    for dj in range(2):
-        for di in range(2):
-            w = (tx if di else 1.0 - tx) * (ty if dj else 1.0 - ty)
-            val = f[min(j + dj, ny - 1), min(i + di, nx - 1)]
-            if w > 0.0 and math.isfinite(val):
-                total += w * val
-                weight += w
-    return total / weight if weight > 0.0 else math.nan
-
-
-@njit(cache=True)
-def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, py, qx, qy, radius, exact, vg):
-    """From the goal (qx, qy) back to within `radius` of the start (px, py), or into the water the front reached by
-    `exact` (where the straight way from the start is the fastest): each step against the velocity of the heading
-    down the arrival-time gradient; the points, goal first (an empty array: the gradient ran out)."""
-    limit = 8 * (gx.shape[0] + gx.shape[1]) * 4
-    xs = np.empty(limit)
-    ys = np.empty(limit)
-    n = 0
-    x, y = qx, qy
-    while n < limit:
-        xs[n], ys[n] = x, y
-        n += 1
-        fx, fy = (x - x0) / cell, (y - y0) / cell
-        t = _bilinear(arrival, fx, fy)
-        if math.hypot(x - px, y - py) <= radius or t <= exact:
-            return xs[:n], ys[:n]
-        ax, ay = _bilinear(gx, fx, fy), _bilinear(gy, fx, fy)
-        norm = math.hypot(ax, ay)
-        if not (norm > 0.0 and math.isfinite(t)):
-            break
-        cu, cv = current_at(us, vs, times, depths, x0, y0, cell, x, y, 0.0, t, scale)
-        vx, vy = vg * ax / norm + cu, vg * ay / norm + cv
-        speed = math.hypot(vx, vy)
-        if speed <= 0.0:
-            break
-        x -= 0.25 * cell * vx / speed
-        y -= 0.25 * cell * vy / speed
-    return xs[:0], ys[:0]
-
-
-def _gradient(arrival: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
-    """∂T/∂x, ∂T/∂y at cell centres: central where both neighbours are reached, one-sided where one is."""
-    with np.errstate(invalid="ignore"):  # inf − inf where neither neighbour is reached: left out below
-        gx, gy = (_derivative(arrival, cell, axis) for axis in (1, 0))
-    return gx, gy
-
-
-def _derivative(arrival: np.ndarray, cell: float, axis: int) -> np.ndarray:
-    fwd = (np.roll(arrival, -1, axis) - arrival) / cell
-    back = (arrival - np.roll(arrival, 1, axis)) / cell
-    edge = [slice(None)] * 2
-    edge[axis] = -1
-    fwd[tuple(edge)] = np.inf
-    edge[axis] = 0
-    back[tuple(edge)] = np.inf
-    f_ok, b_ok = np.isfinite(fwd), np.isfinite(back)
-    g = np.where(f_ok & b_ok, 0.5 * (np.where(f_ok, fwd, 0) + np.where(b_ok, back, 0)),
-                 np.where(f_ok, fwd, np.where(b_ok, back, np.nan)))
-    return np.where(np.isfinite(arrival), g, np.nan)
-
-
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
            depart_s: float) -> Search:
     """The front from the start, and the route backtracked from the goal down its arrival-time gradient."""
-    from .continuous import line_times, segment_cells
-    from .refine import field_of
+    from .backtrack import route
+    from .continuous import segment_cells
 
     arrival, exact = arrival_times(grid, start, goal, speed, depart_s)
     reached = int(np.isfinite(arrival).sum())
     if not np.isfinite(arrival[goal[1], goal[0]]):
         return Search(cells=None, expanded=reached)
-    field = field_of(grid)
-    cell = grid.cell_size_m
-    gx, gy = _gradient(arrival + depart_s, cell)
-    sx, sy = float(grid.x[start[0]]), float(grid.y[start[1]])
-    xs, ys = _backtrack(*field[:-1], field[-1], gx, gy, arrival + depart_s, sx, sy, float(grid.x[goal[0]]),
-                        float(grid.y[goal[1]]), 1.5 * cell, depart_s + exact, speed)
-    qx, qy = float(grid.x[goal[0]]), float(grid.y[goal[1]])
-    straight = (np.array([sx, qx]), np.array([sy, qy]))
-    every = (np.concatenate([[sx], xs[::-1]]), np.concatenate([[sy], ys[::-1]])) if xs.size else straight
-    keep = np.zeros(every[0].size, dtype=bool)
-    keep[::4] = keep[-1] = True
-    # a vertex a cell apart; all of them where that cuts a corner of land or leaves the cone of ground directions a
-    # strong current allows; the straight way where the gradient runs out (the goal on the edge of that cone)
-    for px, py in ((every[0][keep], every[1][keep]), every, straight):
-        if np.isfinite(line_times(*field, grid.glidable, px, py, depart_s, speed)).all():
-            break
-    else:
+    found = route(grid, arrival + depart_s, exact + depart_s, start, goal, speed, depart_s)
+    if found is None:
         return Search(cells=None, expanded=reached)
+    px, py = found
+    cell = grid.cell_size_m
     fx, fy = (px - grid.x[0]) / cell, (py - grid.y[0]) / cell
     cells = np.concatenate([segment_cells(grid.rows, grid.cols, fx[k], fy[k], fx[k + 1], fy[k + 1])
                             for k in range(px.size - 1)])

@@ -11,14 +11,17 @@ import numpy as np
 class PlannerSpec:
     """The algorithm, the move set (8: the paper's model; 16 or 32: the piecewise model; plan/moves.py), whether the
     route is refined to any heading after the search (plan/refine.py) and the neural grid's γ and β
-    (plan/neural.py)."""
+    (plan/neural.py). As constructed, the paper's planner; a mission plans with DEFAULT_PLANNER unless told."""
 
     algorithm: str = "astar"
-    neighbours: int = 32
-    refine: bool = True
+    neighbours: int = 8
+    refine: bool = False
     neural_gamma: float = 0.0005
     neural_beta: float = 1.0
     neural_schedule: str = "sweep"  # or "paper": the paper's synchronous update (plan/neural.py)
+
+
+DEFAULT_PLANNER = PlannerSpec(neighbours=32, refine=True)  # what `plan` and a mission file use unless told
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,13 @@ METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FIL
             "--formats": "LIST", "--start-time": "TIME"}
 
 
+def _switch(value: str, flag: str) -> bool:
+    """on or off, as a bool."""
+    from .spec import parse_choice
+
+    return parse_choice(("on", "off"))(value, flag) == "on"
+
+
 def _spec(name: str) -> Callable[[Any, str], Any]:
     """A parser of usecases.spec, imported when a value needs it (the CLI starts fast)."""
 
@@ -129,7 +136,7 @@ PLANNER = (
     Flag("--neighbours", "planner", "neighbours", int, "Moves per cell: 32 (default) or 16 (the piecewise model), or "
            "8 (the paper's model)."),
     Flag("--refine", "planner", "refine", str, "on (default): pull the route taut to any heading in the continuous "
-           "field after the search; off: the move graph's route as it is.", _spec("parse_switch")),
+           "field after the search; off: the move graph's route as it is.", _switch),
     Flag("--neural-gamma", "planner", "neural_gamma", float, "Neural grid γ (weights exp(-γ·t)); default 0.0005."),
     Flag("--neural-beta", "planner", "neural_beta", float, "Neural grid β of g, in (0, 1]; default 1."),
     Flag("--neural-schedule", "planner", "neural_schedule", str, "sweep (default: Gauss-Seidel sweeps) or paper "

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..errors import InputFileError, OptionError
 from ..ocean.spec import EnvironmentSpec
-from ..plan.spec import PlannerSpec
+from ..plan.spec import DEFAULT_PLANNER, PlannerSpec
 from ..resources import schema_text
 from ..travel.mission import GlideSettings
 from .outputs import ALL, DEFAULT
@@ -56,7 +56,7 @@ class MissionSpec:
     vehicle: GlideSettings = field(default_factory=GlideSettings)
     environment: EnvironmentSpec = field(default_factory=EnvironmentSpec)
     route: RouteSpec = field(default_factory=RouteSpec)
-    planner: PlannerSpec = field(default_factory=PlannerSpec)
+    planner: PlannerSpec = DEFAULT_PLANNER
     output: OutputSpec = field(default_factory=OutputSpec)
     source: Path | None = None  # the mission file it was read from
 
@@ -189,16 +189,6 @@ def parse_choice(choices: tuple[str, ...]):
             raise OptionError(f"{what} must be one of {', '.join(choices)}; got '{value}'")
         return text
     return parse
-
-
-def parse_switch(value: str | bool, what: str = "--refine") -> bool:
-    """on/off (the command line) or true/false (a mission file) as a bool."""
-    if isinstance(value, bool):
-        return value
-    text = str(value).strip().lower()
-    if text not in ("on", "off"):
-        raise OptionError(f"{what} must be on or off; got '{value}'")
-    return text == "on"
 
 
 parse_fill = parse_choice(("nearest", "zero", "none"))
