@@ -124,16 +124,20 @@ def test_a_way_that_only_more_headings_find_is_named_as_such(tmp_path):
     # east, 32 moves have (3, 1) at 18.4°
     u, v, depth = np.full((8, 14), 0.6), np.zeros((8, 14)), np.full((8, 14), 500.0)
     grid = write_grid_nc(tmp_path / "jet.nc", u, v, depth)
-    result = invoke("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "9,4", "--out", tmp_path / "a")
+    result = invoke("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "9,4", "--neighbours", "8",
+                    "--refine", "off", "--out", tmp_path / "a")
     assert result.returncode == 1
     assert "--neighbours 32" in result.stderr and "with 32 moves a way exists" in result.stderr
     result = invoke("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "9,4", "--neighbours", "32",
                     "--formats", "json", "--out", tmp_path / "b")
     assert result.returncode == 0, result.stderr
+    result = invoke("plan", "--grid", grid, "--start-cell", "0,1", "--goal-cell", "9,4", "--formats", "json", "--out",
+                    tmp_path / "d")
+    assert result.returncode == 0, result.stderr  # the default: 32 moves, refined
     # due north against nothing but a cross current of 2·Vg: no heading at all makes it
     result = invoke("plan", "--grid", grid, "--start-cell", "3,0", "--goal-cell", "3,7", "--out", tmp_path / "c")
     assert result.returncode == 1
-    assert "on every way through, at any of 32 headings" in result.stderr and "--neighbours" not in result.stderr
+    assert "on every way through, at any heading" in result.stderr and "--neighbours" not in result.stderr
 
 
 # ---- real bathymetry as it is shipped ---------------------------------------------------------------------------

@@ -95,7 +95,8 @@ def ensemble_file(tmp_path_factory):
     return path, np.array(us), np.array(vs), depth
 
 
-ARGS = ["--start-cell", "2,3", "--goal-cell", "21,12", "--speed", str(SPEED), "--formats", "json"]
+ARGS = ["--start-cell", "2,3", "--goal-cell", "21,12", "--speed", str(SPEED), "--formats", "json", "--neighbours", "8",
+        "--refine", "off"]  # the graph's own optimum, as the independent Dijkstra finds it
 
 
 def read(out: Path) -> dict:
@@ -163,7 +164,8 @@ def test_a_worker_killed_mid_run_loses_no_result(ensemble_file, tmp_path):
     address, workers, processes = cluster(2, nanny=False)
     try:
         spec = resolve(MissionSpec(), {("environment", "grid"): path, ("route", "start"): Endpoint(cell=(2, 3)),
-                                       ("route", "goal"): Endpoint(cell=(21, 12)), ("vehicle", "speed_mps"): SPEED})
+                                       ("route", "goal"): Endpoint(cell=(21, 12)), ("vehicle", "speed_mps"): SPEED,
+                                       ("planner", "neighbours"): 8, ("planner", "refine"): False})
         killed = []
 
         def progress(done: int, total: int) -> None:

@@ -132,12 +132,14 @@ def test_every_flown_v_clears_the_seabed():
 
 def _old_rule_surfacings(grid, path, glide):
     """Today's rule, for comparison: one dive depth per leg, ε = min(λ, shallowest under the leg − clearance)."""
-    from glidermission.travel.legs import cut_legs
+    from glidermission.plan.cellpath import route_line
+    from glidermission.travel.legs import cut_legs, segment_depths
 
-    legs = cut_legs(grid, path.cells)
+    line = route_line(grid, path, glide.speed_mps)
+    legs = cut_legs(line, segment_depths(grid, line))
     total = 0
     for (a, b), shallowest in zip(legs.bounds, legs.shallowest_m):
-        length = grid.cell_size_m * math.hypot(*(path.cells[b] - path.cells[a]))
+        length = math.hypot(line.x_m[b] - line.x_m[a], line.y_m[b] - line.y_m[a])
         eps = min(glide.max_depth_m, shallowest - glide.bottom_clearance_m)
         total += math.ceil(length / (eps / glide.glide_ratio) - 1e-9)
     return total

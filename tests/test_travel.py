@@ -170,13 +170,16 @@ def test_plan_geojson_opens_as_geojson(tmp_path):
     route, *points = gj["features"]
     assert route["geometry"]["type"] == "LineString" and len(points) == len(plan["waypoints"])
     assert {"dive_depth_m", "heading_deg", "eta_s", "kind"} <= set(points[1]["properties"])
-    # RFC 7946 order (lon, lat): back in the plan's metric frame every point lies on the cell path's segments
+    # RFC 7946 order (lon, lat): back in the plan's metric frame every point lies on the route (refined by default)
     lonlat = np.array(route["geometry"]["coordinates"])
     assert np.all(np.abs(lonlat[:, 1]) <= 90) and lonlat[:, 0].mean() > 100  # east of Taiwan, not swapped
     x, y = Transformer.from_crs("EPSG:4326", plan["grid"]["crs"], always_xy=True).transform(lonlat[:, 0], lonlat[:, 1])
     g = plan["grid"]
     cells = np.array(plan["path_cells"], dtype=float)
     cx, cy = g["x0_m"] + cells[:, 0] * g["cell_size_m"], g["y0_m"] + cells[:, 1] * g["cell_size_m"]
+    if plan["route_line"] is not None:
+        cx, cy = np.array(plan["route_line"]["x_m"]), np.array(plan["route_line"]["y_m"])
+        assert cx[0] == pytest.approx(g["x0_m"] + cells[0, 0] * g["cell_size_m"])  # from the start cell's centre
     for px, py in zip(x, y):
         ax, ay, bx, by = cx[:-1], cy[:-1], cx[1:], cy[1:]
         t = np.clip(((px - ax) * (bx - ax) + (py - ay) * (by - ay)) / ((bx - ax) ** 2 + (by - ay) ** 2), 0, 1)

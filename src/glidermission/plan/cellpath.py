@@ -112,9 +112,14 @@ def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
                 time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=inflection_indices(cells))
 
 
-def sharp_bends(px: np.ndarray, py: np.ndarray) -> np.ndarray:
-    """The vertices where the line bends by more than TURN_DEG, start and goal included."""
+def sharp_bends(px: np.ndarray, py: np.ndarray, spacing: float) -> np.ndarray:
+    """The vertices where the line bends by more than TURN_DEG, start and goal included; of bends closer than
+    `spacing` along the line (a rounded corner), the first: a waypoint that close is passed on arrival at the last."""
     course = np.arctan2(np.diff(py), np.diff(px))
     bend = np.abs((np.diff(course) + np.pi) % (2 * np.pi) - np.pi)
-    inner = np.flatnonzero(bend > math.radians(TURN_DEG)) + 1
-    return np.concatenate([[0], inner, [len(px) - 1]]).astype(np.int64)
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))])
+    turns = [0]
+    for k in np.flatnonzero(bend > math.radians(TURN_DEG)) + 1:
+        if along[k] - along[turns[-1]] >= spacing and along[-1] - along[k] >= spacing:
+            turns.append(int(k))
+    return np.array(turns + [len(px) - 1], dtype=np.int64)

@@ -84,13 +84,17 @@ def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
         wide = astar.search(grid, start, goal, speed, PlannerSpec(neighbours=32), depart_s)
         if wide.cells is not None:
             hours = timed(grid, "astar", wide.cells, speed, 0.0, 0, None, 32, depart_s).travel_time_s / 3600.0
+            if spec.algorithm == "levelset":
+                return Infeasible(f"no route {where} down the level-set front that can be flown on this grid, but "
+                                  f"A* with 32 moves finds a way ({hours:.1f} h); plan with --algorithm astar")
             return Infeasible(f"no feasible path {where} with {spec.neighbours} moves ({spec.algorithm}): the "
                               f"currents are stronger than the vehicle's {speed:g} m/s along each of its "
                               f"{spec.neighbours} headings somewhere on every way, but with 32 moves a way exists "
                               f"({hours:.1f} h); plan with --neighbours 32")
+    headings = "any heading" if spec.refine or spec.algorithm == "levelset" else "any of 32 headings"
     return Infeasible(
         f"no feasible path {where}: the currents are stronger than the vehicle's {speed:g} m/s on every way "
-        "through, at any of 32 headings; raise --speed or pick another goal"
+        f"through, at {headings}; raise --speed or pick another goal"
     )
 
 
@@ -101,7 +105,7 @@ def _any_heading(grid: GridMap, found: Search, speed: float, runtime: float, dep
 
     px, py = found.line
     times = line_times(*field_of(grid), grid.glidable, px, py, depart_s, speed)
-    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py))
+    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py, grid.cell_size_m))
     return CellPath(algorithm="levelset", neighbours=8, cells=found.cells, travel_time_s=float(times.sum()),
                     distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()), runtime_s=runtime,
                     expanded=found.expanded, depart_s=depart_s, graph_time_s=found.front_s, line=line)

@@ -191,6 +191,6 @@ def refine(grid: GridMap, path: CellPath, speed: float) -> CellPath:
     if found is None:
         return path
     px, py, times = found
-    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py))
+    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py, grid.cell_size_m))
     return replace(path, line=line, travel_time_s=float(times.sum()),
                    distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()))

@@ -19,6 +19,21 @@ class Legs:
     shallowest_m: np.ndarray  # μ: shallowest water depth the track passes over or touches
 
 
+def densified(line: Line, cell: float) -> Line:
+    """The line in pieces of at most a cell, each timed as its share of its segment: the seabed under a long
+    segment of a refined route is then told piece by piece, not by its shallowest cell."""
+    pieces = np.maximum(1, np.ceil(np.hypot(np.diff(line.x_m), np.diff(line.y_m)) / cell - 1e-9)).astype(np.int64)
+    at = np.concatenate([[0], np.cumsum(pieces)])
+    s = np.concatenate([np.repeat(np.arange(len(pieces)), pieces) + (np.arange(at[-1]) - np.repeat(at[:-1], pieces))
+                        / np.repeat(pieces, pieces), [len(pieces)]])
+    k = np.minimum(s.astype(np.int64), len(pieces) - 1)
+    frac = s - k
+    x = line.x_m[k] + frac * (line.x_m[k + 1] - line.x_m[k])
+    y = line.y_m[k] + frac * (line.y_m[k + 1] - line.y_m[k])
+    x[-1], y[-1] = line.x_m[-1], line.y_m[-1]
+    return Line(x_m=x, y_m=y, time_s=np.repeat(line.time_s / pieces, pieces), turns=at[line.turns])
+
+
 def segment_depths(grid: GridMap, line: Line) -> np.ndarray:
     """The shallowest water each segment of the line passes over or touches (the cells it passes through, and those
     at each cell corner it passes exactly through: on the move graph, every cell the move needs)."""

@@ -18,7 +18,7 @@ from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath, route_line
 from .cycles import Route, cycle_marks, surfacing_stops
-from .legs import Legs, cut_legs, segment_depths
+from .legs import Legs, cut_legs, densified, segment_depths
 from .settings import GlideSettings
 
 if TYPE_CHECKING:
@@ -171,6 +171,8 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
                             "at least one glide cycle away")
     water, vg, ratio = glide.water_frame, glide.speed_mps, glide.glide_ratio
     line = route_line(grid, path, vg)
+    if path.line is not None:
+        line = densified(line, grid.cell_size_m)
     depths = segment_depths(grid, line)
     legs = cut_legs(line, depths)  # ε of each segment: min(λ, shallowest water it passes over − clearance)
     limits = np.minimum(glide.max_depth_m, depths - glide.bottom_clearance_m)
