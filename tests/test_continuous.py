@@ -137,3 +137,35 @@ def test_the_default_plan_is_within_0_3_percent_of_the_level_set(field, start, g
     assert path.travel_time_s <= level * 1.003
     assert mission.travel_time_s <= level * 1.003, mission.travel_time_s / level
     assert np.median(mission.waypoints.open_loop_miss_m[:-1]) < 50.0  # the refined plan still flies open loop
+
+
+def test_the_levelset_front_follows_currents_that_change_in_time():
+    """A uniform current turning from 0.8·Vg eastward to 0.8·Vg northward over 20 h: whatever the route, the water
+    carries the vehicle by C(t) = ∫c dt, so the earliest arrival T solves |d − C(T)| = Vg·T."""
+    from dataclasses import replace as with_
+
+    from glidermission.ocean.series import CurrentSeries, pack
+
+    n, cell, turn = 61, 1000.0, 20 * 3600.0
+    shape = (n, n)
+    east, north = np.zeros((2, *shape)), np.zeros((2, *shape))
+    east[0], north[1] = 0.8 * VG, 0.8 * VG
+    grid = make_grid(east[0], north[0], np.full(shape, DEEP))
+    grid = with_(grid, series=CurrentSeries(t0="2020-01-01T00:00:00Z", times_s=np.array([0.0, turn]),
+                                            u=pack(east, "u"), v=pack(north, "v")))
+    start, goal = (5, 30), (52, 40)
+    d = np.subtract(goal, start) * cell
+
+    def drift(t: float) -> np.ndarray:  # ∫c dt of the packed currents, linear between the snapshots, then held
+        ce, cn = np.round(0.8 * VG / 2e-4) * 2e-4, np.round(0.8 * VG / 2e-4) * 2e-4
+        s = min(t, turn)
+        carried = np.array([ce * (s - s * s / (2 * turn)), cn * s * s / (2 * turn)])
+        return carried + (np.array([0.0, cn]) * (t - turn) if t > turn else 0.0)
+
+    lo, hi = 0.0, 1e6
+    for _ in range(200):  # |d − C(T)| − Vg·T falls through zero once
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.hypot(*(d - drift(mid))) > VG * mid else (lo, mid)
+    path = plan_path(grid, start, goal, VG, PlannerSpec(algorithm="levelset", refine=False))
+    assert abs(path.graph_time_s / lo - 1) < 0.005, path.graph_time_s / lo  # the front
+    assert abs(path.travel_time_s / lo - 1) < 0.003, path.travel_time_s / lo  # its route, flown

@@ -19,6 +19,7 @@ from ..plan.moves import NEIGHBOURHOODS
 from ..resources import bundled
 from ..travel import plan_mission
 from ..usecases.spec import CURRENT_MODES, MissionSpec, load_mission
+from .continuous import continuous_optimum
 from .reference import dijkstra_time
 from .results import (
     MODES,
@@ -208,7 +209,8 @@ def bank_run(scenarios: list[Scenario]):
 
 
 def demo_time_varying() -> DemoTimeVarying:
-    """The demo planned on its first OSCAR day alone, and through both days as one forecast (8 and 32 moves)."""
+    """The demo planned on its first OSCAR day alone, and through both days as one forecast: the paper's 8 moves,
+    32 moves, and 32 moves refined (the default)."""
     from dataclasses import replace
 
     from ..resources import demo_mission
@@ -219,11 +221,11 @@ def demo_time_varying() -> DemoTimeVarying:
     both = replace(env, currents=Path(str(env.currents).replace("20160126", "2016*")), time_varying=True,
                    time=None)
     rows = []
-    for moves in (8, 32):
-        planner = replace(base.planner, neighbours=moves)
+    for moves, refined in ((8, False), (32, False), (32, True)):
+        planner = replace(base.planner, neighbours=moves, refine=refined)
         static = plan(replace(base, planner=planner))
         varying = plan(replace(base, planner=planner, environment=both))
-        rows.append(DemoRun(neighbours=moves, static_s=static.path.travel_time_s,
+        rows.append(DemoRun(neighbours=moves, refined=refined, static_s=static.path.travel_time_s,
                             time_varying_s=varying.path.travel_time_s,
                             fifo_holds=None if varying.path.fifo is None else varying.path.fifo.holds,
                             snapshots=len(varying.grid.series) if varying.grid.series is not None else 1))
@@ -263,9 +265,10 @@ def run(out: Path, repeats: int = 5, log=print) -> ExperimentResults:
     bank, bank_grid, bank_mission = bank_run(scenarios)
     log("the demo, static and through both OSCAR days ...")
     demo = demo_time_varying()
+    log("the default plan against the continuous optimum ...")
     results = ExperimentResults(machine=machine(), repeats=repeats, planning_time=timing, travel_time=travel,
                                 table1=t1, waypoints=wp, seabed=seabed_range(scenarios), bank=bank,
-                                demo_time_varying=demo)
+                                demo_time_varying=demo, continuous=continuous_optimum())
     table1_grid = _named(scenarios, TABLE1_MAP).grid
     text = markdown(results)
     document = results_document(results)

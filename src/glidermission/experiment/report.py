@@ -199,16 +199,35 @@ def _demo(r: ExperimentResults) -> list[str]:
     lines = ["", "## Currents that change in time: the demo", "",
              f"The bundled demo (`missions/demo.toml`) planned on its first OSCAR day alone, as the paper plans on "
              f"one snapshot, and through both days (`{d.files}`, linear in between, held after the last) with "
-             "the time-dependent A*.", "",
+             "the time-dependent A*: on the paper's 8 moves, on 32, and on 32 refined to any heading (what `plan` "
+             "does by default). The times are the routes' (the refined line's where refined).", "",
              "| moves | one snapshot | both days | change | FIFO |", "|---|---|---|---|---|"]
     for row in d.rows:
         fifo = "—" if row.fifo_holds is None else ("holds" if row.fifo_holds else "fails")
-        lines.append(f"| {row.neighbours} | {_h(row.static_s)} | {_h(row.time_varying_s)} | "
+        moves = f"{row.neighbours}, refined" if row.refined else f"{row.neighbours}"
+        lines.append(f"| {moves} | {_h(row.static_s)} | {_h(row.time_varying_s)} | "
                      f"{_gain(row.static_s, row.time_varying_s)} | {fifo} |")
     lines += ["", "What it changes: the frozen snapshot is not the sea the glider meets over a week; planning "
               "through the forecast's days finds the route the later currents favour. Where FIFO fails (a move "
               "that opens by waiting), the time-dependent A* gives the earliest arrival that never waits, and "
               "`plan` says so."]
+    return lines
+
+
+def _continuous(r: ExperimentResults) -> list[str]:
+    def over(t: float | None, best: float) -> str:
+        return "infeasible" if t is None else f"{100 * (t / best - 1):+.2f} %"
+
+    lines = ["", "## Beyond the paper: the continuous optimum", "",
+             "A glider holds any heading. Mission time of the glide cycles (flown open loop) over the continuous "
+             "optimum, 1 km cells, Vg = 0.3 m/s: the paper's 8 moves, 16 and 32, 32 refined to any heading (the "
+             "default of `plan`) and the level-set planner.", "",
+             "| field | reference | 8 moves | 16 moves | 32 moves | 32 refined (default) | level set |",
+             "|---|---|---|---|---|---|---|"]
+    for row in r.continuous:
+        lines.append(f"| {row.field} | {row.reference} | " + " | ".join(
+            over(t, row.reference_s) for t in (row.moves8_s, row.moves16_s, row.moves32_s, row.refined_s,
+                                               row.levelset_s)) + " |")
     return lines
 
 
@@ -250,7 +269,7 @@ def markdown(r: ExperimentResults) -> str:
              "strong-current fields (`missions/paper/`), not the paper's OSCAR fields, so absolute travel times "
              "differ from its figures; each section says what the numbers mean for the paper's claim, and the last "
              "section lists every departure from the paper.", ""]
-    lines += _figure11(r) + _figure12(r) + _table1(r) + _figure13(r) + _demo(r) + _departures(r)
+    lines += _figure11(r) + _figure12(r) + _table1(r) + _figure13(r) + _demo(r) + _departures(r) + _continuous(r)
     lines += ["", "![planning time](planning_time.png)", "", "![travel time](travel_time.png)", "",
               "![Table 1 routes](table1_routes.png)", "", "![sawtooth](sawtooth_71x158.png)", ""]
     return "\n".join(lines)

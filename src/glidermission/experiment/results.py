@@ -125,9 +125,11 @@ class BankResult:
 
 @dataclass(frozen=True)
 class DemoRun:
-    """The demo planned on its first day alone and through both days, on one move set."""
+    """The demo planned on its first day alone and through both days, on one move set, its route refined to any
+    heading or as the graph gives it."""
 
     neighbours: int
+    refined: bool
     static_s: float
     time_varying_s: float
     fifo_holds: bool | None
@@ -165,6 +167,21 @@ class Machine:
 
 
 @dataclass(frozen=True)
+class OptimumRow:
+    """One field of the continuous-optimum table: the reference time and each planner's mission time (None:
+    called infeasible)."""
+
+    field: str
+    reference: str
+    reference_s: float
+    moves8_s: float | None
+    moves16_s: float | None
+    moves32_s: float | None
+    refined_s: float | None
+    levelset_s: float | None
+
+
+@dataclass(frozen=True)
 class ExperimentResults:
     """Every experiment of the paper."""
 
@@ -177,3 +194,4 @@ class ExperimentResults:
     seabed: SeabedRange
     bank: BankResult
     demo_time_varying: DemoTimeVarying
+    continuous: tuple[OptimumRow, ...]

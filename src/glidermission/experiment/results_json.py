@@ -17,6 +17,7 @@ from .results import (
     ExperimentResults,
     Machine,
     ModeTimes,
+    OptimumRow,
     PlanningTime,
     SeabedRange,
     Spread,
@@ -61,7 +62,8 @@ def results_document(r: ExperimentResults) -> dict[str, Any]:
                                                            if k not in ("map", "travel_time_s")}},
             "seabed": asdict(r.seabed), "bank": asdict(r.bank),
             "demo_time_varying": {"files": r.demo_time_varying.files,
-                                  "rows": [asdict(d) for d in r.demo_time_varying.rows]}}
+                                  "rows": [asdict(d) for d in r.demo_time_varying.rows]},
+            "continuous": [asdict(row) for row in r.continuous]}
 
 
 def _spread(row: dict[str, Any], label: str) -> Spread:
@@ -96,7 +98,8 @@ def read_results(path: Path) -> ExperimentResults:
                               for row in doc["travel_time"]),
             table1=tuple(_row(d) for d in doc["table1"]), waypoints=WaypointsResult(**waypoints),
             seabed=SeabedRange(**doc["seabed"]), bank=BankResult(**doc["bank"]),
-            demo_time_varying=DemoTimeVarying(demo["files"], tuple(DemoRun(**d) for d in demo["rows"])))
+            demo_time_varying=DemoTimeVarying(demo["files"], tuple(DemoRun(**d) for d in demo["rows"])),
+            continuous=tuple(OptimumRow(**row) for row in doc["continuous"]))
     except FileNotFoundError:
         raise InputFileError(f"{path}: no such results.json") from None
     except (OSError, KeyError, TypeError, ValueError) as exc:  # JSONDecodeError is a ValueError

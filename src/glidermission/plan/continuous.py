@@ -69,8 +69,7 @@ def segment_cells(ny: int, nx: int, ax: float, ay: float, bx: float, by: float) 
 
 
 @njit(cache=True)
-def segment_clear(glidable: np.ndarray, ax: float, ay: float, bx: float, by: float) -> bool:
-    """Whether every cell the segment (fractional cell coordinates) needs is glidable."""
+def _clear(glidable: np.ndarray, ax: float, ay: float, bx: float, by: float) -> bool:
     cells = segment_cells(glidable.shape[0], glidable.shape[1], ax, ay, bx, by)
     k = 0
     while k < cells.shape[0] and _ok(glidable, cells[k, 0], cells[k, 1]):
@@ -79,14 +78,29 @@ def segment_clear(glidable: np.ndarray, ax: float, ay: float, bx: float, by: flo
 
 
 @njit(cache=True)
+def segment_clear(glidable: np.ndarray, ax: float, ay: float, bx: float, by: float, margin: float = 0.0) -> bool:
+    """Whether every cell the segment (fractional cell coordinates) needs is glidable, and with a margin (cells)
+    those of the two segments beside it at that distance: a route kept off the edge of the glidable water, where
+    a vehicle holding a heading between surfacings would clip it."""
+    if not _clear(glidable, ax, ay, bx, by):
+        return False
+    length = math.hypot(bx - ax, by - ay)
+    if margin <= 0.0 or length == 0.0:
+        return True
+    nx, ny = -(by - ay) / length * margin, (bx - ax) / length * margin
+    return _clear(glidable, ax + nx, ay + ny, bx + nx, by + ny) and _clear(glidable, ax - nx, ay - ny, bx - nx,
+                                                                          by - ny)
+
+
+@njit(cache=True)
 def segment_time(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
                  cell: float, scale: float, glidable: np.ndarray, ax: float, ay: float, bx: float, by: float,
-                 t0: float, vg: float) -> float:
+                 t0: float, vg: float, margin: float = 0.0) -> float:
     """Seconds to fly the segment from (ax, ay) to (bx, by) (metres) departing at t0; inf where it is not clear
-    or somewhere the current is too strong to hold the track."""
+    (by `margin` cells, segment_clear) or somewhere the current is too strong to hold the track."""
     fa, ga = (ax - x0) / cell, (ay - y0) / cell
     fb, gb = (bx - x0) / cell, (by - y0) / cell
-    if not segment_clear(glidable, fa, ga, fb, gb):
+    if not segment_clear(glidable, fa, ga, fb, gb, margin):
         return math.inf
     length = math.hypot(bx - ax, by - ay)
     if length == 0.0:
@@ -99,6 +113,10 @@ def segment_time(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.n
         s = (k + 0.5) * ds
         cu, cv = current_at(us, vs, times, depths, x0, y0, cell, ax + ex * s, ay + ey * s, 0.0, t, scale)
         speed = ground_speed(cu, cv, ex, ey, vg)
+        if speed > 0.0 and times.size > 1:  # currents that change in time: those of the middle of the piece
+            cu, cv = current_at(us, vs, times, depths, x0, y0, cell, ax + ex * s, ay + ey * s, 0.0,
+                                t + 0.5 * ds / speed, scale)
+            speed = ground_speed(cu, cv, ex, ey, vg)
         if speed <= 0.0:
             return math.inf
         t += ds / speed

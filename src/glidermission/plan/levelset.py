@@ -24,7 +24,8 @@ from .velocity import bracket
 
 BAND = 4.0  # cells of φ kept either side of the front
 CFL = 0.5
-DISK = 6.0  # cells: the radius the front starts at (less where land is nearer)
+DISK = 6.0  # cells: the radius the front starts at (less where land is nearer or the current changes)
+UNIFORM = 0.05  # of Vg: how far the current over the starting disk may differ from that at the start
 QUIET = 400  # steps without a newly reached cell: the front has stopped
 AFTER = 50  # steps past the goal for the water around it (at the edge of the reachable cone some never is)
 MAX_CELLS = 25_000_000  # φ, the arrival times and the band: about 40 bytes a cell
@@ -163,19 +164,31 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, u
     return step
 
 
-def _first_arrival(c: np.ndarray, d: np.ndarray, vg: float) -> np.ndarray:
-    """The earliest t ≥ 0 with |d − c·t| = Vg·t (a uniform current c, offsets d (…, 2)); inf where none."""
-    a = c @ c - vg * vg
-    b = -2.0 * (d @ c)
-    q = (d * d).sum(axis=-1)
-    if abs(a) < 1e-12:
-        return np.where(b < 0, -q / np.where(b < 0, b, -1.0), np.inf)
-    disc = b * b - 4 * a * q
-    root = np.sqrt(np.maximum(disc, 0.0))
-    r1, r2 = (-b - root) / (2 * a), (-b + root) / (2 * a)
-    lo, hi = np.minimum(r1, r2), np.maximum(r1, r2)
-    t = np.where(lo >= 0, lo, np.where(hi >= 0, hi, np.inf))
-    return np.where(disc >= 0, t, np.inf)
+def _carried(us, vs, scale, times, start: tuple[int, int], depart_s: float, t: np.ndarray) -> np.ndarray:
+    """C(t) = ∫ c dt from the departure, (len(t), 2) metres: how far the current at the start carries the vehicle
+    (trapezoids on the times `t`, ascending from 0)."""
+    sx, sy = start
+    c = np.empty((len(t), 2))
+    for k, when in enumerate(t):
+        i, j, w = bracket(times, depart_s + when)
+        c[k] = (1 - w) * us[i, sy, sx] + w * us[j, sy, sx], (1 - w) * vs[i, sy, sx] + w * vs[j, sy, sx]
+    c *= scale
+    out = np.zeros((len(t), 2))
+    out[1:] = np.cumsum(0.5 * (c[1:] + c[:-1]) * np.diff(t)[:, None], axis=0)
+    return out
+
+
+def _first_arrival(carried: np.ndarray, t: np.ndarray, d: np.ndarray, vg: float) -> np.ndarray:
+    """The earliest t with |d − C(t)| = Vg·t (the current at the start, wherever the vehicle is; offsets d (…, 2)),
+    linear between the times `t`; inf where none within them."""
+    gap = np.hypot(d[..., None, 0] - carried[:, 0], d[..., None, 1] - carried[:, 1]) - vg * t  # (…, len(t))
+    inside = gap <= 0
+    k = np.argmax(inside, axis=-1)
+    found = inside.any(axis=-1)
+    k0 = np.maximum(k - 1, 0)
+    g0, g1 = np.take_along_axis(gap, k0[..., None], -1)[..., 0], np.take_along_axis(gap, k[..., None], -1)[..., 0]
+    share = np.where(k > 0, g0 / np.where(g0 - g1 > 0, g0 - g1, 1.0), 0.0)
+    return np.where(found, t[k0] + share * (t[k] - t[k0]), np.inf)
 
 
 def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, depart_s: float
@@ -186,22 +199,32 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
         raise PlanningError(f"the level-set planner holds its front in memory for at most {MAX_CELLS:,} cells; this "
                             f"grid has {grid.rows * grid.cols:,}: use a coarser --cell-size or --algorithm astar")
     us, vs, scale, times = currents(grid)
-    i, j, w = bracket(times, depart_s)
     sx, sy = start
-    c0 = np.array([(1 - w) * us[i, sy, sx] + w * us[j, sy, sx], (1 - w) * vs[i, sy, sx] + w * vs[j, sy, sx]]) * scale
+    c0 = _carried(us, vs, scale, times, start, depart_s, np.array([0.0, 1.0]))[1]  # the current at the start
     cell = grid.cell_size_m
     yy, xx = np.mgrid[0:grid.rows, 0:grid.cols]
     offsets = np.stack([(xx - sx) * cell, (yy - sy) * cell], axis=-1).astype(np.float64)
-    edges = min(sx, sy, grid.cols - 1 - sx, grid.rows - 1 - sy) + 1.0
-    walls = min(np.hypot(*(offsets[~grid.glidable] / cell).T).min() if (~grid.glidable).any() else np.inf, edges)
+    walls = np.hypot(*(offsets[~grid.glidable] / cell).T).min() if (~grid.glidable).any() else np.inf  # land
     room = min(DISK, 0.25 * math.hypot(goal[0] - sx, goal[1] - sy), (walls - 1.0) / (1.0 + math.hypot(*c0) / speed))
-    r0 = max(room, 0.5) * cell  # the disk and the water swept on the way to it stay clear of walls
+    i, j, w = bracket(times, depart_s)
+    cu = ((1 - w) * us[i] + w * us[j]) * scale
+    cv = ((1 - w) * vs[i] + w * vs[j]) * scale
+    distance = np.hypot(offsets[..., 0], offsets[..., 1]) / cell
+    varies = np.where(grid.glidable, np.hypot(cu - c0[0], cv - c0[1]), 0.0) > UNIFORM * speed
+    if varies.any():  # the disk is exact where the current over it is as at the start
+        room = min(room, distance[varies].min() / (1.0 + math.hypot(*c0) / speed))
+    r0 = max(room, 0.5) * cell  # the disk and the water swept on the way to it clear of land (the grid is convex)
     t0 = r0 / speed
-    centre = c0 * t0
+    steps = np.linspace(0.0, t0, 65)
+    carried = _carried(us, vs, scale, times, start, depart_s, steps)
+    centre = carried[-1]
     phi = np.hypot(offsets[..., 0] - centre[0], offsets[..., 1] - centre[1]) - r0
     phi = np.minimum(np.where(grid.glidable, phi, BAND * cell), BAND * cell)
-    first = _first_arrival(c0, offsets, speed)
-    arrival = np.where(grid.glidable & (first <= t0 * (1 + 1e-9)), depart_s + first, np.inf)
+    reach = int(math.ceil((r0 + np.hypot(*carried.T).max()) / cell)) + 1  # the cells the disk sweeps, at most
+    box = (slice(max(sy - reach, 0), sy + reach + 1), slice(max(sx - reach, 0), sx + reach + 1))
+    arrival = np.full(grid.shape, np.inf)
+    first = _first_arrival(carried, steps, offsets[box], speed)
+    arrival[box] = np.where(grid.glidable[box], depart_s + first, np.inf)
     water = grid.glidable
     umax = float(np.abs(us[:, water].astype(np.float64)).max() + np.abs(vs[:, water].astype(np.float64)).max()) * scale
     _march(us, vs, scale, times, grid.glidable, cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1], umax)

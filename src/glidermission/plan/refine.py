@@ -23,19 +23,22 @@ SWEEPS = 400  # pattern-search sweeps per level, at most
 MIN_STEP = 1e-4  # of a cell: a vertex is where it should be
 MAX_SEGMENTS = 1024  # the finest level's segments, at most
 DROP = 1e-7  # relative time a dropped vertex may cost
+MARGIN = 0.25  # cells a new segment keeps off water that is not glidable (the graph's own segments may be nearer)
 
 
 @njit(cache=True)
 def _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, bx, by, t0, vg):
-    first = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, t0, vg)
+    first = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, t0, vg, MARGIN)
     if not math.isfinite(first):
         return math.inf
-    return first + segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, bx, by, t0 + first, vg)
+    return first + segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, bx, by, t0 + first, vg,
+                                MARGIN)
 
 
 @njit(cache=True)
 def _shortcut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, i, j, t, vg, along):
-    direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[i], py[i], px[j], py[j], t, vg)
+    direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[i], py[i], px[j], py[j], t, vg,
+                          MARGIN)
     return direct, direct <= along[j] - along[i]
 
 
@@ -88,7 +91,7 @@ def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, 
                          px[k + 1], py[k + 1], t, vg)
             cx, cy = px[k + 1] - px[k - 1], py[k + 1] - py[k - 1]
             chord = math.hypot(cx, cy)
-            if steps[k] >= least and chord > 0.0 and math.isfinite(base):
+            if steps[k] >= least and chord > 0.0:  # an inf base: the graph's segments nearer the edge, left
                 ax, ay = cx / chord, cy / chord
                 h = steps[k]
                 moved = False
@@ -131,8 +134,8 @@ def _drop(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
         kept = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k], py[k],
                      px[k + 1], py[k + 1], t, vg)
         direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k + 1],
-                              py[k + 1], t, vg)
-        if direct <= kept * (1.0 + DROP):
+                              py[k + 1], t, vg, MARGIN)
+        if math.isfinite(direct) and direct <= kept * (1.0 + DROP):
             keep[k] = False
         else:
             t += segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k], py[k],

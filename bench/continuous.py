@@ -1,0 +1,91 @@
+"""The cost of any heading: the level-set planner against scipy's Dijkstra on the 8-move graph, and `plan` on the
+demo with and without refinement, each against its reference run in the same process.
+
+    python bench/continuous.py            # 500×500 and 1000×1000
+    python bench/continuous.py --quick    # 500×500 only
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+
+import oracle
+
+from glidermission.errors import PlanningError
+from glidermission.ocean.synthetic import synthetic_grid
+from glidermission.plan import PlannerSpec, plan_path
+
+SPEED = 0.3
+
+
+def strong_map(n: int):
+    """The first seed whose open-water jet with eddies (max |c| = 2.5·Vg) joins two far corners on 8 moves."""
+    m = max(1, n // 20)
+    start, goal = (m, m), (n - 1 - m, n - 1 - m)
+    for seed in range(100):
+        grid = synthetic_grid(n, n, seed=seed, islands="none", ratio=2.5, speed=SPEED, keep=[start, goal])
+        try:
+            plan_path(grid, start, goal, SPEED, PlannerSpec(neighbours=8))
+        except PlanningError:
+            continue
+        return grid, start, goal
+    raise SystemExit(f"no connected {n}x{n} map in 100 seeds")
+
+
+def levelset_against_dijkstra(n: int) -> None:
+    grid, start, goal = strong_map(n)
+    plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))  # compiled kernels loaded
+    began = time.perf_counter()
+    level = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))
+    ours = time.perf_counter() - began
+    began = time.perf_counter()
+    best = oracle.solve_n(grid.u, grid.v, grid.depth, SPEED, grid.cell_size_m, start, goal, 8)
+    scipy = time.perf_counter() - began
+    print(f"| {n}x{n} | {ours:.2f} | {scipy:.2f} | {ours / scipy:.2f} | {level.travel_time_s / 3600:.1f} h | "
+          f"{best / 3600:.1f} h |", flush=True)
+
+
+def refinement_on_the_demo(repeats: int = 3) -> None:
+    from glidermission.resources import demo_mission
+    from glidermission.usecases.planning import plan
+    from glidermission.usecases.spec import load_mission
+
+    spec = load_mission(demo_mission())
+    off = replace(spec, planner=replace(spec.planner, refine=False))
+    plan(spec), plan(off)  # the grid cached and the kernels loaded, as on a second run
+
+    def best(s) -> tuple[float, float]:
+        times, result = [], None
+        for _ in range(repeats):
+            began = time.perf_counter()
+            result = plan(s)
+            times.append(time.perf_counter() - began)
+        return min(times), result.mission.travel_time_s
+
+    t_on, mission_on = best(spec)
+    t_off, mission_off = best(off)
+    print(f"\n`plan` on the demo (planning and travel planning, in process): refined {t_on:.2f} s, graph route "
+          f"{t_off:.2f} s: refinement adds {100 * (t_on / t_off - 1):.0f} % (target: at most 30 %); mission "
+          f"{mission_on / 3600:.2f} h refined, {mission_off / 3600:.2f} h on the graph's route")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="500×500 only")
+    args = parser.parse_args()
+    print("| map (jet 2.5·Vg) | levelset s | scipy Dijkstra 8 moves s | levelset/scipy (target ≤ 10) | levelset "
+          "route | 8-move optimum |")
+    print("|---|---|---|---|---|---|")
+    for n in (500,) if args.quick else (500, 1000):
+        levelset_against_dijkstra(n)
+    refinement_on_the_demo()
+
+
+if __name__ == "__main__":
+    main()
