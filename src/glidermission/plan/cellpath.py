@@ -113,13 +113,15 @@ def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
 
 
 def sharp_bends(px: np.ndarray, py: np.ndarray, spacing: float) -> np.ndarray:
-    """The vertices where the line bends by more than TURN_DEG, start and goal included; of bends closer than
-    `spacing` along the line (a rounded corner), the first: a waypoint that close is passed on arrival at the last."""
+    """The vertices where the line has bent by more than TURN_DEG since the last turn (so that between turns it
+    runs within TURN_DEG of straight, and a glide cycle's chord stays near it), start and goal included; none
+    closer than `spacing` along the line to the last or to the goal (a waypoint that close is passed on arrival)."""
     course = np.arctan2(np.diff(py), np.diff(px))
-    bend = np.abs((np.diff(course) + np.pi) % (2 * np.pi) - np.pi)
     along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))])
-    turns = [0]
-    for k in np.flatnonzero(bend > math.radians(TURN_DEG)) + 1:
-        if along[k] - along[turns[-1]] >= spacing and along[-1] - along[k] >= spacing:
-            turns.append(int(k))
+    turns, heading = [0], course[0] if len(course) else 0.0
+    for k in range(1, len(px) - 1):
+        bent = abs((course[k] - heading + math.pi) % (2 * math.pi) - math.pi)
+        if bent > math.radians(TURN_DEG) and along[k] - along[turns[-1]] >= spacing and along[-1] - along[k] >= spacing:
+            turns.append(k)
+            heading = course[k]
     return np.array(turns + [len(px) - 1], dtype=np.int64)

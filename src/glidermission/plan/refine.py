@@ -23,16 +23,17 @@ SWEEPS = 400  # pattern-search sweeps per level, at most
 MIN_STEP = 1e-4  # of a cell: a vertex is where it should be
 MAX_SEGMENTS = 1024  # the finest level's segments, at most
 DROP = 1e-7  # relative time a dropped vertex may cost
-MARGIN = 0.25  # cells a new segment keeps off water that is not glidable (the graph's own segments may be nearer)
+MARGIN = 0.45  # cells a new segment keeps off water that is not glidable, about as a cell centre does (the graph's own
+# segments may pass nearer, past a corner)
 
 
 @njit(cache=True)
-def _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, bx, by, t0, vg):
-    first = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, t0, vg, MARGIN)
+def _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, bx, by, t0, vg, margin):
+    first = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, ax, ay, px, py, t0, vg, margin)
     if not math.isfinite(first):
         return math.inf
     return first + segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, bx, by, t0 + first, vg,
-                                MARGIN)
+                                margin)
 
 
 @njit(cache=True)
@@ -88,10 +89,10 @@ def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, 
         t = t0
         for k in range(1, n - 1):
             base = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k], py[k],
-                         px[k + 1], py[k + 1], t, vg)
+                         px[k + 1], py[k + 1], t, vg, 0.0)  # as it is (the graph's segments may be near the edge)
             cx, cy = px[k + 1] - px[k - 1], py[k + 1] - py[k - 1]
             chord = math.hypot(cx, cy)
-            if steps[k] >= least and chord > 0.0:  # an inf base: the graph's segments nearer the edge, left
+            if steps[k] >= least and chord > 0.0:
                 ax, ay = cx / chord, cy / chord
                 h = steps[k]
                 moved = False
@@ -99,7 +100,7 @@ def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, 
                     dx = (-ay, ay, ax, -ax)[d] * h
                     dy = (ax, -ax, ay, -ay)[d] * h
                     trial = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1],
-                                  px[k] + dx, py[k] + dy, px[k + 1], py[k + 1], t, vg)
+                                  px[k] + dx, py[k] + dy, px[k + 1], py[k + 1], t, vg, MARGIN)
                     if trial < base:
                         base = trial
                         px[k] += dx
@@ -132,7 +133,7 @@ def _drop(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
     last, t = 0, t0
     for k in range(1, px.size - 1):
         kept = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k], py[k],
-                     px[k + 1], py[k + 1], t, vg)
+                     px[k + 1], py[k + 1], t, vg, 0.0)
         direct = segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[last], py[last], px[k + 1],
                               py[k + 1], t, vg, MARGIN)
         if math.isfinite(direct) and direct <= kept * (1.0 + DROP):

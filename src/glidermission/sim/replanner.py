@@ -14,7 +14,7 @@ from ..errors import PlanningError
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..plan import PlannerSpec, plan_path
-from ..travel.mission import GlideSettings, Mission, plan_mission
+from ..travel.mission import GlideSettings, Mission, flown_mission
 from .commander import ClosedLoop, Command
 
 
@@ -120,7 +120,7 @@ def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float,
     depart = t + (0.0 if grid.series is None or grid.time is None else (start - _utc(grid.time)).total_seconds())
     try:
         path = plan_path(grid, cell, goal, glide.speed_mps, planner, depart)
-        mission = plan_mission(grid, path, glide)
+        _, mission = flown_mission(grid, path, glide)
     except PlanningError as exc:
         return Replan(t, fix, forecast.name, None, None, str(exc))
     return Replan(t, fix, forecast.name, mission.travel_time_s, _shifted(mission, t, fix))

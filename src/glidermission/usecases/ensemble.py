@@ -21,7 +21,7 @@ from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from ..plan import CellPath, PlannerSpec, plan_path
 from ..timing import iso, mission_start
-from ..travel.mission import GlideSettings, Mission, plan_mission
+from ..travel.mission import GlideSettings, Mission, flown_mission
 from .cluster import Item, Shared, open_client, run_tasks
 from .ensemble_members import EnsembleSpec, Member, members
 from .ensemble_results import (
@@ -64,7 +64,7 @@ def plan_member(grid: GridMap, member: int, start: tuple[int, int], goal: tuple[
         worker = "local"
     try:
         path = plan_path(grid, start, goal, glide.speed_mps, planner, depart[1])
-        mission = plan_mission(grid, path, glide) if path.feasible else None
+        path, mission = flown_mission(grid, path, glide) if path.feasible else (path, None)
     except PlanningError as exc:
         return MemberRun(member, depart[0], worker, note=str(exc)), None, None
     run = MemberRun(member, depart[0], worker, feasible=mission is not None, travel_time_s=path.travel_time_s,

@@ -18,7 +18,7 @@ from ..ocean.snap import Snap, snap_cell, snap_position
 from ..plan import CellPath, plan_path
 from ..plan.planners import check_spec
 from ..timing import iso, mission_start
-from ..travel import plan_mission
+from ..travel import flown_mission
 from .outputs import GEOREFERENCED, REGISTRY, PlanOutputs
 from .spec import Endpoint, MissionSpec, parse_duration
 
@@ -107,7 +107,7 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
     when, path = min(feasible, key=lambda wp: wp[0] + timedelta(seconds=wp[1].travel_time_s)) if feasible \
         else tried[0]
     progress("cutting the path into glide cycles")
-    mission = plan_mission(grid, path, spec.vehicle) if path.feasible else None
+    path, mission = flown_mission(grid, path, spec.vehicle) if path.feasible else (path, None)
     table = tuple((iso(w), None if p is None else p.travel_time_s) for w, p in tried) if len(tried) > 1 else ()
     return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal, start_time=when,
                        vehicle=spec.vehicle, planner=spec.planner, environment=env, mission_file=spec.source,

@@ -51,6 +51,15 @@ def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
     if path.feasible:
         lines.append(f"  travel time {format_duration(path.travel_time_s)} ({path.travel_time_s:.0f} s), "
                      f"distance {path.distance_m / 1000:.1f} km")
+        if path.line is not None and path.algorithm != "levelset" and path.graph_time_s:
+            lines.append(f"  refined to any heading: {100 * (1 - path.travel_time_s / path.graph_time_s):.2f} % "
+                         f"sooner than the {path.neighbours}-move graph's route ({path.graph_time_s:.0f} s); "
+                         f"{plural(len(path.line.turns) - 2, 'turn')}")
+        elif path.algorithm == "levelset" and path.graph_time_s:
+            why = "" if package.planner.algorithm == "levelset" else \
+                f" ({package.planner.algorithm} found no way on {package.planner.neighbours} headings)"
+            lines.append(f"  the level-set front reached the goal after {path.graph_time_s:.0f} s{why}; its route, "
+                         f"flown, takes {path.travel_time_s:.0f} s")
     else:
         x, y = path.cells[path.infeasible_step]
         lines.append(f"  NOT FEASIBLE: step {path.infeasible_step} from cell {x},{y} cannot be travelled against "
