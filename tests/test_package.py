@@ -141,7 +141,7 @@ def short_legs(tmp_path_factory):
     write_grid(replace(grid, u=0.7 * grid.u, v=0.7 * grid.v), base / "truth.nc")  # what the vehicle really meets
     result = run_cli("plan", "--grid", base / "short.nc", "--start-cell", "2,2", "--goal-cell", "47,37", "--speed",
                      "0.3", "--min-dive-depth", "50", "--bottom-clearance", "10", "--out", base / "plan",
-                     "--formats", "json,waypoints")
+                     "--formats", "json,waypoints", "--neighbours", "8", "--refine", "off")  # the paper's short legs
     assert result.returncode == 0, result.stderr
     plan = json.loads((base / "plan" / "plan.json").read_text())
     assert min(w["dive_depth_m"] for w in plan["waypoints"][:-1]) >= 50.0 - 1e-9  # travel honours it too

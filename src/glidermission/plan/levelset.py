@@ -4,9 +4,10 @@ heading (Lolla et al. 2012-2014), and the optimal route backtracked from the goa
 The front is the zero level of φ, moved by φ_t + Vg·|∇φ| + c·∇φ = 0 (Godunov upwinding for the normal motion,
 upwinding for the advection, second-order ENO differences and two-stage TVD Runge-Kutta steps at CFL 0.5), in a
 band that follows it: φ is held at BAND cells ahead of the front and left alone BAND cells behind it, so only the
-band moves (compiled). It starts as the reachable disk of the
-current at the start, exact for a current uniform over it; land and water too shallow to glide are walls that
-the front slides along. A cell's arrival time is when φ crosses zero there (linear within the step).
+band moves (compiled). It starts as the disk the vehicle reaches, carried by the current at the start (exact while
+the current over the disk is that one, in time too); land and water too shallow to glide are walls that the front
+slides along. A cell's arrival time is when φ crosses zero there (linear within the step). The route comes back
+down the arrival times (plan/backtrack.py) and is timed in the continuous model like any other.
 """
 
 from __future__ import annotations
@@ -89,12 +90,11 @@ def _done(arrival, glidable, gx, gy):
 
 
 @njit(cache=True)
-def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, umax):
+def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, fast):
     """Move the front from t0 until the goal is reached or the front stops; return the steps taken."""
     ny, nx = phi.shape
     band = BAND * cell
     settled = -band + 0.05 * cell
-    dt = CFL * cell / (umax + math.sqrt(2.0) * vg)
     work = np.empty(ny * nx, dtype=np.int64)
     nxt = np.empty(ny * nx, dtype=np.int64)
     new = np.empty(ny * nx)
@@ -111,6 +111,10 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, u
     after = 0
     half = phi.copy()  # the first stage of each step (Heun's two-stage TVD Runge-Kutta)
     while count > 0 and quiet < QUIET:
+        local = 0.0  # the step the band allows: CFL for the fastest current in it (|u| + |v|, at any time)
+        for k in range(count):
+            local = max(local, fast[work[k] // nx, work[k] % nx])
+        dt = CFL * cell / (local + math.sqrt(2.0) * vg)
         i, j, w = bracket(times, t)
         for k in range(count):
             c = work[k]
@@ -226,8 +230,8 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     first = _first_arrival(carried, steps, offsets[box], speed)
     arrival[box] = np.where(grid.glidable[box], depart_s + first, np.inf)
     water = grid.glidable
-    umax = float(np.abs(us[:, water].astype(np.float64)).max() + np.abs(vs[:, water].astype(np.float64)).max()) * scale
-    _march(us, vs, scale, times, grid.glidable, cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1], umax)
+    fast = np.where(water, (np.abs(us).max(axis=0).astype(np.float64) + np.abs(vs).max(axis=0)) * scale, 0.0)
+    _march(us, vs, scale, times, grid.glidable, cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1], fast)
     return arrival - depart_s, t0
 
 
@@ -259,4 +263,4 @@ def warm_up() -> None:
     for z in (np.zeros((1, 3, 3)), np.zeros((1, 3, 3), dtype=np.int16)):
         phi = np.full((3, 3), 1.0)
         phi[1, 1] = -1.0
-        _march(z, z, 1.0, np.zeros(1), glidable, 1.0, 1.0, phi, np.full((3, 3), np.inf), 0.0, 2, 2, 0.0)
+        _march(z, z, 1.0, np.zeros(1), glidable, 1.0, 1.0, phi, np.full((3, 3), np.inf), 0.0, 2, 2, np.zeros((3, 3)))

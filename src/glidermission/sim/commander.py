@@ -94,9 +94,10 @@ class ClosedLoop:
         self.widen = 0  # cells either side of the forecast track whose seabed a dive must clear
         self.up = True  # at the surface (with a fix), or at a yo's top (dead reckoning)
 
-    def _passed(self, j: int, x: float, y: float) -> bool:
+    def _passed(self, j: int, x: float, y: float, near: bool = True) -> bool:
+        """Waypoint j is behind: `near` it (the one the last cycle made for), or beyond it along the route."""
         p = self.plan
-        if math.hypot(x - p.x_m[j], y - p.y_m[j]) <= self.acceptance:
+        if near and math.hypot(x - p.x_m[j], y - p.y_m[j]) <= self.acceptance:
             return True
         if j + 1 >= len(p):
             return False
@@ -154,7 +155,8 @@ class ClosedLoop:
         if k >= self.max_surfacings:
             self.stopped_because = f"gave up after {k} surfacings without reaching the goal"
             return None
-        while self.target < len(p) - 1 and self._passed(self.target, x, y):
+        aimed = self.target  # near a later waypoint is not past it: cycles may be shorter than the acceptance
+        while self.target < len(p) - 1 and self._passed(self.target, x, y, near=self.target == aimed):
             self.target += 1
         j = self.target
         if math.hypot(x - p.x_m[j - 1], y - p.y_m[j - 1]) > self.forecast.cell:  # off the route: rejoin it

@@ -14,7 +14,8 @@ from ..errors import PlanningError
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
 from ..plan import PlannerSpec, plan_path
-from ..travel.mission import GlideSettings, Mission, flown_mission
+from ..travel.flown import flown_mission
+from ..travel.mission import GlideSettings, Mission
 from .commander import ClosedLoop, Command
 
 

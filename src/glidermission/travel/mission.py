@@ -8,7 +8,7 @@ the next surfacing waypoint, which lies on the planned route; every flown V is c
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
-from ..plan.cellpath import CellPath, path_distance, route_line
+from ..plan.cellpath import CellPath, route_line
 from .cycles import Route, cycle_marks, surfacing_stops
 from .legs import Legs, cut_legs, densified, segment_depths
 from .settings import GlideSettings
@@ -156,20 +156,9 @@ def _too_shallow(grid: GridMap, route: Route, legs: Legs, step: int, glide: Glid
     )
 
 
-def flown_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> tuple[CellPath, Mission]:
-    """The mission of a path, and the path it flies: a refined route whose cycles cannot all clear the seabed and
-    stay in water is given up for the graph's route it came from (raises as plan_mission when that fails too)."""
-    if path.line is None or path.algorithm == "levelset":
-        return path, plan_mission(grid, path, glide)
-    try:
-        return path, plan_mission(grid, path, glide)
-    except PlanningError:
-        graph = replace(path, line=None, travel_time_s=path.graph_time_s,
-                        distance_m=path_distance(grid, np.asarray(path.cells)))
-        return graph, plan_mission(grid, graph, glide)
-
-
 def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission:
+    """Cut a feasible path into glide cycles that fly: each surfacing's heading and dive solved so that, held open
+    loop in the continuous field, they bring the vehicle up at the next surfacing; dives follow the seabed."""
     from ..ocean.flow import FlowField
     from .glide import drift_at_surface
     from .steer import seabed_margin, solve_cycle

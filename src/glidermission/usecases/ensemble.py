@@ -21,7 +21,8 @@ from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from ..plan import CellPath, PlannerSpec, plan_path
 from ..timing import iso, mission_start
-from ..travel.mission import GlideSettings, Mission, flown_mission
+from ..travel.flown import flown_mission
+from ..travel.mission import GlideSettings, Mission
 from .cluster import Item, Shared, open_client, run_tasks
 from .ensemble_members import EnsembleSpec, Member, members
 from .ensemble_results import (
