@@ -12,7 +12,7 @@ from .moves import neighbourhood
 from .spec import FifoCheck
 from .velocity import path_step_times
 
-TURN_CELLS = 0.2  # how far a line of any heading may stray from the chord between two turns
+TURN_DEG = 15.0  # a line of any heading turns (the vehicle surfaces) where it has bent this much since the last
 
 
 @dataclass(frozen=True)
@@ -112,31 +112,16 @@ def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
                 time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=inflection_indices(cells))
 
 
-def sharp_bends(px: np.ndarray, py: np.ndarray, cell: float) -> np.ndarray:
-    """The turns of a line of any heading, start and goal included: each as far on from the last as the line keeps
-    within TURN_CELLS of the straight chord between them (so that a glide cycle's chord stays near the line, which
-    keeps off the shallows by more), and at least a cell on (a waypoint nearer is passed on arrival)."""
+def sharp_bends(px: np.ndarray, py: np.ndarray, spacing: float) -> np.ndarray:
+    """The vertices where the line has bent by more than TURN_DEG since the last turn (so that between turns it
+    runs within TURN_DEG of straight, and a glide cycle's chord stays near it), start and goal included; none
+    closer than `spacing` along the line to the last or to the goal (a waypoint that close is passed on arrival)."""
+    course = np.arctan2(np.diff(py), np.diff(px))
     along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))])
-    turns, last, n = [0], len(px) - 1, len(px)
-    a = 0
-    while a < last:
-        b = a + 1
-        while b < last and _within(px, py, a, b + 1, TURN_CELLS * cell):
-            b += 1
-        while b < last and along[b] - along[a] < cell:
-            b += 1
-        if b < last and along[last] - along[b] < cell:
-            b = last
-        turns.append(b)
-        a = b
-    return np.array(turns if turns[-1] == n - 1 else turns + [n - 1], dtype=np.int64)
-
-
-def _within(px: np.ndarray, py: np.ndarray, a: int, b: int, tolerance: float) -> bool:
-    """Whether the vertices between a and b lie within `tolerance` of the chord a→b."""
-    cx, cy = px[b] - px[a], py[b] - py[a]
-    length = math.hypot(cx, cy)
-    if length == 0.0:
-        return False
-    off = np.abs((px[a + 1:b] - px[a]) * cy - (py[a + 1:b] - py[a]) * cx) / length
-    return bool((off <= tolerance).all())
+    turns, heading = [0], course[0] if len(course) else 0.0
+    for k in range(1, len(px) - 1):
+        bent = abs((course[k] - heading + math.pi) % (2 * math.pi) - math.pi)
+        if bent > math.radians(TURN_DEG) and along[k] - along[turns[-1]] >= spacing and along[-1] - along[k] >= spacing:
+            turns.append(k)
+            heading = course[k]
+    return np.array(turns + [len(px) - 1], dtype=np.int64)

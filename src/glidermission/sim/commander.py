@@ -87,6 +87,7 @@ class ClosedLoop:
         self.forecast = forecast
         self.free = np.where(forecast.depth > 0, 1e9, -1.0)  # the solve flies free; the V is checked after
         self.acceptance = acceptance_m
+        self.scheduled = not bool(mission.waypoints.surfaced.all())  # yos between surfacings
         self.target = 1
         self.max_surfacings = max_surfacings or 5 * len(self.plan) + 20
         self.stopped_because: str | None = None
@@ -155,8 +156,9 @@ class ClosedLoop:
         if k >= self.max_surfacings:
             self.stopped_because = f"gave up after {k} surfacings without reaching the goal"
             return None
-        aimed = self.target  # near a later waypoint is not past it: cycles may be shorter than the acceptance
-        while self.target < len(p) - 1 and self._passed(self.target, x, y, near=self.target == aimed):
+        aimed = self.target  # on a schedule, near a later surfacing is not past it (cycles may be shorter than the
+        while self.target < len(p) - 1 and self._passed(  # acceptance): the vehicle must come up there
+                self.target, x, y, near=self.target == aimed or not (self.scheduled and p.surfaced[self.target])):
             self.target += 1
         j = self.target
         if math.hypot(x - p.x_m[j - 1], y - p.y_m[j - 1]) > self.forecast.cell:  # off the route: rejoin it
