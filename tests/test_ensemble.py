@@ -42,6 +42,9 @@ def cluster(workers: int, nanny: bool = True):
                 client.wait_for_workers(workers, timeout=60)
             break
         except (OSError, TimeoutError):
+            import dask
+
+            dask.config.config.pop("scheduler", None)  # the failed client made itself the default
             if time.monotonic() > deadline:
                 raise
             time.sleep(0.5)

@@ -55,14 +55,25 @@ def _remote(scheduler: str):
     thread.start()
     thread.join(2 * CONNECT_S + 1.0)
     if not got:
+        _forget_default_client()  # the client still trying in the thread made itself the default on the way in
         raise OptionError(f"--scheduler {scheduler}: no answer as a dask scheduler in {2 * CONNECT_S + 1:.0f} s; is "
                           "it a dask scheduler's address?")
     if isinstance(got[0], BaseException):
+        _forget_default_client()
         exc = got[0]
         why = "it has no worker" if isinstance(exc, TimeoutError) and "worker" in str(exc).lower() else \
             f"cannot use it ({type(exc).__name__}: {str(exc)[:120]})"
         raise OptionError(f"--scheduler {scheduler}: {why}; is the scheduler running, with workers?")
     return got[0]
+
+
+def _forget_default_client() -> None:
+    """A client that failed to connect has made itself dask's default scheduler; without this every later dask
+    computation in the process (xarray writing a NetCDF file) asks for a client that is not there."""
+    import dask
+
+    if dask.config.get("scheduler", None) == "dask.distributed":
+        dask.config.config.pop("scheduler", None)
 
 
 @dataclass(frozen=True)
