@@ -24,12 +24,12 @@ from glidermission.plan import PlannerSpec, plan_path
 SPEED = 0.3
 
 
-def strong_map(n: int):
-    """The first seed whose open-water jet with eddies (max |c| = 2.5·Vg) joins two far corners on 8 moves."""
+def strong_map(n: int, ratio: float):
+    """The first seed whose open-water jet with eddies (max |c| = ratio·Vg) joins two far corners on 8 moves."""
     m = max(1, n // 20)
     start, goal = (m, m), (n - 1 - m, n - 1 - m)
     for seed in range(100):
-        grid = synthetic_grid(n, n, seed=seed, islands="none", ratio=2.5, speed=SPEED, keep=[start, goal])
+        grid = synthetic_grid(n, n, seed=seed, islands="none", ratio=ratio, speed=SPEED, keep=[start, goal])
         try:
             plan_path(grid, start, goal, SPEED, PlannerSpec(neighbours=8))
         except PlanningError:
@@ -38,17 +38,26 @@ def strong_map(n: int):
     raise SystemExit(f"no connected {n}x{n} map in 100 seeds")
 
 
-def levelset_against_dijkstra(n: int) -> None:
-    grid, start, goal = strong_map(n)
-    plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))  # compiled kernels loaded
+def levelset_against_dijkstra(n: int, ratio: float) -> None:
+    from glidermission.plan.levelset import arrival_times, warm_up
+
+    grid, start, goal = strong_map(n, ratio)
+    warm_up()
     began = time.perf_counter()
-    level = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))
+    try:
+        level = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))
+        route = f"{level.travel_time_s / 3600:.1f} h"
+    except PlanningError:
+        route = "no flyable route"
     ours = time.perf_counter() - began
+    began = time.perf_counter()
+    front = arrival_times(grid, start, goal, SPEED, 0.0)[0][goal[1], goal[0]]
+    front_s = time.perf_counter() - began
     began = time.perf_counter()
     best = oracle.solve_n(grid.u, grid.v, grid.depth, SPEED, grid.cell_size_m, start, goal, 8)
     scipy = time.perf_counter() - began
-    print(f"| {n}x{n} | {ours:.2f} | {scipy:.2f} | {ours / scipy:.2f} | {level.travel_time_s / 3600:.1f} h | "
-          f"{best / 3600:.1f} h |", flush=True)
+    print(f"| {n}x{n}, {ratio:g}·Vg | {ours:.2f} | {front_s:.2f} | {scipy:.2f} | {ours / scipy:.1f} | "
+          f"{front / 3600:.1f} h | {route} | {best / 3600:.1f} h |", flush=True)
 
 
 def refinement_on_the_demo(repeats: int = 3) -> None:
@@ -79,11 +88,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="500×500 only")
     args = parser.parse_args()
-    print("| map (jet 2.5·Vg) | levelset s | scipy Dijkstra 8 moves s | levelset/scipy (target ≤ 10) | levelset "
-          "route | 8-move optimum |")
-    print("|---|---|---|---|---|---|")
+    print("| map (jet with eddies) | levelset s | its front s | scipy Dijkstra 8 moves s | levelset/scipy (target "
+          "≤ 10) | front at the goal | levelset route | 8-move optimum |")
+    print("|---|---|---|---|---|---|---|---|")
     for n in (500,) if args.quick else (500, 1000):
-        levelset_against_dijkstra(n)
+        for ratio in (1.5, 2.5):
+            levelset_against_dijkstra(n, ratio)
     refinement_on_the_demo()
 
 

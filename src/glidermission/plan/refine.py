@@ -20,7 +20,8 @@ from .cellpath import CellPath, Line, currents, sharp_bends
 from .continuous import line_times, segment_time
 
 SWEEPS = 400  # pattern-search sweeps per level, at most
-MIN_STEP = 1e-4  # of a cell: a vertex is where it should be
+MIN_STEP = 1e-3  # of a cell: a vertex is where it should be
+SETTLED = 1e-6  # a sweep that gains less than this share of the time ends the level
 MAX_SEGMENTS = 1024  # the finest level's segments, at most
 DROP = 1e-7  # relative time a dropped vertex may cost
 MARGIN = 0.45  # cells a new segment keeps off water that is not glidable, about as a cell centre does (the graph's own
@@ -80,19 +81,23 @@ def _taut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
 
 
 @njit(cache=True)
-def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0):
-    """Move each inner vertex (in place) along and across its chord while the time of its two segments falls."""
+def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0, total):
+    """Move each inner vertex (in place) along and across its chord while the time of its two segments falls,
+    until every step is below MIN_STEP or a sweep gains less than SETTLED of the `total` time."""
     n = px.size
     steps = np.full(n, step0)
     least = MIN_STEP * cell
+    timed = times.size > 1  # currents that change in time: each vertex at the time the route reaches it
     for _ in range(SWEEPS):
         t = t0
+        gained = 0.0
         for k in range(1, n - 1):
-            base = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k], py[k],
-                         px[k + 1], py[k + 1], t, vg, 0.0)  # as it is (the graph's segments may be near the edge)
             cx, cy = px[k + 1] - px[k - 1], py[k + 1] - py[k - 1]
             chord = math.hypot(cx, cy)
             if steps[k] >= least and chord > 0.0:
+                base = _pair(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k],
+                             py[k], px[k + 1], py[k + 1], t, vg, 0.0)  # as it is (a graph segment may be nearer)
+                was = base
                 ax, ay = cx / chord, cy / chord
                 h = steps[k]
                 moved = False
@@ -107,9 +112,12 @@ def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, 
                         py[k] += dy
                         moved = True
                 steps[k] = min(2.0 * h, step0) if moved else 0.5 * h
-            t += segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k],
-                              py[k], t, vg)
-        if n <= 2 or steps[1:n - 1].max() < least:
+                if moved and math.isfinite(was):
+                    gained += was - base
+            if timed:
+                t += segment_time(us, vs, times, depths, x0, y0, cell, scale, glidable, px[k - 1], py[k - 1], px[k],
+                                  py[k], t, vg)
+        if n <= 2 or steps[1:n - 1].max() < least or gained < SETTLED * total:
             break
 
 
@@ -161,7 +169,7 @@ def refine_line(field: tuple, glidable: np.ndarray, px: np.ndarray, py: np.ndarr
     finest = max(cell, length / MAX_SEGMENTS)
     while True:
         seg_len = np.hypot(np.diff(px), np.diff(py))
-        _optimise(*args, px, py, t0, vg, 0.25 * float(np.median(seg_len)))
+        _optimise(*args, px, py, t0, vg, 0.25 * float(np.median(seg_len)), before)
         if seg_len.max() <= 2.0 * finest:
             break
         px, py = _halve(px, py, 2.0 * finest)
