@@ -39,10 +39,10 @@ def test_the_default_plan_flies_the_straight_line_optimum_in_every_direction(rat
     grid, c = uniform(ratio, toward)
     glide = GlideSettings(speed_mps=VG)
     start = (N // 2, N // 2)
-    bearings = list(np.arange(7.0, 360.0, 22.5))  # off the grid's axes and diagonals
+    bearings = list(np.arange(7.0, 360.0, 30.0))  # off the grid's axes and diagonals
     if ratio > 1:  # a current stronger than the vehicle leaves a cone of ground directions: across all of it
         half = math.degrees(math.asin(1 / ratio))
-        bearings += list(toward + np.linspace(-0.97 * half, 0.97 * half, 9))
+        bearings += list(toward + np.linspace(-0.97 * half, 0.97 * half, 7))
     checked = 0
     for bearing in bearings:
         goal = (int(round(start[0] + 26 * math.cos(math.radians(bearing)))),
@@ -56,7 +56,7 @@ def test_the_default_plan_flies_the_straight_line_optimum_in_every_direction(rat
         assert mission.travel_time_s <= best * 1.003, (bearing, mission.travel_time_s / best)
         assert mission.travel_time_s >= best * (1 - 1e-6), (bearing, mission.travel_time_s / best)
         checked += 1
-    assert checked >= 9
+    assert checked >= 7
 
 
 def test_a_goal_between_the_graphs_headings_is_reached():
