@@ -166,7 +166,7 @@ def refine_line(field: tuple, glidable: np.ndarray, px: np.ndarray, py: np.ndarr
     kept = _taut(*args, px, py, t0, vg)
     px, py = px[kept], py[kept]
     length = float(np.hypot(np.diff(px), np.diff(py)).sum())
-    finest = max(cell, length / MAX_SEGMENTS)
+    finest = max(2.0 * cell, length / MAX_SEGMENTS)
     while True:
         seg_len = np.hypot(np.diff(px), np.diff(py))
         _optimise(*args, px, py, t0, vg, 0.25 * float(np.median(seg_len)), before)
