@@ -10,8 +10,7 @@ from numba import njit
 
 from ..ocean.gridmap import GridMap
 from ..ocean.sample import current_at
-from .continuous import line_times
-from .refine import field_of
+from .continuous import field_of, line_times
 
 
 @njit(cache=True)

@@ -112,6 +112,11 @@ def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
                 time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=inflection_indices(cells))
 
 
+def any_heading_line(grid: GridMap, px: np.ndarray, py: np.ndarray, times: np.ndarray) -> Line:
+    """A line of any heading (refined, or the level-set planner's) with its turns."""
+    return Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py, grid.cell_size_m))
+
+
 def sharp_bends(px: np.ndarray, py: np.ndarray, spacing: float) -> np.ndarray:
     """The vertices where the line has bent by more than TURN_DEG since the last turn (so that between turns it
     runs within TURN_DEG of straight, and a glide cycle's chord stays near it), start and goal included; none

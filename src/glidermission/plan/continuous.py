@@ -13,7 +13,9 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ocean.gridmap import GridMap
 from ..ocean.sample import current_at
+from .cellpath import currents
 from .velocity import ground_speed
 
 SAMPLES_PER_CELL = 4  # midpoint samples of the current per cell length of segment
@@ -138,3 +140,11 @@ def line_times(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.nda
         out[k] = dt
         t += dt
     return out
+
+
+def field_of(grid: GridMap) -> tuple:
+    """The planners' currents as the continuous model reads them: (us[t, 1, y, x], vs, times, depths, x0, y0, cell,
+    scale)."""
+    us, vs, scale, times = currents(grid)
+    return (us[:, None], vs[:, None], times, np.zeros(1), float(grid.x[0]), float(grid.y[0]),
+            float(grid.cell_size_m), scale)

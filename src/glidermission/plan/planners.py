@@ -13,7 +13,7 @@ import numpy as np
 from ..errors import Infeasible, OptionError, PlanningError
 from ..ocean.gridmap import GridMap
 from . import astar, astar_distance, levelset, neural
-from .cellpath import CellPath, Line, sharp_bends, timed
+from .cellpath import CellPath, any_heading_line, timed
 from .moves import neighbourhood
 from .spec import PlannerSpec, Search
 
@@ -100,12 +100,11 @@ def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
 
 def _any_heading(grid: GridMap, found: Search, speed: float, runtime: float, depart_s: float) -> CellPath:
     """A route of any heading (the level-set planner's), timed in the continuous model."""
-    from .continuous import line_times
-    from .refine import field_of
+    from .continuous import field_of, line_times
 
     px, py = found.line
     times = line_times(*field_of(grid), grid.glidable, px, py, depart_s, speed)
-    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py, grid.cell_size_m))
+    line = any_heading_line(grid, px, py, times)
     return CellPath(algorithm="levelset", neighbours=8, cells=found.cells, travel_time_s=float(times.sum()),
                     distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()), runtime_s=runtime,
                     expanded=found.expanded, depart_s=depart_s, graph_time_s=found.front_s, line=line)

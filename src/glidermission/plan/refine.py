@@ -16,8 +16,8 @@ import numpy as np
 from numba import njit
 
 from ..ocean.gridmap import GridMap
-from .cellpath import CellPath, Line, currents, sharp_bends
-from .continuous import line_times, segment_time
+from .cellpath import CellPath, any_heading_line
+from .continuous import field_of, line_times, segment_time
 
 SWEEPS = 400  # pattern-search sweeps per level, at most
 MIN_STEP = 1e-3  # of a cell: a vertex is where it should be
@@ -181,14 +181,6 @@ def refine_line(field: tuple, glidable: np.ndarray, px: np.ndarray, py: np.ndarr
     return px, py, times
 
 
-def field_of(grid: GridMap) -> tuple:
-    """The planners' currents as the continuous model reads them: (us[t, 1, y, x], vs, times, depths, x0, y0, cell,
-    scale)."""
-    us, vs, scale, times = currents(grid)
-    return (us[:, None], vs[:, None], times, np.zeros(1), float(grid.x[0]), float(grid.y[0]),
-            float(grid.cell_size_m), scale)
-
-
 def refine(grid: GridMap, path: CellPath, speed: float) -> CellPath:
     """The path with its refined line (and the line's time as its travel time), or as it is when refining does not
     make it faster."""
@@ -203,6 +195,6 @@ def refine(grid: GridMap, path: CellPath, speed: float) -> CellPath:
     if found is None:
         return path
     px, py, times = found
-    line = Line(x_m=px, y_m=py, time_s=times, turns=sharp_bends(px, py, grid.cell_size_m))
+    line = any_heading_line(grid, px, py, times)
     return replace(path, line=line, travel_time_s=float(times.sum()),
                    distance_m=float(np.hypot(np.diff(px), np.diff(py)).sum()))
