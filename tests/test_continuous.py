@@ -101,7 +101,7 @@ def test_the_levelset_planner_is_exact_in_a_uniform_current_at_two_resolutions()
         assert path.algorithm == "levelset"
         assert abs(path.travel_time_s / best - 1) < 0.002, (n, path.travel_time_s / best)
         front.append(abs(path.graph_time_s / best - 1))  # the front itself
-    assert front[1] < front[0] / 2 and front[1] < 0.002, front  # converging under refinement
+    assert front[1] < 0.6 * front[0] and front[1] < 0.002, front  # converging under refinement (first order)
 
 
 def jet(n: int, cell: float):

@@ -12,6 +12,8 @@ from ..ocean.gridmap import GridMap
 from ..ocean.sample import current_at
 from .continuous import field_of, line_times
 
+STALL = 16  # steps (a quarter cell each) without reaching earlier water: the gradient is no longer followed
+
 
 @njit(cache=True)
 def _bilinear(f, fx, fy):
@@ -43,6 +45,7 @@ def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, 
     ys = np.empty(limit)
     n = 0
     x, y = qx, qy
+    earliest, at = math.inf, 0
     while n < limit:
         xs[n], ys[n] = x, y
         n += 1
@@ -50,6 +53,10 @@ def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, 
         t = _bilinear(arrival, fx, fy)
         if math.hypot(x - px, y - py) <= radius or t <= exact:
             return xs[:n], ys[:n]
+        if t < earliest:
+            earliest, at = t, n
+        elif n - at > STALL:  # circling where the front near the start is too coarse to follow: joined from there
+            return xs[:at], ys[:at]
         ax, ay = _bilinear(gx, fx, fy), _bilinear(gy, fx, fy)
         norm = math.hypot(ax, ay)
         if not (norm > 0.0 and math.isfinite(t)):

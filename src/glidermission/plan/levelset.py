@@ -26,9 +26,13 @@ from .velocity import bracket
 BAND = 4.0  # cells of φ kept either side of the front
 CFL = 0.5
 DISK = 6.0  # cells: the radius the front starts at (less where land is nearer or the current changes)
+SMALLEST = 2.0  # cells: the least radius it starts at where land allows, however the current changes
 UNIFORM = 0.05  # of Vg: how far the current over the starting disk may differ from that at the start
 QUIET = 400  # steps without a newly reached cell: the front has stopped
 AFTER = 50  # steps past the goal for the water around it (at the edge of the reachable cone some never is)
+REINIT = 8  # steps between reinitialisations of φ to the distance from the front
+SWEEP = 4  # pseudo-time iterations of each (half a cell each)
+OPEN = 2  # in the kernels' water mask: glidable, with no wall or edge within two cells along the axes
 MAX_CELLS = 25_000_000  # φ, the arrival times and the band: about 40 bytes a cell
 
 
@@ -58,8 +62,12 @@ def _minmod(a, b):
 def _eno(phi, glidable, x, y, dx, dy, cell):
     """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
     a = phi[y, x]
-    m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
-    p1, p2 = _side(phi, glidable, x, y, dx, dy)
+    if glidable[y, x] == OPEN:  # no wall or edge within two cells: the common case, read directly
+        m1, m2 = phi[y - dy, x - dx], phi[y - 2 * dy, x - 2 * dx]
+        p1, p2 = phi[y + dy, x + dx], phi[y + 2 * dy, x + 2 * dx]
+    else:
+        m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
+        p1, p2 = _side(phi, glidable, x, y, dx, dy)
     here = p1 - 2.0 * a + m1
     back = (a - m1) / cell + 0.5 * _minmod(a - 2.0 * m1 + m2, here) / cell
     fwd = (p1 - a) / cell - 0.5 * _minmod(p2 - 2.0 * p1 + a, here) / cell
@@ -75,6 +83,61 @@ def _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell):
     cu = ((1.0 - w) * us[i, y, x] + w * us[j, y, x]) * scale
     cv = ((1.0 - w) * vs[i, y, x] + w * vs[j, y, x]) * scale
     return vg * grad + cu * (dmx if cu > 0.0 else dpx) + cv * (dmy if cv > 0.0 else dpy)
+
+
+@njit(cache=True, inline="always")
+def _distance(phi0, glidable, x, y, cell):
+    """A cell beside the front: its distance to it from the values before reinitialising (Russo & Smereka 2000), or
+    nan when no neighbour is across the front."""
+    ny, nx = phi0.shape
+    a = phi0[y, x]
+    near = a == 0.0
+    spread = 0.0
+    east = west = north = south = a
+    if x + 1 < nx and glidable[y, x + 1]:
+        east = phi0[y, x + 1]
+    if x > 0 and glidable[y, x - 1]:
+        west = phi0[y, x - 1]
+    if y + 1 < ny and glidable[y + 1, x]:
+        north = phi0[y + 1, x]
+    if y > 0 and glidable[y - 1, x]:
+        south = phi0[y - 1, x]
+    for b in (east, west, north, south):
+        near = near or a * b < 0.0
+        spread = max(spread, abs(b - a))
+    if not near:
+        return math.nan
+    spread = max(spread, 0.5 * math.hypot(east - west, north - south), 1e-12)
+    return cell * a / spread
+
+
+@njit(cache=True)
+def _reinit(phi, phi0, glidable, work, count, new, cell, band):
+    """φ back to the signed distance from its zero level, which the scheme flattens away from it and so widens the
+    band: φ_τ + sign(φ0)(|∇φ| − 1) = 0 with Godunov differences, the cells beside the front held to their subcell
+    distance so that the front does not move."""
+    nx = phi.shape[1]
+    for _ in range(SWEEP):
+        for k in range(count):
+            c = work[k]
+            y, x = c // nx, c % nx
+            a = phi[y, x]
+            s0 = phi0[y, x]
+            d = _distance(phi0, glidable, x, y, cell)
+            if math.isfinite(d):
+                new[k] = a - 0.5 * ((1.0 if s0 > 0.0 else -1.0) * abs(a) - d)
+                continue
+            dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
+            dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
+            if s0 > 0.0:
+                g = math.sqrt(max(max(dmx, 0.0) ** 2, min(dpx, 0.0) ** 2) + max(max(dmy, 0.0) ** 2, min(dpy, 0.0) ** 2))
+                new[k] = min(a - 0.5 * cell * (g - 1.0), band)
+            else:
+                g = math.sqrt(max(min(dmx, 0.0) ** 2, max(dpx, 0.0) ** 2) + max(min(dmy, 0.0) ** 2, max(dpy, 0.0) ** 2))
+                new[k] = max(a + 0.5 * cell * (g - 1.0), -band)
+        for k in range(count):
+            c = work[k]
+            phi[c // nx, c % nx] = new[k]
 
 
 @njit(cache=True)
@@ -143,6 +206,11 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
             half[y, x] = b
         step += 1
         t += dt
+        if step % REINIT == 0:
+            _reinit(phi, half, glidable, work, count, new, cell, band)
+            for k in range(count):
+                c = work[k]
+                half[c // nx, c % nx] = phi[c // nx, c % nx]
         quiet = 0 if reached else quiet + 1
         if math.isfinite(arrival[gy, gx]):
             after += 1
@@ -166,6 +234,15 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         work, nxt = nxt, work
         count = size
     return step
+
+
+def _water(glidable: np.ndarray) -> np.ndarray:
+    """The kernels' mask: 0 wall, 1 water, OPEN water whose stencil needs no checks."""
+    padded = np.pad(glidable, 2, constant_values=False)
+    free = glidable.copy()
+    for k in (-2, -1, 1, 2):
+        free &= np.roll(padded, k, axis=0)[2:-2, 2:-2] & np.roll(padded, k, axis=1)[2:-2, 2:-2]
+    return np.where(free, OPEN, glidable.astype(np.uint8)).astype(np.uint8)
 
 
 def _carried(us, vs, scale, times, start: tuple[int, int], depart_s: float, t: np.ndarray) -> np.ndarray:
@@ -215,9 +292,10 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     cv = ((1 - w) * vs[i] + w * vs[j]) * scale
     distance = np.hypot(offsets[..., 0], offsets[..., 1]) / cell
     varies = np.where(grid.glidable, np.hypot(cu - c0[0], cv - c0[1]), 0.0) > UNIFORM * speed
-    if varies.any():  # the disk is exact where the current over it is as at the start
-        room = min(room, distance[varies].min() / (1.0 + math.hypot(*c0) / speed))
-    r0 = max(room, 0.5) * cell  # the disk and the water swept on the way to it clear of land (the grid is convex)
+    exact = distance[varies].min() / (1.0 + math.hypot(*c0) / speed) if varies.any() else room
+    # the disk is exact where the current over it is as at the start; but one the grid hardly resolves starts the
+    # front worse than a current varying over it does; the disk and the water swept on the way to it clear of land
+    r0 = max(min(room, max(exact, SMALLEST)), 0.5) * cell
     t0 = r0 / speed
     steps = np.linspace(0.0, t0, 65)
     carried = _carried(us, vs, scale, times, start, depart_s, steps)
@@ -229,9 +307,9 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     arrival = np.full(grid.shape, np.inf)
     first = _first_arrival(carried, steps, offsets[box], speed)
     arrival[box] = np.where(grid.glidable[box], depart_s + first, np.inf)
-    water = grid.glidable
-    fast = np.where(water, (np.abs(us).max(axis=0).astype(np.float64) + np.abs(vs).max(axis=0)) * scale, 0.0)
-    _march(us, vs, scale, times, grid.glidable, cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1], fast)
+    fast = np.where(grid.glidable, (np.abs(us).max(axis=0).astype(np.float64) + np.abs(vs).max(axis=0)) * scale, 0.0)
+    _march(us, vs, scale, times, _water(grid.glidable), cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1],
+           fast)
     return arrival - depart_s, t0
 
 
@@ -259,7 +337,7 @@ def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
 
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
-    glidable = np.ones((3, 3), dtype=np.bool_)
+    glidable = np.ones((3, 3), dtype=np.uint8)
     for z in (np.zeros((1, 3, 3)), np.zeros((1, 3, 3), dtype=np.int16)):
         phi = np.full((3, 3), 1.0)
         phi[1, 1] = -1.0

@@ -20,8 +20,9 @@ from .cellpath import CellPath, any_heading_line
 from .continuous import field_of, line_times, segment_time
 
 SWEEPS = 400  # pattern-search sweeps per level, at most
-MIN_STEP = 1e-3  # of a cell: a vertex is where it should be
-SETTLED = 1e-6  # a sweep that gains less than this share of the time ends the level
+MIN_STEP = 1e-2  # of a cell: a vertex is where it should be
+COARSE = 0.02  # of a segment: where a vertex need be before the segments are halved (the next level moves it on)
+SETTLED = 1e-5  # a sweep that gains less than this share of the time ends the level
 MAX_SEGMENTS = 1024  # the finest level's segments, at most
 DROP = 1e-7  # relative time a dropped vertex may cost
 MARGIN = 0.45  # cells a new segment keeps off water that is not glidable, about as a cell centre does (the graph's own
@@ -81,12 +82,11 @@ def _taut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
 
 
 @njit(cache=True)
-def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0, total):
+def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0, least, total):
     """Move each inner vertex (in place) along and across its chord while the time of its two segments falls,
-    until every step is below MIN_STEP or a sweep gains less than SETTLED of the `total` time."""
+    until every step is below `least` or a sweep gains less than SETTLED of the `total` time."""
     n = px.size
     steps = np.full(n, step0)
-    least = MIN_STEP * cell
     timed = times.size > 1  # currents that change in time: each vertex at the time the route reaches it
     for _ in range(SWEEPS):
         t = t0
@@ -169,10 +169,12 @@ def refine_line(field: tuple, glidable: np.ndarray, px: np.ndarray, py: np.ndarr
     finest = max(2.0 * cell, length / MAX_SEGMENTS)
     while True:
         seg_len = np.hypot(np.diff(px), np.diff(py))
-        _optimise(*args, px, py, t0, vg, 0.25 * float(np.median(seg_len)), before)
-        if seg_len.max() <= 2.0 * finest:
+        last = seg_len.max() <= 2.0 * finest
+        typical = float(np.median(seg_len))
+        _optimise(*args, px, py, t0, vg, 0.25 * typical, MIN_STEP * cell if last else COARSE * typical, before)
+        if last:
             break
-        px, py = _halve(px, py, 2.0 * finest)
+        px, py = _halve(*_halve(px, py, 2.0 * finest), 2.0 * finest)
     keep = _drop(*args, px, py, t0, vg)
     px, py = px[keep], py[keep]
     times = line_times(*args, px, py, t0, vg)
