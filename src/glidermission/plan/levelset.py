@@ -59,19 +59,25 @@ def _minmod(a, b):
 
 
 @njit(cache=True, inline="always")
-def _eno(phi, glidable, x, y, dx, dy, cell):
-    """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
-    a = phi[y, x]
-    if glidable[y, x] == OPEN:  # no wall or edge within two cells: the common case, read directly
-        m1, m2 = phi[y - dy, x - dx], phi[y - 2 * dy, x - 2 * dx]
-        p1, p2 = phi[y + dy, x + dx], phi[y + 2 * dy, x + 2 * dx]
-    else:
-        m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
-        p1, p2 = _side(phi, glidable, x, y, dx, dy)
+def _differences(a, m1, m2, p1, p2, cell):
+    """Second-order ENO one-sided differences (backward, forward) from φ at -2, -1, 0 (a), +1, +2 cells."""
     here = p1 - 2.0 * a + m1
     back = (a - m1) / cell + 0.5 * _minmod(a - 2.0 * m1 + m2, here) / cell
     fwd = (p1 - a) / cell - 0.5 * _minmod(p2 - 2.0 * p1 + a, here) / cell
     return back, fwd
+
+
+@njit(cache=True, inline="always")
+def _eno(phi, glidable, x, y, dx, dy, cell):
+    """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
+    a = phi[y, x]
+    if glidable[y, x] == OPEN:  # no wall or edge within two cells: the common case, read directly
+        if dx:
+            return _differences(a, phi[y, x - 1], phi[y, x - 2], phi[y, x + 1], phi[y, x + 2], cell)
+        return _differences(a, phi[y - 1, x], phi[y - 2, x], phi[y + 1, x], phi[y + 2, x], cell)
+    m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
+    p1, p2 = _side(phi, glidable, x, y, dx, dy)
+    return _differences(a, m1, m2, p1, p2, cell)
 
 
 @njit(cache=True, inline="always")
@@ -80,8 +86,11 @@ def _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell):
     dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
     dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
     grad = math.sqrt(max(dmx, 0.0) ** 2 + min(dpx, 0.0) ** 2 + max(dmy, 0.0) ** 2 + min(dpy, 0.0) ** 2)
-    cu = ((1.0 - w) * us[i, y, x] + w * us[j, y, x]) * scale
-    cv = ((1.0 - w) * vs[i, y, x] + w * vs[j, y, x]) * scale
+    if w == 0.0:  # currents that do not change in time, or the ends of a series
+        cu, cv = us[i, y, x] * scale, vs[i, y, x] * scale
+    else:
+        cu = ((1.0 - w) * us[i, y, x] + w * us[j, y, x]) * scale
+        cv = ((1.0 - w) * vs[i, y, x] + w * vs[j, y, x]) * scale
     return vg * grad + cu * (dmx if cu > 0.0 else dpx) + cv * (dmy if cv > 0.0 else dpy)
 
 
@@ -112,15 +121,13 @@ def _distance(phi0, glidable, x, y, cell):
 
 
 @njit(cache=True)
-def _reinit(phi, phi0, glidable, work, count, new, cell, band):
+def _reinit(phi, phi0, glidable, wx, wy, count, new, cell, band):
     """φ back to the signed distance from its zero level, which the scheme flattens away from it and so widens the
     band: φ_τ + sign(φ0)(|∇φ| − 1) = 0 with Godunov differences, the cells beside the front held to their subcell
     distance so that the front does not move."""
-    nx = phi.shape[1]
     for _ in range(SWEEP):
         for k in range(count):
-            c = work[k]
-            y, x = c // nx, c % nx
+            y, x = wy[k], wx[k]
             a = phi[y, x]
             s0 = phi0[y, x]
             d = _distance(phi0, glidable, x, y, cell)
@@ -136,8 +143,7 @@ def _reinit(phi, phi0, glidable, work, count, new, cell, band):
                 g = math.sqrt(max(min(dmx, 0.0) ** 2, max(dpx, 0.0) ** 2) + max(min(dmy, 0.0) ** 2, max(dpy, 0.0) ** 2))
                 new[k] = max(a + 0.5 * cell * (g - 1.0), -band)
         for k in range(count):
-            c = work[k]
-            phi[c // nx, c % nx] = new[k]
+            phi[wy[k], wx[k]] = new[k]
 
 
 @njit(cache=True)
@@ -158,15 +164,16 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
     ny, nx = phi.shape
     band = BAND * cell
     settled = -band + 0.05 * cell
-    work = np.empty(ny * nx, dtype=np.int64)
-    nxt = np.empty(ny * nx, dtype=np.int64)
+    wx = np.empty(ny * nx, dtype=np.int32)  # the band's cells, x and y
+    wy = np.empty(ny * nx, dtype=np.int32)
+    nx_, ny_ = np.empty(ny * nx, dtype=np.int32), np.empty(ny * nx, dtype=np.int32)
     new = np.empty(ny * nx)
-    stamp = np.full(ny * nx, -1, dtype=np.int64)
+    stamp = np.full((ny, nx), -1, dtype=np.int32)
     count = 0
     for y in range(ny):
         for x in range(nx):
             if glidable[y, x] and -band < phi[y, x] < band:
-                work[count] = y * nx + x
+                wx[count], wy[count] = x, y
                 count += 1
     t = t0
     quiet = 0
@@ -176,26 +183,21 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
     while count > 0 and quiet < QUIET:
         local = 0.0  # the step the band allows: CFL for the fastest current in it (|u| + |v|, at any time)
         for k in range(count):
-            local = max(local, fast[work[k] // nx, work[k] % nx])
+            local = max(local, fast[wy[k], wx[k]])
         dt = CFL * cell / (local + math.sqrt(2.0) * vg)
         i, j, w = bracket(times, t)
         for k in range(count):
-            c = work[k]
-            y, x = c // nx, c % nx
-            new[k] = phi[y, x] - dt * _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell)
+            new[k] = phi[wy[k], wx[k]] - dt * _rate(phi, glidable, us, vs, scale, i, j, w, wx[k], wy[k], vg, cell)
         for k in range(count):
-            c = work[k]
-            half[c // nx, c % nx] = new[k]
+            half[wy[k], wx[k]] = new[k]
         i, j, w = bracket(times, t + dt)
         for k in range(count):
-            c = work[k]
-            y, x = c // nx, c % nx
+            y, x = wy[k], wx[k]
             new[k] = 0.5 * (phi[y, x] + half[y, x] - dt * _rate(half, glidable, us, vs, scale, i, j, w, x, y, vg,
                                                                  cell))
         reached = 0
         for k in range(count):
-            c = work[k]
-            y, x = c // nx, c % nx
+            y, x = wy[k], wx[k]
             a, b = phi[y, x], min(new[k], band)
             if a > 0.0 >= b and not math.isfinite(arrival[y, x]):
                 arrival[y, x] = t + dt * a / (a - b)
@@ -207,10 +209,9 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         step += 1
         t += dt
         if step % REINIT == 0:
-            _reinit(phi, half, glidable, work, count, new, cell, band)
+            _reinit(phi, half, glidable, wx, wy, count, new, cell, band)
             for k in range(count):
-                c = work[k]
-                half[c // nx, c % nx] = phi[c // nx, c % nx]
+                half[wy[k], wx[k]] = phi[wy[k], wx[k]]
         quiet = 0 if reached else quiet + 1
         if math.isfinite(arrival[gy, gx]):
             after += 1
@@ -218,21 +219,23 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
                 break
         size = 0
         for k in range(count):
-            c = work[k]
-            y, x = c // nx, c % nx
+            y, x = wy[k], wx[k]
             if not -band < phi[y, x] < band:
                 continue  # well behind the front (done), or ahead of it, where only its neighbours move it
             for d in range(5):
                 xx = x + (0, 1, -1, 0, 0)[d]
                 yy = y + (0, 0, 0, 1, -1)[d]
-                if 0 <= xx < nx and 0 <= yy < ny and glidable[yy, xx] and phi[yy, xx] > -band:
-                    cc = yy * nx + xx
-                    if stamp[cc] != step:
-                        stamp[cc] = step
-                        nxt[size] = cc
-                        size += 1
-        work, nxt = nxt, work
+                if (0 <= xx < nx and 0 <= yy < ny and glidable[yy, xx] and phi[yy, xx] > -band
+                        and stamp[yy, xx] != step):
+                    stamp[yy, xx] = step
+                    nx_[size], ny_[size] = xx, yy
+                    size += 1
+        wx, nx_ = nx_, wx
+        wy, ny_ = ny_, wy
         count = size
+        if step % REINIT == 0:  # the band in memory order again, as it drifts away from it
+            order = np.argsort(wy[:count] * nx + wx[:count])
+            wx[:count], wy[:count] = wx[:count][order], wy[:count][order]
     return step
 
 
