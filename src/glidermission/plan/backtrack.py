@@ -45,6 +45,7 @@ def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, 
     ys = np.empty(limit)
     n = 0
     x, y = qx, qy
+    xmax, ymax = x0 + (arrival.shape[1] - 1) * cell, y0 + (arrival.shape[0] - 1) * cell
     earliest, at = math.inf, 0
     while n < limit:
         xs[n], ys[n] = x, y
@@ -66,8 +67,8 @@ def _backtrack(us, vs, times, depths, x0, y0, cell, scale, gx, gy, arrival, px, 
         speed = math.hypot(vx, vy)
         if speed <= 0.0:
             break
-        x -= 0.25 * cell * vx / speed
-        y -= 0.25 * cell * vy / speed
+        x = min(max(x - 0.25 * cell * vx / speed, x0), xmax)  # along the edge of the grid, where it is a wall
+        y = min(max(y - 0.25 * cell * vy / speed, y0), ymax)
     return xs[:0], ys[:0]
 
 

@@ -4,10 +4,13 @@ heading (Lolla et al. 2012-2014), and the optimal route backtracked from the goa
 The front is the zero level of φ, moved by φ_t + Vg·|∇φ| + c·∇φ = 0 (Godunov upwinding for the normal motion,
 upwinding for the advection, second-order ENO differences and two-stage TVD Runge-Kutta steps at CFL 0.5), in a
 band that follows it: φ is held at BAND cells ahead of the front and left alone BAND cells behind it, so only the
-band moves (compiled). It starts as the disk the vehicle reaches, carried by the current at the start (exact while
-the current over the disk is that one, in time too); land and water too shallow to glide are walls that the front
-slides along. A cell's arrival time is when φ crosses zero there (linear within the step). The route comes back
-down the arrival times (plan/backtrack.py) and is timed in the continuous model like any other.
+band moves (compiled), and every REINIT steps φ is made the distance from the front again (plan/front_scheme.py),
+which keeps the band BAND cells wide. It starts as the disk the vehicle reaches, carried by the current at the
+start (exact while the current over the disk is that one, in time too; at least SMALLEST cells where land allows);
+land, water too shallow to glide and the grid's edge are walls that the front slides along (so where a current
+stronger than the vehicle presses onto one, the front is ahead of any route that can be flown). A cell's
+arrival time is when φ crosses zero there (linear within the step). The route comes back down the arrival times
+(plan/backtrack.py) and is timed in the continuous model like any other.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from numba import njit
 from ..errors import PlanningError
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
+from .front_scheme import rate, reinit, water_mask
 from .spec import PlannerSpec, Search
 from .velocity import bracket
 
@@ -31,119 +35,7 @@ UNIFORM = 0.05  # of Vg: how far the current over the starting disk may differ f
 QUIET = 400  # steps without a newly reached cell: the front has stopped
 AFTER = 50  # steps past the goal for the water around it (at the edge of the reachable cone some never is)
 REINIT = 8  # steps between reinitialisations of φ to the distance from the front
-SWEEP = 4  # pseudo-time iterations of each (half a cell each)
-OPEN = 2  # in the kernels' water mask: glidable, with no wall or edge within two cells along the axes
 MAX_CELLS = 25_000_000  # φ, the arrival times and the band: about 40 bytes a cell
-
-
-@njit(cache=True, inline="always")
-def _side(phi, glidable, x, y, dx, dy):
-    """φ one and two cells along (dx, dy); beyond a wall the last value on this side of it (no gradient across)."""
-    ny, nx = phi.shape
-    a = phi[y, x]
-    x1, y1 = x + dx, y + dy
-    if not (0 <= x1 < nx and 0 <= y1 < ny and glidable[y1, x1]):
-        return a, a
-    b = phi[y1, x1]
-    x2, y2 = x1 + dx, y1 + dy
-    if not (0 <= x2 < nx and 0 <= y2 < ny and glidable[y2, x2]):
-        return b, b
-    return b, phi[y2, x2]
-
-
-@njit(cache=True, inline="always")
-def _minmod(a, b):
-    if a * b <= 0.0:
-        return 0.0
-    return a if abs(a) < abs(b) else b
-
-
-@njit(cache=True, inline="always")
-def _differences(a, m1, m2, p1, p2, cell):
-    """Second-order ENO one-sided differences (backward, forward) from φ at -2, -1, 0 (a), +1, +2 cells."""
-    here = p1 - 2.0 * a + m1
-    back = (a - m1) / cell + 0.5 * _minmod(a - 2.0 * m1 + m2, here) / cell
-    fwd = (p1 - a) / cell - 0.5 * _minmod(p2 - 2.0 * p1 + a, here) / cell
-    return back, fwd
-
-
-@njit(cache=True, inline="always")
-def _eno(phi, glidable, x, y, dx, dy, cell):
-    """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
-    a = phi[y, x]
-    if glidable[y, x] == OPEN:  # no wall or edge within two cells: the common case, read directly
-        if dx:
-            return _differences(a, phi[y, x - 1], phi[y, x - 2], phi[y, x + 1], phi[y, x + 2], cell)
-        return _differences(a, phi[y - 1, x], phi[y - 2, x], phi[y + 1, x], phi[y + 2, x], cell)
-    m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
-    p1, p2 = _side(phi, glidable, x, y, dx, dy)
-    return _differences(a, m1, m2, p1, p2, cell)
-
-
-@njit(cache=True, inline="always")
-def _rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell):
-    """Vg·|∇φ| + c·∇φ at a cell, upwinded."""
-    dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
-    dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
-    grad = math.sqrt(max(dmx, 0.0) ** 2 + min(dpx, 0.0) ** 2 + max(dmy, 0.0) ** 2 + min(dpy, 0.0) ** 2)
-    if w == 0.0:  # currents that do not change in time, or the ends of a series
-        cu, cv = us[i, y, x] * scale, vs[i, y, x] * scale
-    else:
-        cu = ((1.0 - w) * us[i, y, x] + w * us[j, y, x]) * scale
-        cv = ((1.0 - w) * vs[i, y, x] + w * vs[j, y, x]) * scale
-    return vg * grad + cu * (dmx if cu > 0.0 else dpx) + cv * (dmy if cv > 0.0 else dpy)
-
-
-@njit(cache=True, inline="always")
-def _distance(phi0, glidable, x, y, cell):
-    """A cell beside the front: its distance to it from the values before reinitialising (Russo & Smereka 2000), or
-    nan when no neighbour is across the front."""
-    ny, nx = phi0.shape
-    a = phi0[y, x]
-    near = a == 0.0
-    spread = 0.0
-    east = west = north = south = a
-    if x + 1 < nx and glidable[y, x + 1]:
-        east = phi0[y, x + 1]
-    if x > 0 and glidable[y, x - 1]:
-        west = phi0[y, x - 1]
-    if y + 1 < ny and glidable[y + 1, x]:
-        north = phi0[y + 1, x]
-    if y > 0 and glidable[y - 1, x]:
-        south = phi0[y - 1, x]
-    for b in (east, west, north, south):
-        near = near or a * b < 0.0
-        spread = max(spread, abs(b - a))
-    if not near:
-        return math.nan
-    spread = max(spread, 0.5 * math.hypot(east - west, north - south), 1e-12)
-    return cell * a / spread
-
-
-@njit(cache=True)
-def _reinit(phi, phi0, glidable, wx, wy, count, new, cell, band):
-    """φ back to the signed distance from its zero level, which the scheme flattens away from it and so widens the
-    band: φ_τ + sign(φ0)(|∇φ| − 1) = 0 with Godunov differences, the cells beside the front held to their subcell
-    distance so that the front does not move."""
-    for _ in range(SWEEP):
-        for k in range(count):
-            y, x = wy[k], wx[k]
-            a = phi[y, x]
-            s0 = phi0[y, x]
-            d = _distance(phi0, glidable, x, y, cell)
-            if math.isfinite(d):
-                new[k] = a - 0.5 * ((1.0 if s0 > 0.0 else -1.0) * abs(a) - d)
-                continue
-            dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
-            dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
-            if s0 > 0.0:
-                g = math.sqrt(max(max(dmx, 0.0) ** 2, min(dpx, 0.0) ** 2) + max(max(dmy, 0.0) ** 2, min(dpy, 0.0) ** 2))
-                new[k] = min(a - 0.5 * cell * (g - 1.0), band)
-            else:
-                g = math.sqrt(max(min(dmx, 0.0) ** 2, max(dpx, 0.0) ** 2) + max(min(dmy, 0.0) ** 2, max(dpy, 0.0) ** 2))
-                new[k] = max(a + 0.5 * cell * (g - 1.0), -band)
-        for k in range(count):
-            phi[wy[k], wx[k]] = new[k]
 
 
 @njit(cache=True)
@@ -187,13 +79,13 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         dt = CFL * cell / (local + math.sqrt(2.0) * vg)
         i, j, w = bracket(times, t)
         for k in range(count):
-            new[k] = phi[wy[k], wx[k]] - dt * _rate(phi, glidable, us, vs, scale, i, j, w, wx[k], wy[k], vg, cell)
+            new[k] = phi[wy[k], wx[k]] - dt * rate(phi, glidable, us, vs, scale, i, j, w, wx[k], wy[k], vg, cell)
         for k in range(count):
             half[wy[k], wx[k]] = new[k]
         i, j, w = bracket(times, t + dt)
         for k in range(count):
             y, x = wy[k], wx[k]
-            new[k] = 0.5 * (phi[y, x] + half[y, x] - dt * _rate(half, glidable, us, vs, scale, i, j, w, x, y, vg,
+            new[k] = 0.5 * (phi[y, x] + half[y, x] - dt * rate(half, glidable, us, vs, scale, i, j, w, x, y, vg,
                                                                  cell))
         reached = 0
         for k in range(count):
@@ -209,7 +101,7 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         step += 1
         t += dt
         if step % REINIT == 0:
-            _reinit(phi, half, glidable, wx, wy, count, new, cell, band)
+            reinit(phi, half, glidable, wx, wy, count, new, cell, band)
             for k in range(count):
                 half[wy[k], wx[k]] = phi[wy[k], wx[k]]
         quiet = 0 if reached else quiet + 1
@@ -237,15 +129,6 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
             order = np.argsort(wy[:count] * nx + wx[:count])
             wx[:count], wy[:count] = wx[:count][order], wy[:count][order]
     return step
-
-
-def _water(glidable: np.ndarray) -> np.ndarray:
-    """The kernels' mask: 0 wall, 1 water, OPEN water whose stencil needs no checks."""
-    padded = np.pad(glidable, 2, constant_values=False)
-    free = glidable.copy()
-    for k in (-2, -1, 1, 2):
-        free &= np.roll(padded, k, axis=0)[2:-2, 2:-2] & np.roll(padded, k, axis=1)[2:-2, 2:-2]
-    return np.where(free, OPEN, glidable.astype(np.uint8)).astype(np.uint8)
 
 
 def _carried(us, vs, scale, times, start: tuple[int, int], depart_s: float, t: np.ndarray) -> np.ndarray:
@@ -311,7 +194,7 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     first = _first_arrival(carried, steps, offsets[box], speed)
     arrival[box] = np.where(grid.glidable[box], depart_s + first, np.inf)
     fast = np.where(grid.glidable, (np.abs(us).max(axis=0).astype(np.float64) + np.abs(vs).max(axis=0)) * scale, 0.0)
-    _march(us, vs, scale, times, _water(grid.glidable), cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1],
+    _march(us, vs, scale, times, water_mask(grid.glidable), cell, speed, phi, arrival, depart_s + t0, goal[0], goal[1],
            fast)
     return arrival - depart_s, t0
 
