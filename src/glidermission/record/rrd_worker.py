@@ -71,10 +71,12 @@ class RrdWorker:
         self.process = context.Process(target=_serve, args=(theirs,), daemon=True)
         self.process.start()
         theirs.close()
+        self.asked = False
 
     def write_plan(self, grid: Any, cell_path: Any, mission: Any, path: Path) -> Callable[[], None]:
         """Start writing plan.rrd there; returns how to wait for it (the other files are written meanwhile)."""
         self.connection.send((grid, cell_path, mission, Path(path)))
+        self.asked = True
 
         def wait() -> None:
             try:
@@ -87,7 +89,10 @@ class RrdWorker:
         return wait
 
     def close(self) -> None:
+        """Wait for the recording asked for; one never asked for (the plan failed) is not waited for."""
         self.connection.close()
+        if not self.asked:
+            self.process.kill()  # still loading the SDK, with nothing written: an error is said at once
         self.process.join(timeout=10)
         if self.process.is_alive():
             self.process.kill()
