@@ -3,7 +3,10 @@ independent Dijkstra, the local default giving the same numbers, and a worker ki
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -28,10 +31,10 @@ def cluster(workers: int, nanny: bool = True):
     port = linkkit.free_port()
     address = f"tcp://127.0.0.1:{port}"
     scheduler = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     started = [subprocess.Popen([DASK, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
                                  "--name", f"w{i}", *([] if nanny else ["--no-nanny"])],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
                for i in range(workers)]
     from distributed import Client
 
@@ -52,13 +55,13 @@ def cluster(workers: int, nanny: bool = True):
 
 
 def stop(processes) -> None:
+    """The test's own cluster, stopped without waiting for dask's graceful close (seconds per process): each
+    process with what it started (a nanny's worker), as a group."""
     for p in processes:
-        p.terminate()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, signal.SIGKILL)
     for p in processes:
-        try:
-            p.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            p.kill()
+        p.wait(timeout=20)
 
 
 @pytest.fixture(scope="module")

@@ -37,6 +37,7 @@ from .ensemble_results import (
 from .spec import MissionSpec, mission_spec
 
 ROBUST_CANDIDATES = 8  # the members' routes tried through every member
+ROBUST_SURFACINGS = 2  # a route arrives in a member only within this many times its planned surfacings (+ 5)
 MAX_TASKS = 100_000
 ROBUST = "robust"  # the subfolder holding the most robust route's plan folder
 
@@ -76,12 +77,13 @@ def plan_member(grid: GridMap, member: int, start: tuple[int, int], goal: tuple[
 
 def fly_through(mission: Mission, forecast: GridMap, truth: GridMap, depart_s: float) -> float:
     """The candidate's mission flown closed loop (steering by its own forecast) through one member: the arrival
-    time, inf if it does not arrive."""
+    time, inf if it does not arrive within ROBUST_SURFACINGS times its surfacings (no robust route needs more)."""
     from ..ocean.flow import FlowField
     from ..sim.commander import ClosedLoop
     from ..sim.run import fly
 
-    pilot = ClosedLoop(mission, FlowField.from_grid(forecast, depart_s), acceptance_m=0.5 * forecast.cell_size_m)
+    pilot = ClosedLoop(mission, FlowField.from_grid(forecast, depart_s), acceptance_m=0.5 * forecast.cell_size_m,
+                       max_surfacings=ROBUST_SURFACINGS * mission.cycle_count + 5)
     run = fly(mission, FlowField.from_grid(truth, depart_s), pilot)
     return run.duration_s if run.arrived else math.inf
 
