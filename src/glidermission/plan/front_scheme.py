@@ -8,7 +8,7 @@ import math
 import numpy as np
 from numba import njit
 
-SWEEP = 4  # pseudo-time iterations of each reinitialisation (half a cell each)
+SWEEP = 3  # pseudo-time iterations of each reinitialisation (half a cell each)
 OPEN = 2  # in the kernels' water mask: glidable, with no wall or edge within two cells along the axes
 
 
