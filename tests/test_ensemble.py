@@ -238,3 +238,10 @@ def test_a_scheduler_that_is_not_one_is_one_line(monkeypatch, peer, said):
     server.close()
     for conn in held:
         conn.close()
+    from distributed import default_client
+
+    deadline = time.monotonic() + 10  # the connecting thread gives up in a few seconds: it leaves no default behind
+    while any(t.name == clusters.CONNECTING for t in threading.enumerate()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    with pytest.raises(ValueError):
+        default_client()  # else every later dask computation in the process (xarray writing NetCDF) would ask it

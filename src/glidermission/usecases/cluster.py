@@ -23,10 +23,11 @@ def open_client(scheduler: str | None, workers: int | None):
         return _remote(scheduler), None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=None)
-    return Client(cluster), cluster
+    return Client(cluster, set_as_default=False), cluster
 
 
 CONNECT_S = 10.0  # for a scheduler to answer as one, and then to have a worker
+CONNECTING = "glidermission-connect"  # the thread that tries, which may outlive a refusal by CONNECT_S
 
 
 def _remote(scheduler: str):
@@ -45,35 +46,25 @@ def _remote(scheduler: str):
 
     def connect() -> None:
         try:
-            client = Client(scheduler, timeout=CONNECT_S)
+            client = Client(scheduler, timeout=CONNECT_S, set_as_default=False)  # never dask's default: one still
+            # trying here after the error would otherwise take every later dask computation in the process
             client.wait_for_workers(1, timeout=CONNECT_S)
             got.append(client)
         except BaseException as exc:  # whatever a peer that is not a scheduler makes distributed raise
             got.append(exc)
 
-    thread = threading.Thread(target=connect, daemon=True)
+    thread = threading.Thread(target=connect, daemon=True, name=CONNECTING)
     thread.start()
     thread.join(2 * CONNECT_S + 1.0)
     if not got:
-        _forget_default_client()  # the client still trying in the thread made itself the default on the way in
         raise OptionError(f"--scheduler {scheduler}: no answer as a dask scheduler in {2 * CONNECT_S + 1:.0f} s; is "
                           "it a dask scheduler's address?")
     if isinstance(got[0], BaseException):
-        _forget_default_client()
         exc = got[0]
         why = "it has no worker" if isinstance(exc, TimeoutError) and "worker" in str(exc).lower() else \
             f"cannot use it ({type(exc).__name__}: {str(exc)[:120]})"
         raise OptionError(f"--scheduler {scheduler}: {why}; is the scheduler running, with workers?")
     return got[0]
-
-
-def _forget_default_client() -> None:
-    """A client that failed to connect has made itself dask's default scheduler; without this every later dask
-    computation in the process (xarray writing a NetCDF file) asks for a client that is not there."""
-    import dask
-
-    if dask.config.get("scheduler", None) == "dask.distributed":
-        dask.config.config.pop("scheduler", None)
 
 
 @dataclass(frozen=True)
@@ -115,7 +106,7 @@ def run_tasks(shared: Shared, tasks: list[tuple], progress: Callable[[int, int],
     futures = {shared.submit(task): n for n, task in enumerate(tasks)}
     tries = dict.fromkeys(range(len(tasks)), 0)
     out: dict[int, Any] = {}
-    pending = as_completed(futures, timeout=TASK_S)
+    pending = as_completed(futures, loop=shared.client.loop, timeout=TASK_S)
     try:
         return _collect(shared, tasks, futures, tries, out, pending, progress)
     except TimeoutError:
