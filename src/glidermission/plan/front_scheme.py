@@ -12,7 +12,7 @@ SWEEP = 3  # pseudo-time iterations of each reinitialisation (half a cell each)
 OPEN = 2  # in the kernels' water mask: glidable, with no wall or edge within two cells along the axes
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _side(phi, glidable, x, y, dx, dy):
     """φ one and two cells along (dx, dy); beyond a wall the last value on this side of it (no gradient across)."""
     ny, nx = phi.shape
@@ -27,7 +27,7 @@ def _side(phi, glidable, x, y, dx, dy):
     return b, phi[y2, x2]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _minmod(a, b):
     if a * b <= 0.0:
         return 0.0
