@@ -32,11 +32,13 @@ def use_kernel_cache() -> None:
         return
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "glidermission" / "kernels"
     folder = base / _digest(Path(__file__).parent)
-    if not folder.is_dir():
-        try:
-            folder.mkdir(parents=True)
-        except OSError:
-            return
+    try:
+        folder.mkdir(parents=True)
+    except FileExistsError:  # made before, or by a process starting beside this one
+        pass
+    except OSError:
+        return
+    else:
         older = sorted((p for p in base.iterdir() if p.is_dir() and p != folder), key=lambda p: p.stat().st_mtime)
         for stale in older[:-KEEP]:
             with contextlib.suppress(OSError):
