@@ -160,8 +160,8 @@ def _first_arrival(carried: np.ndarray, t: np.ndarray, d: np.ndarray, vg: float)
 
 def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, depart_s: float
                   ) -> tuple[np.ndarray, float]:
-    """Seconds after `depart_s` at which the front from the start reaches each cell (inf: not reached), and until
-    when they are exact (the disk the front starts as)."""
+    """Seconds after `depart_s` at which the front from the start reaches each cell (inf: not reached), and when
+    the front starts (as the disk reached by then: exact where the current over it is as at the start)."""
     if grid.rows * grid.cols > MAX_CELLS:
         raise PlanningError(f"the level-set planner holds its front in memory for at most {MAX_CELLS:,} cells; this "
                             f"grid has {grid.rows * grid.cols:,}: use a coarser --cell-size or --algorithm astar")
