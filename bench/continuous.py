@@ -3,6 +3,7 @@ demo with and without refinement, each against its reference run in the same pro
 
     python bench/continuous.py            # 500×500 and 1000×1000
     python bench/continuous.py --quick    # 500×500 only
+    python bench/continuous.py --demo     # the refinement on the demo only
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def levelset_against_dijkstra(n: int, ratio: float) -> None:
           f"{front / 3600:.1f} h | {route} | {best / 3600:.1f} h |", flush=True)
 
 
-def refinement_on_the_demo(repeats: int = 3) -> None:
+def refinement_on_the_demo(repeats: int = 9) -> None:
     from glidermission.resources import demo_mission
     from glidermission.usecases.planning import plan
     from glidermission.usecases.spec import load_mission
@@ -68,26 +69,28 @@ def refinement_on_the_demo(repeats: int = 3) -> None:
     spec = load_mission(demo_mission())
     off = replace(spec, planner=replace(spec.planner, refine=False))
     plan(spec), plan(off)  # the grid cached and the kernels loaded, as on a second run
-
-    def best(s) -> tuple[float, float]:
-        times, result = [], None
-        for _ in range(repeats):
+    times: dict[bool, list[float]] = {True: [], False: []}
+    missions = {}
+    for _ in range(repeats):  # the two interleaved, so that the machine's load falls on both alike
+        for refined, s in ((True, spec), (False, off)):
             began = time.perf_counter()
-            result = plan(s)
-            times.append(time.perf_counter() - began)
-        return min(times), result.mission.travel_time_s
-
-    t_on, mission_on = best(spec)
-    t_off, mission_off = best(off)
-    print(f"\n`plan` on the demo (planning and travel planning, in process): refined {t_on:.2f} s, graph route "
-          f"{t_off:.2f} s: refinement adds {100 * (t_on / t_off - 1):.0f} % (target: at most 30 %); mission "
-          f"{mission_on / 3600:.2f} h refined, {mission_off / 3600:.2f} h on the graph's route")
+            missions[refined] = plan(s).mission.travel_time_s
+            times[refined].append(time.perf_counter() - began)
+    t_on, t_off = min(times[True]), min(times[False])
+    print(f"\n`plan` on the demo (planning and travel planning, in process, best of {repeats} interleaved): refined "
+          f"{t_on:.2f} s, graph route {t_off:.2f} s: refinement adds {100 * (t_on / t_off - 1):.0f} % (target: at "
+          f"most 30 %); mission {missions[True] / 3600:.2f} h refined, {missions[False] / 3600:.2f} h on the graph's "
+          "route")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="500×500 only")
+    parser.add_argument("--demo", action="store_true", help="the refinement on the demo only")
     args = parser.parse_args()
+    if args.demo:
+        refinement_on_the_demo()
+        return
     print("| map (jet with eddies) | levelset s | its front s | scipy Dijkstra 8 moves s | levelset/scipy (target "
           "≤ 10) | front at the goal | levelset route | 8-move optimum |")
     print("|---|---|---|---|---|---|---|---|")
