@@ -58,7 +58,7 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
     settled = -band + 0.05 * cell
     wx = np.empty(ny * nx, dtype=np.int32)  # the band's cells, x and y
     wy = np.empty(ny * nx, dtype=np.int32)
-    nx_, ny_ = np.empty(ny * nx, dtype=np.int32), np.empty(ny * nx, dtype=np.int32)
+    nextx, nexty = np.empty(ny * nx, dtype=np.int32), np.empty(ny * nx, dtype=np.int32)  # the next step's
     new = np.empty(ny * nx)
     stamp = np.full((ny, nx), -1, dtype=np.int32)
     count = 0
@@ -101,6 +101,8 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         step += 1
         t += dt
         if step % REINIT == 0:
+            order = np.argsort(wy[:count] * nx + wx[:count])  # the band in memory order again, as it drifts from it
+            wx[:count], wy[:count] = wx[:count][order], wy[:count][order]
             reinit(phi, half, glidable, wx, wy, count, new, cell, band)
             for k in range(count):
                 half[wy[k], wx[k]] = phi[wy[k], wx[k]]
@@ -120,14 +122,11 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
                 if (0 <= xx < nx and 0 <= yy < ny and glidable[yy, xx] and phi[yy, xx] > -band
                         and stamp[yy, xx] != step):
                     stamp[yy, xx] = step
-                    nx_[size], ny_[size] = xx, yy
+                    nextx[size], nexty[size] = xx, yy
                     size += 1
-        wx, nx_ = nx_, wx
-        wy, ny_ = ny_, wy
+        wx, nextx = nextx, wx
+        wy, nexty = nexty, wy
         count = size
-        if step % REINIT == 0:  # the band in memory order again, as it drifts away from it
-            order = np.argsort(wy[:count] * nx + wx[:count])
-            wx[:count], wy[:count] = wx[:count][order], wy[:count][order]
     return step
 
 
@@ -178,10 +177,10 @@ def arrival_times(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
     cv = ((1 - w) * vs[i] + w * vs[j]) * scale
     distance = np.hypot(offsets[..., 0], offsets[..., 1]) / cell
     varies = np.where(grid.glidable, np.hypot(cu - c0[0], cv - c0[1]), 0.0) > UNIFORM * speed
-    exact = distance[varies].min() / (1.0 + math.hypot(*c0) / speed) if varies.any() else room
+    uniform = distance[varies].min() / (1.0 + math.hypot(*c0) / speed) if varies.any() else room
     # the disk is exact where the current over it is as at the start; but one the grid hardly resolves starts the
     # front worse than a current varying over it does; the disk and the water swept on the way to it clear of land
-    r0 = max(min(room, max(exact, SMALLEST)), 0.5) * cell
+    r0 = max(min(room, max(uniform, SMALLEST)), 0.5) * cell
     t0 = r0 / speed
     steps = np.linspace(0.0, t0, 65)
     carried = _carried(us, vs, scale, times, start, depart_s, steps)

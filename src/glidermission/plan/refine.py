@@ -2,8 +2,9 @@
 (plan/continuous.py), so that the route takes any heading the water allows, not only the move graph's.
 
 Line of sight first (each vertex joined to the farthest later one whose straight segment is clear and no slower),
-then coarse to fine: every vertex moved by a pattern search on the time of its two segments, the segments halved,
-again, down to a cell; last, vertices that a straight segment replaces at no cost are dropped. The result is kept
+then coarse to fine: every vertex moved by a pattern search on the time of its two segments (roughly on the coarse
+levels, to MIN_STEP on the finest), the segments quartered, again, down to two cells; last, vertices that a straight
+segment replaces at no cost are dropped. The result is kept
 only when it is faster than the graph's own route in the same model: never slower.
 """
 
