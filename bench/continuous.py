@@ -9,6 +9,7 @@ demo with and without refinement, each against its reference run in the same pro
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from dataclasses import replace
@@ -40,23 +41,27 @@ def strong_map(n: int, ratio: float):
 
 
 def levelset_against_dijkstra(n: int, ratio: float) -> None:
-    from glidermission.plan.levelset import arrival_times, warm_up
+    """CPU seconds of each (the process's own: the machine's other load does not count), the level set's kernels
+    loaded beforehand as on a second run."""
+    from glidermission.plan.levelset import arrival_times
 
+    small, s0, g0 = strong_map(60, ratio)
+    with contextlib.suppress(PlanningError):
+        plan_path(small, s0, g0, SPEED, PlannerSpec(algorithm="levelset"))
     grid, start, goal = strong_map(n, ratio)
-    warm_up()
-    began = time.perf_counter()
+    began = time.process_time()
     try:
         level = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm="levelset"))
         route = f"{level.travel_time_s / 3600:.1f} h"
     except PlanningError:
         route = "no flyable route"
-    ours = time.perf_counter() - began
-    began = time.perf_counter()
+    ours = time.process_time() - began
+    began = time.process_time()
     front = arrival_times(grid, start, goal, SPEED, 0.0)[0][goal[1], goal[0]]
-    front_s = time.perf_counter() - began
-    began = time.perf_counter()
+    front_s = time.process_time() - began
+    began = time.process_time()
     best = oracle.solve_n(grid.u, grid.v, grid.depth, SPEED, grid.cell_size_m, start, goal, 8)
-    scipy = time.perf_counter() - began
+    scipy = time.process_time() - began
     print(f"| {n}x{n}, {ratio:g}·Vg | {ours:.2f} | {front_s:.2f} | {scipy:.2f} | {ours / scipy:.1f} | "
           f"{front / 3600:.1f} h | {route} | {best / 3600:.1f} h |", flush=True)
 
@@ -91,7 +96,7 @@ def main() -> None:
     if args.demo:
         refinement_on_the_demo()
         return
-    print("| map (jet with eddies) | levelset s | its front s | scipy Dijkstra 8 moves s | levelset/scipy (target "
+    print("| map (jet with eddies) | levelset CPU s | its front s | scipy Dijkstra 8 moves s | levelset/scipy (target "
           "≤ 10) | front at the goal | levelset route | 8-move optimum |")
     print("|---|---|---|---|---|---|---|---|")
     for n in (500,) if args.quick else (500, 1000):

@@ -27,7 +27,7 @@ def _side(phi, glidable, x, y, dx, dy):
     return b, phi[y2, x2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _minmod(a, b):
     if a * b <= 0.0:
         return 0.0
@@ -35,33 +35,39 @@ def _minmod(a, b):
 
 
 @njit(cache=True, inline="always")
-def _differences(a, m1, m2, p1, p2, cell):
-    """Second-order ENO one-sided differences (backward, forward) from φ at -2, -1, 0 (a), +1, +2 cells."""
+def _differences(a, m1, m2, p1, p2, per):
+    """Second-order ENO one-sided differences (backward, forward) from φ at -2, -1, 0 (a), +1, +2 cells; `per` is
+    1 / the cell size (a product, not a division, in the innermost loop)."""
     here = p1 - 2.0 * a + m1
-    back = (a - m1) / cell + 0.5 * _minmod(a - 2.0 * m1 + m2, here) / cell
-    fwd = (p1 - a) / cell - 0.5 * _minmod(p2 - 2.0 * p1 + a, here) / cell
+    back = (a - m1 + 0.5 * _minmod(a - 2.0 * m1 + m2, here)) * per
+    fwd = (p1 - a - 0.5 * _minmod(p2 - 2.0 * p1 + a, here)) * per
     return back, fwd
 
 
 @njit(cache=True, inline="always")
-def _eno(phi, glidable, x, y, dx, dy, cell):
-    """Second-order ENO one-sided differences (backward, forward) along (dx, dy)."""
+def _gradients(phi, glidable, x, y, per):
+    """Second-order ENO one-sided differences along x and along y (backward, forward each), with one test of the
+    mask for both (one per axis measured slower)."""
     a = phi[y, x]
     if glidable[y, x] == OPEN:  # no wall or edge within two cells: the common case, read directly
-        if dx:
-            return _differences(a, phi[y, x - 1], phi[y, x - 2], phi[y, x + 1], phi[y, x + 2], cell)
-        return _differences(a, phi[y - 1, x], phi[y - 2, x], phi[y + 1, x], phi[y + 2, x], cell)
-    m1, m2 = _side(phi, glidable, x, y, -dx, -dy)
-    p1, p2 = _side(phi, glidable, x, y, dx, dy)
-    return _differences(a, m1, m2, p1, p2, cell)
+        dmx, dpx = _differences(a, phi[y, x - 1], phi[y, x - 2], phi[y, x + 1], phi[y, x + 2], per)
+        dmy, dpy = _differences(a, phi[y - 1, x], phi[y - 2, x], phi[y + 1, x], phi[y + 2, x], per)
+        return dmx, dpx, dmy, dpy
+    m1, m2 = _side(phi, glidable, x, y, -1, 0)
+    p1, p2 = _side(phi, glidable, x, y, 1, 0)
+    dmx, dpx = _differences(a, m1, m2, p1, p2, per)
+    m1, m2 = _side(phi, glidable, x, y, 0, -1)
+    p1, p2 = _side(phi, glidable, x, y, 0, 1)
+    dmy, dpy = _differences(a, m1, m2, p1, p2, per)
+    return dmx, dpx, dmy, dpy
 
 
 @njit(cache=True, inline="always")
-def rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, cell):
-    """Vg·|∇φ| + c·∇φ at a cell, upwinded."""
-    dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
-    dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
-    grad = math.sqrt(max(dmx, 0.0) ** 2 + min(dpx, 0.0) ** 2 + max(dmy, 0.0) ** 2 + min(dpy, 0.0) ** 2)
+def rate(phi, glidable, us, vs, scale, i, j, w, x, y, vg, per):
+    """Vg·|∇φ| + c·∇φ at a cell, upwinded (`per`: 1 / the cell size)."""
+    dmx, dpx, dmy, dpy = _gradients(phi, glidable, x, y, per)
+    bx, fx, by, fy = max(dmx, 0.0), min(dpx, 0.0), max(dmy, 0.0), min(dpy, 0.0)
+    grad = math.sqrt(bx * bx + fx * fx + by * by + fy * fy)
     if w == 0.0:  # currents that do not change in time, or the ends of a series
         cu, cv = us[i, y, x] * scale, vs[i, y, x] * scale
     else:
@@ -101,6 +107,7 @@ def reinit(phi, phi0, glidable, wx, wy, count, new, cell, band):
     """φ back to the signed distance from its zero level, which the scheme flattens away from it and so widens the
     band: φ_τ + sign(φ0)(|∇φ| − 1) = 0 with Godunov differences, the cells beside the front held to their subcell
     distance so that the front does not move."""
+    per = 1.0 / cell
     for _ in range(SWEEP):
         for k in range(count):
             y, x = wy[k], wx[k]
@@ -110,8 +117,7 @@ def reinit(phi, phi0, glidable, wx, wy, count, new, cell, band):
             if math.isfinite(d):
                 new[k] = a - 0.5 * ((1.0 if s0 > 0.0 else -1.0) * abs(a) - d)
                 continue
-            dmx, dpx = _eno(phi, glidable, x, y, 1, 0, cell)
-            dmy, dpy = _eno(phi, glidable, x, y, 0, 1, cell)
+            dmx, dpx, dmy, dpy = _gradients(phi, glidable, x, y, per)
             if s0 > 0.0:
                 g = math.sqrt(max(max(dmx, 0.0) ** 2, min(dpx, 0.0) ** 2) + max(max(dmy, 0.0) ** 2, min(dpy, 0.0) ** 2))
                 new[k] = min(a - 0.5 * cell * (g - 1.0), band)

@@ -56,6 +56,7 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
     ny, nx = phi.shape
     band = BAND * cell
     settled = -band + 0.05 * cell
+    per = 1.0 / cell
     wx = np.empty(ny * nx, dtype=np.int32)  # the band's cells, x and y
     wy = np.empty(ny * nx, dtype=np.int32)
     nextx, nexty = np.empty(ny * nx, dtype=np.int32), np.empty(ny * nx, dtype=np.int32)  # the next step's
@@ -79,14 +80,14 @@ def _march(us, vs, scale, times, glidable, cell, vg, phi, arrival, t0, gx, gy, f
         dt = CFL * cell / (local + math.sqrt(2.0) * vg)
         i, j, w = bracket(times, t)
         for k in range(count):
-            new[k] = phi[wy[k], wx[k]] - dt * rate(phi, glidable, us, vs, scale, i, j, w, wx[k], wy[k], vg, cell)
+            new[k] = phi[wy[k], wx[k]] - dt * rate(phi, glidable, us, vs, scale, i, j, w, wx[k], wy[k], vg, per)
         for k in range(count):
             half[wy[k], wx[k]] = new[k]
         i, j, w = bracket(times, t + dt)
         for k in range(count):
             y, x = wy[k], wx[k]
             new[k] = 0.5 * (phi[y, x] + half[y, x] - dt * rate(half, glidable, us, vs, scale, i, j, w, x, y, vg,
-                                                                 cell))
+                                                                 per))
         reached = 0
         for k in range(count):
             y, x = wy[k], wx[k]
