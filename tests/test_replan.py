@@ -176,6 +176,65 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
         assert not (tmp_path / "o").exists()
 
 
+def bad_forecasts(folder, grid: GridMap) -> dict[str, str]:
+    """Files a forecast folder at sea receives, none of which a station can use: each name and what is wrong."""
+    import os
+
+    calm = [np.zeros(grid.shape)] * 2
+    (folder / "corrupt.nc").write_bytes(b"CDF\x01" + np.random.default_rng(1).bytes(4096))
+    write_forecast(folder / "absurd.nc", grid, [np.full(grid.shape, 1e30)] * 2, calm, [8.0, 96.0],
+                   "2020-01-01T08:00:00Z")
+    small = sea(rows=12, cols=20)
+    write_forecast(folder / "other-shape.nc", small, [np.zeros(small.shape)] * 2, [np.zeros(small.shape)] * 2,
+                   [8.0, 96.0], "2020-01-01T08:00:00Z")
+    os.symlink("/dev/zero", folder / "zero.nc")
+    os.mkfifo(folder / "pipe.nc")
+    with open(folder / "sparse.nc", "wb") as f:
+        f.truncate(10 * 2**30)
+    (folder / ".copying.nc").write_bytes(b"CDF\x01")
+    settled = os.stat(folder).st_mtime - 60
+    for name in ("corrupt.nc", "absurd.nc", "other-shape.nc", "sparse.nc"):
+        os.utime(folder / name, (settled, settled))
+    return {"corrupt.nc": "", "absurd.nc": "", "other-shape.nc": "", "zero.nc": "not a regular file",
+            "pipe.nc": "not a regular file", "sparse.nc": ""}
+
+
+def test_a_forecast_folder_skips_what_it_cannot_use_and_waits_for_what_is_still_arriving(stale, tmp_path):
+    """No file in the folder ends the mission: each bad one is skipped once with its reason, a file still being
+    written is read once it has settled, and one rewritten in place is read again."""
+    import os
+    import shutil
+
+    from glidermission.export.plan_json import read_plan_package
+    from glidermission.usecases.forecasts import SETTLE_S, ForecastFolder
+
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
+    bad = bad_forecasts(folder, sea())
+    data = (stale / "f6h.nc").read_bytes()
+    (folder / "late.nc").write_bytes(data[: len(data) // 2])  # being copied in, this very moment
+    said: list[str] = []
+    watch = ForecastFolder(read_plan_package(stale / "plan"), folder, said.append)
+    assert [f.name for f in watch.forecasts] == ["plan"]
+    for name, why in bad.items():
+        lines = [line for line in said if f"forecast {name} skipped" in line]
+        assert len(lines) == 1 and why in lines[0], (name, said)
+    assert [line for line in said if "late.nc" in line] == ["  forecast late.nc: still arriving; read at a later "
+                                                            "surfacing"]
+    assert not any("copying" in line for line in said)  # hidden: renamed when whole
+    before = len(said)
+    watch.scan()
+    assert len(said) == before  # nothing new to say: each file is judged once until it changes
+    (folder / "late.nc").write_bytes(data)
+    past = os.stat(folder / "late.nc").st_mtime - 2 * SETTLE_S
+    os.utime(folder / "late.nc", (past, past))
+    assert [f.name for f in watch.scan()] == ["plan", "late.nc"]
+    assert watch.forecasts[1].issued.isoformat().startswith("2020-01-01T06:00")
+    shutil.copy(stale / "truth.nc", folder / "corrupt.nc")  # the bad file replaced by a good one
+    os.utime(folder / "corrupt.nc", (past, past))
+    assert [f.name for f in watch.scan()] == ["plan", "late.nc", "corrupt.nc"]
+
+
 @pytest.mark.parametrize("signed", [False, True])
 def test_the_ground_station_re_plans_a_flying_vehicle_over_mavlink(stale, tmp_path, signed):
     """The simulated vehicle flies in the wall's currents; the station, at each surfacing fix, re-plans with the
@@ -189,6 +248,7 @@ def test_the_ground_station_re_plans_a_flying_vehicle_over_mavlink(stale, tmp_pa
     folder = tmp_path / "forecasts"
     folder.mkdir()
     shutil.copy(stale / "f6h.nc", folder)
+    bad = {} if signed else bad_forecasts(folder, sea())  # the mission flies on through a folder of bad files
     key = ["--signing-passphrase", "wall"] if signed else []
     port = linkkit.free_port()
     log = tmp_path / "vehicle.mcap"
@@ -225,3 +285,10 @@ def test_the_ground_station_re_plans_a_flying_vehicle_over_mavlink(stale, tmp_pa
         recorded = [json.loads(m.data)["message"] for _, c, m in make_reader(f).iter_messages()
                     if c.topic.endswith("status")]
     assert sum(text.startswith("surfacing ") for text in recorded) == len(surfacings)
+    with open(tmp_path / "telemetry.mcap", "rb") as f:
+        station = [json.loads(m.data)["message"] for _, c, m in make_reader(f).iter_messages()
+                   if c.topic == "/station/log"]
+    for name in bad:
+        assert sum(f"forecast {name} skipped" in line for line in result.stdout.splitlines()) == 1, name
+        assert sum(f"forecast {name} skipped" in line for line in station) == 1, name
+    assert any(line.startswith("re-planned with f6h.nc") for line in station)

@@ -15,6 +15,7 @@ class TelemetryLog:
         self.log = McapLog(path)
         self.log.topic("/vehicle/position", "foxglove.LocationFix")
         self.log.topic("/vehicle/status", "foxglove.Log")
+        self.log.topic("/station/log", "foxglove.Log")
 
     def position(self, ns: int, lat: float, lon: float, altitude_m: float) -> None:
         """A GLOBAL_POSITION_INT as a foxglove.LocationFix."""
@@ -23,6 +24,10 @@ class TelemetryLog:
     def status(self, ns: int, text: str, warning: bool) -> None:
         """A STATUSTEXT as a foxglove.Log."""
         self.log.write("/vehicle/status", ns, log_entry(ns, text, WARNING if warning else INFO, "vehicle"))
+
+    def station(self, ns: int, text: str) -> None:
+        """What the ground station itself did (re-plans, forecasts read or skipped) as a foxglove.Log."""
+        self.log.write("/station/log", ns, log_entry(ns, text, INFO, "station"))
 
     def __enter__(self) -> TelemetryLog:
         return self

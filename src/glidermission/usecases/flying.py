@@ -120,7 +120,7 @@ class OnlineReplanner:
         from .forecasts import ForecastFolder
 
         self.package = package
-        self.folder = ForecastFolder(package, folder)
+        self.folder = ForecastFolder(package, folder, say)
         self.station = station
         self.say = say
         self.current = self.folder.forecasts[0]

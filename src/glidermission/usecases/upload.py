@@ -114,11 +114,15 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
             return Flown(done, cycles, started)
         events.following(cycles, request.telemetry)
         replanner = None
-        if package is not None:
-            from .flying import OnlineReplanner
-
-            replanner = OnlineReplanner(package, request.forecast_dir, gs, events.say)
         with TelemetryLog(request.telemetry) as sink:
+            if package is not None:
+                from .flying import OnlineReplanner
+
+                def say(line: str) -> None:  # the station's words, on the terminal and in the recording
+                    events.say(line)
+                    sink.station(time.time_ns(), line.strip())
+
+                replanner = OnlineReplanner(package, request.forecast_dir, gs, say)
             last = follow(gs, cycles, sink, events.report, on_surfacing=replanner)
         return Flown(done, cycles, True, last, None if replanner is None else replanner.replans)
     finally:
