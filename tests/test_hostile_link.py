@@ -397,3 +397,52 @@ def test_a_frame_captured_before_a_restart_is_not_taken_after_it(world, tmp_path
             assert not answered(sock, captured, port)  # the same datagram, seconds after the restart
             assert glider.rejected >= 1
             assert answered(sock, signed_frames(key), port)  # a fresh one is taken
+
+
+def test_a_heartbeat_flood_on_an_unsigned_link_does_not_hide_the_vehicle(world):
+    """20 addresses each sending heartbeats twice a second at the station's port, as vehicles (one with the
+    vehicle's own system id) and as stations, from before the vehicle is up: the station still finds its vehicle
+    and uploads to it."""
+    import socket
+    import threading
+
+    from glidermission.link.client import GroundStation
+    from glidermission.usecases.flying import upload_verified
+
+    port = linkkit.free_port()
+    items = linkkit.synthetic_items(20)
+    gs = GroundStation(f"udpout:127.0.0.1:{port}")
+    gs.conn.mav.heartbeat_send(6, 8, 0, 0, 0)  # it has spoken: its address is known on the network
+    station = gs.conn.port.getsockname()
+    stop = threading.Event()
+    sent = [0]
+
+    def flood():
+        senders = []
+        for k in range(20):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.bind(("127.0.0.1", 0))
+            mav = ML.MAVLink(None, srcSystem=2 + k if k < 19 else 1, srcComponent=1)
+            kind = (12, 0) if k % 2 == 0 else (6, 8)  # a submarine with a generic autopilot, or a station
+            senders.append((s, mav.heartbeat_encode(*kind, 0, 0, 4).pack(mav)))
+        while not stop.wait(0.5):
+            for s, frame in senders:
+                s.sendto(frame, station)
+                sent[0] += 1
+        for s, _ in senders:
+            s.close()
+
+    flooder = threading.Thread(target=flood, daemon=True)
+    flooder.start()
+    try:
+        time.sleep(1.0)  # the flood is on before the vehicle is
+        with linkkit.vehicle_thread(world, port, seconds=60) as glider:
+            gs.wait_vehicle(10)
+            upload_verified(gs, items)
+        assert gs.target == (1, 1)
+        assert [i.command for i in glider.mission] == [i.command for i in items]
+    finally:
+        stop.set()
+        flooder.join(timeout=5)
+        gs.close()
+    assert sent[0] >= 40  # the flood ran through the whole upload

@@ -125,3 +125,66 @@ def test_a_station_can_wait_for_the_vehicle_on_udpin(mission_file):
     port = linkkit.free_port()
     ran = run_cli("upload", mission_file, "--to", f"udpin:127.0.0.1:{port}", "--timeout", "1")
     assert ran.returncode == 2 and f"no heartbeat from a vehicle at udpin:127.0.0.1:{port} within 1 s" in ran.stderr
+
+
+@pytest.mark.parametrize("squatter", ["says nothing", "sends frames signed with another key"])
+def test_a_tcp_peer_that_holds_the_link_without_a_good_frame_makes_way(world, mission_file, squatter):
+    """A vehicle serves one TCP station at a time: a connection with no good frame for SILENT_S gives way to the
+    station waiting behind it, signing on."""
+    import socket
+
+    from glidermission.link.mavconn import SILENT_S
+
+    port = linkkit.free_port()
+    key = hashlib.sha256(b"tcp-link").digest()
+    with linkkit.vehicle_thread(world, None, key=key, url=f"tcpin:127.0.0.1:{port}", seconds=60) as glider:
+        hold = socket.create_connection(("127.0.0.1", port))
+        stop = threading.Event()
+
+        def forge():
+            mav = linkkit.mavutil.mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+            mav.signing.secret_key, mav.signing.sign_outgoing = hashlib.sha256(b"guess").digest(), True
+            while not stop.wait(0.3):
+                try:
+                    hold.sendall(mav.heartbeat_encode(6, 8, 0, 0, 0).pack(mav))
+                except OSError:  # the vehicle closed it: made way
+                    return
+
+        forger = threading.Thread(target=forge, daemon=True)
+        if squatter != "says nothing":
+            forger.start()
+        try:
+            time.sleep(0.5)  # the squatter holds the link first
+            began = time.monotonic()
+            result = run_cli("upload", mission_file, "--to", f"tcp:127.0.0.1:{port}", "--signing-passphrase",
+                             "tcp-link", timeout=60)
+            took = time.monotonic() - began
+        finally:
+            stop.set()
+            if forger.is_alive():
+                forger.join(timeout=5)
+            hold.close()
+        assert result.returncode == 0, result.stderr
+        assert len(glider.mission) == 40
+    assert took > SILENT_S - 1.0  # it did wait behind the squatter, then got the link
+    print(f"TCP squatter that {squatter}: the station got the link after {took:.1f} s")
+
+
+def test_an_unplugged_serial_radio_does_not_spin_the_vehicle(world, monkeypatch):
+    """The radio's device goes away under a flying vehicle: it tries to reopen it now and then, it does not read
+    the dead descriptor in a loop at full speed."""
+    from glidermission.link import mavconn
+
+    calls = []
+    real = mavconn.stream_messages
+    monkeypatch.setattr(mavconn, "stream_messages", lambda conn, timeout: calls.append(1) or real(conn, timeout))
+    pair = PtyPair()
+    with linkkit.vehicle_thread(world, None, url=f"{pair.names[0]},57600", seconds=30) as glider:
+        time.sleep(0.5)
+        pair.close()  # unplugged
+        time.sleep(0.5)
+        before = len(calls)
+        time.sleep(2.0)
+        reads = len(calls) - before
+        assert glider.running
+    assert reads < 50, reads  # 2 s at REOPEN_S between attempts is a handful; a spinning loop is tens of thousands

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import OutputError
+from .interrupts import checkpoint, wrote
 
 STAGING = ".glidermission-"
 _AT_FDCWD = -100
@@ -147,6 +148,7 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
         for wait in waits:
             if callable(wait):  # a file written elsewhere: done before the commit
                 wait()
+        checkpoint()  # a Ctrl-C during the run: nothing is committed
         if folder.is_dir():
             for entry in folder.iterdir():  # the old entries kept, as they are now that the set is written
                 if entry.name not in names and keep(entry.name):
@@ -168,6 +170,7 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
     finally:
         if stage.exists():
             shutil.rmtree(stage, ignore_errors=True)
+    wrote(given)
     return [given / name for name, _ in jobs]
 
 

@@ -1,20 +1,23 @@
-"""The `glidermission` command: parses options, calls a use case, prints, sets exit codes.
-
-Each command module registers its commands on the one typer app (cli/app.py) when imported here.
-"""
+"""The `glidermission` command: parses options, calls a use case, prints, sets exit codes. Each command module
+registers its commands on the one typer app (cli/app.py) when imported here."""
 
 from __future__ import annotations
 
 import importlib
+import signal
 
+from ..interrupts import interrupted
 from .app import app
 
 for _module in ("plan_commands", "fly_commands"):  # registered in the order --help lists them
     importlib.import_module(f"{__name__}.{_module}")
 
-__all__ = ["app", "main"]
-
 
 def main() -> None:
-    """The console script."""
-    app(prog_name="glidermission")
+    """The console script; a Ctrl-C while typer parses the options ends its run as 130 with nothing said."""
+    try:
+        app(prog_name="glidermission")
+    except SystemExit as done:
+        if done.code == 130 and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # not said yet
+            interrupted()
+        raise

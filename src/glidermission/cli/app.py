@@ -13,6 +13,7 @@ from typing import Annotated, Any, Optional
 import typer
 
 from ..errors import GlidermissionError
+from ..interrupts import interrupted, listen, pressed
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"max_content_width": 110},
@@ -32,14 +33,18 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
 
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C stops a command started in the background too
+        listen()
         try:
-            return command(*args, **kwargs)
-        except GlidermissionError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(getattr(exc, "exit_code", 2)) from None
-        except KeyboardInterrupt:
-            typer.echo("interrupted; nothing was written", err=True)
+            done = command(*args, **kwargs)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # all is written: a late Ctrl-C changes nothing
+            return done
+        except BaseException as exc:  # what Ctrl-C ended (whatever failed after it) is one line, as a broken pipe is
+            if isinstance(exc, GlidermissionError) and not pressed():
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(getattr(exc, "exit_code", 2)) from None
+            if not (pressed() or isinstance(exc, (KeyboardInterrupt, BrokenPipeError))):
+                raise  # typer's own Exit, or a bug: as it is
+            interrupted(*() if pressed() else ["interrupted: the output's reader went away"])
             raise typer.Exit(130) from None
 
     return wrapper

@@ -9,26 +9,15 @@ from typing import Annotated
 
 import typer
 
-from ..usecases.flags import (
-    GLIDER,
-    REPLAN,
-    SIGNING,
-    SIMULATE,
-    SIMULATE_EXAMPLES,
-    TRUTH,
-    UPLOAD,
-    UPLOAD_EXAMPLES,
-    VEHICLE,
-    VEHICLE_ENVIRONMENT,
-    VEHICLE_EXAMPLES,
-)
+from ..interrupts import interrupted
+from ..usecases import flags
 from .app import Given, Opt, app, echo, fraction_bar, progress_bar, user_errors
 from .options import with_options
 
 
-@app.command(epilog=SIMULATE_EXAMPLES)
+@app.command(epilog=flags.SIMULATE_EXAMPLES)
 @user_errors
-@with_options(SIMULATE, REPLAN, TRUTH)
+@with_options(flags.SIMULATE, flags.REPLAN, flags.TRUTH)
 def simulate(plan_dir: Annotated[Opt[Path], typer.Argument(help="A plan folder (holding plan.json and its grid).")]
              = None, *, given: Given) -> None:
     """Fly a plan's commands through the currents (or other currents) and record the run."""
@@ -44,9 +33,9 @@ def simulate(plan_dir: Annotated[Opt[Path], typer.Argument(help="A plan folder (
         raise typer.Exit(1)
 
 
-@app.command(epilog=VEHICLE_EXAMPLES)
+@app.command(epilog=flags.VEHICLE_EXAMPLES)
 @user_errors
-@with_options(GLIDER, SIGNING, VEHICLE_ENVIRONMENT, VEHICLE)
+@with_options(flags.GLIDER, flags.SIGNING, flags.VEHICLE_ENVIRONMENT, flags.VEHICLE)
 def vehicle(*, given: Given) -> None:
     """Run a simulated glider that speaks MAVLink 2 and flies the missions it is given."""
     import time
@@ -64,9 +53,9 @@ def vehicle(*, given: Given) -> None:
         typer.echo(f"rejected {glider.rejected} unsigned or wrongly signed messages")
 
 
-@app.command(epilog=UPLOAD_EXAMPLES)
+@app.command(epilog=flags.UPLOAD_EXAMPLES)
 @user_errors
-@with_options(UPLOAD, SIGNING)
+@with_options(flags.UPLOAD, flags.SIGNING)
 def upload(mission: Annotated[Path, typer.Argument(help="A plan folder, mission.waypoints or mission.plan.")], *,
            given: Given) -> None:
     """Upload a mission over MAVLink, download it back and check it item by item."""
@@ -80,10 +69,8 @@ def upload(mission: Annotated[Path, typer.Argument(help="A plan folder, mission.
     try:
         flown = send(request, shown.events())
     except KeyboardInterrupt:
-        if shown.followed:
-            typer.echo(f"interrupted; the telemetry so far is recorded to {request.telemetry}", err=True)
-            raise typer.Exit(130) from None
-        raise
+        interrupted(shown.interrupted(request.telemetry))
+        raise typer.Exit(130) from None
     finally:
         shown.close_bar()
         signal.signal(signal.SIGTERM, previous)

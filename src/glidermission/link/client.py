@@ -65,14 +65,19 @@ class GroundStation:
 
     def wait_vehicle(self, timeout: float = 10.0) -> None:
         """Speak first (udpout), then wait for the vehicle's heartbeat."""
+        mu = mavutil().mavlink
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            self._heartbeat()
+            if time.monotonic() >= self.next_heartbeat:
+                self._heartbeat()
             msg = self.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
-            if msg is not None and msg.get_srcSystem() != self.conn.source_system:
-                self.target = (msg.get_srcSystem(), msg.get_srcComponent())
-                self.vehicle_signs = self.conn.mav.signing.sig_count > 0  # signed frames seen, key or not
-                return
+            if msg is None or msg.get_srcSystem() == self.conn.source_system:
+                continue
+            if msg.type == mu.MAV_TYPE_GCS or msg.autopilot == mu.MAV_AUTOPILOT_INVALID:
+                continue  # another ground station, or a companion computer: not a vehicle
+            self.target = (msg.get_srcSystem(), msg.get_srcComponent())
+            self.vehicle_signs = self.conn.mav.signing.sig_count > 0  # signed frames seen, key or not
+            return
         raise LinkError(f"no heartbeat from a vehicle at {self.url} within {timeout:g} s: {self._why_silent()}")
 
     def _why_silent(self) -> str:
@@ -85,6 +90,10 @@ class GroundStation:
         closed = _udp_port_closed(self.url)
         if closed:
             return f"nothing listens there ({closed}); start the vehicle or check the address and port"
+        if self.url.startswith("tcp:"):
+            return ("the connection was taken but nothing came over it: another station may hold the vehicle's link "
+                    "(it serves one TCP station at a time)" + ("" if self.signing else ", or the vehicle signs its "
+                    "link and answers only a station with its key: give --signing-key or --signing-passphrase"))
         if self.signing:
             return ("something listens there but does not answer; a vehicle that signs answers only a station with "
                     "its own key, so check that --signing-passphrase (or --signing-key) is the vehicle's")
@@ -117,13 +126,14 @@ class GroundStation:
         while True:
             msg = self.conn.recv_match(type=list(set(types) | set(REPORTS)), blocking=True,
                                        timeout=max(end - time.monotonic(), 0.0))
-            if msg is None or msg.get_srcSystem() != self.target[0]:
+            if msg is None:
                 return None
-            if getattr(msg, "target_system", 0) not in (0, self.conn.source_system):
-                return None
-            if msg.get_type() in types:
+            ours = msg.get_srcSystem() == self.target[0] and getattr(msg, "target_system", 0) in (
+                0, self.conn.source_system)  # else another system's, or for another station: not silence either
+            if ours and msg.get_type() in types:
                 return msg
-            self.pending.append(msg)
+            if ours:
+                self.pending.append(msg)
             if time.monotonic() >= end:
                 return None
 

@@ -86,6 +86,13 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
                         "device there, the vehicle listening?)") from None
     if listening:
         own_socket(conn, own)
+    if url.startswith("udpout:"):  # a connected socket: the system drops datagrams from any other address
+        try:
+            host, port = url[len("udpout:"):].rsplit(":", 1)
+            conn.port.connect((socket.gethostbyname(host), int(port)))
+        except OSError as exc:
+            conn.close()
+            raise LinkError(f"cannot send to {url}: {exc.strerror or exc}; check the address") from None
     if key is not None:
         # a callback that refuses everything: same acceptance as none, but pymavlink then counts each rejection
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
@@ -93,28 +100,59 @@ def connect(url: str, system: int, component: int, key: bytes | None) -> Any:
     return conn
 
 
+SILENT_S = 3.0  # a TCP station that has sent no good frame for this long gives its place to one waiting
+REOPEN_S = 0.5  # between attempts to reopen a serial device that went away
+
+
+def gone(conn: Any) -> None:
+    """A serial device ready to read with nothing to read (or failing) is unplugged: reopen it, at most every
+    REOPEN_S (its dead descriptor would otherwise spin the loop at full speed)."""
+    time.sleep(REOPEN_S)
+    reset = getattr(conn, "reset", None)
+    if reset is not None:
+        reset()
+
+
 def stream_messages(conn: Any, timeout: float) -> list[Any]:
     """Every MAVLink frame now readable from a TCP or serial link (waiting up to `timeout` s for bytes).
 
-    A listening TCP link takes the next station when the last one hangs up (pymavlink's would wait on a dead one).
+    A listening TCP link serves one station at a time: it takes the next when the last hangs up (pymavlink's would
+    wait on a dead one) or when the one it has has sent no good frame for SILENT_S while another waits (a peer
+    that connects and says nothing, or only what fails the signature check, would hold it for ever).
     """
     import select
 
-    ready, _, _ = select.select([conn.fd], [], [], timeout)
+    listen = getattr(conn, "listen", None)
+    now = time.monotonic()
+    watch = [conn.fd]
+    if listen is not None and conn.port is not None and now - getattr(conn, "heard_at", now) > SILENT_S:
+        watch.append(listen)  # only then: a waiting station would otherwise wake every select
+    ready, _, _ = select.select(watch, [], [], timeout)
     if not ready:
         return []
-    if getattr(conn, "listen", None) is not None and conn.port is None:
-        conn.recv()  # accepts the station
-        return []
-    data = conn.recv(4096)
-    if not data:
-        if getattr(conn, "listen", None) is not None and conn.port is not None:  # the station hung up
+    if listen is not None and (conn.port is None or listen in ready):
+        if conn.port is not None:  # the silent one makes way
             conn.port.close()
-            conn.port, conn.fd = None, conn.listen.fileno()
+            conn.port, conn.fd = None, listen.fileno()
+        conn.recv()  # accepts the station
+        conn.heard_at = time.monotonic()
+        return []
+    try:
+        data = conn.recv(4096)
+    except OSError:  # a serial device unplugged
+        data = b""
+    if not data:
+        if listen is not None and conn.port is not None:  # the station hung up
+            conn.port.close()
+            conn.port, conn.fd = None, listen.fileno()
+        elif listen is None:
+            gone(conn)
         return []
     messages = conn.mav.parse_buffer(bytes(data) if isinstance(data, (bytes, bytearray)) else data.encode()) or []
     for msg in messages:
         conn.post_message(msg)
+    if any(msg.get_type() != "BAD_DATA" for msg in messages):
+        conn.heard_at = time.monotonic()
     return messages
 
 

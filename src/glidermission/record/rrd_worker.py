@@ -7,10 +7,13 @@ recording and leaves at once (its file is flushed and closed by then), without t
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
+import signal
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -53,13 +56,28 @@ def _serve(connection: Any) -> None:
         write_plan_rrd(grid, cell_path, mission, path)
         connection.send(None)
         code = 0
-    except EOFError:  # the planner stopped before it had a plan to record
+    except (EOFError, BrokenPipeError):  # the planner stopped (failed, or was interrupted): nobody to tell
         pass
     except BaseException as exc:  # told to the planner, which raises it
-        connection.send(f"{type(exc).__name__}: {exc}")
+        with contextlib.suppress(OSError):
+            connection.send(f"{type(exc).__name__}: {exc}")
     finally:
         connection.close()
     sys.exit(code)
+
+
+@contextlib.contextmanager
+def _deaf_to_ctrl_c() -> Iterator[None]:
+    """SIGINT ignored while a child is started, which keeps it ignored (else a Ctrl-C gives the child's traceback
+    besides the planner's one line)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class RrdWorker:
@@ -69,7 +87,8 @@ class RrdWorker:
         context = multiprocessing.get_context("spawn")
         self.connection, theirs = context.Pipe()
         self.process = context.Process(target=_serve, args=(theirs,), daemon=True)
-        self.process.start()
+        with _deaf_to_ctrl_c():  # Ctrl-C reaches the whole terminal's group: the planner alone answers it
+            self.process.start()
         theirs.close()
         self.asked = False
 
@@ -88,10 +107,11 @@ class RrdWorker:
 
         return wait
 
-    def close(self) -> None:
-        """Wait for the recording asked for; one never asked for (the plan failed) is not waited for."""
+    def close(self, failed: bool = False) -> None:
+        """Wait for the recording asked for; one never asked for, or whose plan failed or was interrupted, is not
+        waited for."""
         self.connection.close()
-        if not self.asked:
+        if failed or not self.asked:
             self.process.kill()  # still loading the SDK, with nothing written: an error is said at once
         self.process.join(timeout=10)
         if self.process.is_alive():

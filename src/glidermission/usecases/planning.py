@@ -198,13 +198,15 @@ def plan_folder(spec: MissionSpec, progress: Callable[[str], None] = _silent) ->
 
         with contextlib.suppress(OSError):
             worker = RrdWorker()
+    failed = True
     try:
         package = plan(spec, progress)
         written = write_package(package, spec.output.formats, spec.output.dir, progress=progress,
                                 rrd_writer=None if worker is None else worker.write_plan)
+        failed = False
     finally:
         if worker is not None:
-            worker.close()
+            worker.close(failed)
     return PlanFolder(package, written, skipped_formats(package, spec.output.formats))
 
 

@@ -191,6 +191,7 @@ class UploadPresenter:
         self.cycles = 0
         self.began = 0.0
         self.followed = False
+        self.stage = "before the upload"  # how far it got: what an interruption leaves on the vehicle
 
     def events(self):
         """The upload's events (usecases.upload.UploadEvents), told by this presenter."""
@@ -206,6 +207,7 @@ class UploadPresenter:
             self.bar = self.bar_context.__enter__()
         self.bar.update(done - self.sent)
         self.sent = done
+        self.stage = "during the upload"
 
     def close_bar(self) -> None:
         """The upload is over: no bar under the lines that follow."""
@@ -216,12 +218,25 @@ class UploadPresenter:
     def uploaded(self, done, cycles: int) -> None:
         """The vehicle holds exactly the mission."""
         self.close_bar()
+        self.stage = "held"
         self.echo(f"the vehicle holds exactly the mission: {plural(done.items, 'MAVLink mission item')} "
                   f"({plural(cycles, 'surfacing')}), uploaded in {done.seconds:.2f} s and read back")
 
     def started(self) -> None:
         """The mission was started."""
+        self.stage = "started"
         self.echo("mission started")
+
+    def interrupted(self, telemetry: Path) -> str:
+        """The one line for a Ctrl-C: what the vehicle holds by then (it does not stop with the station)."""
+        if self.followed:
+            return f"interrupted; the vehicle flies on, and the telemetry so far is recorded to {telemetry}"
+        return {"before the upload": "interrupted before the upload; the vehicle's mission is as it was",
+                "during the upload": "interrupted during the upload, which the vehicle did not confirm: upload "
+                                     "again before starting it",
+                "held": "interrupted; the vehicle holds the mission, uploaded and verified, not started",
+                "started": "interrupted; the vehicle holds the mission, uploaded and verified, and has started it",
+                }[self.stage]
 
     def following(self, cycles: int, telemetry: Path) -> None:
         """The mission is followed from here."""
