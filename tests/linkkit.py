@@ -15,11 +15,25 @@ from pymavlink import mavutil  # noqa: E402
 
 from glidermission.export.mavlink_items import MissionItem  # noqa: E402
 
+_PORTS = iter(range(1000))
+
 
 def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A port free for UDP and TCP on 127.0.0.1, for a peer to bind later: each pytest-xdist worker walks its own
+    thousand below the system's ephemeral range, so that neither another worker nor the system hands it out
+    before the test binds it."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:]
+    base = 20_000 + 1000 * (int(worker) % 12 if worker.isdigit() else 0)
+    for k in _PORTS:
+        port = base + k
+        try:
+            for kind in (socket.SOCK_DGRAM, socket.SOCK_STREAM):
+                with socket.socket(socket.AF_INET, kind) as s:
+                    s.bind(("127.0.0.1", port))
+        except OSError:
+            continue
+        return port
+    raise RuntimeError("no free port left in this worker's range")
 
 
 @contextmanager
