@@ -54,3 +54,32 @@ def test_a_changed_input_file_is_read_again(tmp_path, monkeypatch):
     assert len(list((tmp_path / "cache").glob("grid-*.nc"))) == 2
     monkeypatch.setenv("GLIDERMISSION_CACHE", "off")
     assert halved["travel_time_s"] == plan(tmp_path, currents, "c")["travel_time_s"]
+
+
+def test_an_entry_is_used_only_as_sealed_and_files_of_the_users_are_never_deleted(tmp_path, monkeypatch):
+    """The seal beside an entry is checked against its content with hashlib: a replaced entry (a plausible grid of
+    another build) is built again; the user's own grid-*.nc files in the cache folder are neither read nor
+    deleted when the cache prunes itself."""
+    import hashlib
+
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    theirs = []
+    for k in range(12):  # a folder of the user's own grids, named as entries are
+        path = cache / f"grid-{k:032x}.nc"
+        path.write_bytes(b"the user's grid %d" % k)
+        theirs.append(path)
+    monkeypatch.setenv("GLIDERMISSION_CACHE", str(cache))
+    first = plan(tmp_path, OSCAR, "first")
+    ours = [p for p in cache.glob("grid-*.nc") if p not in theirs]
+    assert len(ours) == 1
+    seal = json.loads((cache / (ours[0].name + ".seal")).read_text())
+    assert seal["sha256"] == hashlib.sha256(ours[0].read_bytes()).hexdigest()
+    other = plan(tmp_path, ETOPO5.parent / "oscar_currents_final_20160205.nc", "other")  # another build
+    entry = next(p for p in cache.glob("grid-*.nc") if p not in theirs and p != ours[0])
+    shutil.copy(entry, ours[0])  # poisoned: a valid grid, but not this build's
+    again = plan(tmp_path, OSCAR, "again")
+    assert again["travel_time_s"] == first["travel_time_s"] != other["travel_time_s"]
+    assert json.loads((cache / (ours[0].name + ".seal")).read_text())["sha256"] == hashlib.sha256(
+        ours[0].read_bytes()).hexdigest()  # built again and sealed anew
+    assert all(p.read_bytes() == b"the user's grid %d" % k for k, p in enumerate(theirs))
