@@ -6,6 +6,7 @@ import atexit
 import contextlib
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -95,8 +96,13 @@ def invoke(*args: str, cwd: Path | None = None) -> Ran:
 
     from glidermission.cli import app
 
-    with contextlib.chdir(cwd or Path.cwd()):
-        result = CliRunner().invoke(app, [str(a) for a in args], prog_name="glidermission")
+    previous = signal.getsignal(signal.SIGINT), sys.unraisablehook  # a command takes Ctrl-C over while it runs
+    try:
+        with contextlib.chdir(cwd or Path.cwd()):
+            result = CliRunner().invoke(app, [str(a) for a in args], prog_name="glidermission")
+    finally:
+        signal.signal(signal.SIGINT, previous[0])
+        sys.unraisablehook = previous[1]
     escaped = None if result.exception is None or isinstance(result.exception, SystemExit) else result.exception
     return Ran(result.exit_code, result.stdout, result.stderr, escaped)
 

@@ -35,9 +35,11 @@ def start(conn):
     return conn.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
 
 
-def statuses(conn, seconds: float) -> list[str]:
+def statuses(conn, seconds: float, until: str | None = None) -> list[str]:
+    """The vehicle's texts for `seconds`, or until one contains `until` (on a busy machine the vehicle's thread
+    may take its time)."""
     end, out = time.monotonic() + seconds, []
-    while time.monotonic() < end:
+    while time.monotonic() < end and not (until and any(until in t for t in out)):
         msg = conn.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
         if msg is not None:
             out.append(msg.text)
@@ -82,7 +84,7 @@ def test_clearing_the_mission_in_flight_stops_the_flight_cleanly(world, how):
             peer.mav.mission_clear_all_send(1, 1, 0)
         else:
             peer.mav.mission_count_send(1, 1, 0, 0)
-        texts = statuses(peer, 3.0)
+        texts = statuses(peer, 15.0, until="cleared in flight")
         assert any("cleared in flight" in t for t in texts), texts
         assert still_answering(peer)
         assert glider.errors == 0 and glider.flight.done

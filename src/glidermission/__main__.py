@@ -8,19 +8,24 @@ import sys
 
 def run() -> None:
     """The console script."""
+    from .interrupts import listen
+
+    listen()  # from here on a Ctrl-C is remembered, even one that lands in a callback while the commands import
     try:
         from .cli import main
 
         main()
-    except KeyboardInterrupt:
-        from .interrupts import interrupted
-
-        interrupted()
-        _leave(130)
     except SystemExit as done:
-        if done.code == 130:
+        if done.code == 130:  # said already
             _leave(130)
         raise
+    except BaseException as exc:  # a Ctrl-C, or whatever failed after one (it was the cause)
+        from .interrupts import interrupted, pressed
+
+        if not (isinstance(exc, KeyboardInterrupt) or pressed()):
+            raise
+        interrupted()
+        _leave(130)
 
 
 def _leave(code: int) -> None:

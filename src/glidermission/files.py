@@ -19,7 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .errors import OutputError
+from .errors import InputFileError, OutputError
 from .interrupts import checkpoint, wrote
 
 STAGING = ".glidermission-"
@@ -208,6 +208,27 @@ _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]*?)\s*\]")
 
 def _no_constant(name: str) -> float:
     raise ValueError(f"{name} is not a number: this file was not written by glidermission")
+
+
+MB = 1 << 20
+
+
+def read_text(path: Path, limit: int, what: str) -> str:
+    """A file of ours read whole as UTF-8, refused before it is read when it is not a regular file or is larger
+    than any `what` this tool writes (a device, a pipe or a runaway file would be read into memory for ever).
+    FileNotFoundError and decoding errors are left to the caller's own message."""
+    path = Path(path)
+    info = path.stat()
+    if not stat.S_ISREG(info.st_mode):
+        raise InputFileError(f"{path}: not a regular file (a device, a pipe or a folder); give the {what} itself")
+    if info.st_size > limit:
+        raise InputFileError(f"{path}: {info.st_size:,} bytes, more than a {what} can be ({limit // MB} MB at "
+                             "most); is it the right file?")
+    with open(path, "rb") as f:
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise InputFileError(f"{path}: still growing past {limit // MB} MB, more than a {what} can be")
+    return data.decode("utf-8")
 
 
 def loads(text: str) -> object:

@@ -28,10 +28,10 @@ def _unraisable(info: Any, default: Any = sys.unraisablehook) -> None:
 def listen() -> None:
     """Ctrl-C raises KeyboardInterrupt and is remembered (also in a command started in the background, where the
     shell had it ignored)."""
-    _pressed[0] = False
     _written.clear()
     signal.signal(signal.SIGINT, _on_sigint)
-    sys.unraisablehook = _unraisable
+    if sys.unraisablehook is not _unraisable:
+        sys.unraisablehook = _unraisable
 
 
 def pressed() -> bool:

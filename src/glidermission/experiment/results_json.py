@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputFileError
-from ..files import loads
+from ..files import MB, loads, read_text
 from .results import (
     MODES,
     PAPER_WAYPOINTS,
@@ -85,7 +85,7 @@ def read_results(path: Path) -> ExperimentResults:
     """results.json read back, refused with one line when it is not one."""
     path = Path(path)
     try:
-        doc = loads(path.read_text(encoding="utf-8"))
+        doc = loads(read_text(path, 64 * MB, "results.json"))
         waypoints = {k: v for k, v in doc["waypoints"].items() if k != "paper"}
         demo = doc["demo_time_varying"]
         return ExperimentResults(

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputFileError
+from ..files import MB, read_text
 from .mavlink_items import MAV_CMD_NAV_WAYPOINT, MAX_WIRE_ITEMS, MissionItem, item_problem
 
 MAV_TYPE_SUBMARINE = 12
@@ -40,7 +41,7 @@ def read_waypoints(path: Path) -> list[MissionItem]:
     """A QGC WPL 110 file read back into items, refusing what is malformed with its line."""
     path = Path(path)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = read_text(path, 16 * MB, "QGC WPL mission file").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"{path}: cannot read this mission file ({exc})") from None
     if not lines or not lines[0].startswith("QGC WPL 110"):
@@ -104,7 +105,7 @@ def read_plan(path: Path) -> list[MissionItem]:
     """Read a .plan as QGroundControl would: home from plannedHomePosition, then the SimpleItems."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = json.loads(read_text(path, 64 * MB, "QGroundControl .plan"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InputFileError(f"{path}: not a readable QGroundControl plan ({exc})") from None
     from jsonschema import Draft202012Validator
@@ -137,9 +138,9 @@ def read_mission_file(path: Path) -> list[MissionItem]:
     path = Path(path)
     if path.is_dir():
         for name in ("mission.waypoints", "mission.plan"):
-            if (path / name).is_file():
+            if (path / name).exists():
                 return read_mission_file(path / name)
         raise InputFileError(f"{path}: no mission.waypoints or mission.plan in this folder; run 'glidermission plan'")
-    if not path.is_file():
+    if not path.exists():
         raise InputFileError(f"{path}: no such mission file")
     return read_plan(path) if path.suffix == ".plan" else read_waypoints(path)

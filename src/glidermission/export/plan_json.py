@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputFileError
-from ..files import loads
+from ..files import MB, loads, read_text
 from ..ocean.gridfile import read_grid
 from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap
@@ -241,7 +241,7 @@ def read_plan_package(where: Path) -> PlanPackage:
     """A plan folder (or its plan.json) and the grid it names, as written by plan_document."""
     path = plan_json_path(where)
     try:
-        doc = loads(path.read_text(encoding="utf-8"))
+        doc = loads(read_text(path, 64 * MB, "plan.json"))
     except FileNotFoundError:
         raise InputFileError(f"{path}: no plan.json here; run 'glidermission plan --out DIR' first") from None
     except (OSError, UnicodeDecodeError, ValueError) as exc:

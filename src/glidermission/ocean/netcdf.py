@@ -14,6 +14,7 @@ LON_NAMES = ("lon", "longitude", "nav_lon", "x")
 TIME_NAMES = ("time", "t", "ocean_time")
 DEPTH_NAMES = ("depth", "lev", "z", "level", "deptht", "depthu")
 MEMBER_NAMES = ("member", "realization", "number", "ensemble", "ens", "member_id")
+MAX_AXIS = 2_000_000  # values along one dimension (GEBCO's 15" global grid has 86 400; hourly for a century 876 600)
 
 
 def open_netcdf(path: Path, what: str):
@@ -24,11 +25,18 @@ def open_netcdf(path: Path, what: str):
     if not path.is_file():
         raise InputFileError(f"{path}: no such {what} file")
     try:
-        return xr.open_dataset(path, engine="netcdf4", decode_times=False, mask_and_scale=True)
+        ds = xr.open_dataset(path, engine="netcdf4", decode_times=False, mask_and_scale=True)
     except Exception as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputFileError(f"{path}: cannot read this {what} file as NetCDF ({first}); "
                              "check that the download is complete and is a NetCDF file") from None
+    huge = {dim: size for dim, size in ds.sizes.items() if size > MAX_AXIS}
+    if huge:  # from the header alone: reading its coordinates would take all the memory there is
+        ds.close()
+        dim, size = next(iter(huge.items()))
+        raise InputFileError(f"{path}: declares {size:,} values along '{dim}', more than any {what} product has "
+                             f"({MAX_AXIS:,} at most); the file is damaged or not what it says")
+    return ds
 
 
 def _units(var) -> str:

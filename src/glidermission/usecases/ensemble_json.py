@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputFileError
-from ..files import loads
+from ..files import MB, loads, read_text
 from ..timing import iso
 from .ensemble_results import Candidate, DepartureStats, EnsembleResult, EnsembleSummary, MemberRun, Percentiles
 
@@ -80,7 +80,7 @@ def read_ensemble(path: Path) -> EnsembleRecord:
     """ensemble.json read back, refused with one line when it is not one."""
     path = Path(path)
     try:
-        doc = loads(path.read_text(encoding="utf-8"))
+        doc = loads(read_text(path, 64 * MB, "ensemble.json"))
         s = doc["summary"]
         runs = tuple(MemberRun(r["member"], r["depart_utc"], r["worker"], r["feasible"], r["travel_time_s"],
                                r["distance_m"], r["surfacings"], r["note"],

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputFileError
 from ..export.plan_json import plan_json_path, waypoint_records
-from ..files import loads
+from ..files import MB, loads, read_text
 from ..ocean.geo import Projection
 from ..ocean.spec import TruthSpec
 from ..sim.commander import Command
@@ -119,7 +119,7 @@ def read_replay(path: Path) -> Replayed:
     """The request, the commands and the plan fingerprint of a recorded run."""
     path = Path(path)
     try:
-        doc = loads(path.read_text(encoding="utf-8"))
+        doc = loads(read_text(path, 64 * MB, "sim.json"))
         commands = [Command(float(c["heading_deg"]), float(c["dive_depth_m"]), int(c["target"]), c.get("note", ""),
                             _xy(c.get("target_xy_m")), _xy(c.get("expect_xy_m")), bool(c.get("surfaces", True)),
                             float(c.get("surface_s", 0.0)))

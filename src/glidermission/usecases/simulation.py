@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..errors import InputFileError, OptionError
 from ..export.plan_json import PlanPackage, plan_json_path, read_plan_package
+from ..files import MB, read_text
 from ..ocean.flow import FlowField
 from ..ocean.truth import truth_flow
 from ..sim.commander import ClosedLoop, OpenLoop, Replay
@@ -27,8 +28,8 @@ def _fingerprint(plan_json: Path) -> str | None:
     import hashlib
 
     try:
-        return hashlib.sha256(plan_json.read_bytes()).hexdigest()
-    except OSError:
+        return hashlib.sha256(read_text(plan_json, 64 * MB, "plan.json").encode("utf-8")).hexdigest()
+    except (OSError, UnicodeDecodeError):
         return None
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputFileError, OptionError
+from ..files import MB, read_text
 from ..ocean.spec import EnvironmentSpec
 from ..plan.spec import DEFAULT_PLANNER, PlannerSpec
 from ..resources import schema_text
@@ -277,11 +278,13 @@ def load_mission(path: Path) -> MissionSpec:
     where the command runs, so a bundled mission never writes into the installation.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise InputFileError(f"{path}: no such mission file")
-    text = path.read_text(encoding="utf-8", errors="replace")
     try:
+        text = read_text(path, MB, "mission file")
         data = tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise InputFileError(f"{path}: not UTF-8 text; a mission file is TOML") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputFileError(f"{path}: not valid TOML ({exc}); fix the syntax") from None
     _validate(path, text, data)
