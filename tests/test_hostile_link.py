@@ -448,3 +448,50 @@ def test_a_heartbeat_flood_on_an_unsigned_link_does_not_hide_the_vehicle(world):
         flooder.join(timeout=5)
         gs.close()
     assert sent[0] >= 40  # the flood ran through the whole upload
+
+
+def test_a_forged_mission_complete_does_not_end_the_monitor(world):
+    """While the station follows a flight, another address sends it 'mission complete' (and items reached) in the
+    vehicle's name, unsigned: the station follows on to the vehicle's own end of the mission."""
+    import socket
+    import threading
+
+    from glidermission.link.client import GroundStation
+    from glidermission.link.follow import monitor
+    from glidermission.usecases.flying import upload_verified
+
+    class Sink:
+        def position(self, ns, lat, lon, altitude_m):
+            pass
+
+        def status(self, ns, text, warning):
+            pass
+
+    port = linkkit.free_port()
+    items = linkkit.synthetic_items(12)
+    stop = threading.Event()
+    with linkkit.vehicle_thread(world, port, seconds=60, speedup=3000.0) as glider:
+        gs = GroundStation(f"udpout:127.0.0.1:{port}")
+        try:
+            gs.wait_vehicle(10)
+            upload_verified(gs, items)
+            gs.start()
+            station = gs.conn.port.getsockname()
+
+            def forge():
+                mav = ML.MAVLink(None, srcSystem=1, srcComponent=1)
+                frames = [mav.statustext_encode(6, b"mission complete").pack(mav),
+                          *(mav.mission_item_reached_encode(k).pack(mav) for k in range(len(items)))]
+                with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+                    while not stop.wait(0.05):
+                        for frame in frames:
+                            s.sendto(frame, station)
+
+            forger = threading.Thread(target=forge, daemon=True)
+            forger.start()
+            last = monitor(gs, 5, Sink(), lambda done, total, text: None, idle_timeout=30)
+        finally:
+            stop.set()
+            gs.close()
+        assert last.startswith("mission complete")
+        assert glider.flight is not None and glider.flight.done  # the vehicle's own end, not the forger's
