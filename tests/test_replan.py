@@ -212,27 +212,29 @@ def test_a_forecast_folder_skips_what_it_cannot_use_and_waits_for_what_is_still_
     folder.mkdir()
     bad = bad_forecasts(folder, sea())
     data = (stale / "f6h.nc").read_bytes()
-    (folder / "late.nc").write_bytes(data[: len(data) // 2])  # being copied in, this very moment
+    (folder / "a-late.nc").write_bytes(data[: len(data) // 2])  # being copied in (first in the folder's order)
     said: list[str] = []
     watch = ForecastFolder(read_plan_package(stale / "plan"), folder, said.append)
     assert [f.name for f in watch.forecasts] == ["plan"]
     for name, why in bad.items():
         lines = [line for line in said if f"forecast {name} skipped" in line]
         assert len(lines) == 1 and why in lines[0], (name, said)
-    assert [line for line in said if "late.nc" in line] == ["  forecast late.nc: still arriving; read at a later "
+    assert [line for line in said if "a-late.nc" in line] == ["  forecast a-late.nc: still arriving; read at a later "
                                                             "surfacing"]
     assert not any("copying" in line for line in said)  # hidden: renamed when whole
     before = len(said)
+    with open(folder / "a-late.nc", "ab") as f:  # the copy goes on
+        f.write(data[len(data) // 2: len(data) // 2 + 4096])
     watch.scan()
     assert len(said) == before  # nothing new to say: each file is judged once until it changes
-    (folder / "late.nc").write_bytes(data)
-    past = os.stat(folder / "late.nc").st_mtime - 2 * SETTLE_S
-    os.utime(folder / "late.nc", (past, past))
-    assert [f.name for f in watch.scan()] == ["plan", "late.nc"]
+    (folder / "a-late.nc").write_bytes(data)
+    past = os.stat(folder / "a-late.nc").st_mtime - 2 * SETTLE_S
+    os.utime(folder / "a-late.nc", (past, past))
+    assert [f.name for f in watch.scan()] == ["plan", "a-late.nc"]
     assert watch.forecasts[1].issued.isoformat().startswith("2020-01-01T06:00")
     shutil.copy(stale / "truth.nc", folder / "corrupt.nc")  # the bad file replaced by a good one
     os.utime(folder / "corrupt.nc", (past, past))
-    assert [f.name for f in watch.scan()] == ["plan", "late.nc", "corrupt.nc"]
+    assert [f.name for f in watch.scan()] == ["plan", "a-late.nc", "corrupt.nc"]
 
 
 @pytest.mark.parametrize("signed", [False, True])
