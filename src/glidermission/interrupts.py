@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 _pressed: list[bool] = [False]
+_said: list[bool] = [False]  # the one line of an interruption is out
 _written: list[str] = []  # what was committed whole before the Ctrl-C came
 
 
@@ -29,6 +30,7 @@ def listen() -> None:
     """Ctrl-C raises KeyboardInterrupt and is remembered (also in a command started in the background, where the
     shell had it ignored)."""
     _written.clear()
+    _said[0] = False
     signal.signal(signal.SIGINT, _on_sigint)
     if sys.unraisablehook is not _unraisable:
         sys.unraisablehook = _unraisable
@@ -51,7 +53,11 @@ def wrote(path: object) -> None:
 
 
 def interrupted(line: str | None = None) -> None:
-    """The one line of an exit 130, whatever else arrives meanwhile: a second Ctrl-C, or stdout closed under us."""
+    """The one line of an exit 130 (said once, whoever asks again on the way out), whatever else arrives meanwhile:
+    a second Ctrl-C, or stdout closed under us."""
+    if _said[0]:
+        return
+    _said[0] = True
     if line is None:
         line = (f"interrupted; {' and '.join(_written)} written in full before it" if _written else
                 "interrupted; nothing was written")

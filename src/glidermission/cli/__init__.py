@@ -4,7 +4,6 @@ registers its commands on the one typer app (cli/app.py) when imported here."""
 from __future__ import annotations
 
 import importlib
-import signal
 
 from ..interrupts import interrupted
 from .app import app
@@ -14,10 +13,10 @@ for _module in ("plan_commands", "fly_commands"):  # registered in the order --h
 
 
 def main() -> None:
-    """The console script; a Ctrl-C while typer parses the options ends its run as 130 with nothing said."""
+    """The typer app; its own answer to a Ctrl-C while it parses the options is an exit 130 with nothing said."""
     try:
         app(prog_name="glidermission")
     except SystemExit as done:
-        if done.code == 130 and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # not said yet
+        if done.code == 130:
             interrupted()
         raise
