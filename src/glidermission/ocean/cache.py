@@ -21,7 +21,8 @@ from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
-from ..files import write_file
+from ..errors import InputFileError
+from ..files import read_text, write_file
 from .gridmap import GridMap
 from .spec import EnvironmentSpec
 
@@ -67,9 +68,9 @@ def _seal(entry: Path) -> Path:
 def _sealed_digest(entry: Path) -> str | None:
     """The content digest our seal gives for this entry; None when it has no seal of ours."""
     try:
-        seal = json.loads(_seal(entry).read_text(encoding="utf-8"))
+        seal = json.loads(read_text(_seal(entry), 4096, "cache seal"))
         return seal["sha256"] if seal.get("mark") == MARK else None
-    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+    except (OSError, ValueError, TypeError, KeyError, AttributeError, InputFileError):
         return None
 
 
