@@ -42,7 +42,7 @@ def interrupted_plan(tmp_path, after: float, pipe: bool) -> tuple[int, str, bool
 @pytest.mark.parametrize("pipe", [False, True])
 def test_ctrl_c_at_any_moment_of_plan_is_one_line_and_exit_130(tmp_path, pipe):
     statuses = []
-    for k, after in enumerate((0.3, 0.8, 1.5, 2.5)):  # importing, planning, writing
+    for k, after in enumerate((0.5, 1.0, 1.5, 2.5)):  # importing, planning, writing (Python itself is up)
         code, err, whole = interrupted_plan(tmp_path / str(k), after, pipe)
         statuses.append(code)
         assert "Traceback" not in err and "Exception ignored" not in err, err
