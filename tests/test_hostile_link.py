@@ -495,3 +495,33 @@ def test_a_forged_mission_complete_does_not_end_the_monitor(world):
             gs.close()
         assert last.startswith("mission complete")
         assert glider.flight is not None and glider.flight.done  # the vehicle's own end, not the forger's
+
+
+@pytest.mark.parametrize("when, says", [
+    ("before the vehicle answers", "interrupted before the upload; the vehicle's mission is as it was"),
+    ("during the upload", "interrupted during the upload, which the vehicle did not confirm: upload again before "
+                          "starting it"),
+])
+def test_an_interrupted_upload_says_what_the_vehicle_holds(tmp_path, when, says):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from glidermission.export.mission_files import waypoints_text
+
+    port = linkkit.free_port()
+    path = tmp_path / "m.waypoints"
+    path.write_text(waypoints_text(linkkit.synthetic_items(10)))
+    vehicle = linkkit.HostileVehicle(port, "item 0 forever") if when == "during the upload" else None
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "glidermission", "upload", str(path), "--to",
+                                 f"udpout:127.0.0.1:{port}", "--timeout", "60", "--deadline", "60"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, process_group=0)
+        time.sleep(5.0)  # started, and (with a vehicle) into the upload it never lets finish
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if vehicle is not None:
+            vehicle.close()
+    assert proc.returncode == 130 and err.strip().splitlines() == [says], err
