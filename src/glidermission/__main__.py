@@ -1,6 +1,7 @@
 """`glidermission` and `python -m glidermission`: the command line, with a Ctrl-C while its commands are still
 being imported (or parsed) answered as anywhere else: one line and exit 130."""
 
+import atexit
 import contextlib
 import os
 import sys
@@ -29,9 +30,12 @@ def run() -> None:
 
 
 def _leave(code: int) -> None:
-    """Exit now, everything already closed by the `finally`s on the way out: CPython marks a Ctrl-C that went
-    through an eval() or exec() of a string (a dataclass or a namedtuple being made as a module loads) as never
-    handled, and would end the process by SIGINT whatever it was told."""
+    """Exit with `code` after what a normal exit does (the atexit handlers, the streams flushed), only without the
+    interpreter's last step: CPython marks a Ctrl-C that went through an eval() or exec() of a string (a dataclass
+    or a namedtuple being made as a module loads) as never handled, and would then end the process by SIGINT
+    whatever it was told. Only the console script's interrupt path comes here; `cli.main()` never does."""
+    with contextlib.suppress(Exception):
+        atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):
             stream.flush()
