@@ -23,11 +23,21 @@ from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap
 from ..ocean.spec import EnvironmentSpec
 from ..plan.cellpath import CellPath
+from ..plan.route import Stretch
 from ..plan.spec import PlannerSpec
+from ..plan.zone_files import Zone
 from ..resources import schema_text
 from ..timing import iso, mission_start
 from ..travel.legs import Legs
 from ..travel.mission import Apexes, GlideSettings, Mission, Trajectory, Waypoints
+from .constraints_json import (
+    read_stretch_records,
+    read_via_records,
+    read_zone_records,
+    stretch_records,
+    via_records,
+    zone_records,
+)
 from .json_arrays import as_array, as_list
 from .route_json import read_route, route_record
 
@@ -53,6 +63,15 @@ class PlanPackage:
     departures: tuple[tuple[str, float | None], ...] = ()  # (departure UTC, travel time s) of a departure sweep
     start_snap: Snap | None = None  # how the start was put onto glidable water
     goal_snap: Snap | None = None
+    zones: tuple[Zone, ...] = ()  # the no-go zones kept out of (their cells are the grid's nogo)
+    vias: tuple[Snap, ...] = ()  # the via points, in the order flown
+    stretches: tuple[Stretch, ...] = ()  # start → via 1 → … → goal, as planned
+    via_order: str = "as-given"
+
+    @property
+    def stops(self) -> list[tuple[int, int]]:
+        """The cells the route goes through, in order: start, via points, goal."""
+        return [self.start_cell, *(v.cell for v in self.vias), self.goal_cell]
 
 
 PATHS, PAIRS = ("grid", "currents", "bathymetry"), ("bbox", "currents_var")  # paths; tuples in the spec, JSON lists
@@ -166,9 +185,13 @@ def plan_document(package: PlanPackage) -> dict[str, Any]:
         "start_time": iso(start),
         "grid": {"file": package.grid_file, "rows": grid.rows, "cols": grid.cols, "cell_size_m": grid.cell_size_m,
                  "crs": grid.crs, "x0_m": float(grid.x[0]), "y0_m": float(grid.y[0]), "time": grid.time,
-                 "min_glidable_depth_m": grid.min_depth_m, "too_shallow_cells": grid.too_shallow_cells},
+                 "min_glidable_depth_m": grid.min_depth_m, "too_shallow_cells": grid.too_shallow_cells,
+                 "nogo_cells": grid.nogo_cells},
         "route": {"start_cell": list(package.start_cell), "goal_cell": list(package.goal_cell),
-                  "start_snap": _snap(package.start_snap), "goal_snap": _snap(package.goal_snap)},
+                  "start_snap": _snap(package.start_snap), "goal_snap": _snap(package.goal_snap),
+                  "via": via_records(package.vias, grid), "via_order": package.via_order},
+        "zones": zone_records(package.zones),
+        "stretches": stretch_records(package.stretches, start),
         "vehicle": asdict(package.vehicle),
         "inputs": _provenance(package.environment, package.mission_file),
         "currents": _currents(package),
@@ -270,4 +293,8 @@ def read_plan_package(where: Path) -> PlanPackage:
                        grid_file=doc["grid"]["file"],
                        departures=tuple((d["depart_utc"], d["travel_time_s"]) for d in doc["departures"]),
                        start_snap=_unsnap(doc["route"].get("start_snap"), tuple(doc["route"]["start_cell"])),
-                       goal_snap=_unsnap(doc["route"].get("goal_snap"), tuple(doc["route"]["goal_cell"])))
+                       goal_snap=_unsnap(doc["route"].get("goal_snap"), tuple(doc["route"]["goal_cell"])),
+                       zones=read_zone_records(doc.get("zones", [])),
+                       vias=read_via_records(doc["route"].get("via", [])),
+                       stretches=read_stretch_records(doc.get("stretches", [])),
+                       via_order=doc["route"].get("via_order", "as-given"))

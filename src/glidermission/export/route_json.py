@@ -20,7 +20,7 @@ def _line(line: Line | None, grid: GridMap) -> dict[str, Any] | None:
         return None
     lat, lon = (None, None) if grid.crs is None else Projection(grid.crs).latlon(line.x_m, line.y_m)
     return {"x_m": as_list(line.x_m), "y_m": as_list(line.y_m), "lat": as_list(lat), "lon": as_list(lon),
-            "time_s": as_list(line.time_s), "turns": [int(k) for k in line.turns]}
+            "time_s": as_list(line.time_s), "turns": [int(k) for k in line.turns], "vias": list(line.vias)}
 
 
 def route_record(path: CellPath, grid: GridMap, spec: PlannerSpec) -> dict[str, Any]:
@@ -40,6 +40,7 @@ def route_record(path: CellPath, grid: GridMap, spec: PlannerSpec) -> dict[str, 
         "distance_m": path.distance_m,
         "infeasible_step": path.infeasible_step,
         "path_cells": [list(c) for c in cells],
+        "path_vias": list(path.vias),
         "path_xy_m": [list(grid.cell_xy(c)) for c in cells],
         "path_latlon": None if grid.lat is None else [list(grid.cell_latlon(c)) for c in cells],
         "planner": planner,
@@ -52,8 +53,10 @@ def read_route(doc: dict[str, Any], planner: PlannerSpec, depart_s: float) -> Ce
     p, line = doc["planner"], doc.get("route_line")
     cells = np.asarray(doc["path_cells"], dtype=np.int64).reshape(-1, 2)
     return CellPath(algorithm=doc["algorithm"], neighbours=planner.neighbours, cells=cells,
-                         travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
-                         runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),
-                         infeasible_step=doc["infeasible_step"], graph_time_s=p.get("graph_time_s"), depart_s=depart_s,
+                    travel_time_s=doc["travel_time_s"], distance_m=float(doc["distance_m"]),
+                    runtime_s=float(p["runtime_s"]), expanded=int(p["expanded"]), iterations=p.get("iterations"),
+                    infeasible_step=doc["infeasible_step"], graph_time_s=p.get("graph_time_s"), depart_s=depart_s,
                     line=None if line is None else Line(*(as_array(line[k]) for k in ("x_m", "y_m", "time_s")),
-                                                             turns=np.asarray(line["turns"], dtype=np.int64)))
+                                                        turns=np.asarray(line["turns"], dtype=np.int64),
+                                                        vias=tuple(line.get("vias", ()))),
+                    vias=tuple(doc.get("path_vias", ())))

@@ -157,11 +157,12 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
         time = series.t0 if series is not None else getattr(ds, "time", None)
         filled = _values(ds.variables["filled"]) > 0 if "filled" in ds.variables else None
         fill = getattr(ds, "current_fill", None)
-    if any(a is not None and a.shape != depth.shape for a in (lat, lon, filled)):
-        raise InputFileError(f"{path}: lat, lon and filled must have dims ('y', 'x') like depth")
+        nogo = _values(ds.variables["nogo"]) > 0 if "nogo" in ds.variables else None
+    if any(a is not None and a.shape != depth.shape for a in (lat, lon, filled, nogo)):
+        raise InputFileError(f"{path}: lat, lon, filled and nogo must have dims ('y', 'x') like depth")
     return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
                    crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series,
-                   filled=filled, fill=None if fill is None else str(fill))
+                   filled=filled, fill=None if fill is None else str(fill), nogo=nogo)
 
 
 def save_grid(grid: GridMap, path: str | Path) -> None:
@@ -210,6 +211,10 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
             var.long_name = "currents filled into the product's coastal gap (1) or the product's own (0)"
         if grid.fill is not None:
             ds.current_fill = grid.fill
+        if grid.nogo is not None:
+            var = ds.createVariable("nogo", "i1", ("y", "x"), **compress)
+            var[:] = grid.nogo.astype(np.int8)
+            var.long_name = "inside a no-go zone the plan avoids (1) or not (0)"
         ds.cell_size_m = float(grid.cell_size_m)
         ds.Conventions = "CF-1.8"
         ds.title = "glidermission grid map"

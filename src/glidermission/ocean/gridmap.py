@@ -35,7 +35,7 @@ class GridMap:
     Depth is positive down; a cell with depth <= 0, or with a NaN current, is land. Glidable water is water at
     least `min_depth_m` deep (bottom clearance + minimum dive, the shallowest water one V fits in): the cells every
     planner may enter. `filled` marks the water whose currents were filled into the product's coastal gap, by the
-    method `fill` says.
+    method `fill` says; `nogo` the cells of no-go zones (plan/zones.py), obstacles like the shallows.
     With `series` (currents that change in time), u and v are its first snapshot and `time` its t0; a cell
     is water only where every snapshot has a current.
     """
@@ -54,6 +54,7 @@ class GridMap:
     filled: np.ndarray | None = None
     fill: str | None = None
     min_depth_m: float = 0.0
+    nogo: np.ndarray | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -76,21 +77,39 @@ class GridMap:
         return finite & (np.where(finite, self.depth, 0.0) > 0.0)
 
     @cached_property
-    def glidable(self) -> np.ndarray:
-        """Water deep enough for one V: what the planners move through (shallower water is an obstacle)."""
+    def deep(self) -> np.ndarray:
+        """Water deep enough for one V."""
         if self.min_depth_m <= 0.0:
             return self.water
         return self.water & (np.where(self.water, self.depth, 0.0) >= self.min_depth_m)
 
+    @cached_property
+    def glidable(self) -> np.ndarray:
+        """Deep water outside the no-go zones: what the planners move through (the rest is an obstacle)."""
+        return self.deep if self.nogo is None else self.deep & ~self.nogo
+
     @property
     def too_shallow_cells(self) -> int:
         """Water cells shallower than `min_depth_m`."""
-        return int(self.water.sum() - self.glidable.sum())
+        return int(self.water.sum() - self.deep.sum())
+
+    @property
+    def nogo_cells(self) -> int:
+        """Water cells deep enough to glide that no-go zones keep the vehicle out of."""
+        return 0 if self.nogo is None else int((self.nogo & self.deep).sum())
 
     @property
     def filled_cells(self) -> int:
         """Water cells whose currents were filled into the coastal gap."""
         return 0 if self.filled is None else int((self.filled & self.water).sum())
+
+    def touches_nogo(self, x_m: np.ndarray, y_m: np.ndarray) -> bool:
+        """Whether any of the points (metres) lies in a no-go zone's cell: a flown track checked along its way."""
+        if self.nogo is None:
+            return False
+        ix = np.clip(np.rint((np.asarray(x_m) - self.x[0]) / self.cell_size_m), 0, self.cols - 1).astype(np.int64)
+        iy = np.clip(np.rint((np.asarray(y_m) - self.y[0]) / self.cell_size_m), 0, self.rows - 1).astype(np.int64)
+        return bool(self.nogo[iy, ix].any())
 
     def glidable_for(self, min_depth_m: float) -> GridMap:
         """The same sea for a vehicle that needs `min_depth_m` of water to glide."""

@@ -25,12 +25,15 @@ class Snap:
 
 
 GAP = "water without currents"
+NOGO = "a no-go zone's cell"
 
 
 def _what_is_at(grid: GridMap, cell: tuple[int, int]) -> str | None:
     x, y = cell
     if grid.glidable[y, x]:
         return None
+    if grid.nogo is not None and grid.nogo[y, x] and grid.deep[y, x]:
+        return NOGO
     if not grid.water[y, x]:
         return "land" if not (np.isfinite(grid.depth[y, x]) and grid.depth[y, x] > 0) else GAP
     return f"{grid.depth[y, x]:.1f} m of water"
@@ -39,6 +42,8 @@ def _what_is_at(grid: GridMap, cell: tuple[int, int]) -> str | None:
 def _phrase(found: str) -> str:
     if found == "land":
         return "on land"
+    if found == NOGO:
+        return f"in {NOGO} (its centre is inside the zone)"
     if found == GAP:
         return f"in {GAP} (the product's coastal gap: --fill-currents nearest fills it)"
     return f"in {found}"

@@ -19,12 +19,13 @@ TURN_DEG = 15.0  # a line of any heading turns (the vehicle surfaces) where it h
 class Line:
     """The route as it is flown: vertices in metres (start and goal are cell centres), each segment's time, and the
     vertices where the vehicle turns (start and goal included): every change of move on the graph's route, the sharp
-    bends of a refined one."""
+    bends of a refined one, every via point (`vias`, vertices where it must also surface)."""
 
     x_m: np.ndarray
     y_m: np.ndarray
     time_s: np.ndarray
     turns: np.ndarray
+    vias: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,7 @@ class CellPath:
     fifo: FifoCheck | None = None  # where the currents change in time
     graph_time_s: float | None = None  # the cells' time under the edge model
     line: Line | None = None  # the refined route; None: the cells' centres are the route
+    vias: tuple[int, ...] = ()  # indices of `cells` the route must pass (plan/route.py), start and goal not counted
 
     @property
     def feasible(self) -> bool:
@@ -108,8 +110,9 @@ def route_line(grid: GridMap, path: CellPath, speed: float) -> Line:
     if path.line is not None:
         return path.line
     cells = np.asarray(path.cells, dtype=np.int64)
+    turns = np.union1d(inflection_indices(cells), np.asarray(path.vias, dtype=np.int64))
     return Line(x_m=grid.x[cells[:, 0]], y_m=grid.y[cells[:, 1]],
-                time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=inflection_indices(cells))
+                time_s=step_times(grid, cells, speed, path.neighbours, path.depart_s), turns=turns, vias=path.vias)
 
 
 def any_heading_line(grid: GridMap, px: np.ndarray, py: np.ndarray, times: np.ndarray) -> Line:

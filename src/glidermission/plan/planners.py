@@ -53,6 +53,8 @@ def check_cell(grid: GridMap, cell: tuple[int, int], what: str) -> None:
         )
     if not grid.water[y, x]:
         raise PlanningError(f"{what} cell {x},{y} is on land (depth {grid.depth[y, x]:g} m); choose a water cell")
+    if grid.nogo is not None and grid.nogo[y, x]:
+        raise PlanningError(f"{what} cell {x},{y} is in a no-go zone (--avoid); choose a cell outside it")
     if not grid.glidable[y, x]:
         raise PlanningError(f"{what} cell {x},{y} is in {grid.depth[y, x]:.1f} m of water, shallower than the "
                             f"{grid.min_depth_m:g} m one glide cycle needs (bottom clearance + minimum dive); choose "
@@ -74,6 +76,8 @@ def _unreachable(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
     where = f"from cell {start[0]},{start[1]} to cell {goal[0]},{goal[1]}"
     joined = _component(grid.glidable, start)
     if not joined[goal[1], goal[0]]:
+        if grid.nogo is not None and _component(grid.deep, start)[goal[1], goal[0]]:
+            return Infeasible(f"no path {where}: no-go zones (--avoid) separate them; choose points on the same side")
         if grid.min_depth_m > 0 and _component(grid.water, start)[goal[1], goal[0]]:
             ringed = "goal" if _component(grid.glidable, goal).sum() <= joined.sum() else "start"
             return Infeasible(f"no path {where}: water shallower than {grid.min_depth_m:g} m (bottom clearance + "

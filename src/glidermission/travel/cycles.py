@@ -30,15 +30,23 @@ class Route:
         return float(limits[i:j + 1].min())
 
 
-def surfacing_stops(route: Route, turns: np.ndarray, need: float) -> list[float]:
+def surfacing_stops(route: Route, turns: np.ndarray, need: float, vias: tuple[int, ...] = ()) -> list[float]:
     """Where the vehicle must surface: at every turn, except where the stretch from the last stop is too short for
-    one cycle of the minimum dive depth (the cycle then spans the turn)."""
-    stops = [0.0]
+    one cycle of the minimum dive depth (the cycle then spans the turn); at every via point whatever its distance
+    (a turn just before one gives way to it)."""
+    stops, kept = [0.0], [True]
     end = route.at[-1]
     for i in turns[1:-1]:
-        u = route.at[i]
-        if u - stops[-1] >= need and end - u >= need:
-            stops.append(float(u))
+        u = float(route.at[i])
+        if i in vias:
+            if not kept[-1] and u - stops[-1] < need:
+                stops.pop()
+                kept.pop()
+            stops.append(u)
+            kept.append(True)
+        elif u - stops[-1] >= need and end - u >= need:
+            stops.append(u)
+            kept.append(False)
     stops.append(float(end))
     return stops
 

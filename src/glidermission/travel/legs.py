@@ -31,7 +31,8 @@ def densified(line: Line, cell: float) -> Line:
     x = line.x_m[k] + frac * (line.x_m[k + 1] - line.x_m[k])
     y = line.y_m[k] + frac * (line.y_m[k + 1] - line.y_m[k])
     x[-1], y[-1] = line.x_m[-1], line.y_m[-1]
-    return Line(x_m=x, y_m=y, time_s=np.repeat(line.time_s / pieces, pieces), turns=at[line.turns])
+    return Line(x_m=x, y_m=y, time_s=np.repeat(line.time_s / pieces, pieces), turns=at[line.turns],
+                vias=tuple(int(at[k]) for k in line.vias))
 
 
 def segment_depths(grid: GridMap, line: Line) -> np.ndarray:

@@ -41,7 +41,7 @@ class Waypoints:
     course_deg: np.ndarray
     eta_s: np.ndarray
     leg: np.ndarray
-    kind: tuple[str, ...]  # start, surfacing, turn (a surfacing at a turn), yo, underwater_turn, goal
+    kind: tuple[str, ...]  # start, surfacing, turn (a surfacing at a turn), via, yo, underwater_turn, goal
     open_loop_miss_m: np.ndarray | None = None  # where the cycle's command, flown open loop, surfaces from the next
     surface_s: np.ndarray | None = None  # time at the surface on arrival (the fix and the call); None: none
 
@@ -187,7 +187,8 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         raise PlanningError(f"the route is shorter than one glide cycle of the {glide.min_dive_depth_m:g} m minimum "
                             "dive depth; choose a goal farther away or lower --min-dive-depth")
     turns = line.turns
-    stops = surfacing_stops(route, turns, need)
+    stops = surfacing_stops(route, turns, need, line.vias)
+    via_marks = {float(route.at[i]) for i in line.vias}
     marks: list[float] = []
     for a, b in zip(stops[:-1], stops[1:]):
         marks += cycle_marks(route, limits - top, a, b, per_metre)[:-1]
@@ -206,14 +207,15 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
     while queue:
         p, q, splits = queue.pop(0)
         (x0, y0), (x1, y1) = here, route.point(q)
-        tops = (0.0 if up else top, 0.0 if q == marks[-1] else top)
+        tops = (0.0 if up else top, 0.0 if q == marks[-1] or q in via_marks else top)
         cycle = solve_cycle(flow, seabed, x0, y0, t, x1, y1, vg, ratio, water, tops=tops)
         if tops[1] > 0 and t + cycle.duration_s - left >= glide.surface_interval:  # time to surface
             tops = (tops[0], 0.0)
             cycle = solve_cycle(flow, seabed, x0, y0, t, x1, y1, vg, ratio, water, tops=tops)
         limit = route.limit(limits, p, q)
         fits = (cycle.outcome == 0 and cycle.dive_m <= min(limit, glide.max_depth_m) + 1e-6
-                and seabed_margin(flow, cycle.track, glide.bottom_clearance_m) >= -1e-6)
+                and seabed_margin(flow, cycle.track, glide.bottom_clearance_m) >= -1e-6
+                and not grid.touches_nogo(cycle.track[:, 1], cycle.track[:, 2]))
         if not fits:
             if splits >= MAX_SPLITS or (q - p) / 2 < need:
                 where = grid.cell_latlon(_cell(grid, x0, y0))
@@ -230,7 +232,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
         solved.append(Solved(p, cycle, t - cycle.duration_s, tops, drift))
         t, here = float(drift[-1, 0]), (float(drift[-1, 1]), float(drift[-1, 2]))
         left = t if up else left
-    return _assemble(grid, legs, limits, route, turns, solved, glide, t)
+    return _assemble(grid, legs, limits, route, turns, solved, glide, t, via_marks)
 
 
 class Solved(NamedTuple):
@@ -244,7 +246,7 @@ class Solved(NamedTuple):
     drift: np.ndarray
 
 
-def _assemble(grid, legs, limits, route, turns, solved, glide, total) -> Mission:
+def _assemble(grid, legs, limits, route, turns, solved, glide, total, via_marks) -> Mission:
     n = len(solved)
     turn_marks = {float(route.at[i]) for i in turns[1:-1]}
     wx = np.array([route.point(s.at)[0] for s in solved] + [route.x[-1]])
@@ -262,6 +264,9 @@ def _assemble(grid, legs, limits, route, turns, solved, glide, total) -> Mission
     kinds = []
     for s in solved[1:]:
         turn, surfaced = s.at in turn_marks, s.tops[0] == 0.0
+        if s.at in via_marks:
+            kinds.append("via")
+            continue
         kinds.append(("turn" if turn else "surfacing") if surfaced else ("underwater_turn" if turn else "yo"))
     kind = tuple(["start"] + kinds + ["goal"])
     lat, lon = _geographic(grid, wx, wy)

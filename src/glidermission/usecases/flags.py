@@ -59,13 +59,14 @@ def _switch(value: str, flag: str) -> bool:
     return parse_choice(("on", "off"))(value, flag) == "on"
 
 
-def _spec(name: str) -> Callable[[Any, str], Any]:
-    """A parser of usecases.spec, imported when a value needs it (the CLI starts fast)."""
+def _spec(name: str, module: str = "spec") -> Callable[[Any, str], Any]:
+    """A parser of usecases.spec (or another of its modules), imported when a value needs it (the CLI starts
+    fast)."""
 
     def parse(value: Any, flag: str) -> Any:
-        from . import spec
+        from importlib import import_module
 
-        return getattr(spec, name)(value, flag)
+        return getattr(import_module(f"{__package__}.{module}"), name)(value, flag)
 
     return parse
 
@@ -116,6 +117,11 @@ ENVIRONMENT = (
            "Rescale currents to max|Vc| = R·Vg; or strong (2.5), middle (1.5), weak (0.5).",
            _spec("parse_current_ratio")),
 )
+def _list(value: list, flag: str) -> tuple:
+    """A repeated option, as a tuple."""
+    return tuple(value)
+
+
 ROUTE = (
     Flag("--start", "route", "start", str, "Start LAT,LON (snapped to the nearest glidable cell).",
            _spec("parse_latlon")),
@@ -129,6 +135,18 @@ ROUTE = (
            "keep the earliest arrival (time-varying currents)."),
     Flag("--depart-step", "route", "depart_step", str, "Step between departures of --depart-window, e.g. 6h "
            "(default), 30m, 1d."),
+    Flag("--via", "route", "via", list[str], "A point the route must pass, LAT,LON (repeat the option, in order; "
+         "without --goal the last is the goal).", _spec("parse_vias", "route_spec"), shown="LAT,LON"),
+    Flag("--via-order", "route", "via_order", str, "as-given (default) or best: the fastest order over the via "
+         "points (exact up to 8).", _spec("parse_via_order", "route_spec"), shown="as-given|best"),
+    Flag("--transect", "route", "transect", tuple[str, str], "A lawn-mower survey: the first line's two ends; "
+         "--lines lines, --spacing apart, to the right of it, become via points.",
+         _spec("parse_transect", "route_spec"), shown="LAT,LON LAT,LON"),
+    Flag("--spacing", "route", "spacing_km", float, "Distance between the survey lines of --transect, km "
+         "(negative: to the left).", shown="KM"),
+    Flag("--lines", "route", "lines", int, "Survey lines of --transect (default 1).", shown="N"),
+    Flag("--avoid", "route", "avoid", list[Path], "A no-go zone file: GeoJSON or KML polygons in longitude/"
+         "latitude (repeat the option); no cell whose centre is inside is entered.", _list, shown="FILE"),
 )
 PLANNER = (
     Flag("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance | levelset (the "
@@ -149,11 +167,6 @@ OUTPUT = (
            _spec("parse_formats")),
     Flag("--start-time", "output", "start_time", str, "Mission start, ISO 8601 UTC (default: the currents' time)."),
 )
-
-
-def _list(value: list, flag: str) -> tuple:
-    """A repeated option, as a tuple."""
-    return tuple(value)
 
 
 SIMULATE = (

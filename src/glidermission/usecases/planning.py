@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from datetime import datetime, timedelta
@@ -14,13 +13,15 @@ from ..export.plan_json import PlanPackage, read_plan_package
 from ..files import check_folder
 from ..ocean.build import load_environment
 from ..ocean.gridmap import GridMap
-from ..ocean.snap import Snap, snap_cell, snap_position
-from ..plan import CellPath, plan_path
+from ..plan import CellPath
 from ..plan.planners import check_spec
+from ..plan.route import Stretch, plan_route
+from ..plan.zones import avoiding
 from ..timing import iso, mission_start
 from ..travel import flown_mission
 from .outputs import GEOREFERENCED, REGISTRY, PlanOutputs
-from .spec import Endpoint, MissionSpec, parse_duration
+from .spec import MissionSpec, parse_duration
+from .stops import Stops, resolve_stops, zones_of
 
 MAX_DEPARTURES = 1000
 
@@ -37,17 +38,6 @@ def _check_georeferenced(grid: GridMap, formats: tuple[str, ...]) -> tuple[str, 
 
         raise not_georeferenced(glider)
     return glider
-
-
-def resolve_endpoint(grid: GridMap, endpoint: Endpoint | None, what: str, snap_m: float) -> Snap:
-    """A cell as given (exact), or the glidable cell of a lat/lon, else the nearest one within `snap_m`."""
-    if endpoint is None:
-        raise OptionError(f"no {what} given; pass --{what} LAT,LON or --{what}-cell X,Y")
-    if not (snap_m >= 0 and math.isfinite(snap_m)):
-        raise OptionError(f"--snap-distance must be zero or more metres; got {snap_m}")
-    if endpoint.cell is not None:
-        return snap_cell(grid, endpoint.cell, what)
-    return snap_position(grid, endpoint.latlon[0], endpoint.latlon[1], what, snap_m)
 
 
 def departures(spec: MissionSpec, grid: GridMap, start_time: datetime | None) -> list[datetime]:
@@ -72,11 +62,26 @@ def departures(spec: MissionSpec, grid: GridMap, start_time: datetime | None) ->
     return [a + timedelta(seconds=i * step) for i in range(count)]
 
 
+def _ordered(spec: MissionSpec, grid: GridMap, stops: Stops, depart_s: float,
+             progress: Callable[[str], None]) -> Stops:
+    """The via points in the order asked for: as given, or the fastest (plan/order.py)."""
+    if spec.route.via_order != "best" or len(stops.vias) < 2:
+        return stops
+    from ..plan.order import best_order, stretch_times
+
+    times = stretch_times(grid, stops.cells, spec.vehicle.speed_mps, spec.planner, depart_s, progress)
+    return replace(stops, vias=tuple(stops.vias[i - 1] for i in best_order(times)))
+
+
+Tried = tuple[CellPath, tuple[Stretch, ...]]
+
+
 def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPackage:
-    """Load the environment, plan the path (every departure of a window, keeping the earliest arrival) and cut it
-    into glide cycles; raises GlidermissionError on bad input."""
+    """Load the environment, plan the route (every departure of a window, keeping the earliest arrival) through its
+    via points and around its no-go zones, and cut it into glide cycles; raises GlidermissionError on bad input."""
     check_spec(spec.planner)
     spec.vehicle.check()
+    zones = zones_of(spec.route.avoid)  # before the environment: a bad zone file is told at once
     start_time = mission_start(spec.output.start_time, None) if spec.output.start_time else None
     env = spec.environment
     if env.time_varying and env.time is None and (start_time or spec.route.depart_window):
@@ -85,33 +90,36 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
     progress("reading the environment")
     grid = load_environment(env, spec.vehicle.speed_mps, spec.vehicle.min_water_m)
     _check_georeferenced(grid, spec.output.formats)  # before the search, not after it
-    start_snap = resolve_endpoint(grid, spec.route.start, "start", spec.route.snap_distance_m)
-    goal_snap = resolve_endpoint(grid, spec.route.goal, "goal", spec.route.snap_distance_m)
-    start, goal = start_snap.cell, goal_snap.cell
+    grid = avoiding(grid, zones)
+    stops = resolve_stops(grid, spec.route, zones)
     t0 = mission_start(None, grid.time)
-    tried: list[tuple[datetime, CellPath | None]] = []
+    speed = spec.vehicle.speed_mps
+    tried: list[tuple[datetime, Tried | None]] = []
     failure = None
-    for when in departures(spec, grid, start_time):
-        progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}, departing {iso(when)}")
+    for k, when in enumerate(departures(spec, grid, start_time)):
         depart_s = (when - t0).total_seconds() if grid.series is not None else 0.0
+        if k == 0:
+            stops = _ordered(spec, grid, stops, depart_s, progress)
+        progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}, departing {iso(when)}")
         try:
-            tried.append((when, plan_path(grid, start, goal, spec.vehicle.speed_mps, spec.planner, depart_s)))
+            tried.append((when, plan_route(grid, stops.cells, speed, spec.planner, depart_s, zones, progress)))
         except PlanningError as exc:
             if spec.route.depart_window is None:
                 raise
             failure = exc
             tried.append((when, None))
-    feasible = [(w, p) for w, p in tried if p is not None and p.feasible]
+    feasible = [(w, p) for w, p in tried if p is not None and p[0].feasible]
     if not feasible and failure is not None:
         raise type(failure)(f"no departure of --depart-window reaches the goal: {failure}")
-    when, path = min(feasible, key=lambda wp: wp[0] + timedelta(seconds=wp[1].travel_time_s)) if feasible \
-        else tried[0]
+    when, (path, stretches) = min(feasible, key=lambda wp: wp[0] + timedelta(seconds=wp[1][0].travel_time_s)) \
+        if feasible else tried[0]
     progress("cutting the path into glide cycles")
     path, mission = flown_mission(grid, path, spec.vehicle) if path.feasible else (path, None)
-    table = tuple((iso(w), None if p is None else p.travel_time_s) for w, p in tried) if len(tried) > 1 else ()
-    return PlanPackage(grid=grid, path=path, mission=mission, start_cell=start, goal_cell=goal, start_time=when,
-                       vehicle=spec.vehicle, planner=spec.planner, environment=env, mission_file=spec.source,
-                       departures=table, start_snap=start_snap, goal_snap=goal_snap)
+    table = tuple((iso(w), None if p is None else p[0].travel_time_s) for w, p in tried) if len(tried) > 1 else ()
+    return PlanPackage(grid=grid, path=path, mission=mission, start_cell=stops.start.cell, goal_cell=stops.goal.cell,
+                       start_time=when, vehicle=spec.vehicle, planner=spec.planner, environment=env,
+                       mission_file=spec.source, departures=table, start_snap=stops.start, goal_snap=stops.goal,
+                       zones=zones, vias=stops.vias, stretches=stretches, via_order=spec.route.via_order)
 
 
 def _why_no_mission_outputs(package: PlanPackage) -> str | None:

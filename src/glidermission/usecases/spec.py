@@ -18,28 +18,13 @@ from ..plan.spec import DEFAULT_PLANNER, PlannerSpec
 from ..resources import schema_text
 from ..travel.mission import GlideSettings
 from .outputs import ALL, DEFAULT
+from .route_spec import ROUTE_PARSERS, Endpoint, RouteSpec, parse_cell, parse_latlon
+
+__all__ = ["Endpoint", "RouteSpec", "parse_cell", "parse_latlon"]  # the route's own, where every parser is found
 
 CURRENT_MODES = {"strong": 2.5, "middle": 1.5, "weak": 0.5}
 FORMATS = DEFAULT  # the default set (usecases/outputs: one module a format)
 ALL_FORMATS = ALL
-
-
-@dataclass(frozen=True)
-class Endpoint:
-    """A start or goal: a grid cell (x, y), or a geographic position snapped to the nearest water cell."""
-
-    cell: tuple[int, int] | None = None
-    latlon: tuple[float, float] | None = None
-
-
-@dataclass(frozen=True)
-class RouteSpec:
-    """The `[route]` section: start, goal, how far they may be moved onto glidable water, departures."""
-    start: Endpoint | None = None
-    goal: Endpoint | None = None
-    depart_window: str | None = None  # "START/END": plan every departure in it (time-varying currents)
-    depart_step: str = "6h"
-    snap_distance_m: float = 5000.0  # how far a start or goal off glidable water is moved onto it
 
 
 @dataclass(frozen=True)
@@ -81,30 +66,6 @@ def resolve(base: MissionSpec, given: dict[tuple[str, str], Any]) -> MissionSpec
 
 
 # ---- parsing values, from the command line (text) or the mission file (TOML values) --------------------------
-
-def parse_cell(text: str, what: str) -> Endpoint:
-    """X,Y as a cell endpoint."""
-    match = re.fullmatch(r"\s*(-?\d+)\s*,\s*(-?\d+)\s*", text or "")
-    if not match:
-        raise OptionError(f"{what} '{text}' is not a cell; write it as X,Y (0-based column,row), e.g. 3,7")
-    return Endpoint(cell=(int(match.group(1)), int(match.group(2))))
-
-
-def parse_latlon(text: str, what: str) -> Endpoint:
-    """LAT,LON as a position endpoint, with a hint when the two look swapped."""
-    parts = (text or "").split(",")
-    try:
-        lat, lon = (float(p) for p in parts)
-    except ValueError:
-        raise OptionError(f"{what} '{text}' is not a position; write it as LAT,LON in degrees, e.g. 23.5,122.1") \
-            from None
-    if not (math.isfinite(lat) and math.isfinite(lon)):
-        raise OptionError(f"{what} '{text}': latitude and longitude must be numbers of degrees")
-    if not -90.0 <= lat <= 90.0:
-        hint = f"; the order is LAT,LON: did you mean {lon:g},{lat:g}?" if -90.0 <= lon <= 90.0 else ""
-        raise OptionError(f"{what} '{text}': latitude {lat:g} is not within -90..90 degrees{hint}")
-    return Endpoint(latlon=(lat, lon))
-
 
 def parse_bbox(value: str | list, what: str = "--bbox") -> tuple[float, float, float, float]:
     """W,S,E,N as a box, with a hint when the corners look swapped or the box crosses the antimeridian."""
@@ -196,22 +157,13 @@ parse_fill = parse_choice(("nearest", "zero", "none"))
 parse_positive = parse_choice(("up", "down"))
 
 
-def _file_endpoint(value: Any, what: str) -> Endpoint:
-    if isinstance(value, dict) and "cell" in value:
-        return Endpoint(cell=(int(value["cell"][0]), int(value["cell"][1])))
-    if isinstance(value, dict):
-        return Endpoint(latlon=(float(value["lat"]), float(value["lon"])))
-    raise OptionError(f"{what}: give {{lat = …, lon = …}} or {{cell = [x, y]}}")
-
-
 # How a mission file's value becomes a spec value; keys not listed are taken as they are.
 FILE_PARSERS = {
     ("environment", "bbox"): parse_bbox,
     ("environment", "current_ratio"): parse_current_ratio,
     ("environment", "current_depth"): lambda value, what: str(value),
     ("environment", "currents_var"): parse_var_pair,
-    ("route", "start"): _file_endpoint,
-    ("route", "goal"): _file_endpoint,
+    **ROUTE_PARSERS,
     ("vehicle", "surface_interval"): parse_duration,
     ("vehicle", "surface_time"): parse_surface_time,
     ("output", "formats"): parse_formats,
@@ -294,5 +246,7 @@ def load_mission(path: Path) -> MissionSpec:
             parse = FILE_PARSERS.get((section, key))
             if section == "environment" and key in SOURCES:
                 value = (path.parent / value).resolve()
+            elif (section, key) == ("route", "avoid"):
+                value = [(path.parent / v).resolve() for v in value]
             values[(section, key)] = parse(value, f"{path}: {section}.{key}") if parse else value
     return resolve(MissionSpec(source=path), values)

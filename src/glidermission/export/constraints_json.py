@@ -1,0 +1,51 @@
+"""What the route was held to, in plan.json: the no-go zones (as GeoJSON geometries, with their names), the via points
+and their order, and the stretches between them with their times (a part of the plan.json codec,
+export/plan_json.py)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from ..ocean.gridmap import GridMap
+from ..ocean.snap import Snap
+from ..plan.route import Stretch
+from ..plan.zone_files import Zone
+from ..timing import iso
+
+
+def zone_records(zones: tuple[Zone, ...]) -> list[dict[str, Any]]:
+    from shapely.geometry import mapping
+
+    return [{"name": z.name, "source": z.source, "geometry": mapping(z.geometry)} for z in zones]
+
+
+def read_zone_records(records: list[dict[str, Any]]) -> tuple[Zone, ...]:
+    from shapely.geometry import shape
+
+    return tuple(Zone(name=r["name"], source=r["source"], geometry=shape(r["geometry"])) for r in records)
+
+
+def via_records(vias: tuple[Snap, ...], grid: GridMap) -> list[dict[str, Any]]:
+    out = []
+    for v in vias:
+        at = grid.cell_latlon(v.cell)
+        out.append({"cell": list(v.cell), "lat": None if at is None else at[0], "lon": None if at is None else at[1],
+                    "distance_m": v.distance_m, "moved_from": v.moved_from})
+    return out
+
+
+def read_via_records(records: list[dict[str, Any]]) -> tuple[Snap, ...]:
+    return tuple(Snap(cell=(int(r["cell"][0]), int(r["cell"][1])), distance_m=float(r["distance_m"]),
+                      moved_from=r["moved_from"]) for r in records)
+
+
+def stretch_records(stretches: tuple[Stretch, ...], start: datetime) -> list[dict[str, Any]]:
+    return [{"to": s.to, "start_cell": list(s.start), "end_cell": list(s.end), "depart_s": s.depart_s,
+             "arrive_s": s.arrive_s, "travel_time_s": s.travel_time_s, "arrive_utc": iso(start, s.arrive_s)}
+            for s in stretches]
+
+
+def read_stretch_records(records: list[dict[str, Any]]) -> tuple[Stretch, ...]:
+    return tuple(Stretch(to=r["to"], start=tuple(r["start_cell"]), end=tuple(r["end_cell"]),
+                         depart_s=float(r["depart_s"]), travel_time_s=float(r["travel_time_s"])) for r in records)

@@ -1,0 +1,127 @@
+"""No-go zones on the grid: every cell whose centre lies inside (or on the edge of) a zone is an obstacle for every
+planner and the refinement, as the shallows are (GridMap.nogo); a start, goal or via point inside one is refused,
+naming it and the nearest point outside."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import Infeasible, OptionError, PlanningError
+from ..ocean.gridmap import GridMap
+from .zone_files import Zone
+
+OUTSIDE_DEG = 1e-4  # how far past a zone's edge its nearest point outside is given (about 10 m)
+
+
+def _near(geometry, lon_mid: float):
+    """The zone in the grid's longitude convention (a zone drawn in 0..360 on a -180..180 grid, or back)."""
+    from shapely import affinity
+
+    shift = 360.0 * round((lon_mid - geometry.centroid.x) / 360.0)
+    return affinity.translate(geometry, xoff=shift) if shift else geometry
+
+
+def _lon_mid(grid: GridMap) -> float:
+    return float(np.nanmedian(grid.lon))
+
+
+def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
+    """The cells whose centre lies inside the zone or on its edge."""
+    import shapely
+
+    geometry = _near(zone.geometry, _lon_mid(grid))
+    west, south, east, north = geometry.bounds
+    lon, lat = grid.lon, grid.lat
+    box = (lon >= west) & (lon <= east) & (lat >= south) & (lat <= north)
+    inside = np.zeros(grid.shape, dtype=bool)
+    if box.any():
+        shapely.prepare(geometry)
+        inside[box] = shapely.intersects_xy(geometry, lon[box], lat[box])
+    return inside
+
+
+def _georeferenced(grid: GridMap) -> None:
+    if grid.lat is None or grid.lon is None:
+        raise OptionError("--avoid needs a grid with latitude and longitude (a crs): zones are drawn in longitude/"
+                          "latitude; build the grid from a product, or with --crs")
+
+
+def avoiding(grid: GridMap, zones: tuple[Zone, ...]) -> GridMap:
+    """The grid with the zones' cells as obstacles (added to any it has already)."""
+    if not zones:
+        return grid
+    _georeferenced(grid)
+    nogo = np.zeros(grid.shape, dtype=bool) if grid.nogo is None else grid.nogo.copy()
+    for zone in zones:
+        nogo |= zone_mask(grid, zone)
+    return replace(grid, nogo=nogo)
+
+
+def zone_at(zones: tuple[Zone, ...], lat: float, lon: float) -> Zone | None:
+    """The first zone holding the position (its edge included)."""
+    from shapely.geometry import Point
+
+    for zone in zones:
+        here = Point(lon, lat)
+        geometry = _near(zone.geometry, lon)
+        if geometry.intersects(here):
+            return zone
+    return None
+
+
+def nearest_outside(zone: Zone, lat: float, lon: float) -> tuple[float, float]:
+    """The point just outside the zone nearest to a position inside it (lat, lon)."""
+    from shapely.geometry import Point
+    from shapely.ops import nearest_points
+
+    geometry = _near(zone.geometry, lon)
+    here = Point(lon, lat)
+    edge = nearest_points(geometry.boundary, here)[0]
+    dx, dy = edge.x - lon, edge.y - lat
+    norm = float(np.hypot(dx, dy))
+    for step in (OUTSIDE_DEG, 10 * OUTSIDE_DEG, 100 * OUTSIDE_DEG):
+        if norm > 0:
+            out = Point(edge.x + dx / norm * step, edge.y + dy / norm * step)
+            if not geometry.intersects(out):
+                return out.y, out.x
+    return edge.y, edge.x
+
+
+def check_outside(zones: tuple[Zone, ...], what: str, lat: float, lon: float) -> None:
+    """Refuse a start, goal or via point inside a zone: which zone, and where outside it is nearest."""
+    zone = zone_at(zones, lat, lon)
+    if zone is None:
+        return
+    out_lat, out_lon = nearest_outside(zone, lat, lon)
+    raise OptionError(f"{what} {lat:.5f},{lon:.5f} is inside the no-go zone '{zone.name}' ({zone.source}); the "
+                      f"nearest point outside it is {out_lat:.5f},{out_lon:.5f}: move the {what} there, or leave "
+                      "the zone out of --avoid")
+
+
+def _joined(mask: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
+    from scipy.ndimage import label
+
+    labels, _ = label(mask)
+    return bool(labels[a[1], a[0]] and labels[a[1], a[0]] == labels[b[1], b[0]])
+
+
+def separating(grid: GridMap, zones: tuple[Zone, ...], a: tuple[int, int], b: tuple[int, int]) -> list[str]:
+    """The zones that cut `a` off from `b` (each alone, else all together); none when the sea itself does."""
+    if not zones or not _joined(grid.deep, a, b):
+        return []
+    alone = [z.name for z in zones if not _joined(grid.deep & ~zone_mask(grid, z), a, b)]
+    return alone or [z.name for z in zones]
+
+
+def explained(exc: PlanningError, grid: GridMap, zones: tuple[Zone, ...], a: tuple[int, int],
+              b: tuple[int, int], what: str) -> PlanningError:
+    """A failed stretch said of the zones where they are why: exit 1, naming them."""
+    names = separating(grid, zones, a, b)
+    if not names:
+        return exc
+    listed = ", ".join(f"'{n}'" for n in names)
+    one = len(names) == 1
+    return Infeasible(f"no path {what}: the no-go zone{'' if one else 's'} {listed} separate{'s' if one else ''} "
+                      "them; choose points on the same side, or leave the zone out of --avoid")
