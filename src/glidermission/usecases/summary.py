@@ -29,6 +29,20 @@ def format_duration(seconds: float) -> str:
     return f"{int(days)} d {hours:.1f} h" if days else f"{hours:.2f} h"
 
 
+def _constraint_lines(package) -> list[str]:
+    """The zones kept out of and the stretches through the via points."""
+    lines = []
+    if package.zones:
+        names = ", ".join(f"'{z.name}'" for z in package.zones)
+        lines.append(f"  no-go zones {names}: {plural(package.grid.nogo_cells, 'cell')} kept out of the route")
+    if package.vias:
+        order = " (the fastest order)" if package.via_order == "best" else ""
+        lines.append(f"  through {plural(len(package.vias), 'via point')}{order}:")
+        lines += [f"    {s.to}: cell {s.end[0]},{s.end[1]}, departs +{format_duration(s.depart_s)}, arrives "
+                  f"+{format_duration(s.arrive_s)}" for s in package.stretches]
+    return lines
+
+
 def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
     """A plan in the words of the README: the route, its ends, the sea it kept to, time and the files."""
     from ..export.mavlink_items import item_count
@@ -45,6 +59,7 @@ def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
                          f"glidable cell {snap.cell[0]},{snap.cell[1]}")
     lines.append(f"  glidable water at least {grid.min_depth_m:g} m deep (bottom clearance + minimum dive): "
                  f"{plural(grid.too_shallow_cells, 'water cell')} too shallow, kept out of the route")
+    lines += _constraint_lines(package)
     if grid.filled_cells:
         lines.append(f"  currents filled ({grid.fill}) into the product's coastal gap on "
                      f"{plural(grid.filled_cells, 'water cell')}")
