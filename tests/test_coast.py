@@ -445,7 +445,7 @@ def test_ensemble_members_and_surface_re_plans_keep_out_of_the_shallows_too(tmp_
     # a re-plan from a surfacing fix, in a forecast read without any vehicle settings
     forecast = Forecast("f", datetime(2016, 1, 26), make_grid(u, v, depth))
     goal = (depth.shape[1] - 3, depth.shape[0] - 3)
-    replan = replan_from(forecast, datetime(2016, 1, 26), 0.0, (2000.0, 2000.0), goal, PlannerSpec(), glide)
+    replan = replan_from(forecast, datetime(2016, 1, 26), 0.0, (2000.0, 2000.0), (goal,), PlannerSpec(), glide)
     assert replan.mission is not None, replan
     w = replan.mission.waypoints
     cx, cy = np.rint(w.x_m / 1000.0).astype(int), np.rint(w.y_m / 1000.0).astype(int)

@@ -16,6 +16,8 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from ..errors import OptionError
+from ..plan.zone_files import Zone
+from ..plan.zones import zone_polygons
 from ..timing import iso
 from ..travel.mission import Mission
 
@@ -173,8 +175,29 @@ def seaglider_files(mission: Mission, cell_m: float) -> list[tuple[str, str]]:
     return [("targets", "\n".join(lines) + "\n"), ("cmdfile.segments", "\n".join(cmd) + "\n")]
 
 
-def kml_document(mission: Mission, start: datetime) -> str:
-    """The route on the surface, each surfacing with its ETA and dive depth, and the sawtooth below the surface."""
+def _zone_marks(zones: tuple[Zone, ...]) -> list[str]:
+    """Each no-go zone as a KML polygon (outline and holes), by its name."""
+    def ring(coords) -> str:
+        return "<LinearRing><coordinates>" + " ".join(f"{x:.8f},{y:.8f}" for x, y in coords) + \
+            "</coordinates></LinearRing>"
+
+    marks = []
+    for zone in zones:
+        polygons = "".join(f"<Polygon><outerBoundaryIs>{ring(rings[0])}</outerBoundaryIs>"
+                           + "".join(f"<innerBoundaryIs>{ring(r)}</innerBoundaryIs>" for r in rings[1:])
+                           + "</Polygon>" for rings in zone_polygons(zone))
+        marks.append(f"""  <Placemark>
+    <name>{escape(zone.name)}</name>
+    <description>no-go zone (from {escape(zone.source)}): the route keeps out of it</description>
+    <styleUrl>#nogo</styleUrl>
+    <MultiGeometry>{polygons}</MultiGeometry>
+  </Placemark>""")
+    return marks
+
+
+def kml_document(mission: Mission, start: datetime, zones: tuple[Zone, ...] = ()) -> str:
+    """The route on the surface, each surfacing with its ETA and dive depth, the sawtooth below the surface and the
+    no-go zones."""
     lat, lon = _geographic(mission)
     w, t = mission.waypoints, mission.trajectory
 
@@ -208,6 +231,8 @@ def kml_document(mission: Mission, start: datetime) -> str:
   <name>glidermission plan</name>
   <Style id="surfacing"><IconStyle><color>ff00ffff</color></IconStyle></Style>
   <Style id="underwater"><IconStyle><color>ffff8000</color><scale>0.6</scale></IconStyle></Style>
+  <Style id="nogo"><LineStyle><color>ff3c1edc</color><width>2</width></LineStyle><PolyStyle><color>553c1edc</color>\
+</PolyStyle></Style>
   <Placemark>
     <name>route</name>
     <LineString><tessellate>1</tessellate><coordinates>{coords(lon, lat, np.zeros(len(w)))}</coordinates></LineString>
@@ -218,7 +243,7 @@ def kml_document(mission: Mission, start: datetime) -> str:
     <LineString><altitudeMode>absolute</altitudeMode><coordinates>{coords(t.lon, t.lat, 0.0 - t.z_m)}</coordinates>\
 </LineString>
   </Placemark>
-{chr(10).join(marks)}
+{chr(10).join(marks + _zone_marks(zones))}
 </Document>
 </kml>
 """

@@ -3,8 +3,9 @@
 Home (item 0) is the start at the surface; one DO_CHANGE_SPEED carries the still-water speed; then each
 glide cycle is two NAV_WAYPOINTs: its deepest point (altitude −dive depth, p4 = heading to hold) and where it
 ends: a surfacing at altitude 0, or a yo's top underwater at altitude −climb depth. A surfacing with a surface
-time is followed by a NAV_LOITER_TIME there (p1 = seconds). Depth is negated only here (ArduSub: depth is
-negative altitude).
+time is followed by a NAV_LOITER_TIME there (p1 = seconds). A via point's surfacing carries an acceptance radius
+(p2 = VIA_RADIUS_M): it must be reached, never passed by. Depth is negated only here (ArduSub: depth is negative
+altitude).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ MAV_CMD_DO_CHANGE_SPEED = 178
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
 SPEED_TYPE_AIRSPEED = 0  # through-water speed is the vehicle's "airspeed"
+VIA_RADIUS_M = 500.0  # a via point is reached within this (half a cell of the default grid)
 
 
 @dataclass(frozen=True)
@@ -122,7 +124,8 @@ def mission_items(mission: Mission) -> list[MissionItem]:
         items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, float(w.heading_deg[k])),
                                  float(a.lat[k]), float(a.lon[k]), -float(w.dive_depth_m[k])))
         end = (float(w.lat[k + 1]), float(w.lon[k + 1]))
-        items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, 0.0, 0.0, nan), *end,
+        radius = VIA_RADIUS_M if w.kind[k + 1] == "via" else 0.0
+        items.append(MissionItem(len(items), MAV_CMD_NAV_WAYPOINT, frame, (0.0, radius, 0.0, nan), *end,
                                  0.0 if surfaced[k + 1] else -top))
         if k + 1 < mission.cycle_count and dwell[k + 1] > 0:
             items.append(MissionItem(len(items), MAV_CMD_NAV_LOITER_TIME, frame, (float(dwell[k + 1]), 0.0, 0.0, nan),
@@ -149,7 +152,7 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str,
         raise PlanningError("the mission has no home (item 0 at the surface) and the vehicle no position")
     start = (items[0].lat, items[0].lon) if home else position
     lats, lons, seqs, dives, headings, apex_lat, apex_lon = [start[0]], [start[1]], [0 if home else -1], [], [], [], []
-    tops, dwell = [0.0], [0.0]
+    tops, dwell, vias = [0.0], [0.0], [False]
     apex: MissionItem | None = None
     for item in items[1:] if home else items:
         if item.command == MAV_CMD_DO_CHANGE_SPEED:
@@ -175,6 +178,7 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str,
             lons.append(item.lon)
             seqs.append(item.seq)
             tops.append(max(-float(item.alt), 0.0))
+            vias.append(item.alt >= 0 and item.params[1] > 0)
             dwell.append(0.0)
             apex = None
     if apex is not None:
@@ -193,7 +197,7 @@ def mission_from_items(items: list[MissionItem], glide: GlideSettings, crs: str,
     stay = np.array(dwell)
     eta = np.concatenate([[0.0], np.cumsum(length / speed + stay[:-1])])
     n = len(x)
-    kinds = tuple("surfacing" if top == 0 else "yo" for top in tops[1:-1])
+    kinds = tuple("yo" if top else "via" if via else "surfacing" for top, via in zip(tops[1:-1], vias[1:-1]))
     waypoints = Waypoints(x_m=x, y_m=y, lat=np.array(lats), lon=np.array(lons),
                           dive_depth_m=np.append(np.array(dives), 0.0), heading_deg=np.append(heading, heading[-1]),
                           course_deg=np.append(course, course[-1]), eta_s=eta, leg=np.zeros(n, dtype=np.int64),

@@ -9,6 +9,8 @@ from typing import Any
 
 from ..errors import InputFileError
 from ..files import MB, read_text
+from ..plan.zone_files import Zone
+from ..plan.zones import zone_polygons
 from .mavlink_items import MAV_CMD_NAV_WAYPOINT, MAX_WIRE_ITEMS, MissionItem, item_problem
 
 MAV_TYPE_SUBMARINE = 12
@@ -74,7 +76,14 @@ def read_waypoints(path: Path) -> list[MissionItem]:
     return items
 
 
-def plan_file(items: list[MissionItem], speed_mps: float) -> dict[str, Any]:
+def _fence(zones: tuple[Zone, ...]) -> list[dict[str, Any]]:
+    """The no-go zones as QGroundControl exclusion polygons ([lat, lon] vertices, the ring not closed); a fence
+    has no holes, so a zone's holes are left out (the fence is the stricter)."""
+    return [{"inclusion": False, "version": 1, "polygon": [[float(lat), float(lon)] for lon, lat in rings[0][:-1]]}
+            for zone in zones for rings in zone_polygons(zone)]
+
+
+def plan_file(items: list[MissionItem], speed_mps: float, zones: tuple[Zone, ...] = ()) -> dict[str, Any]:
     """QGroundControl .plan: items after home, 7 params each (null = NaN), home in plannedHomePosition."""
     home = items[0]
     entries = []
@@ -96,7 +105,7 @@ def plan_file(items: list[MissionItem], speed_mps: float) -> dict[str, Any]:
             "plannedHomePosition": [home.lat, home.lon, home.alt],
             "items": entries,
         },
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": {"circles": [], "polygons": _fence(zones), "version": 2},
         "rallyPoints": {"points": [], "version": 2},
     }
 

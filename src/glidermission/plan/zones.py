@@ -42,6 +42,13 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
     return inside
 
 
+def zone_polygons(zone: Zone) -> list[list[np.ndarray]]:
+    """Each polygon of the zone as its rings, outline first then holes: (n, 2) arrays of longitude, latitude."""
+    parts = getattr(zone.geometry, "geoms", [zone.geometry])
+    return [[np.asarray(p.exterior.coords)[:, :2]] + [np.asarray(r.coords)[:, :2] for r in p.interiors]
+            for p in parts]
+
+
 def _georeferenced(grid: GridMap) -> None:
     if grid.lat is None or grid.lon is None:
         raise OptionError("--avoid needs a grid with latitude and longitude (a crs): zones are drawn in longitude/"

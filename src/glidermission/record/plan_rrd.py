@@ -14,6 +14,7 @@ import numpy as np
 
 from ..ocean.gridmap import GridMap
 from ..plan.cellpath import CellPath
+from ..plan.zone_files import Zone
 from ..travel.mission import Mission
 from .rrd_scene import (
     SERIES_COLORS,
@@ -23,6 +24,7 @@ from .rrd_scene import (
     log_coast,
     log_sea,
     log_vehicle,
+    log_zones,
     map_zoom,
     panels,
     plot,
@@ -63,8 +65,10 @@ def blueprint(frame: Frame, zoom: float | None, x_m: np.ndarray, y_m: np.ndarray
     )
 
 
-def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: Path) -> None:
-    """plan.rrd: the currents, route, waypoints, shallows, filled currents and the flown sawtooth for Rerun."""
+def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: Path,
+                   zones: tuple[Zone, ...] = ()) -> None:
+    """plan.rrd: the currents, route, waypoints, shallows, no-go zones, filled currents and the flown sawtooth for
+    Rerun."""
     import rerun as rr
 
     w = mission.waypoints
@@ -85,7 +89,8 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
         log_sea(rec, "/map/sea", frame, x0, y0, cell, u, v, depth, grid.max_current(), static=not changing)
     if changing:
         rec.reset_time()
-    log_coast(rec, "/map/coast", frame, x0, y0, cell, grid.water, grid.glidable, grid.filled)
+    log_coast(rec, "/map/coast", frame, x0, y0, cell, grid.water, grid.glidable, grid.filled, grid.nogo)
+    log_zones(rec, frame, grid.crs, zones, zoom is not None)
     cells = cell_path.cells
     rec.log("/map/route", rr.LineStrips2D([frame.plane(x0 + cells[:, 0] * cell, y0 + cells[:, 1] * cell)],
                                           colors=ROUTE_COLOR), static=True)

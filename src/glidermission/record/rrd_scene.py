@@ -107,11 +107,14 @@ def log_sea(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, u: 
 
 SHALLOW_RGBA = (255, 140, 0, 210)  # water too shallow to glide: an obstacle like land
 FILLED_RGBA = (255, 255, 255, 90)  # currents assumed: filled into the product's coastal gap
+NOGO_RGBA = (220, 30, 60, 150)  # a no-go zone's cells
+NOGO_COLOR = (220, 30, 60)
 
 
 def log_coast(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, water: np.ndarray,
-              glidable: np.ndarray, filled: np.ndarray | None) -> None:
-    """Over the current map: the water too shallow to glide, and the water whose currents were filled."""
+              glidable: np.ndarray, filled: np.ndarray | None, nogo: np.ndarray | None = None) -> None:
+    """Over the current map: the water too shallow to glide, no-go zones, and the water whose currents were
+    filled."""
     import rerun as rr
 
     rows = water.shape[0]
@@ -119,10 +122,31 @@ def log_coast(rec, path: str, frame: Frame, x0: float, y0: float, cell: float, w
     if filled is not None:
         rgba[filled & glidable] = FILLED_RGBA
     rgba[water & ~glidable] = SHALLOW_RGBA
+    if nogo is not None:
+        rgba[water & nogo] = NOGO_RGBA
     corner = frame.plane(x0 - cell / 2, y0 + (rows - 0.5) * cell)[0:2]
     rec.log(path, rr.Transform3D(translation=[corner[0], corner[1], 0.0], scale=[cell / 1000.0, cell / 1000.0, 1.0]),
             static=True)
     rec.log(path, rr.Image(rgba[::-1], color_model="RGBA", draw_order=5.0), static=True)
+
+
+def log_zones(rec, frame: Frame, crs: str | None, zones: tuple, geo: bool) -> None:
+    """Each zone's outline and holes, on the map and (with tiles) on the globe."""
+    import rerun as rr
+
+    from ..ocean.geo import Projection
+    from ..plan.zones import zone_polygons
+
+    rings = [(z.name, ring) for z in zones for polygon in zone_polygons(z) for ring in polygon]
+    if not rings or crs is None:
+        return
+    projection = Projection(crs)
+    strips = [frame.plane(*projection.forward(ring[:, 0], ring[:, 1])) for _, ring in rings]
+    rec.log("/map/zones", rr.LineStrips2D(strips, colors=NOGO_COLOR, labels=[n for n, _ in rings],
+                                          draw_order=6.0), static=True)
+    if geo:
+        rec.log("/geo/zones", rr.GeoLineStrings(lat_lon=[ring[:, ::-1] for _, ring in rings], colors=NOGO_COLOR,
+                                                radii=rr.Radius.ui_points(2.0)), static=True)
 
 
 def seafloor(frame: Frame, x0: float, y0: float, cell: float, depth: np.ndarray):

@@ -52,8 +52,8 @@ def _serve(connection: Any) -> None:
         from .plan_rrd import write_plan_rrd
 
         _warm_up()
-        grid, cell_path, mission, path = connection.recv()
-        write_plan_rrd(grid, cell_path, mission, path)
+        grid, cell_path, mission, path, zones = connection.recv()
+        write_plan_rrd(grid, cell_path, mission, path, zones)
         connection.send(None)
         code = 0
     except (EOFError, BrokenPipeError):  # the planner stopped (failed, or was interrupted): nobody to tell
@@ -92,9 +92,9 @@ class RrdWorker:
         theirs.close()
         self.asked = False
 
-    def write_plan(self, grid: Any, cell_path: Any, mission: Any, path: Path) -> Callable[[], None]:
+    def write_plan(self, grid: Any, cell_path: Any, mission: Any, path: Path, zones: tuple = ()) -> Callable[[], None]:
         """Start writing plan.rrd there; returns how to wait for it (the other files are written meanwhile)."""
-        self.connection.send((grid, cell_path, mission, Path(path)))
+        self.connection.send((grid, cell_path, mission, Path(path), zones))
         self.asked = True
 
         def wait() -> None:

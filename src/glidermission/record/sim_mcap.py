@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..export.geojson import zone_features
 from ..ocean.flow import FlowField
 from ..ocean.geo import Projection
 from ..ocean.gridmap import GridMap
@@ -38,7 +39,7 @@ TRACK_POINTS = 5000  # the flown track on the map, evenly thinned
 
 
 def write_sim_mcap(mission: Mission, run: SimRun, replans: Sequence[Replan], start: datetime, truth: FlowField,
-                   forecast: GridMap, path: Path) -> None:
+                   forecast: GridMap, path: Path, zones: tuple = ()) -> None:
     """The run for Foxglove: the sea it was flown in (/environment/*, as in plan.mcap), the flown track and fixes
     on the map and in 3-D, each surfacing's miss as a series, the commands, re-plans and events."""
     log = McapLog(path)
@@ -48,12 +49,16 @@ def write_sim_mcap(mission: Mission, run: SimRun, replans: Sequence[Replan], sta
                           ("/sim/miss", "glidermission.Miss"), ("/sim/commands", "glidermission.Command"),
                           ("/environment/currents", "foxglove.Grid"), ("/environment/bathymetry", "foxglove.Grid"),
                           ("/environment/forecast_currents", "foxglove.Grid"),
-                          ("/sim/replans", "foxglove.GeoJSON"), ("/log", "foxglove.Log")):
+                          ("/sim/replans", "foxglove.GeoJSON"), ("/plan/zones", "foxglove.GeoJSON"),
+                          ("/log", "foxglove.Log")):
         log.topic(topic, schema)
     t0 = ns_at(start, 0.0)
     plan = mission.waypoints
     ox, oy = float(plan.x_m[0]), float(plan.y_m[0])
     log.write("/tf", t0, enu_transform(t0))
+    if zones:  # the no-go zones the plan and its re-plans kept out of
+        log.write("/plan/zones", t0, {"geojson": json.dumps({"type": "FeatureCollection",
+                                                             "features": zone_features(zones)})})
     corner_x, corner_y = truth.x0 - truth.cell / 2 - ox, truth.y0 - truth.cell / 2 - oy
     for i, when in enumerate(truth.times_s):  # the truth's surface currents at each of its times
         ns = ns_at(start, max(float(when), 0.0))

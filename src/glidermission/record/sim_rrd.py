@@ -27,6 +27,7 @@ from .rrd_scene import (
     frame_for,
     log_sea,
     log_vehicle,
+    log_zones,
     panels,
     plot,
     sea_view,
@@ -63,8 +64,8 @@ def _surface(flow: FlowField) -> tuple[np.ndarray, np.ndarray]:
 
 
 def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: GridMap, path: Path,
-                  replans: Sequence[Replan] = ()) -> None:
-    """sim.rrd: the run as flown, beside the plan and the sea it was flown in."""
+                  replans: Sequence[Replan] = (), zones: tuple = ()) -> None:
+    """sim.rrd: the run as flown, beside the plan, its no-go zones and the sea it was flown in."""
     import rerun as rr
 
     plan = mission.waypoints
@@ -84,6 +85,7 @@ def write_sim_rrd(mission: Mission, run: SimRun, truth: FlowField, forecast: Gri
     if differs and forecast.shape == depth.shape:
         log_sea(rec, "/map/forecast", frame, truth.x0, truth.y0, truth.cell, fu, fv,
                 np.where(forecast.water, forecast.depth, -1.0), top)
+    log_zones(rec, frame, mission.crs, zones, False)
     rec.log("/map/planned", rr.LineStrips2D([frame.plane(plan.x_m, plan.y_m)], colors=[200, 200, 200]), static=True)
     rec.log("/map/flown", rr.LineStrips2D([frame.plane(t.x_m, t.y_m)], colors=[255, 80, 50]), static=True)
     s = run.surfacings

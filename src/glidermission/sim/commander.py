@@ -98,9 +98,9 @@ class ClosedLoop:
     def _passed(self, j: int, x: float, y: float, near: bool = True) -> bool:
         """Waypoint j is behind: `near` it (the one the last cycle made for), or beyond it along the route."""
         p = self.plan
-        if near and math.hypot(x - p.x_m[j], y - p.y_m[j]) <= self.acceptance:
+        if (near or p.kind[j] == "via") and math.hypot(x - p.x_m[j], y - p.y_m[j]) <= self.acceptance:
             return True
-        if j + 1 >= len(p):
+        if j + 1 >= len(p) or p.kind[j] == "via":  # a via point is reached, never passed by
             return False
         ax, ay = p.x_m[j + 1] - p.x_m[j], p.y_m[j + 1] - p.y_m[j]
         return (x - p.x_m[j]) * ax + (y - p.y_m[j]) * ay > 0.0
@@ -113,6 +113,8 @@ class ClosedLoop:
         cu, cv = current_at(f.u, f.v, f.times_s, f.depths_m, f.x0, f.y0, f.cell, x, y, 0.0, t, f.scale)
         best, best_cost = self.target, math.inf
         for j in range(self.target, min(self.target + REJOIN_AHEAD, len(p))):
+            if j > self.target and p.kind[j - 1] == "via":
+                break  # never beyond a via point not yet reached
             dx, dy = p.x_m[j] - x, p.y_m[j] - y
             distance = math.hypot(dx, dy)
             if distance < 1e-6:

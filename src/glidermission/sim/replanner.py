@@ -10,10 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
+import numpy as np
+
 from ..errors import PlanningError
 from ..ocean.flow import FlowField
 from ..ocean.gridmap import GridMap
-from ..plan import PlannerSpec, plan_path
+from ..plan import PlannerSpec
+from ..plan.route import plan_route
 from ..travel.flown import flown_mission
 from ..travel.mission import GlideSettings, Mission
 from .commander import ClosedLoop, Command
@@ -45,7 +48,7 @@ class Replanner:
 
     mission: Mission
     forecasts: list[Forecast]  # the plan's own grid first, as issued at the mission start
-    goal: tuple[int, int]
+    stops: tuple[tuple[int, int], ...]  # the via points still ahead, then the goal
     planner: PlannerSpec
     glide: GlideSettings
     start: datetime
@@ -83,7 +86,7 @@ class Replanner:
     def _replan(self, t: float, x: float, y: float) -> None:
         forecast = self.newest(t)
         self.last = t
-        replan = replan_from(forecast, self.start, t, (x, y), self.goal, self.planner, self.glide)
+        replan = replan_from(forecast, self.start, t, (x, y), self.stops, self.planner, self.glide)
         self.replans.append(replan)
         if replan.mission is not None:
             self.current = forecast
@@ -94,6 +97,7 @@ class Replanner:
         return False
 
     def issue(self, k: int, x: float, y: float, t: float) -> Command | None:
+        self.stops = ahead(self.stops, self.current.grid, (x, y))
         if self._due(k, t):
             self._replan(t, x, y)
         command = self.pilot.issue(k, x, y, t)
@@ -108,19 +112,34 @@ def newest(forecasts: list[Forecast], start: datetime, t: float) -> Forecast:
     return forecasts[max(issued)[1]] if issued else forecasts[0]
 
 
-def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float, float], goal: tuple[int, int],
-                planner: PlannerSpec, glide: GlideSettings) -> Replan:
-    """A new mission from the fix (at mission time t) to the goal in this forecast, on the mission clock, its first
-    waypoint the fix itself; a Replan without a mission says why there is none."""
-    grid = forecast.grid.glidable_for(glide.min_water_m)
+def _cell(grid: GridMap, fix: tuple[float, float]) -> tuple[int, int]:
     x, y = fix
     cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
-    cell = (min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1))
-    if not grid.glidable[cell[1], cell[0]] or cell == goal:
+    return min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1)
+
+
+def ahead(stops: tuple[tuple[int, int], ...], grid: GridMap, fix: tuple[float, float]
+          ) -> tuple[tuple[int, int], ...]:
+    """The stops still to visit: a via point is visited when the vehicle surfaces within a cell of it (the pilot
+    never passes one by, sim/commander.py); the goal always stays."""
+    while len(stops) > 1 and np.hypot(*np.subtract(grid.cell_xy(stops[0]), fix)) <= grid.cell_size_m:
+        stops = stops[1:]
+    return stops
+
+
+def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float, float],
+                stops: tuple[tuple[int, int], ...], planner: PlannerSpec, glide: GlideSettings) -> Replan:
+    """A new mission from the fix (at mission time t) through the via points still ahead to the goal in this
+    forecast (its no-go zones kept), on the mission clock, its first waypoint the fix itself; a Replan without a
+    mission says why there is none."""
+    grid = forecast.grid.glidable_for(glide.min_water_m)
+    cell = _cell(grid, fix)
+    stops = stops[1:] if len(stops) > 1 and stops[0] == cell else stops
+    if not grid.glidable[cell[1], cell[0]] or cell == stops[-1]:
         return Replan(t, fix, forecast.name, None, None, "no re-plan from here")
     depart = t + (0.0 if grid.series is None or grid.time is None else (start - _utc(grid.time)).total_seconds())
     try:
-        path = plan_path(grid, cell, goal, glide.speed_mps, planner, depart)
+        path, _ = plan_route(grid, [cell, *stops], glide.speed_mps, planner, depart)
         _, mission = flown_mission(grid, path, glide)
     except PlanningError as exc:
         return Replan(t, fix, forecast.name, None, None, str(exc))

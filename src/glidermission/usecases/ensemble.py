@@ -19,7 +19,8 @@ import numpy as np
 
 from ..errors import OptionError, PlanningError
 from ..ocean.gridmap import GridMap
-from ..plan import CellPath, PlannerSpec, plan_path
+from ..plan import CellPath, PlannerSpec
+from ..plan.route import plan_route
 from ..timing import iso, mission_start
 from ..travel.flown import flown_mission
 from ..travel.mission import GlideSettings, Mission
@@ -55,7 +56,7 @@ def ensemble_specs(mission: Path | None, given: dict[tuple[str, str], Any]) -> t
 
 # ---- the tasks, run on the workers --------------------------------------------------------------------------------
 
-def plan_member(grid: GridMap, member: int, start: tuple[int, int], goal: tuple[int, int], depart: tuple[str, float],
+def plan_member(grid: GridMap, member: int, stops: list[tuple[int, int]], depart: tuple[str, float],
                 planner: PlannerSpec, glide: GlideSettings) -> tuple[MemberRun, CellPath | None, Mission | None]:
     """One member × departure: its optimal route, what it costs, and which worker planned it."""
     from distributed import get_worker
@@ -65,7 +66,7 @@ def plan_member(grid: GridMap, member: int, start: tuple[int, int], goal: tuple[
     except ValueError:  # called in this process, not on a worker
         worker = "local"
     try:
-        path = plan_path(grid, start, goal, glide.speed_mps, planner, depart[1])
+        path, _ = plan_route(grid, stops, glide.speed_mps, planner, depart[1])
         path, mission = flown_mission(grid, path, glide) if path.feasible else (path, None)
     except PlanningError as exc:
         return MemberRun(member, depart[0], worker, note=str(exc)), None, None
@@ -93,13 +94,16 @@ def fly_through(mission: Mission, forecast: GridMap, truth: GridMap, depart_s: f
 def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, int], None] | None = None,
                  client: Any = None) -> EnsembleResult:
     """Plan every member × departure on the cluster, then choose the most robust route."""
-    from .planning import departures, resolve_endpoint
+    from ..plan.zones import avoiding
+    from .planning import departures
+    from .stops import resolve_stops, zones_of
 
     spec.vehicle.check()
-    ms = members(spec, ens)
+    zones = zones_of(spec.route.avoid)
+    ms = [Member(m.name, avoiding(m.grid, zones)) for m in members(spec, ens)]
     first = ms[0].grid
-    start = resolve_endpoint(first, spec.route.start, "start", spec.route.snap_distance_m).cell
-    goal = resolve_endpoint(first, spec.route.goal, "goal", spec.route.snap_distance_m).cell
+    stops = resolve_stops(first, spec.route, zones)
+    start, goal = stops.start.cell, stops.goal.cell
     start_time = mission_start(spec.output.start_time, None) if spec.output.start_time else None
     times = departures(spec, first, start_time)
     if len(ms) * len(times) > MAX_TASKS:
@@ -116,7 +120,7 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
         for i in range(len(ms)):
             for when in times:
                 depart = (iso(when), (when - t0).total_seconds() if first.series is not None else 0.0)
-                tasks.append((plan_member, Item(i), i, start, goal, depart, spec.planner, spec.vehicle))
+                tasks.append((plan_member, Item(i), i, stops.cells, depart, spec.planner, spec.vehicle))
         runs, routes = [], {}
         for run, path, mission in run_tasks(shared, tasks, progress):
             runs.append(run)
@@ -129,7 +133,7 @@ def run_ensemble(spec: MissionSpec, ens: EnsembleSpec, progress: Callable[[int, 
             client.close()
             if cluster is not None:
                 cluster.close()
-    return EnsembleResult(ms, runs, times, summary, robust, start, goal)
+    return EnsembleResult(ms, runs, times, summary, robust, start, goal, zones, stops.vias)
 
 
 def _summary(runs: list[MemberRun], times: list[datetime]) -> EnsembleSummary:
@@ -198,7 +202,8 @@ def write_ensemble(spec: MissionSpec, result: EnsembleResult, out: Path) -> list
         package = PlanPackage(grid=result.members[r.chosen.member].grid, path=r.path, mission=r.mission,
                               start_cell=result.start, goal_cell=result.goal,
                               start_time=mission_start(r.depart_utc, None), vehicle=spec.vehicle,
-                              planner=spec.planner, environment=spec.environment, mission_file=spec.source)
+                              planner=spec.planner, environment=spec.environment, mission_file=spec.source,
+                              zones=result.zones, vias=result.vias)
         robust = package_jobs(package, spec.output.formats)
         jobs.append((ROBUST, lambda p: write_into(p, robust)))
     written = write_all(out, jobs, keep=lambda name: name not in ("ensemble.json", "ensemble.png", ROBUST))

@@ -7,7 +7,9 @@ from datetime import datetime
 
 import numpy as np
 
+from ..ocean.snap import Snap
 from ..plan import CellPath
+from ..plan.zone_files import Zone
 from ..travel.mission import Mission
 from .ensemble_members import Member
 
@@ -98,3 +100,5 @@ class EnsembleResult:
     robust: RobustChoice | None
     start: tuple[int, int]
     goal: tuple[int, int]
+    zones: tuple[Zone, ...] = ()  # kept out of in every member
+    vias: tuple[Snap, ...] = ()  # passed in order in every member

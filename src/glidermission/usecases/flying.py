@@ -125,6 +125,7 @@ class OnlineReplanner:
         self.say = say
         self.current = self.folder.forecasts[0]
         self.replans = 0
+        self.stops = tuple(package.stops[1:])  # the via points still ahead, then the goal
 
     def __call__(self, fix: tuple[float, float], t: float) -> int | None:
         """At a surfacing fix: hold the vehicle there while the forecasts are read and, with a newer one, the
@@ -140,14 +141,16 @@ class OnlineReplanner:
     def _replan(self, fix: tuple[float, float], t: float) -> int | None:
         from ..export.mavlink_items import mission_items
         from ..ocean.geo import Projection
-        from ..sim.replanner import newest, replan_from
+        from ..sim.replanner import ahead, newest, replan_from
 
+        p = self.package
+        x, y = Projection(p.grid.crs).forward([fix[1]], [fix[0]])
+        here = (float(x[0]), float(y[0]))
+        self.stops = ahead(self.stops, p.grid, here)
         forecast = newest(self.folder.scan(), self.package.start_time, t)
         if forecast is self.current:
             return None
-        p = self.package
-        x, y = Projection(p.grid.crs).forward([fix[1]], [fix[0]])
-        replan = replan_from(forecast, p.start_time, t, (float(x[0]), float(y[0])), p.goal_cell, p.planner, p.vehicle)
+        replan = replan_from(forecast, p.start_time, t, here, self.stops, p.planner, p.vehicle)
         if replan.mission is None:
             self.say(f"  re-plan with {forecast.name} at {t / 3600:.1f} h: none ({replan.reason})")
             self.current = forecast

@@ -86,7 +86,8 @@ def _replanner(package: PlanPackage, spec: ReplanSpec) -> Replanner:
 
     every = None if spec.every == "surfacing" else parse_duration(spec.every, "--replan-every")
     forecasts = [plan_forecast(package)] + [load_forecast(package, path) for path in spec.forecasts]
-    return Replanner(mission=package.mission, forecasts=forecasts, goal=package.goal_cell, planner=package.planner,
+    return Replanner(mission=package.mission, forecasts=forecasts, stops=tuple(package.stops[1:]),
+                     planner=package.planner,
                      glide=package.vehicle, start=package.start_time, every=every)
 
 
@@ -111,5 +112,6 @@ def write_simulation(sim: Simulation, out: Path) -> list[Path]:
     text = dumps(sim_document(sim)) + "\n"
     return write_all(out, [("sim.json", lambda p: p.write_text(text, encoding="utf-8")),
                            ("sim.mcap", lambda p: write_sim_mcap(mission, run, sim.replans, package.start_time,
-                                                                 truth, package.grid, p)),
-                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, truth, package.grid, p, sim.replans))])
+                                                                 truth, package.grid, p, package.zones)),
+                           ("sim.rrd", lambda p: write_sim_rrd(mission, run, truth, package.grid, p, sim.replans,
+                                                               package.zones))])

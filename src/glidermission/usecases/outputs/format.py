@@ -25,7 +25,7 @@ class PlanOutputs:
         """plan.geojson's document (also inside plan.mcap)."""
         from ...export.geojson import plan_geojson
 
-        return plan_geojson(self.package.mission, self.package.start_time)
+        return plan_geojson(self.package.mission, self.package.start_time, self.package.zones)
 
     @cached_property
     def items(self) -> list:

@@ -8,7 +8,7 @@ from .format import Job, OutputFormat, PlanOutputs
 def _jobs(out: PlanOutputs) -> list[Job]:
     from ...export.glider_files import kml_document
 
-    text = kml_document(out.package.mission, out.package.start_time)
+    text = kml_document(out.package.mission, out.package.start_time, out.package.zones)
     return [("plan.kml", lambda p: p.write_text(text, encoding="utf-8"))]
 
 

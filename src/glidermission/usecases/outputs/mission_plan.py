@@ -9,7 +9,7 @@ def _jobs(out: PlanOutputs) -> list[Job]:
     from ...export.mission_files import plan_file
     from ...files import dumps
 
-    text = dumps(plan_file(out.items, out.package.mission.glide.speed_mps)) + "\n"
+    text = dumps(plan_file(out.items, out.package.mission.glide.speed_mps, out.package.zones)) + "\n"
     return [("mission.plan", lambda p: p.write_text(text, encoding="utf-8"))]
 
 

@@ -10,7 +10,7 @@ def _jobs(out: PlanOutputs) -> list[Job]:
     if writer is None:
         from ...record.plan_rrd import write_plan_rrd as writer
     package = out.package
-    return [("plan.rrd", lambda p: writer(package.grid, package.path, package.mission, p))]
+    return [("plan.rrd", lambda p: writer(package.grid, package.path, package.mission, p, package.zones))]
 
 
 FORMAT = OutputFormat("rrd", "plan.rrd (Rerun)", default=True, needs_mission=True, needs_crs=False,
