@@ -15,18 +15,21 @@ from ..timing import iso
 
 
 def zone_records(zones: tuple[Zone, ...]) -> list[dict[str, Any]]:
+    """The zones as plan.json keeps them: name, file, GeoJSON geometry."""
     from shapely.geometry import mapping
 
     return [{"name": z.name, "source": z.source, "geometry": mapping(z.geometry)} for z in zones]
 
 
 def read_zone_records(records: list[dict[str, Any]]) -> tuple[Zone, ...]:
+    """The zones `zone_records` wrote."""
     from shapely.geometry import shape
 
     return tuple(Zone(name=r["name"], source=r["source"], geometry=shape(r["geometry"])) for r in records)
 
 
 def via_records(vias: tuple[Snap, ...], grid: GridMap) -> list[dict[str, Any]]:
+    """The via points: cell, its centre's lat/lon, and how far it was moved onto glidable water."""
     out = []
     for v in vias:
         at = grid.cell_latlon(v.cell)
@@ -36,16 +39,19 @@ def via_records(vias: tuple[Snap, ...], grid: GridMap) -> list[dict[str, Any]]:
 
 
 def read_via_records(records: list[dict[str, Any]]) -> tuple[Snap, ...]:
+    """The via points `via_records` wrote."""
     return tuple(Snap(cell=(int(r["cell"][0]), int(r["cell"][1])), distance_m=float(r["distance_m"]),
                       moved_from=r["moved_from"]) for r in records)
 
 
 def stretch_records(stretches: tuple[Stretch, ...], start: datetime) -> list[dict[str, Any]]:
+    """Each stretch with its departure and arrival, seconds after the start and UTC."""
     return [{"to": s.to, "start_cell": list(s.start), "end_cell": list(s.end), "depart_s": s.depart_s,
              "arrive_s": s.arrive_s, "travel_time_s": s.travel_time_s, "arrive_utc": iso(start, s.arrive_s)}
             for s in stretches]
 
 
 def read_stretch_records(records: list[dict[str, Any]]) -> tuple[Stretch, ...]:
+    """The stretches `stretch_records` wrote."""
     return tuple(Stretch(to=r["to"], start=tuple(r["start_cell"]), end=tuple(r["end_cell"]),
                          depart_s=float(r["depart_s"]), travel_time_s=float(r["travel_time_s"])) for r in records)

@@ -116,7 +116,7 @@ def _joined(mask: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
 
 def separating(grid: GridMap, zones: tuple[Zone, ...], a: tuple[int, int], b: tuple[int, int]) -> list[str]:
     """The zones that cut `a` off from `b` (each alone, else all together); none when the sea itself does."""
-    if not zones or not _joined(grid.deep, a, b):
+    if not zones or not _joined(grid.deep, a, b) or _joined(grid.glidable, a, b):
         return []
     alone = [z.name for z in zones if not _joined(grid.deep & ~zone_mask(grid, z), a, b)]
     return alone or [z.name for z in zones]

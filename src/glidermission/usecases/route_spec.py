@@ -79,6 +79,7 @@ def parse_transect(value: Any, what: str = "--transect") -> tuple[Endpoint, Endp
 
 
 def parse_via_order(value: str, what: str = "--via-order") -> str:
+    """as-given or best."""
     text = str(value).strip().lower()
     if text not in VIA_ORDERS:
         raise OptionError(f"{what} must be as-given (the order listed) or best (the fastest order); got '{value}'")
