@@ -190,7 +190,7 @@ def test_start_inside_a_zone_names_it_and_the_nearest_point_outside(sea, tmp_pat
     lat, lon = (float(v) for v in text.split("nearest point outside it is ")[1].split(":")[0].split(","))
     assert not Polygon(ring).contains_point((lon, lat))
     x, y = Transformer.from_crs("EPSG:4326", CRS, always_xy=True).transform(lon, lat)
-    assert abs(x - 8_000.0) < 50.0 and abs(y - 15_000.0) < 50.0  # the nearest edge is the east one, 5 km away
+    assert abs(x) < 50.0 and abs(y - 15_000.0) < 50.0  # the nearest edge is the west one, 3 km away
 
 
 @pytest.mark.parametrize("text, says", [
@@ -328,5 +328,6 @@ def test_lawn_mower_visits_every_line_end_in_order(tmp_path):
 
     loader = mavwp.MAVWPLoader()  # pymavlink reads the via surfacings' acceptance radius back
     loader.load(str(out / "mission.waypoints"))
-    radii = [loader.wp(i).param2 for i in range(loader.count()) if loader.wp(i).param2 > 0]
+    radii = [loader.wp(i).param2 for i in range(loader.count()) if loader.wp(i).command == 16 and
+             loader.wp(i).param2 > 0]
     assert len(radii) == 8

@@ -19,8 +19,10 @@ VIA = (33, 4)
 
 
 def ring(grid, x0, y0, x1, y1) -> list[list[float]]:
+    """A rectangle given in cells, as a closed lon/lat ring."""
     to = Transformer.from_crs(grid.crs, "EPSG:4326", always_xy=True)
-    lon, lat = to.transform(np.array([x0, x1, x1, x0, x0]) * 1000.0, np.array([y0, y0, y1, y1, y0]) * 1000.0)
+    lon, lat = to.transform(grid.x[0] + np.array([x0, x1, x1, x0, x0]) * 1000.0,
+                            grid.y[0] + np.array([y0, y0, y1, y1, y0]) * 1000.0)
     return [[float(a), float(b)] for a, b in zip(lon, lat)]
 
 
@@ -31,7 +33,9 @@ def zone_cells(grid, polygon) -> np.ndarray:
 
 
 def cells_of(xs, ys) -> tuple[np.ndarray, np.ndarray]:
-    return np.rint(np.asarray(xs) / 1000.0).astype(int), np.rint(np.asarray(ys) / 1000.0).astype(int)
+    grid = sea()
+    return (np.rint((np.asarray(xs) - grid.x[0]) / 1000.0).astype(int),
+            np.rint((np.asarray(ys) - grid.y[0]) / 1000.0).astype(int))
 
 
 @pytest.fixture(scope="module")
@@ -69,7 +73,7 @@ def test_a_re_plan_at_the_surface_keeps_the_zones_and_the_via_points_ahead(walle
     x, y = cells_of(sim["track"]["x_m"], sim["track"]["y_m"])
     assert not mask[y, x].any()  # nor does the track the vehicle flew through the truth
     assert max(sim["track"]["y_m"]) > grid.y[17] + 500.0  # it did go round the wall, north, below the zone
-    near = np.hypot(np.array(sim["track"]["x_m"]) - VIA[0] * 1000.0, np.array(sim["track"]["y_m"]) - VIA[1] * 1000.0)
+    near = np.hypot(np.array(sim["track"]["x_m"]) - grid.x[VIA[0]], np.array(sim["track"]["y_m"]) - grid.y[VIA[1]])
     assert near.min() <= 1000.0
 
 
@@ -131,7 +135,7 @@ def test_an_ensemble_keeps_every_member_out_of_the_zones_and_through_the_via_poi
                      "--formats", "json", timeout=600)
     assert result.returncode == 0, result.stderr
     doc = json.loads((tmp_path / "e" / "ensemble.json").read_text())
-    runs = [r for r in doc["runs"] if r["feasible"]]
+    runs = [r for r in doc["results"] if r["feasible"]]
     assert len(runs) == 2
     robust = json.loads((tmp_path / "e" / "robust" / "plan.json").read_text())
     cells = np.array(robust["path_cells"])
