@@ -141,3 +141,102 @@ def test_an_ensemble_keeps_every_member_out_of_the_zones_and_through_the_via_poi
     cells = np.array(robust["path_cells"])
     assert not mask[cells[:, 1], cells[:, 0]].any() and list(VIA) in cells.tolist()
     assert robust["zones"][0]["name"] == "Wind farm"
+
+
+def _vehicle(args: list[str], log):
+    import subprocess
+    import sys
+
+    import linkkit
+
+    port = linkkit.free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", *map(str, args), "--speed", str(SPEED),
+                             "--listen", f"udpin:127.0.0.1:{port}", "--speedup", "40000", "--log", str(log)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert "simulated glider" in proc.stdout.readline()
+    return proc, port
+
+
+def _pymavlink(port: int):
+    from pymavlink import mavutil
+
+    link = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=250, dialect="common")
+    deadline = __import__("time").monotonic() + 20
+    while __import__("time").monotonic() < deadline:
+        link.mav.heartbeat_send(6, 8, 0, 0, 0)  # a GCS
+        msg = link.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
+        if msg is not None and msg.get_srcSystem() != 250:
+            return link, (msg.get_srcSystem(), msg.get_srcComponent())
+    raise AssertionError("no heartbeat from the vehicle")
+
+
+def _said(log) -> list[str]:
+    from mcap.reader import make_reader
+
+    with open(log, "rb") as f:
+        return [json.loads(m.data)["message"] for _, c, m in make_reader(f).iter_messages()
+                if c.topic == "/vehicle/status"]
+
+
+def test_upload_gives_the_vehicle_the_zones_as_its_fence(walled, tmp_path):
+    """pymavlink, as any ground station would, reads the fence back from the vehicle (mission type FENCE)."""
+    base, _, polygon, _ = walled
+    proc, port = _vehicle(["--plan", base / "plan"], tmp_path / "vehicle.mcap")
+    try:
+        result = run_cli("upload", base / "plan", "--to", f"udpout:127.0.0.1:{port}", timeout=120)
+        assert result.returncode == 0, result.stderr
+        assert "fence: 1 exclusion polygons (4 vertices) uploaded and verified" in result.stdout
+        link, target = _pymavlink(port)
+        link.mav.mission_request_list_send(*target, 1)
+        count = link.recv_match(type="MISSION_COUNT", blocking=True, timeout=5)
+        assert count is not None and count.mission_type == 1 and count.count == 4
+        vertices = []
+        for seq in range(count.count):
+            link.mav.mission_request_int_send(*target, seq, 1)
+            item = link.recv_match(type="MISSION_ITEM_INT", blocking=True, timeout=5)
+            assert item.command == 5002 and item.param1 == 4 and item.mission_type == 1
+            vertices.append([item.y / 1e7, item.x / 1e7])
+        link.mav.mission_ack_send(*target, 0, 1)
+        assert np.allclose(vertices, polygon[:-1], atol=2e-7)
+        link.close()
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    assert any(text == "fence of 1 exclusion polygons accepted" for text in _said(tmp_path / "vehicle.mcap"))
+
+
+def test_a_vehicle_that_surfaces_inside_its_fence_says_so(walled, tmp_path):
+    """A fence laid round the goal by pymavlink; the plan knows nothing of it, and the vehicle says where it came up
+    inside it."""
+    base, grid, _, _ = walled
+    plan = tmp_path / "plain"
+    assert run_cli("plan", "--grid", base / "still.nc", "--start-cell", "2,8", "--goal-cell", "37,8", "--speed",
+                   str(SPEED), "--start-time", START, "--out", plan, "--formats", "json,waypoints").returncode == 0
+    around = ring(grid, 34.5, 5.5, 39.0, 10.5)[:-1]
+    log = tmp_path / "vehicle.mcap"
+    proc, port = _vehicle(["--grid", base / "still.nc"], log)
+    try:
+        link, target = _pymavlink(port)
+        link.mav.mission_count_send(*target, len(around), 1)
+        sent = 0
+        while True:
+            msg = link.recv_match(type=["MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"], blocking=True,
+                                  timeout=5)
+            assert msg is not None, "the vehicle stopped asking for the fence"
+            if msg.get_type() == "MISSION_ACK":
+                assert msg.type == 0 and msg.mission_type == 1 and sent == len(around)
+                break
+            lon, lat = around[msg.seq]
+            link.mav.mission_item_int_send(*target, msg.seq, 5, 5002, 0, 1, len(around), 0, 0, 0,
+                                           int(round(lat * 1e7)), int(round(lon * 1e7)), 0, 1)
+            sent = max(sent, msg.seq + 1)
+        link.close()
+        result = run_cli("upload", plan, "--to", f"udpout:127.0.0.1:{port}", "--monitor", timeout=180)
+        assert result.returncode == 0, result.stderr
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    inside = [text for text in _said(log) if text.startswith("surfaced inside no-go fence polygon 1")]
+    assert inside
+    lat, lon = (float(v) for v in inside[-1].rsplit(" at ", 1)[1].split(","))
+    assert Polygon(around + [around[0]]).contains_point((lon, lat))

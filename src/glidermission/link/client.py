@@ -137,12 +137,14 @@ class GroundStation:
             if time.monotonic() >= end:
                 return None
 
-    def upload(self, items: list[MissionItem], progress: Callable[[int, int], None] | None = None) -> None:
-        """MISSION_COUNT, then each item the vehicle asks for, until its MISSION_ACK."""
+    def upload(self, items: list[MissionItem], progress: Callable[[int, int], None] | None = None,
+               kind: int = 0) -> None:
+        """MISSION_COUNT, then each item the vehicle asks for, until its MISSION_ACK; of mission type `kind` (0 the
+        mission, 1 the fence)."""
         mu = mavutil()
         mav = self.conn.mav
         count = len(items)
-        last_sent: Callable[[], None] = lambda: mav.mission_count_send(*self.target, count, 0)  # noqa: E731
+        last_sent: Callable[[], None] = lambda: mav.mission_count_send(*self.target, count, kind)  # noqa: E731
         last_sent()
         retries = 0
         timeout = FIRST_TIMEOUT
@@ -152,12 +154,12 @@ class GroundStation:
             if msg is None:
                 retries += 1
                 if retries > RETRIES:
-                    mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_OPERATION_CANCELLED, 0)
+                    mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_OPERATION_CANCELLED, kind)
                     raise self._silence("the upload" if highest < 0 else f"after item {highest}")
                 last_sent()
                 continue
             if msg.get_type() == "MISSION_ACK":
-                if getattr(msg, "mission_type", 0) != 0:
+                if getattr(msg, "mission_type", 0) != kind:
                     continue
                 if msg.type == mu.mavlink.MAV_MISSION_ACCEPTED and highest == count - 1:
                     return
@@ -169,10 +171,10 @@ class GroundStation:
                 raise LinkError(f"the vehicle refused the mission: {mission_result(msg.type)}"
                                 + (" (another upload is under way)" if busy else ""))
             seq = int(msg.seq)
-            if getattr(msg, "mission_type", 0) != 0 or not 0 <= seq < count:
+            if getattr(msg, "mission_type", 0) != kind or not 0 <= seq < count:
                 continue
             item = items[seq]
-            last_sent = lambda item=item: send_item(mav, self.target, item)  # noqa: E731
+            last_sent = lambda item=item: send_item(mav, self.target, item, kind=kind)  # noqa: E731
             last_sent()
             if seq <= highest:
                 last_sent()  # asked again: the first copy was lost, so send two this time
@@ -183,7 +185,7 @@ class GroundStation:
                     progress(seq + 1, count)
             timeout = ITEM_TIMEOUT
 
-    def download(self, expected: int | None = None) -> list[MissionItem]:
+    def download(self, expected: int | None = None, kind: int = 0) -> list[MissionItem]:
         """MISSION_REQUEST_LIST, then every item by MISSION_REQUEST_INT (a window of them in flight, each
         re-asked after 0.25 s of silence, at most 5 times); ends with our MISSION_ACK. A vehicle that claims
         another count than the `expected` one is not read at all."""
@@ -191,9 +193,9 @@ class GroundStation:
         mav = self.conn.mav
         count = None
         for _ in range(RETRIES + 1):
-            mav.mission_request_list_send(*self.target, 0)
+            mav.mission_request_list_send(*self.target, kind)
             msg = self.recv(["MISSION_COUNT"], FIRST_TIMEOUT)
-            if msg is not None and getattr(msg, "mission_type", 0) == 0:
+            if msg is not None and getattr(msg, "mission_type", 0) == kind:
                 count = int(msg.count)
                 break
         if count is None:
@@ -215,12 +217,12 @@ class GroundStation:
                 if tries >= RETRIES:
                     raise self._silence(f"the request for item {seq}")
                 for _ in range(1 if tries < 0 else 2):  # after a loss, ask twice: either answer will do
-                    mav.mission_request_int_send(*self.target, seq, 0)
+                    mav.mission_request_int_send(*self.target, seq, kind)
                 asked[seq] = (now, tries + 1)
             msg = self.recv(["MISSION_ITEM_INT", "MISSION_ITEM"], 0.02)
-            if msg is not None and 0 <= int(msg.seq) < count and getattr(msg, "mission_type", 0) == 0:
+            if msg is not None and 0 <= int(msg.seq) < count and getattr(msg, "mission_type", 0) == kind:
                 items.setdefault(int(msg.seq), item_from_message(msg))
-        mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, 0)
+        mav.mission_ack_send(*self.target, mu.mavlink.MAV_MISSION_ACCEPTED, kind)
         return [items[seq] for seq in range(count)]
 
     def set_current(self, seq: int) -> None:

@@ -20,12 +20,13 @@ FLOAT_FRAME = {v: k for k, v in INT_FRAME.items()}
 ACCEPTED_FRAMES = set(INT_FRAME) | set(FLOAT_FRAME) | {2}  # 2 = MAV_FRAME_MISSION for DO_ commands
 
 
-def send_item(mav: Any, target: tuple[int, int], item: MissionItem, frame: int | None = None) -> None:
-    """One mission item on the link, in the frame MAVLink carries it in (or in `frame`: the one it came in)."""
+def send_item(mav: Any, target: tuple[int, int], item: MissionItem, frame: int | None = None, kind: int = 0) -> None:
+    """One mission item on the link, in the frame MAVLink carries it in (or in `frame`: the one it came in), of
+    mission type `kind` (0 the mission, 1 the fence)."""
     frame = INT_FRAME.get(item.frame, item.frame) if frame is None else frame
     mav.mission_item_int_send(target[0], target[1], item.seq, frame, item.command, item.current, item.autocontinue,
                               *item.params, int(round(item.lat * 1e7)), int(round(item.lon * 1e7)), float(item.alt),
-                              0)
+                              kind)
 
 
 def item_from_message(msg: Any) -> MissionItem:
@@ -44,6 +45,27 @@ def item_from_message(msg: Any) -> MissionItem:
 
 
 FLOWN_COMMANDS = (MAV_CMD_NAV_WAYPOINT, MAV_CMD_DO_CHANGE_SPEED, MAV_CMD_NAV_LOITER_TIME)  # LOITER_TIME: at the surface
+
+
+FENCE_VERTEX = 5002  # MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION: the only fence item a glider's no-go zones need
+
+
+def fence_item_result(item: MissionItem, ml: Any) -> int:
+    """The MAV_MISSION_RESULT for a fence item: an exclusion polygon's vertex, in a global frame, somewhere."""
+    if item.command != FENCE_VERTEX:
+        return ml.MAV_MISSION_UNSUPPORTED
+    if item.frame not in (0, 3, 5, 6):
+        return ml.MAV_MISSION_UNSUPPORTED_FRAME
+    if not (math.isfinite(item.params[0]) and 3 <= item.params[0] <= MAX_FENCE_VERTICES):
+        return ml.MAV_MISSION_INVALID_PARAM1
+    if not (math.isfinite(item.lat) and -90.0 <= item.lat <= 90.0):
+        return ml.MAV_MISSION_INVALID_PARAM5_X
+    if not (math.isfinite(item.lon) and -180.0 <= item.lon <= 180.0):
+        return ml.MAV_MISSION_INVALID_PARAM6_Y
+    return ml.MAV_MISSION_ACCEPTED
+
+
+MAX_FENCE_VERTICES = 10_000
 
 
 def item_result(item: MissionItem, ml: Any) -> int:

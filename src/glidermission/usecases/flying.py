@@ -111,6 +111,17 @@ def upload_verified(station: Any, items: list[MissionItem],
     return Uploaded(items=len(items), seconds=time.perf_counter() - began)
 
 
+def fence_verified(station: Any, zones: tuple) -> str:
+    """The no-go zones as the vehicle's geofence (MAVLink mission type FENCE), uploaded, read back and compared."""
+    from ..export.fence_items import MAV_MISSION_TYPE_FENCE, fence_items, fence_polygons
+    from ..link.client import verify
+
+    fence = fence_items(zones)
+    station.upload(fence, kind=MAV_MISSION_TYPE_FENCE)
+    verify(fence, station.download(len(fence), kind=MAV_MISSION_TYPE_FENCE))
+    return f"  fence: {len(fence_polygons(fence))} exclusion polygons ({len(fence)} vertices) uploaded and verified"
+
+
 class OnlineReplanner:
     """The ground station's re-planning: at each surfacing fix, the newest forecast issued by then from a folder;
     when it is newer than the one in use, a new mission from the fix is uploaded, verified and made current while

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import OptionError
-from .flying import Uploaded, surfacings, upload_verified
+from .flying import Uploaded, fence_verified, surfacings, upload_verified
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
     if not seconds > 0:
         raise OptionError(f"--deadline must be a positive number of seconds; got {request.deadline_s}")
     package = None
-    if request.forecast_dir is not None:
+    if request.mission.is_dir():  # a plan folder: its no-go zones go too, as the vehicle's fence
         from ..export.plan_json import read_plan_package
 
         package = read_plan_package(request.mission)
@@ -106,6 +106,8 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
         done = upload_verified(gs, items, events.progress)
         gs.deadline = None
         events.uploaded(done, cycles)
+        if package is not None and package.zones:
+            events.say(fence_verified(gs, package.zones))
         started = request.start or request.monitor
         if started:
             gs.start()
@@ -115,7 +117,7 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
         events.following(cycles, request.telemetry)
         replanner = None
         with TelemetryLog(request.telemetry) as sink:
-            if package is not None:
+            if request.forecast_dir is not None:
                 from .flying import OnlineReplanner
 
                 def say(line: str) -> None:  # the station's words, on the terminal and in the recording

@@ -11,9 +11,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from shapely.geometry import Point, Polygon
+
 from ..errors import PlanningError
+from ..export.fence_items import fence_polygons
 from ..export.mavlink_items import MissionItem
 from ..link import mavconn
+from ..link.items import fence_item_result
 from ..link.mavconn import VEHICLE_COMPONENT, VEHICLE_SYSTEM, connect, mavutil
 from ..link.peers import Peers
 from ..link.signing import SigningState, follow_clock
@@ -48,6 +52,8 @@ class SimulatedGlider(Commands):
         self.dt = dt
         self.mode = mode
         self.server = MissionServer(self.conn.mav, self._mission_changed)
+        self.fence = MissionServer(self.conn.mav, self._fence_changed, kind=1, result=fence_item_result)
+        self.polygons: list = []  # the fence's exclusion polygons (shapely, lon/lat)
         self.telemetry = Telemetry(self.conn.mav, log_path, echo)
         self.flight: Flight | None = None
         self.surface_wait = surface_wait  # wall seconds at the surface after each surfacing, for the station
@@ -98,9 +104,9 @@ class SimulatedGlider(Commands):
             return  # for another system
         if getattr(msg, "target_component", 0) not in (0, VEHICLE_COMPONENT):
             return  # for another component of ours (a camera, a gimbal): not the autopilot's to answer
-        if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION"):  # fences and rally points
+        if getattr(msg, "mission_type", 0) not in (0, 1) and kind.startswith("MISSION"):  # rally points
             return
-        s = self.server
+        s = self.fence if getattr(msg, "mission_type", 0) == 1 else self.server
         if kind == "MISSION_COUNT":
             s.on_count(msg, peer)
         elif kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):
@@ -122,6 +128,17 @@ class SimulatedGlider(Commands):
             self._on_mode(self.ml.MAV_CMD_DO_SET_MODE, *modes.decoded(int(msg.custom_mode)), peer)
 
     # ---- flying --------------------------------------------------------------------------------------------
+    def _fence_changed(self, items: list[MissionItem]) -> None:
+        """A new fence, whole: its exclusion polygons are what the vehicle reports itself inside."""
+        try:
+            self.polygons = [Polygon(p) for p in fence_polygons(items)]
+        except PlanningError as exc:
+            self.polygons = []
+            self.telemetry.status(f"fence not held: {exc}", self._clock(), severity=4, announce=True)
+            return
+        self.telemetry.status(f"fence of {len(self.polygons)} exclusion polygons accepted", self._clock(),
+                              announce=True)
+
     def _next_cycle(self) -> None:
         f = self.flight
         command = f.next_cycle()
@@ -159,6 +176,10 @@ class SimulatedGlider(Commands):
         self.telemetry.status(f"surfacing {event.waypoint}/{event.of}, {event.error_m:.0f} m off the waypoint"
                               + ("" if reached else " (not reached)"), f.t)
         self.telemetry.surfaced(f.t, f.fix)
+        inside = [k for k, p in enumerate(self.polygons) if p.intersects(Point(f.fix[1], f.fix[0]))]
+        if inside:
+            self.telemetry.status(f"surfaced inside no-go fence polygon {inside[0] + 1} at {f.fix[0]:.5f},"
+                                  f"{f.fix[1]:.5f}", f.t, severity=4, announce=True)
         if self.surface_wait > 0:
             self.holding_until = time.monotonic() + self.surface_wait
         else:
@@ -200,6 +221,7 @@ class SimulatedGlider(Commands):
             self._heartbeat()
             self.next_heartbeat = now + 1.0
         self.server.tick(now)
+        self.fence.tick(now)
         if self.datagrams:
             self.conn.clients = self.peers.active(now)
         if self.signing_state is not None:

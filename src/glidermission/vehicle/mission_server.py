@@ -33,7 +33,10 @@ class MissionServer:
     """Answers MISSION_* messages through `mav` (pymavlink's MAVLink object); `on_change` hears of a new or
     cleared mission."""
 
-    def __init__(self, mav: Any, on_change: Callable[[list[MissionItem]], None]):
+    def __init__(self, mav: Any, on_change: Callable[[list[MissionItem]], None], kind: int = 0,
+                 result: Callable[[MissionItem, Any], int] = item_result):
+        self.kind = kind  # the mission type served: 0 the mission, 1 the fence
+        self.result = result  # what the vehicle says to each item it is offered
         self.mav = mav
         self.ml = mavutil().mavlink
         self.on_change = on_change
@@ -44,13 +47,13 @@ class MissionServer:
         self.stalled: dict[tuple[int, int], float] = {}  # peers whose upload stalled: DENIED until then
 
     def _ack(self, peer: tuple[int, int], result: int) -> None:
-        self.mav.mission_ack_send(peer[0], peer[1], result, 0)
+        self.mav.mission_ack_send(peer[0], peer[1], result, self.kind)
 
     def _request(self, copies: int = 1) -> None:
         up = self.upload
         seq = len(up.items)
         for _ in range(copies):
-            self.mav.mission_request_int_send(up.peer[0], up.peer[1], seq, 0)
+            self.mav.mission_request_int_send(up.peer[0], up.peer[1], seq, self.kind)
         up.asked_at = time.monotonic()
 
     def _replace(self, items: list[MissionItem], frames: list[int] | None = None) -> None:
@@ -92,7 +95,7 @@ class MissionServer:
             self._request()  # out of order or repeated: drop it and ask for the one we need
             return
         item = item_from_message(msg)
-        result = item_result(item, self.ml)
+        result = self.result(item, self.ml)
         if result != self.ml.MAV_MISSION_ACCEPTED:
             self.upload = None
             self._ack(peer, result)
@@ -117,13 +120,13 @@ class MissionServer:
             return
         item, frame = self.mission[seq], self.frames[seq]
         if as_int:
-            send_item(self.mav, peer, item, frame)
+            send_item(self.mav, peer, item, frame, self.kind)
         else:
             self.mav.mission_item_send(peer[0], peer[1], item.seq, frame, item.command, item.current,
-                                       item.autocontinue, *item.params, item.lat, item.lon, item.alt, 0)
+                                       item.autocontinue, *item.params, item.lat, item.lon, item.alt, self.kind)
 
     def on_request_list(self, peer: tuple[int, int]) -> None:
-        self.mav.mission_count_send(peer[0], peer[1], len(self.mission), 0)
+        self.mav.mission_count_send(peer[0], peer[1], len(self.mission), self.kind)
 
     def on_clear(self, peer: tuple[int, int]) -> None:
         if self.upload is not None and self.upload.peer != peer:
