@@ -331,3 +331,17 @@ def test_lawn_mower_visits_every_line_end_in_order(tmp_path):
     radii = [loader.wp(i).param2 for i in range(loader.count()) if loader.wp(i).command == 16 and
              loader.wp(i).param2 > 0]
     assert len(radii) == 8
+
+
+def test_too_many_via_points_to_order_and_lat_lon_vias_on_a_grid_without_crs_are_refused(sea, tmp_path):
+    vias = [(4 + k, 3 + (k % 2)) for k in range(21)]
+    code, _, text = plan(tmp_path, mission_file(tmp_path, sea, vias, "best"))
+    assert code == 2 and "at most 20 via points" in text, text
+    bare = tmp_path / "bare.nc"
+    u, v = currents()
+    from conftest import write_grid_nc
+
+    write_grid_nc(bare, u, v, np.full((NY, NX), 4000.0))
+    code, _, text = plan(tmp_path, "--grid", bare, "--start-cell", "3,15", "--goal-cell", "36,15", "--via",
+                         "22.1,123.1")
+    assert code == 2 and "via = [{ cell = [x, y] }]" in text, text

@@ -199,6 +199,8 @@ def test_upload_gives_the_vehicle_the_zones_as_its_fence(walled, tmp_path):
         link.mav.mission_ack_send(*target, 0, 1)
         assert np.allclose(vertices, polygon[:-1], atol=2e-7)
         link.close()
+        again = run_cli("upload", base / "plan" / "mission.plan", "--to", f"udpout:127.0.0.1:{port}", timeout=120)
+        assert again.returncode == 0 and "fence: 1 exclusion polygons" in again.stdout, again.stderr  # its geoFence
     finally:
         proc.terminate()
         proc.communicate(timeout=20)

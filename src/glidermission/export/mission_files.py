@@ -142,6 +142,19 @@ def read_plan(path: Path) -> list[MissionItem]:
     return items
 
 
+def read_plan_zones(path: Path) -> tuple[Zone, ...]:
+    """The exclusion polygons of a .plan's geoFence, as no-go zones (read_plan has checked the file)."""
+    from shapely.geometry import Polygon
+
+    doc = json.loads(read_text(Path(path), 64 * MB, "QGroundControl .plan"))
+    fences = [p for p in doc["geoFence"]["polygons"] if isinstance(p, dict) and p.get("inclusion") is False]
+    try:
+        return tuple(Zone(f"fence polygon {k + 1}", Path(path).name, Polygon([(lon, lat) for lat, lon in p["polygon"]]))
+                     for k, p in enumerate(fences))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputFileError(f"{path}: geoFence/polygons: not a list of [lat, lon] vertices ({exc})") from None
+
+
 def read_mission_file(path: Path) -> list[MissionItem]:
     """A mission folder (its mission.plan or mission.waypoints), a .waypoints or a .plan file."""
     path = Path(path)

@@ -19,6 +19,7 @@ from .planners import plan_path
 from .spec import PlannerSpec
 
 EXACT_UP_TO = 8
+MAX_ORDERED = 20  # every stretch between two of them is planned: 20 via points are 420 plans
 Cell = tuple[int, int]
 
 

@@ -67,8 +67,11 @@ def _ordered(spec: MissionSpec, grid: GridMap, stops: Stops, depart_s: float,
     """The via points in the order asked for: as given, or the fastest (plan/order.py)."""
     if spec.route.via_order != "best" or len(stops.vias) < 2:
         return stops
-    from ..plan.order import best_order, stretch_times
+    from ..plan.order import MAX_ORDERED, best_order, stretch_times
 
+    if len(stops.vias) > MAX_ORDERED:
+        raise OptionError(f"--via-order best orders at most {MAX_ORDERED} via points (it plans every stretch between "
+                          f"two of them); {len(stops.vias)} given: give them in order (--via-order as-given)")
     times = stretch_times(grid, stops.cells, spec.vehicle.speed_mps, spec.planner, depart_s, progress)
     return replace(stops, vias=tuple(stops.vias[i - 1] for i in best_order(times)))
 

@@ -45,6 +45,9 @@ def _resolve(grid: GridMap, endpoint: Endpoint, what: str, snap_m: float, zones:
         if zones and at is not None:
             check_outside(zones, f"{what} cell {endpoint.cell[0]},{endpoint.cell[1]} at", *at)
         return snap_cell(grid, endpoint.cell, what)
+    if grid.crs is None and what.startswith("via"):
+        raise OptionError(f"{what} is given as lat/lon but the grid has no crs; give the via points as cells in the "
+                          "mission file: [route] via = [{ cell = [x, y] }]")
     if zones:
         check_outside(zones, what, *endpoint.latlon)
     return snap_position(grid, endpoint.latlon[0], endpoint.latlon[1], what, snap_m)

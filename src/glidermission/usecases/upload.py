@@ -93,11 +93,16 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
     seconds = upload_deadline(len(items)) if request.deadline_s is None else request.deadline_s
     if not seconds > 0:
         raise OptionError(f"--deadline must be a positive number of seconds; got {request.deadline_s}")
-    package = None
+    package, zones = None, ()
     if request.mission.is_dir():  # a plan folder: its no-go zones go too, as the vehicle's fence
         from ..export.plan_json import read_plan_package
 
         package = read_plan_package(request.mission)
+        zones = package.zones
+    elif request.mission.suffix == ".plan":  # QGroundControl's: its geoFence's exclusion polygons
+        from ..export.mission_files import read_plan_zones
+
+        zones = read_plan_zones(request.mission)
     cycles = surfacings(items)
     gs = GroundStation(request.to, request.key)
     try:
@@ -106,8 +111,8 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
         done = upload_verified(gs, items, events.progress)
         gs.deadline = None
         events.uploaded(done, cycles)
-        if package is not None and package.zones:
-            events.say(fence_verified(gs, package.zones))
+        if zones:
+            events.say(fence_verified(gs, zones))
         started = request.start or request.monitor
         if started:
             gs.start()
