@@ -301,13 +301,16 @@ def test_each_stretch_departs_when_the_one_before_arrives(tmp_path):
 
 
 def test_lawn_mower_visits_every_line_end_in_order(tmp_path):
-    """Four lines on the bundled demo, laid out by the test with pyproj in the plan's own frame."""
+    """Four lines on the bundled demo (missions/survey.toml, the same lines given again on the command line), laid
+    out by the test with pyproj in the plan's own frame."""
     out = tmp_path / "survey"
     a, b = (22.2, 122.9), (22.2, 123.4)
-    ran = invoke("plan", "--transect", f"{a[0]},{a[1]}", f"{b[0]},{b[1]}", "--spacing", "15", "--lines", "4",
+    survey = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "survey.toml"  # its lane too
+    ran = invoke("plan", survey, "--transect", f"{a[0]},{a[1]}", f"{b[0]},{b[1]}", "--spacing", "15", "--lines", "4",
                  "--goal", "22.8,123.3", "--out", out, "--formats", "json,waypoints")
     assert ran.returncode == 0, ran.stdout + ran.stderr
     doc = json.loads((out / "plan.json").read_text())
+    assert [z["name"] for z in doc["zones"]] == ["Chenggong shipping lane"]
     crs, x0, y0, cell = (doc["grid"][k] for k in ("crs", "x0_m", "y0_m", "cell_size_m"))
     fwd = Transformer.from_crs("EPSG:4326", crs, always_xy=True)
     (ax, bx), (ay, by) = fwd.transform([a[1], b[1]], [a[0], b[0]])
