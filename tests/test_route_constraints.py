@@ -348,3 +348,21 @@ def test_too_many_via_points_to_order_and_lat_lon_vias_on_a_grid_without_crs_are
     code, _, text = plan(tmp_path, "--grid", bare, "--start-cell", "3,15", "--goal-cell", "36,15", "--via",
                          "22.1,123.1")
     assert code == 2 and "via = [{ cell = [x, y] }]" in text, text
+
+
+def test_a_zone_across_the_antimeridian_in_either_longitude_convention():
+    from shapely.geometry import box
+
+    from glidermission.ocean.gridmap import GridMap
+    from glidermission.ocean.synthetic import georeference
+    from glidermission.plan.zone_files import Zone
+    from glidermission.plan.zones import zone_mask
+
+    grid = georeference(GridMap(x=np.arange(40) * 1000.0 - 20_000.0, y=np.arange(30) * 1000.0 - 15_000.0,
+                                u=np.zeros((30, 40)), v=np.zeros((30, 40)), depth=np.full((30, 40), 3000.0),
+                                cell_size_m=1000.0), 0.0, 180.0)
+    east = np.abs((grid.lon - 180.0 + 180.0) % 360.0 - 180.0) <= 0.05  # within 0.05° of the antimeridian
+    expected = east & (np.abs(grid.lat) <= 0.05)
+    assert expected.sum() > 50 and grid.lon.min() < -179 and grid.lon.max() > 179
+    for geometry in (box(179.95, -0.05, 180.05, 0.05), box(-180.05, -0.05, -179.95, 0.05)):
+        assert (zone_mask(grid, Zone("dateline", "test", geometry)) == expected).all()

@@ -23,17 +23,15 @@ def _near(geometry, lon_mid: float):
     return affinity.translate(geometry, xoff=shift) if shift else geometry
 
 
-def _lon_mid(grid: GridMap) -> float:
-    return float(np.nanmedian(grid.lon))
-
-
 def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
-    """The cells whose centre lies inside the zone or on its edge."""
+    """The cells whose centre lies inside the zone or on its edge (longitudes taken within 180° of the grid's
+    middle, so that a grid across the antimeridian is one piece)."""
     import shapely
 
-    geometry = _near(zone.geometry, _lon_mid(grid))
+    mid = float(grid.lon[grid.rows // 2, grid.cols // 2])
+    geometry = _near(zone.geometry, mid)
     west, south, east, north = geometry.bounds
-    lon, lat = grid.lon, grid.lat
+    lon, lat = (grid.lon - mid + 180.0) % 360.0 - 180.0 + mid, grid.lat
     box = (lon >= west) & (lon <= east) & (lat >= south) & (lat <= north)
     inside = np.zeros(grid.shape, dtype=bool)
     if box.any():
