@@ -31,7 +31,8 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
     mid = float(grid.lon[grid.rows // 2, grid.cols // 2])
     geometry = _near(zone.geometry, mid)
     west, south, east, north = geometry.bounds
-    lon, lat = (grid.lon - mid + 180.0) % 360.0 - 180.0 + mid, grid.lat
+    far = np.abs(grid.lon - mid) > 180.0  # only those are moved: the others keep their exact values
+    lon, lat = np.where(far, (grid.lon - mid + 180.0) % 360.0 - 180.0 + mid, grid.lon), grid.lat
     box = (lon >= west) & (lon <= east) & (lat >= south) & (lat <= north)
     inside = np.zeros(grid.shape, dtype=bool)
     if box.any():
