@@ -111,10 +111,11 @@ def test_size_guards_come_before_any_allocation(tmp_path, grid):
             ds.createVariable(name, "f4", ("y", "x"))
         ds.cell_size_m = 1000.0
     said = one_line(invoke("plan", *route(huge), "--out", tmp_path / "o"))
-    assert "10,000,000,000 cells, more than the 16,000,000" in said and "coarser --cell-size" in said
+    assert "10,000,000,000 cells: planning it needs about 1.4 TB at its peak" in said  # 140 bytes a cell
+    assert "this machine has free" in said and "coarser --cell-size" in said
     said = one_line(invoke("plan", "--currents", OSCAR, *PRODUCT[:4], "--cell-size", "10", "--start", "21.5,122.8",
                            "--goal", "23.5,123.3", "--out", tmp_path / "o"))
-    assert "more than the 16,000,000" in said
+    assert "needs about" in said and "more than the" in said
     assert "--glide-ratio 10000 is not plausible" in one_line(invoke("plan", *route(grid), "--glide-ratio", "1e4",
                                                                      "--out", tmp_path / "o"))
     assert "--speed 1e+308 is not plausible" in one_line(invoke("plan", *route(grid), "--speed", "1e308",
@@ -207,3 +208,21 @@ def test_the_readme_builds_the_grid_once_in_the_folder_it_is_in(tmp_path):
         ran = invoke(*command[1:], cwd=tmp_path)
         assert ran.returncode == 0, ran.stderr
     assert (tmp_path / "grid.nc").is_file() and json.loads((tmp_path / "again" / "plan.json").read_text())["feasible"]
+
+
+def test_the_size_guard_follows_memory_not_a_fixed_count(tmp_path):
+    """Past the 16 M cells once refused whatever the machine: a 4100 x 4100 grid is planned where 8 GB may be taken,
+    refused in one line, with the estimate, under a budget of 1 GB; the demo under 10 MB."""
+    from glidermission.errors import OptionError
+    from glidermission.ocean.gridmap import check_size
+
+    check_size(4100, 4100, budget=8 * 10**9)
+    with pytest.raises(OptionError, match=r"16,810,000 cells: planning it needs about 2\.4 GB .* 1\.0 GB --max-m"):
+        check_size(4100, 4100, budget=10**9)
+    check_size(2000, 2000, 240, budget=8 * 10**9)  # ten days hourly on 2000 x 2000: 6.3 GB
+    with pytest.raises(OptionError, match=r"over 240 snapshots: planning it needs about 6\.3 GB .* time window"):
+        check_size(2000, 2000, 240, budget=4 * 10**9)
+    said = one_line(invoke("plan", "--max-memory", "10M", "--out", tmp_path / "o"))
+    assert "396 x 511 = 202,356 cells: planning it needs about 28.3 MB" in said and "10.0 MB --max-memory" in said
+    assert not (tmp_path / "o").exists()
+    assert "not an amount of memory" in one_line(invoke("plan", "--max-memory", "lots", "--out", tmp_path / "o"))

@@ -87,14 +87,14 @@ def _series(src: EnvironmentSpec, frame: GridFrame, member: int | None) -> tuple
     snaps = _snapshots(src.currents, window(src.time))
     if len(snaps) <= 1:
         return None
-    return _read_series(snaps, frame, src.current_depth, coastal_fill(src), member, src.currents_var)
+    return _read_series(snaps, frame, src.current_depth, coastal_fill(src), member, src.currents_var, src.max_memory)
 
 
 def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth: str | None, fill: CoastalFill,
-                 member: int | None = None, names: tuple[str, str] | None = None
+                 member: int | None = None, names: tuple[str, str] | None = None, budget: int | None = None
                  ) -> tuple[CurrentSeries, np.ndarray]:
     ny, nx = frame.lat.shape
-    check_size(nx, ny, len(snaps))
+    check_size(nx, ny, len(snaps), budget=budget)
     u = np.empty((len(snaps), ny, nx), dtype=np.int16)
     v = np.empty((len(snaps), ny, nx), dtype=np.int16)
     filled = np.zeros((ny, nx), dtype=bool)
@@ -113,7 +113,7 @@ def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
     """Read the box of both products (one `member` of an ensemble) and bring them onto one metric grid."""
     check_sources(src)
     projection = Projection(src.crs or aeqd_crs(src.bbox))
-    frame = grid_frame(src.bbox, src.cell_size_m, projection)
+    frame = grid_frame(src.bbox, src.cell_size_m, projection, src.max_memory)
     read = _series(src, frame, member) if src.time_varying else None
     series = None
     if read is not None:
@@ -167,7 +167,7 @@ def load_environment(spec: EnvironmentSpec, speed_mps: float, min_depth_m: float
     """The GridMap a mission plans in (a grid file or real data), rescaled to the requested current mode, glidable
     where the water is at least `min_depth_m` deep."""
     if spec.grid is not None:
-        grid = at_time(read_grid(spec.grid), spec)
+        grid = at_time(read_grid(spec.grid, budget=spec.max_memory), spec)
     elif spec.currents is None and spec.bathymetry is None:
         raise OptionError("no environment given; pass --grid FILE, or --currents, --bathymetry and --bbox, "
                           "or a mission file")
@@ -175,6 +175,7 @@ def load_environment(spec: EnvironmentSpec, speed_mps: float, min_depth_m: float
         check_sources(spec)
         files = [*expand(Path(spec.currents)), Path(spec.bathymetry)]
         grid = cached_build(spec, files, lambda: build_grid(spec))
+        check_size(grid.cols, grid.rows, 1 if grid.series is None else len(grid.series), budget=spec.max_memory)
     if spec.current_ratio is not None:
         grid = grid.with_current_ratio(spec.current_ratio, speed_mps)
     return grid.glidable_for(min_depth_m)

@@ -48,7 +48,7 @@ def _digest(spec: EnvironmentSpec, files: list[Path]) -> str:
         info = path.stat()
         stamp.append((str(path.resolve()), info.st_size, info.st_mtime_ns))
     fields = {k: (str(v) if isinstance(v, Path) else v) for k, v in asdict(spec).items()
-              if k not in ("grid", "current_ratio")}  # the ratio is applied after the build
+              if k not in ("grid", "current_ratio", "max_memory")}  # the ratio is applied after the build
     text = json.dumps({"format": FORMAT, "version": __version__, "spec": fields, "files": stamp}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 

@@ -110,9 +110,9 @@ def grid_members(path: str | Path) -> int:
         return 1 if dim is None else ds.dimensions[dim].size
 
 
-def read_grid(path: str | Path, member: int | None = None) -> GridMap:
+def read_grid(path: str | Path, member: int | None = None, budget: int | None = None) -> GridMap:
     """Read a grid-map file, checking it against the documented layout (static, or u, v over time; one member of
-    an ensemble, whose u, v lead with a member dimension)."""
+    an ensemble, whose u, v lead with a member dimension) and its size against the memory (`budget`: bytes)."""
     path = Path(path)
     with _open(path) as ds:
         for name in REQUIRED:
@@ -138,7 +138,8 @@ def read_grid(path: str | Path, member: int | None = None) -> GridMap:
                 raise InputFileError(f"{path}: variable '{name}' has dims {dims[name]}, expected ('y', 'x')"
                                      + ("" if name == "depth" else " or ('time', 'y', 'x')"))
         check_size(ds.dimensions["x"].size, ds.dimensions["y"].size, ds.dimensions["time"].size if timed else 1,
-                   f"{path}", "rebuild it with a coarser --cell-size or a smaller --bbox ('glidermission grid')")
+                   f"{path}", "rebuild it with a coarser --cell-size or a smaller --bbox ('glidermission grid')",
+                   budget)
         x = _axis(ds, "x", path)
         y = _axis(ds, "y", path)
         attr = getattr(ds, "cell_size_m", None)

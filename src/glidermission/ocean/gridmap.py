@@ -8,22 +8,25 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import OptionError
+from .memory import available_bytes, human, peak_bytes
 from .series import CurrentSeries
-
-MAX_CELLS = 16_000_000  # about 2.3 GB at the peak of a 32-move plan (140 bytes a cell); 4000 x 4000
-MAX_SERIES_CELLS = 500_000_000  # cells x snapshots of a series, held as int16 u and v: 2 GB
 
 
 def check_size(cols: int, rows: int, snapshots: int = 1, what: str = "the grid",
-               fix: str = "use a coarser --cell-size or a smaller --bbox") -> None:
-    """Refuse, before anything is allocated, a grid too large to plan in memory."""
+               fix: str = "use a coarser --cell-size or a smaller --bbox", budget: int | None = None) -> None:
+    """Refuse, before anything is allocated, a grid whose plan would need more memory than the machine has free
+    (or than `budget`, --max-memory), with the estimate."""
     cells = cols * rows
-    if cells > MAX_CELLS:
-        raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells, more than the {MAX_CELLS:,} glidermission "
-                          f"plans in memory; {fix}")
-    if cells * snapshots > MAX_SERIES_CELLS:
-        raise OptionError(f"{what} has {snapshots} snapshots of {cells:,} cells, more than the {MAX_SERIES_CELLS:,} "
-                          f"cell-snapshots glidermission holds; {fix}, or a shorter time window (--time START/END)")
+    need = peak_bytes(cells, snapshots)
+    have = budget if budget is not None else available_bytes()
+    if have is None or need <= have:
+        return
+    over = f" over {snapshots} snapshots" if snapshots > 1 else ""
+    window = ", or a shorter time window (--time START/END)" if snapshots > 1 else ""
+    whose = "--max-memory allows" if budget is not None else "this machine has free"
+    more = "raise --max-memory" if budget is not None else "plan where there is more memory"
+    raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells{over}: planning it needs about {human(need)} at "
+                      f"its peak, more than the {human(have)} {whose}; {fix}{window}, or {more}")
 
 
 @dataclass(frozen=True)

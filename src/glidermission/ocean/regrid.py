@@ -33,7 +33,8 @@ class GridFrame:
         return self.projection.convergence(self.lon, self.lat)
 
 
-def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection) -> GridFrame:
+def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection,
+               budget: int | None = None) -> GridFrame:
     """The rectangle of cells that covers the box's projected outline."""
     w, s, e, n = bbox
     w, e = box_span(w, e)
@@ -44,7 +45,7 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
     px, py = projection.forward(ring_lon, ring_lat)
     cols = max(1, math.ceil((px.max() - px.min()) / cell))
     rows = max(1, math.ceil((py.max() - py.min()) / cell))
-    check_size(cols, rows, what=f"the box at {cell:g} m cells")
+    check_size(cols, rows, what=f"the box at {cell:g} m cells", budget=budget)
     x = px.min() + cell * (np.arange(cols) + 0.5)
     y = py.min() + cell * (np.arange(rows) + 0.5)
     lon, lat = projection.inverse(*np.meshgrid(x, y))

@@ -31,6 +31,7 @@ class EnvironmentSpec:
     bathymetry_var: str | None = None  # when the file's names and attributes do not say
     bathymetry_positive: str | None = None  # "up" (heights) or "down" (depths)
     currents_var: tuple[str, str] | None = None  # eastward, northward
+    max_memory: int | None = None  # bytes a plan may take at its peak (default: what the machine has free)
 
 
 @dataclass(frozen=True)

@@ -64,7 +64,7 @@ def members(spec: MissionSpec, ens: EnsembleSpec) -> list[Member]:
         out = [Member(f"perturbed-{i}", perturbed(base, ens.current_noise_mps, ens.seed + i))
                for i in range(ens.perturb)]
     elif env.grid is not None:
-        out = [Member(f"member-{i}", read_grid(env.grid, i)) for i in range(grid_members(env.grid))]
+        out = [Member(f"member-{i}", read_grid(env.grid, i, env.max_memory)) for i in range(grid_members(env.grid))]
     elif env.currents is not None:
         from ..ocean.build import check_sources
 

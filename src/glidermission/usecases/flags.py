@@ -113,6 +113,9 @@ ENVIRONMENT = (
            "when the file's names and attributes do not say.", _spec("parse_var_pair")),
     Flag("--time-varying", "environment", "time_varying", bool, "Plan through every snapshot of the currents from "
            "the mission start on (--time START/END bounds the window)."),
+    Flag("--max-memory", "environment", "max_memory", str, "Memory a plan may take at its peak, e.g. 6G (default: "
+         "what the machine has free); a larger grid is refused with the estimate.", _spec("parse_memory"),
+         shown="SIZE"),
     Flag("--current-ratio", "environment", "current_ratio", str,
            "Rescale currents to max|Vc| = R·Vg; or strong (2.5), middle (1.5), weak (0.5).",
            _spec("parse_current_ratio")),

@@ -111,6 +111,13 @@ def parse_formats(value: str | list, what: str = "--formats") -> tuple[str, ...]
     return tuple(dict.fromkeys(items))
 
 
+def parse_memory(text: str | int, what: str = "--max-memory") -> int:
+    """Bytes from 6G, 500M, 2.5GiB."""
+    from ..ocean.memory import parse_memory as parse
+
+    return parse(str(text), what)
+
+
 def parse_depths(text: str, what: str = "--truth-depths") -> tuple[float, ...]:
     """Depth levels in metres, shallowest first: 0,100,500."""
     try:
@@ -163,6 +170,7 @@ FILE_PARSERS = {
     ("environment", "current_ratio"): parse_current_ratio,
     ("environment", "current_depth"): lambda value, what: str(value),
     ("environment", "currents_var"): parse_var_pair,
+    ("environment", "max_memory"): parse_memory,
     **ROUTE_PARSERS,
     ("vehicle", "surface_interval"): parse_duration,
     ("vehicle", "surface_time"): parse_surface_time,
