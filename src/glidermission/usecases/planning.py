@@ -99,10 +99,14 @@ def plan(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanPa
     speed = spec.vehicle.speed_mps
     tried: list[tuple[datetime, Tried | None]] = []
     failure = None
-    for k, when in enumerate(departures(spec, grid, start_time)):
-        depart_s = (when - t0).total_seconds() if grid.series is not None else 0.0
-        if k == 0:
-            stops = _ordered(spec, grid, stops, depart_s, progress)
+    whens = departures(spec, grid, start_time)
+
+    def seconds(when: datetime) -> float:  # after the first snapshot, where the currents change in time
+        return (when - t0).total_seconds() if grid.series is not None else 0.0
+
+    stops = _ordered(spec, grid, stops, seconds(whens[0]), progress)
+    for when in whens:
+        depart_s = seconds(when)
         progress(f"planning on {grid.cols}x{grid.rows} cells with {spec.planner.algorithm}, departing {iso(when)}")
         try:
             tried.append((when, plan_route(grid, stops.cells, speed, spec.planner, depart_s, zones, progress)))
