@@ -242,3 +242,35 @@ def test_a_vehicle_that_surfaces_inside_its_fence_says_so(walled, tmp_path):
     assert inside
     lat, lon = (float(v) for v in inside[-1].rsplit(" at ", 1)[1].split(","))
     assert Polygon(around + [around[0]]).contains_point((lon, lat))
+
+
+def test_the_ground_station_re_plans_over_mavlink_round_the_zone_and_through_the_via_point(walled, tmp_path):
+    """The vehicle flies in the wall's currents; at each surfacing the station re-plans with the newest forecast in
+    a folder and uploads the new mission: every fix the vehicle reports keeps out of the zone's cells, and one of
+    them is at the via point."""
+    import shutil
+
+    from mcap.reader import make_reader
+
+    base, grid, _, mask = walled
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
+    shutil.copy(base / "f6h.nc", folder)
+    log = tmp_path / "vehicle.mcap"
+    proc, port = _vehicle(["--grid", base / "truth.nc", "--surface-wait", "0.4"], log)
+    try:
+        result = run_cli("upload", base / "plan", "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--replan",
+                         "--forecast-dir", folder, "--record", tmp_path / "telemetry.mcap", timeout=240)
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=20)
+    assert result.returncode == 0, result.stderr
+    assert sum(line.strip().startswith("re-planned with f6h.nc") for line in result.stdout.splitlines()) == 1
+    with open(log, "rb") as f:
+        fixes = [json.loads(m.data) for _, c, m in make_reader(f).iter_messages() if c.topic == "/vehicle/fixes"]
+    to = Transformer.from_crs("EPSG:4326", grid.crs, always_xy=True)
+    x, y = to.transform([f["longitude"] for f in fixes], [f["latitude"] for f in fixes])
+    ix, iy = cells_of(x, y)
+    assert len(fixes) > 10 and not mask[iy.clip(0, grid.rows - 1), ix.clip(0, grid.cols - 1)].any()
+    assert np.hypot(np.array(x) - grid.x[VIA[0]], np.array(y) - grid.y[VIA[1]]).min() <= 1000.0
+    assert max(y) > grid.y[17] + 500.0  # round the wall, north, below the zone
