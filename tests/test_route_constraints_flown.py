@@ -4,6 +4,7 @@ fastkml, mcap, rerun and json), exported again, and planned over an ensemble on 
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -32,10 +33,13 @@ def zone_cells(grid, polygon) -> np.ndarray:
         Polygon(polygon).contains_points(points, radius=-1e-9).reshape(grid.shape)
 
 
+SEA = sea()
+
+
 def cells_of(xs, ys) -> tuple[np.ndarray, np.ndarray]:
-    grid = sea()
-    return (np.rint((np.asarray(xs) - grid.x[0]) / 1000.0).astype(int),
-            np.rint((np.asarray(ys) - grid.y[0]) / 1000.0).astype(int))
+    """The re-plan sea's cells under points, counted from its own origin."""
+    return (np.rint((np.asarray(xs) - SEA.x[0]) / 1000.0).astype(int),
+            np.rint((np.asarray(ys) - SEA.y[0]) / 1000.0).astype(int))
 
 
 @pytest.fixture(scope="module")
@@ -161,8 +165,8 @@ def _pymavlink(port: int):
     from pymavlink import mavutil
 
     link = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=250, dialect="common")
-    deadline = __import__("time").monotonic() + 20
-    while __import__("time").monotonic() < deadline:
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
         link.mav.heartbeat_send(6, 8, 0, 0, 0)  # a GCS
         msg = link.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
         if msg is not None and msg.get_srcSystem() != 250:

@@ -104,8 +104,7 @@ def _profile(ax, grid, mission, title: str) -> None:
     """Depth (down) against distance flown over the ground, with the seabed under the track."""
     t = mission.trajectory
     along = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(t.x_m), np.diff(t.y_m)))]) / 1000
-    col = np.clip(np.rint((t.x_m - grid.x[0]) / grid.cell_size_m).astype(int), 0, grid.cols - 1)
-    row = np.clip(np.rint((t.y_m - grid.y[0]) / grid.cell_size_m).astype(int), 0, grid.rows - 1)
+    col, row = grid.cells_at(t.x_m, t.y_m)
     seabed = grid.depth[row, col]
     bottom = max(float(np.nanmax(seabed)), float(t.z_m.max())) * 1.05
     ax.fill_between(along, seabed, bottom, color="saddlebrown", alpha=0.5, step="mid", label="seabed under the track")

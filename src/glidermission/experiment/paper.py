@@ -186,8 +186,7 @@ def with_bank(grid: GridMap, centre: tuple[int, int]) -> GridMap:
 def clearance(grid: GridMap, mission) -> float:
     """The least water under the flown sawtooth, from the grid's cells (the seabed check, recomputed)."""
     t = mission.trajectory
-    col = np.clip(np.rint((t.x_m - grid.x[0]) / grid.cell_size_m).astype(int), 0, grid.cols - 1)
-    row = np.clip(np.rint((t.y_m - grid.y[0]) / grid.cell_size_m).astype(int), 0, grid.rows - 1)
+    col, row = grid.cells_at(t.x_m, t.y_m)
     return float(np.min(grid.depth[row, col] - t.z_m))
 
 

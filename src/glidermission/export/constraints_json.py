@@ -5,8 +5,11 @@ export/plan_json.py)."""
 from __future__ import annotations
 
 from datetime import datetime
+from pathlib import Path
 from typing import Any
 
+from ..errors import InputFileError
+from ..files import MB, loads, read_text
 from ..ocean.gridmap import GridMap
 from ..ocean.snap import Snap
 from ..plan.route import Stretch
@@ -26,6 +29,24 @@ def read_zone_records(records: list[dict[str, Any]]) -> tuple[Zone, ...]:
     from shapely.geometry import shape
 
     return tuple(Zone(name=r["name"], source=r["source"], geometry=shape(r["geometry"])) for r in records)
+
+
+def plan_zones(path: Path) -> tuple[Zone, ...]:
+    """The no-go zones of a plan.json, without reading the grid beside it (none where there is no plan.json: a
+    folder of mission files only)."""
+    from shapely.errors import ShapelyError
+
+    try:
+        doc = loads(read_text(path, 64 * MB, "plan.json"))
+    except FileNotFoundError:
+        return ()
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise InputFileError(f"{path}: not a readable plan.json ({exc})") from None
+    try:
+        return read_zone_records(doc.get("zones") or [] if isinstance(doc, dict) else [])
+    except (KeyError, TypeError, ValueError, AttributeError, ShapelyError) as exc:
+        raise InputFileError(f"{path}: zones: not the zones glidermission writes ({exc}); re-run 'glidermission "
+                             "plan'") from None
 
 
 def via_records(vias: tuple[Snap, ...], grid: GridMap) -> list[dict[str, Any]]:

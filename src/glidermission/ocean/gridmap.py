@@ -106,12 +106,22 @@ class GridMap:
         """Water cells whose currents were filled into the coastal gap."""
         return 0 if self.filled is None else int((self.filled & self.water).sum())
 
+    def cells_at(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """The columns and rows of the cells holding points (metres), the nearest edge cell for a point outside."""
+        ix = np.clip(np.rint((np.asarray(x_m) - self.x[0]) / self.cell_size_m), 0, self.cols - 1).astype(np.int64)
+        iy = np.clip(np.rint((np.asarray(y_m) - self.y[0]) / self.cell_size_m), 0, self.rows - 1).astype(np.int64)
+        return ix, iy
+
+    def cell_at(self, x_m: float, y_m: float) -> tuple[int, int]:
+        """The cell (x, y) holding one point (metres)."""
+        ix, iy = self.cells_at(x_m, y_m)
+        return int(ix), int(iy)
+
     def touches_nogo(self, x_m: np.ndarray, y_m: np.ndarray) -> bool:
         """Whether any of the points (metres) lies in a no-go zone's cell: a flown track checked along its way."""
         if self.nogo is None:
             return False
-        ix = np.clip(np.rint((np.asarray(x_m) - self.x[0]) / self.cell_size_m), 0, self.cols - 1).astype(np.int64)
-        iy = np.clip(np.rint((np.asarray(y_m) - self.y[0]) / self.cell_size_m), 0, self.rows - 1).astype(np.int64)
+        ix, iy = self.cells_at(x_m, y_m)
         return bool(self.nogo[iy, ix].any())
 
     def glidable_for(self, min_depth_m: float) -> GridMap:

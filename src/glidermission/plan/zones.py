@@ -69,10 +69,9 @@ def zone_at(zones: tuple[Zone, ...], lat: float, lon: float) -> Zone | None:
     """The first zone holding the position (its edge included)."""
     from shapely.geometry import Point
 
+    here = Point(lon, lat)
     for zone in zones:
-        here = Point(lon, lat)
-        geometry = _near(zone.geometry, lon)
-        if geometry.intersects(here):
+        if _near(zone.geometry, lon).intersects(here):
             return zone
     return None
 

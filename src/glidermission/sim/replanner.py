@@ -112,12 +112,6 @@ def newest(forecasts: list[Forecast], start: datetime, t: float) -> Forecast:
     return forecasts[max(issued)[1]] if issued else forecasts[0]
 
 
-def _cell(grid: GridMap, fix: tuple[float, float]) -> tuple[int, int]:
-    x, y = fix
-    cell = (int(round((x - grid.x[0]) / grid.cell_size_m)), int(round((y - grid.y[0]) / grid.cell_size_m)))
-    return min(max(cell[0], 0), grid.cols - 1), min(max(cell[1], 0), grid.rows - 1)
-
-
 def ahead(stops: tuple[tuple[int, int], ...], grid: GridMap, fix: tuple[float, float]
           ) -> tuple[tuple[int, int], ...]:
     """The stops still to visit: a via point is visited when the vehicle surfaces within a cell of it (the pilot
@@ -133,7 +127,7 @@ def replan_from(forecast: Forecast, start: datetime, t: float, fix: tuple[float,
     forecast (its no-go zones kept), on the mission clock, its first waypoint the fix itself; a Replan without a
     mission says why there is none."""
     grid = forecast.grid.glidable_for(glide.min_water_m)
-    cell = _cell(grid, fix)
+    cell = grid.cell_at(*fix)
     stops = stops[1:] if len(stops) > 1 and stops[0] == cell else stops
     if not grid.glidable[cell[1], cell[0]] or cell == stops[-1]:
         return Replan(t, fix, forecast.name, None, None, "no re-plan from here")

@@ -136,17 +136,12 @@ def _geographic(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray
 MAX_SPLITS = 6  # halvings of a cycle whose flown V would not clear the seabed
 
 
-def _cell(grid: GridMap, x: float, y: float) -> tuple[int, int]:
-    return (int(np.clip(round((x - grid.x[0]) / grid.cell_size_m), 0, grid.cols - 1)),
-            int(np.clip(round((y - grid.y[0]) / grid.cell_size_m), 0, grid.rows - 1)))
-
-
 def _too_shallow(grid: GridMap, route: Route, legs: Legs, step: int, glide: GlideSettings) -> PlanningError:
     leg = int(np.searchsorted(legs.bounds[:, 1], step, side="right"))
     leg = min(leg, len(legs.bounds) - 1)
-    a, b = (_cell(grid, route.x[k], route.y[k]) for k in legs.bounds[leg])
+    a, b = (grid.cell_at(route.x[k], route.y[k]) for k in legs.bounds[leg])
     where = f"cells {a[0]},{a[1]} to {b[0]},{b[1]}"
-    latlon = grid.cell_latlon(_cell(grid, route.x[step], route.y[step]))
+    latlon = grid.cell_latlon(grid.cell_at(route.x[step], route.y[step]))
     if latlon:
         where += f" (at {latlon[0]:.4f},{latlon[1]:.4f})"
     return PlanningError(
@@ -218,7 +213,7 @@ def plan_mission(grid: GridMap, path: CellPath, glide: GlideSettings) -> Mission
                 and not grid.touches_nogo(cycle.track[:, 1], cycle.track[:, 2]))
         if not fits:
             if splits >= MAX_SPLITS or (q - p) / 2 < need:
-                where = grid.cell_latlon(_cell(grid, x0, y0))
+                where = grid.cell_latlon(grid.cell_at(x0, y0))
                 raise PlanningError(
                     f"no glide cycle from {x0:.0f},{y0:.0f} m" + (f" ({where[0]:.4f},{where[1]:.4f})" if where else "")
                     + " clears the seabed and stays in water in these currents; lower --bottom-clearance, raise "

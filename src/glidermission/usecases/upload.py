@@ -94,11 +94,16 @@ def upload(request: UploadRequest, events: UploadEvents = UploadEvents()) -> Flo
     if not seconds > 0:
         raise OptionError(f"--deadline must be a positive number of seconds; got {request.deadline_s}")
     package, zones = None, ()
-    if request.mission.is_dir():  # a plan folder: its no-go zones go too, as the vehicle's fence
+    if request.forecast_dir is not None:
         from ..export.plan_json import read_plan_package
 
         package = read_plan_package(request.mission)
         zones = package.zones
+    elif request.mission.is_dir():  # a plan folder: its no-go zones go too, as the vehicle's fence
+        from ..export.constraints_json import plan_zones
+        from ..export.plan_json import plan_json_path
+
+        zones = plan_zones(plan_json_path(request.mission))
     elif request.mission.suffix == ".plan":  # QGroundControl's: its geoFence's exclusion polygons
         from ..export.mission_files import read_plan_zones
 
