@@ -1,8 +1,9 @@
 """How long the everyday command takes: `glidermission plan` on the bundled demo, warm.
 
 Each command runs as its own process (as a user runs it), after one run that fills the caches (numba's compiled
-kernels, the grid cache); the figure is the median of five. The reference, measured in the same run, is
-`python -c pass`: the interpreter's own start. Goal: the demo plan within 1.5 s.
+kernels, the grid cache); the figures are the medians of five: wall time, and CPU time (user + system, of the
+command and of any process it started and waited for). The reference, measured in the same run, is
+`python -c "import numpy, xarray"`. Goal: the demo plan within 3× its CPU.
 
     python bench/cli_speed.py
 """
@@ -10,6 +11,7 @@ kernels, the grid cache); the figure is the median of five. The reference, measu
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -19,14 +21,18 @@ import time
 RUNS = 5
 
 
-def timed(args: list[str], env: dict[str, str], cwd: str) -> float:
-    spent = []
+def timed(args: list[str], env: dict[str, str], cwd: str) -> tuple[float, float]:
+    """(wall s, CPU s), medians."""
+    walls, cpus = [], []
     subprocess.run(args, env=env, cwd=cwd, capture_output=True, check=True)  # warm
     for _ in range(RUNS):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         began = time.perf_counter()
         subprocess.run(args, env=env, cwd=cwd, capture_output=True, check=True)
-        spent.append(time.perf_counter() - began)
-    return statistics.median(spent)
+        walls.append(time.perf_counter() - began)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -34,18 +40,19 @@ def main() -> None:
         env = dict(os.environ, GLIDERMISSION_CACHE=os.path.join(tmp, "cache"))
         env.pop("PYTHONDONTWRITEBYTECODE", None)  # as on a user's machine: compiled modules are kept between runs
         tool = [sys.executable, "-m", "glidermission"]
-        rows = [("python -c pass (reference)", [sys.executable, "-c", "pass"], env),
+        rows = [("import numpy, xarray (reference)", [sys.executable, "-c", "import numpy, xarray"], env),
+                ("python -c pass", [sys.executable, "-c", "pass"], env),
                 ("glidermission --help", [*tool, "--help"], env),
                 ("plan, all formats", [*tool, "plan"], env),
                 ("plan --formats json", [*tool, "plan", "--formats", "json"], env),
                 ("plan, all formats but rrd", [*tool, "plan", "--formats", "json,geojson,waypoints,plan,mcap"], env),
                 ("plan, all formats, no grid cache", [*tool, "plan"], dict(env, GLIDERMISSION_CACHE="off"))]
         reference = None
-        print(f"{'command':36s} {'median s':>9s} {'× python':>9s}")
+        print(f"{'command':36s} {'wall s':>8s} {'CPU s':>8s} {'CPU × reference':>16s}")
         for label, args, environment in rows:
-            seconds = timed(args, environment, tmp)
-            reference = reference or seconds
-            print(f"{label:36s} {seconds:9.3f} {seconds / reference:9.1f}")
+            wall, cpu = timed(args, environment, tmp)
+            reference = reference or cpu
+            print(f"{label:36s} {wall:8.3f} {cpu:8.3f} {cpu / reference:16.2f}", flush=True)
 
 
 if __name__ == "__main__":

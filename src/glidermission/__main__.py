@@ -1,9 +1,6 @@
 """`glidermission` and `python -m glidermission`: the command line, with a Ctrl-C while its commands are still
 being imported (or parsed) answered as anywhere else: one line and exit 130."""
 
-import atexit
-import contextlib
-import os
 import sys
 
 
@@ -18,7 +15,7 @@ def run() -> None:
         main()
     except SystemExit as done:
         if done.code == 130:  # said already
-            _leave(130)
+            _handled()
         raise
     except BaseException as exc:  # a Ctrl-C, or whatever failed after one (it was the cause)
         from .interrupts import interrupted, pressed
@@ -26,20 +23,16 @@ def run() -> None:
         if not (isinstance(exc, KeyboardInterrupt) or pressed()):
             raise
         interrupted()
-        _leave(130)
+        _handled()
+        sys.exit(130)
 
 
-def _leave(code: int) -> None:
-    """Exit with `code` after what a normal exit does (the atexit handlers, the streams flushed), only without the
-    interpreter's last step: CPython marks a Ctrl-C that went through an eval() or exec() of a string (a dataclass
-    or a namedtuple being made as a module loads) as never handled, and would then end the process by SIGINT
-    whatever it was told. Only the console script's interrupt path comes here; `cli.main()` never does."""
-    with contextlib.suppress(Exception):
-        atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
-        with contextlib.suppress(OSError, ValueError):
-            stream.flush()
-    os._exit(code)
+def _handled() -> None:
+    """Tell CPython the Ctrl-C was handled. A KeyboardInterrupt that leaves a string run by exec() (a dataclass or
+    a namedtuple being made as a module loads) is remembered as never handled, and at exit the interpreter would
+    kill itself by SIGINT whatever status it was given; running the next string forgets it, as it forgets an
+    earlier one."""
+    exec("pass")
 
 
 if __name__ == "__main__":

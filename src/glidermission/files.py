@@ -129,8 +129,7 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
     """Commit a new set of files into `folder`: the jobs' files, plus the old entries `keep` accepts.
 
     Entries of the old folder that `keep` refuses (outputs of an earlier run that this one did not rewrite) are
-    gone after the commit. A job that writes its file elsewhere (another process) returns how to wait for it;
-    the commit waits for all of them. Raises OutputError with one line when the folder cannot be written.
+    gone after the commit. Raises OutputError with one line when the folder cannot be written.
     """
     given, folder = Path(folder), check_folder(folder)
     if folder.is_symlink():
@@ -144,10 +143,8 @@ def write_all(folder: Path, jobs: list[tuple[str, Callable[[Path], Any]]],
     try:
         names = {name for name, _ in jobs}
         os.chmod(stage, stat.S_IMODE(folder.stat().st_mode) if folder.is_dir() else 0o777 & ~_umask())
-        waits = [job(stage / name) for name, job in jobs]
-        for wait in waits:
-            if callable(wait):  # a file written elsewhere: done before the commit
-                wait()
+        for name, job in jobs:
+            job(stage / name)
         checkpoint()  # a Ctrl-C during the run: nothing is committed
         if folder.is_dir():
             for entry in folder.iterdir():  # the old entries kept, as they are now that the set is written

@@ -43,7 +43,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
     ny, nx = water.shape
     n = nx * ny
     g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
+    parent = np.full(n, -1, dtype=np.int32)  # 2^31 cells would need 34 GB of state: never reached
     closed = np.zeros(n, dtype=np.bool_)
     cap = 1024
     keys = np.empty(cap)
@@ -113,7 +113,7 @@ def warm_up() -> None:
     h = np.zeros(1)
     for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.int16)):  # static grids and packed forecast series
         astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
-    walk_parents(np.array([-1, 0, 0, 0]), 0, 3)
+    walk_parents(np.array([-1, 0, 0, 0], dtype=np.int32), 0, 3)
 
 
 def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool,

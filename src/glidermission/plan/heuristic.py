@@ -10,30 +10,61 @@ h(D) = max over the (at most K) vertices of λ·D: admissible, consistent, and m
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from ..ocean.gridmap import GridMap
+from .cellpath import currents
 from .moves import Moves
 
 SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the true cost
 
 
-def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
-    """The largest ground speed along each move's direction over all water cells and every snapshot (≤ 0: never
-    possible)."""
-    water = grid.glidable
-    series = grid.series
-    snapshots = (series.snapshot(i) for i in range(len(series))) if series is not None else [(grid.u, grid.v)]
-    out = np.zeros(moves.count)
-    for su, sv in snapshots:
-        u, v = su[water].astype(np.float64), sv[water].astype(np.float64)
-        for k in range(moves.count):
-            along = u * moves.ex[k] + v * moves.ey[k]
-            disc = along * along - (u * u + v * v) + speed * speed
-            ok = disc >= 0.0
-            if ok.any():
-                out[k] = max(out[k], float((along[ok] + np.sqrt(disc[ok])).max()))
+@njit(cache=True)
+def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray, ex: np.ndarray, ey: np.ndarray,
+                 vg: float) -> np.ndarray:
+    """An upper bound of the ground speed along each direction (ex, ey) over the water cells and every current
+    the search can meet: each snapshot, and between two snapshots every blend of them (the planners blend in time).
+
+    A blend c = (1 − w)·a + w·b makes good c·e + √(Vg² − (c·e⊥)²) along e, at most max(a·e, b·e) + √(Vg² − p²)
+    with p the least |c·e⊥| on the blend (0 where its sign changes); with one snapshot the bound is the speed
+    itself. Any direction gains at most |Vc| + Vg, so a cell weaker than every best so far is passed over after one
+    product: most of the ocean is weaker than its strongest current.
+    """
+    out = np.zeros(ex.size)
+    floor = 0.0  # the smallest best so far
+    pairs = max(us.shape[0] - 1, 1)
+    ny, nx = water.shape
+    for t in range(pairs):
+        after = min(t + 1, us.shape[0] - 1)
+        for y in range(ny):
+            for x in range(nx):
+                if not water[y, x]:
+                    continue
+                au, av = us[t, y, x] * scale, vs[t, y, x] * scale
+                bu, bv = us[after, y, x] * scale, vs[after, y, x] * scale
+                if math.sqrt(max(au * au + av * av, bu * bu + bv * bv)) + vg <= floor:
+                    continue
+                lowest = np.inf
+                for k in range(ex.size):
+                    along = max(au * ex[k] + av * ey[k], bu * ex[k] + bv * ey[k])
+                    pa = au * -ey[k] + av * ex[k]
+                    pb = bu * -ey[k] + bv * ex[k]
+                    p = 0.0 if pa * pb <= 0.0 else min(abs(pa), abs(pb))
+                    if p <= vg:
+                        out[k] = max(out[k], along + math.sqrt(vg * vg - p * p))
+                    lowest = min(lowest, out[k])
+                floor = lowest
     return out
+
+
+def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
+    """An upper bound of the ground speed along each move's direction anywhere, at any time (≤ 0: never possible)."""
+    us, vs, scale, _ = currents(grid)
+    return _best_speeds(us, vs, scale, grid.glidable, np.ascontiguousarray(moves.ex), np.ascontiguousarray(moves.ey),
+                        speed)
 
 
 def move_costs(grid: GridMap, moves: Moves, speed: float, by_time: bool) -> np.ndarray:

@@ -156,22 +156,16 @@ def _numbered(name: str) -> bool:
     return any(f.numbered and f.writes(name) for f in REGISTRY.values())
 
 
-def package_jobs(package: PlanPackage, formats: tuple[str, ...],
-                 rrd_writer: Callable[..., Any] | None = None) -> list[tuple[str, Callable[[Path], Any]]]:
-    """The files of a plan folder, as (name, writer) pairs for one commit, each format's from its module;
-    plan.rrd first, by `rrd_writer` when given (record.rrd_worker: a process that loaded the Rerun SDK meanwhile,
-    writing while the other files are)."""
+def package_jobs(package: PlanPackage, formats: tuple[str, ...]) -> list[tuple[str, Callable[[Path], Any]]]:
+    """The files of a plan folder, as (name, writer) pairs for one commit, each format's from its module."""
     _check_georeferenced(package.grid, formats)
-    out = PlanOutputs(package, rrd_writer)
+    out = PlanOutputs(package)
     mission_ok = _why_no_mission_outputs(package) is None
-    chosen = [REGISTRY[f] for f in formats if mission_ok or not REGISTRY[f].needs_mission]
-    chosen.sort(key=lambda f: f.name != "rrd")
-    return [job for f in chosen for job in f.jobs(out)]
+    return [job for f in formats if mission_ok or not REGISTRY[f].needs_mission for job in REGISTRY[f].jobs(out)]
 
 
 def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
-                  progress: Callable[[str], None] = _silent, replace_folder: bool = True,
-                  rrd_writer: Callable[..., Any] | None = None) -> list[Path]:
+                  progress: Callable[[str], None] = _silent, replace_folder: bool = True) -> list[Path]:
     """Commit the plan folder in one step: the complete old set or the complete new set, never a mix.
 
     A new plan (`replace_folder`) drops every output of an earlier run it did not rewrite (mission files, glider
@@ -179,7 +173,7 @@ def write_package(package: PlanPackage, formats: tuple[str, ...], out: Path,
     """
     from ..files import write_all
 
-    jobs = package_jobs(package, formats, rrd_writer)
+    jobs = package_jobs(package, formats)
     renumbered = any(_numbered(name) for name, _ in jobs)
     if replace_folder:
         def keep(name: str) -> bool:
@@ -202,26 +196,10 @@ class PlanFolder:
 
 
 def plan_folder(spec: MissionSpec, progress: Callable[[str], None] = _silent) -> PlanFolder:
-    """`plan`: plan and commit the plan folder. plan.rrd is written by a process that loads the Rerun SDK on another
-    core while the plan is made (record.rrd_worker), or by this one where no process can be started."""
+    """`plan`: plan and commit the plan folder."""
     check_folder(spec.output.dir)
-    worker = None
-    if "rrd" in spec.output.formats:
-        import contextlib
-
-        from ..record.rrd_worker import RrdWorker
-
-        with contextlib.suppress(OSError):
-            worker = RrdWorker()
-    failed = True
-    try:
-        package = plan(spec, progress)
-        written = write_package(package, spec.output.formats, spec.output.dir, progress=progress,
-                                rrd_writer=None if worker is None else worker.write_plan)
-        failed = False
-    finally:
-        if worker is not None:
-            worker.close(failed)
+    package = plan(spec, progress)
+    written = write_package(package, spec.output.formats, spec.output.dir, progress=progress)
     return PlanFolder(package, written, skipped_formats(package, spec.output.formats))
 
 

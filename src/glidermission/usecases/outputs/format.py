@@ -13,12 +13,10 @@ Job = tuple[str, Callable[[Path], Any]]  # a file's name in the plan folder and 
 
 
 class PlanOutputs:
-    """Built once per plan folder and shared by the formats: the GeoJSON, the MAVLink items and who writes
-    plan.rrd (record.rrd_worker's process, when there is one)."""
+    """Built once per plan folder and shared by the formats: the GeoJSON and the MAVLink items."""
 
-    def __init__(self, package: Any, rrd_writer: Callable[..., Any] | None = None):
+    def __init__(self, package: Any):
         self.package = package  # export.plan_json.PlanPackage
-        self.rrd_writer = rrd_writer
 
     @cached_property
     def geojson(self) -> dict:

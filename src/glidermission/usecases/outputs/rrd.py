@@ -1,4 +1,4 @@
-"""plan.rrd: the plan for Rerun, written by the recording process when there is one (record.rrd_worker)."""
+"""plan.rrd: the plan for Rerun."""
 
 from __future__ import annotations
 
@@ -6,11 +6,10 @@ from .format import Job, OutputFormat, PlanOutputs
 
 
 def _jobs(out: PlanOutputs) -> list[Job]:
-    writer = out.rrd_writer
-    if writer is None:
-        from ...record.plan_rrd import write_plan_rrd as writer
+    from ...record.plan_rrd import write_plan_rrd
+
     package = out.package
-    return [("plan.rrd", lambda p: writer(package.grid, package.path, package.mission, p, package.zones))]
+    return [("plan.rrd", lambda p: write_plan_rrd(package.grid, package.path, package.mission, p, package.zones))]
 
 
 FORMAT = OutputFormat("rrd", "plan.rrd (Rerun)", default=True, needs_mission=True, needs_crs=False,
