@@ -329,3 +329,26 @@ def test_the_vehicle_flies_a_grid_with_a_time_axis_as_it_changes(tmp_path):
     given = {("environment", "grid"): tmp_path / "series.nc", ("glider", "listen"): "udpin:127.0.0.1:9"}
     assert len(glider_request(given).world.series) == 2
     assert glider_request({**given, ("environment", "time_varying"): False}).world.series is None  # --one-snapshot
+
+
+def test_the_heuristic_bounds_the_ground_speed_of_every_blend_between_snapshots():
+    """A cross current that swings from north to south: at each snapshot the vehicle makes good 0.44·Vg east, half
+    way between them (no current) the whole Vg. The A* bound must hold for the blends the planner flies."""
+    from glidermission.plan.heuristic import best_speeds
+    from glidermission.plan.moves import neighbourhood
+
+    rng = np.random.default_rng(3)
+    cross = 0.9 * SPEED
+    u = np.stack([rng.uniform(-0.05, 0.05, (6, 6)), rng.uniform(-0.05, 0.05, (6, 6))])
+    v = np.stack([np.full((6, 6), cross), np.full((6, 6), -cross)])
+    grid = series_grid(u, v, np.full((6, 6), 500.0), [0.0, 3600.0])
+    moves = neighbourhood(32)
+    bound = best_speeds(grid, moves, SPEED)
+    uc, vc = packed(u), packed(v)
+    for w in np.linspace(0.0, 1.0, 201):
+        bu, bv = (1 - w) * uc[0] + w * uc[1], (1 - w) * vc[0] + w * vc[1]
+        for k in range(moves.count):
+            speed = oracle._speed(bu, bv, moves.ex[k], moves.ey[k], SPEED)
+            assert np.all(~np.isfinite(speed) | (speed <= bound[k] * (1 + 1e-12))), (w, k)
+    east = moves.index(1, 0)
+    assert bound[east] >= SPEED  # the still water half way, not the 0.44·Vg of either snapshot
