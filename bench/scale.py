@@ -1,7 +1,8 @@
 """An ocean-basin crossing at 1 km: 5 000 × 5 000 cells (25 M), a jet with eddies at 2.5·Vg, corner to corner.
 
-`glidermission plan` is run as a user would, on a grid-map file, with 8 moves and with 32 moves refined; each run
-reads its own peak resident memory (VmHWM) and plan.json gives the planner's time. The reference, measured in the
+`glidermission plan` is run as a user would, on a grid-map file, with 8 moves and with 32 moves refined, each with
+coarse-to-fine off (the exact search) and on (the default at this size); each run reads its own peak resident
+memory (VmHWM) and plan.json gives the planner's time. The reference, measured in the
 same run in its own process (so that its memory is not counted against the plan), is scipy's Dijkstra on the same
 8-move graph (the paper's edge model, written here from the equations with vectorised numpy): graph build + solve.
 
@@ -84,13 +85,15 @@ def scipy_reference(path: Path, n: int) -> tuple[float, float, float]:
     return built - began, time.perf_counter() - built, float(best)
 
 
-def plan(path: Path, n: int, out: Path, neighbours: int, refine: str) -> tuple[float, float, float, float]:
+def plan(path: Path, n: int, out: Path, neighbours: int, refine: str, coarse: str
+         ) -> tuple[float, float, float, float]:
     """(planner s, peak MB, travel time s, whole command s) of `glidermission plan` on the grid file."""
     start, goal = corners(n)
     began = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", PEAK_PROBE, "plan", "--grid", str(path), "--start-cell",
                            f"{start[0]},{start[1]}", "--goal-cell", f"{goal[0]},{goal[1]}", "--speed", str(SPEED),
-                           "--neighbours", str(neighbours), "--refine", refine, "--out", str(out),
+                           "--neighbours", str(neighbours), "--refine", refine, "--coarse-to-fine", coarse,
+                           "--out", str(out),
                            "--formats", "json"], capture_output=True, text=True)
     whole = time.perf_counter() - began
     if done.returncode != 0:
@@ -122,11 +125,18 @@ def main() -> None:
         print(f"{args.size} x {args.size} cells, 1 km: scipy Dijkstra, 8 moves: build {build:.1f} s + solve "
               f"{solve:.1f} s = {reference:.1f} s, optimum {best / 86400:.2f} d")
         for neighbours, refine in ((8, "off"), (32, "on")):
-            runtime, peak, travel, whole = plan(path, args.size, work / f"out{neighbours}", neighbours, refine)
-            same = f", {100 * (travel / best - 1):+.4f} % against scipy" if neighbours == 8 else ""
-            print(f"plan, {neighbours} moves, refine {refine}: planner {runtime:.1f} s = {runtime / reference:.2f}x "
-                  f"scipy (8 moves){same}; peak {peak:.0f} MB; {travel / 86400:.2f} d; whole command {whole:.0f} s",
-                  flush=True)
+            exact = None
+            for coarse in ("off", "on"):
+                runtime, peak, travel, whole = plan(path, args.size, work / f"out{neighbours}{coarse}", neighbours,
+                                                    refine, coarse)
+                against = f"{100 * (travel / best - 1):+.4f} % against scipy" if neighbours == 8 else ""
+                if exact is not None:
+                    against += f"{', ' if against else ''}{100 * (travel / exact[1] - 1):+.4f} % against the " \
+                               f"exact search, {exact[0] / runtime:.1f}x faster"
+                print(f"plan, {neighbours} moves, refine {refine}, coarse-to-fine {coarse}: planner {runtime:.1f} s "
+                      f"= {runtime / reference:.2f}x scipy (8 moves); {against}; peak {peak:.0f} MB; "
+                      f"{travel / 86400:.2f} d; whole command {whole:.0f} s", flush=True)
+                exact = exact or (runtime, travel)
 
 
 if __name__ == "__main__":

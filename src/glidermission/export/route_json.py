@@ -29,6 +29,8 @@ def route_record(path: CellPath, grid: GridMap, spec: PlannerSpec) -> dict[str, 
                                "graph_time_s": path.graph_time_s, "spec": asdict(spec)}
     if path.iterations is not None:
         planner["iterations"] = int(path.iterations)
+    if path.corridor_cells is not None:
+        planner["corridor_cells"] = int(path.corridor_cells)
     if path.fifo is not None:
         planner["fifo"] = {**asdict(path.fifo), "worst_gain_s": None if not np.isfinite(path.fifo.worst_gain_s)
                            else path.fifo.worst_gain_s}
@@ -59,4 +61,4 @@ def read_route(doc: dict[str, Any], planner: PlannerSpec, depart_s: float) -> Ce
                     line=None if line is None else Line(*(as_array(line[k]) for k in ("x_m", "y_m", "time_s")),
                                                         turns=np.asarray(line["turns"], dtype=np.int64),
                                                         vias=tuple(line.get("vias", ()))),
-                    vias=tuple(doc.get("path_vias", ())))
+                    vias=tuple(doc.get("path_vias", ())), corridor_cells=p.get("corridor_cells"))

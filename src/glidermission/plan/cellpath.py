@@ -50,6 +50,7 @@ class CellPath:
     graph_time_s: float | None = None  # the cells' time under the edge model
     line: Line | None = None  # the refined route; None: the cells' centres are the route
     vias: tuple[int, ...] = ()  # indices of `cells` the route must pass (plan/route.py), start and goal not counted
+    corridor_cells: int | None = None  # coarse-to-fine: the fine cells searched (plan/coarse.py); None: all
 
     @property
     def feasible(self) -> bool:

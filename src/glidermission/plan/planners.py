@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import Infeasible, OptionError, PlanningError
 from ..ocean.gridmap import GridMap
-from . import astar, astar_distance, levelset, neural
+from . import astar, astar_distance, coarse, levelset, neural
 from .cellpath import CellPath, any_heading_line, timed
 from .moves import neighbourhood
 from .spec import PlannerSpec, Search
@@ -40,6 +40,8 @@ def check_spec(spec: PlannerSpec) -> None:
     if spec.algorithm not in PLANNERS:
         raise OptionError(f"unknown algorithm '{spec.algorithm}'; choose one of {', '.join(ALGORITHMS)}")
     neighbourhood(spec.neighbours)
+    if spec.coarse_to_fine not in ("auto", "on", "off"):
+        raise OptionError(f"--coarse-to-fine must be auto, on or off; got '{spec.coarse_to_fine}'")
     if spec.algorithm == "neural":
         neural.NeuralParams.of(spec)
 
@@ -127,7 +129,10 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     planner = PLANNERS[spec.algorithm]
     planner.warm_up()
     began = time.perf_counter()
-    found = planner.search(grid, start, goal, speed, spec, depart_s)
+    if coarse.wanted(grid, spec):
+        found = coarse.coarse_to_fine(planner.search, grid, start, goal, speed, spec, depart_s)
+    else:
+        found = planner.search(grid, start, goal, speed, spec, depart_s)
     runtime = time.perf_counter() - began
     if found.cells is None and spec.refine and spec.algorithm in ("astar", "neural"):
         found = levelset.search(grid, start, goal, speed, spec, depart_s)  # a way between the graph's headings
@@ -139,6 +144,7 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     else:
         path = timed(grid, spec.algorithm, found.cells, speed, runtime, found.expanded, found.iterations,
                      spec.neighbours, depart_s)
+        path = replace(path, corridor_cells=found.corridor)
     if grid.series is not None and path.feasible and path.line is None:
         from .fifo import check_fifo
 

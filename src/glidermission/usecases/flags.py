@@ -45,6 +45,7 @@ METAVARS = {"--grid": "FILE", "--currents": "FILE|PATTERN", "--bathymetry": "FIL
             "--speed": "M/S", "--max-depth": "M", "--bottom-clearance": "M", "--glide-ratio": "H/F",
             "--min-dive-depth": "M", "--glide-frame": "water|ground",
             "--algorithm": "astar|neural|astar-distance|levelset", "--neighbours": "8|16|32", "--refine": "on|off",
+            "--coarse-to-fine": "auto|on|off",
             "--neural-gamma": "G", "--neural-beta": "B", "--neural-schedule": "sweep|paper",
             "--out": "DIR", "--fill-currents": "nearest|zero|none", "--fill-distance": "M",
             "--bathymetry-var": "NAME", "--bathymetry-positive": "up|down", "--currents-var": "U,V",
@@ -158,6 +159,8 @@ PLANNER = (
            "8 (the paper's model)."),
     Flag("--refine", "planner", "refine", str, "on (default): pull the route taut to any heading in the continuous "
            "field after the search; off: the move graph's route as it is.", _switch),
+    Flag("--coarse-to-fine", "planner", "coarse_to_fine", str, "auto (default: on past 4 000 000 cells) | on | off: "
+         "plan on a grid 4x coarser, then at full resolution in a corridor round that route."),
     Flag("--neural-gamma", "planner", "neural_gamma", float, "Neural grid γ (weights exp(-γ·t)); default 0.0005."),
     Flag("--neural-beta", "planner", "neural_beta", float, "Neural grid β of g, in (0, 1]; default 1."),
     Flag("--neural-schedule", "planner", "neural_schedule", str, "sweep (default: Gauss-Seidel sweeps) or paper "

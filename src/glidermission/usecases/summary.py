@@ -82,6 +82,10 @@ def plan_lines(package, written: list[Path], skipped: list[str]) -> list[str]:
     rounds = "iterations" if package.planner.neural_schedule == "paper" else "sweeps"
     extra = f", {path.iterations} {rounds}" if path.iterations is not None else ""
     lines.append(f"  planner runtime {path.runtime_s * 1000:.1f} ms, {path.expanded} cells expanded{extra}")
+    if path.corridor_cells is not None:
+        lines.append(f"  planned coarse to fine: on a grid 4x coarser, then in a corridor of "
+                     f"{plural(path.corridor_cells, 'cell')} round that route "
+                     f"({100 * path.corridor_cells / grid.glidable.sum():.0f} % of the glidable water)")
     lines += _forecast_lines(package)
     lines += [f"  departure {when}: " + ("no way through" if seconds is None else
                                         f"travel time {format_duration(seconds)}")
