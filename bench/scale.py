@@ -129,13 +129,15 @@ def main() -> None:
             for coarse in ("off", "on"):
                 runtime, peak, travel, whole = plan(path, args.size, work / f"out{neighbours}{coarse}", neighbours,
                                                     refine, coarse)
-                against = f"{100 * (travel / best - 1):+.4f} % against scipy" if neighbours == 8 else ""
+                parts = [f"planner {runtime:.1f} s = {runtime / reference:.2f}x scipy (8 moves)"]
+                if neighbours == 8:
+                    parts.append(f"{100 * (travel / best - 1):+.4f} % against scipy")
                 if exact is not None:
-                    against += f"{', ' if against else ''}{100 * (travel / exact[1] - 1):+.4f} % against the " \
-                               f"exact search, {exact[0] / runtime:.1f}x faster"
-                print(f"plan, {neighbours} moves, refine {refine}, coarse-to-fine {coarse}: planner {runtime:.1f} s "
-                      f"= {runtime / reference:.2f}x scipy (8 moves); {against}; peak {peak:.0f} MB; "
-                      f"{travel / 86400:.2f} d; whole command {whole:.0f} s", flush=True)
+                    parts.append(f"{100 * (travel / exact[1] - 1):+.4f} % against the exact search, "
+                                 f"{exact[0] / runtime:.1f}x faster")
+                parts += [f"peak {peak:.0f} MB", f"{travel / 86400:.2f} d", f"whole command {whole:.0f} s"]
+                print(f"plan, {neighbours} moves, refine {refine}, coarse-to-fine {coarse}: {'; '.join(parts)}",
+                      flush=True)
                 exact = exact or (runtime, travel)
 
 

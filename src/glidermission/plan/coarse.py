@@ -2,14 +2,14 @@
 resolution inside a corridor around them.
 
 The coarse cells are blocks of FACTOR × FACTOR cells, joined by the plan's moves; a move out of a block takes
-FACTOR times the quickest such move out of any of its cells. That is optimistic where a fast lane is narrower than
-a block, so the coarse optimum is no slower than the routes it stands for and the blocks of every coarse route
-within SLACK of it (arrival from the start plus time on to the goal, two sweeps) make the corridor, widened by
-CORRIDOR blocks. A mean current per block was tried first and failed: a route along a jet's edge is lost in the
-jet's mean. The fine search is the same planner on the full grid with every cell outside the corridor an obstacle,
-so the route keeps every rule of the full grid (land, shallows, zones, moves); it is never faster than the
-full-resolution optimum and, on the test maps, within 0.5 % of it (tests/test_coarse_to_fine.py). Where either
-stage finds no way, the full grid is searched: the answer that there is no way is the full grid's to give.
+FACTOR times its length at the best ground speed along it of any of the block's cells: optimistic where a fast lane
+is narrower than a block (a mean current per block would not do: a route along a jet's edge is lost in the jet's
+mean), and one pass over the cells. The blocks of every coarse route within SLACK of the coarse optimum (arrival
+from the start plus time on to the goal, two sweeps), widened by CORRIDOR blocks, make the corridor. The fine
+search is the same planner on the full grid with every cell outside the corridor an obstacle, so the route keeps
+every rule of the full grid (land, shallows, zones, moves); it is never faster than the full-resolution optimum
+and, on the test maps, within 0.5 % of it (tests/test_coarse_to_fine.py). Where either stage finds no way, the
+full grid is searched: the answer that there is no way is the full grid's to give.
 """
 
 from __future__ import annotations
@@ -22,10 +22,10 @@ from numba import njit
 
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
-from .moves import DX, DY, Moves, neighbourhood
+from .moves import DX, DY, EX, EY, LENGTH, Moves, neighbourhood
 from .neural import NeuralParams, neural_kernel
 from .spec import PlannerSpec, Search
-from .velocity import move_allowed, move_time_at
+from .velocity import ground_speed
 
 FACTOR = 4  # fine cells a side of a coarse cell
 CORRIDOR = 2  # coarse cells either side of the coarse route
@@ -50,29 +50,30 @@ def wanted(grid: GridMap, spec: PlannerSpec) -> bool:
 @njit(cache=True)
 def _block_times(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.ndarray, water: np.ndarray, vg: float,
                  cell: float, factor: int, first: int, count: int) -> np.ndarray:
-    """t[k, block]: each move (table rows first .. first + count) out of a block at its fastest, `factor` times the
-    quickest such move out of any of its cells at any of `snapshots` (-1: none can be made)."""
+    """t[k, block]: each move (table rows first .. first + count) out of a block at its fastest: `factor` times
+    the move's length at the best ground speed along it of any of the block's cells at any of `snapshots`
+    (-1: no cell makes way along it)."""
     ny, nx = water.shape
-    out = np.full((count, -(-ny // factor), -(-nx // factor)), np.inf)
+    best = np.zeros((count, -(-ny // factor), -(-nx // factor)))
     for s in snapshots:
         for y in range(ny):
             for x in range(nx):
                 if not water[y, x]:
                     continue
+                u, v = us[s, y, x] * scale, vs[s, y, x] * scale
+                by, bx = y // factor, x // factor
                 for k in range(count):
-                    if move_allowed(water, x, y, first + k):
-                        tau = move_time_at(us, vs, scale, s, s, 0.0, x, y, first + k, vg, cell)
-                        if 0.0 <= tau < out[k, y // factor, x // factor]:
-                            out[k, y // factor, x // factor] = tau
-    rows, cols = out.shape[1:]
+                    speed = ground_speed(u, v, EX[first + k], EY[first + k], vg)
+                    if speed > best[k, by, bx]:
+                        best[k, by, bx] = speed
+    rows, cols = best.shape[1:]
+    out = np.full(best.shape, -1.0)
     for k in range(count):  # a move must land in a block of the grid
         for by in range(rows):
             for bx in range(cols):
                 tx, ty = bx + DX[first + k], by + DY[first + k]
-                if not (0 <= tx < cols and 0 <= ty < rows) or not np.isfinite(out[k, by, bx]):
-                    out[k, by, bx] = -1.0
-                else:
-                    out[k, by, bx] *= factor
+                if 0 <= tx < cols and 0 <= ty < rows and best[k, by, bx] > 0.0:
+                    out[k, by, bx] = factor * LENGTH[first + k] * cell / best[k, by, bx]
     return out
 
 
