@@ -352,3 +352,20 @@ def test_the_heuristic_bounds_the_ground_speed_of_every_blend_between_snapshots(
             assert np.all(~np.isfinite(speed) | (speed <= bound[k] * (1 + 1e-12))), (w, k)
     east = moves.index(1, 0)
     assert bound[east] >= SPEED  # the still water half way, not the 0.44·Vg of either snapshot
+
+
+def test_the_fifo_check_counts_each_failing_move_once():
+    """A following current that strengthens from 0 to 0.25 m/s within 10 minutes: an eastward move departing later
+    arrives sooner at every time checked, westward ones never. Each failing move is counted once."""
+    shape = (6, 8)
+    u = np.array([np.zeros(shape), np.full(shape, 0.25), np.full(shape, 0.25)])
+    grid = series_grid(u, np.zeros_like(u), np.full(shape, 100.0), [0.0, 600.0, 7200.0])
+    path = plan_path(grid, (0, 2), (7, 2), SPEED, PlannerSpec("astar"))
+    fifo = path.fifo
+    assert fifo.times_checked > 3
+    assert 0 < fifo.violations <= fifo.moves_checked
+    # the moves checked: every move out of the path's cells and out of every cell (a grid this small is sampled whole)
+    origins = [tuple(c) for c in path.cells] + [(x, y) for y in range(shape[0]) for x in range(shape[1])]
+    assert fifo.moves_checked == 8 * len(origins)
+    eastward = sum(1 for x, y in origins for dy in (-1, 0, 1) if x + 1 < shape[1] and 0 <= y + dy < shape[0])
+    assert fifo.violations == eastward  # each eastward move once; none across or against the current

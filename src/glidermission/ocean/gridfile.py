@@ -190,8 +190,10 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
             if series is None:
                 var = ds.createVariable(name, "f8", ("y", "x"), fill_value=np.nan, **compress)
                 var[:] = getattr(grid, name)
-            else:  # packed as kept (CF scale_factor), written as the counts themselves
-                var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=LAND, **compress)
+            else:  # packed as kept (CF scale_factor), written as the counts themselves; a chunk holds one time, so
+                # that a snapshot is written (and read) without re-packing its neighbours' chunks
+                var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=LAND,
+                                        chunksizes=(1, min(grid.rows, 1024), min(grid.cols, 1024)), **compress)
                 var.scale_factor = series.scale
                 var.set_auto_maskandscale(False)
                 for i, counts in enumerate(getattr(series, name)):

@@ -29,17 +29,20 @@ def _check(us, vs, scale, times, water, xs, ys, rows, samples, vg, cell):
         if not move_allowed(water, x, y, row):
             continue
         before = -2.0
+        failed = False  # a move is counted once, however many of its times fail
         for s in range(samples.size):
             i, j, w = bracket(times, samples[s])
             tau = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
             if s > 0 and tau >= 0.0:
                 if before < 0.0:
-                    violations += 1
+                    failed = True
                     worst = np.inf
                 elif samples[s] + tau < samples[s - 1] + before - 1e-6:
-                    violations += 1
+                    failed = True
                     worst = max(worst, samples[s - 1] + before - samples[s] - tau)
             before = tau
+        if failed:
+            violations += 1
     return violations, worst
 
 
