@@ -6,6 +6,9 @@ memory (VmHWM) and plan.json gives the planner's time. The reference, measured i
 same run in its own process (so that its memory is not counted against the plan), is scipy's Dijkstra on the same
 8-move graph (the paper's edge model, written here from the equations with vectorised numpy): graph build + solve.
 
+Then a month-long mission's forecast: 240 hourly snapshots over 2 000 × 2 000 cells (a strength wave drifting over
+a jet at 1.5·Vg), planned with --time-varying as a user would (32 moves, refined): its peak memory.
+
     python bench/scale.py [--size 5000] [--work DIR]
 """
 
@@ -44,6 +47,26 @@ def write_map(n: int, path: Path) -> None:
 
     start, goal = corners(n)
     write_grid(synthetic_grid(n, n, seed=0, islands="none", ratio=2.5, speed=SPEED, keep=[start, goal]), path)
+
+
+def write_series_map(n: int, snapshots: int, path: Path) -> None:
+    from dataclasses import replace
+
+    from glidermission.ocean import write_grid
+    from glidermission.ocean.series import CurrentSeries, pack
+    from glidermission.ocean.synthetic import synthetic_grid
+
+    start, goal = corners(n)
+    grid = synthetic_grid(n, n, seed=0, islands="none", ratio=1.5, speed=SPEED, keep=[start, goal])
+    phase = np.arange(n)[None, :] / n
+    u = np.empty((snapshots, n, n), dtype=np.int16)
+    v = np.empty_like(u)
+    for k in range(snapshots):
+        factor = 0.75 + 0.25 * np.cos(2 * np.pi * (k / 48 - phase))
+        u[k], v[k] = pack(grid.u * factor, "u"), pack(grid.v * factor, "v")
+    series = CurrentSeries(t0="2024-01-01T00:00:00Z", times_s=np.arange(snapshots) * 3600.0, u=u, v=v)
+    first_u, first_v = series.snapshot(0)
+    write_grid(replace(grid, u=first_u, v=first_v, time=series.t0, series=series), path)
 
 
 def scipy_reference(path: Path, n: int) -> tuple[float, float, float]:
@@ -85,7 +108,7 @@ def scipy_reference(path: Path, n: int) -> tuple[float, float, float]:
     return built - began, time.perf_counter() - built, float(best)
 
 
-def plan(path: Path, n: int, out: Path, neighbours: int, refine: str, coarse: str
+def plan(path: Path, n: int, out: Path, neighbours: int, refine: str, coarse: str, *more: str
          ) -> tuple[float, float, float, float]:
     """(planner s, peak MB, travel time s, whole command s) of `glidermission plan` on the grid file."""
     start, goal = corners(n)
@@ -93,8 +116,7 @@ def plan(path: Path, n: int, out: Path, neighbours: int, refine: str, coarse: st
     done = subprocess.run([sys.executable, "-c", PEAK_PROBE, "plan", "--grid", str(path), "--start-cell",
                            f"{start[0]},{start[1]}", "--goal-cell", f"{goal[0]},{goal[1]}", "--speed", str(SPEED),
                            "--neighbours", str(neighbours), "--refine", refine, "--coarse-to-fine", coarse,
-                           "--out", str(out),
-                           "--formats", "json"], capture_output=True, text=True)
+                           "--out", str(out), "--formats", "json", *more], capture_output=True, text=True)
     whole = time.perf_counter() - began
     if done.returncode != 0:
         raise SystemExit(done.stderr)
@@ -139,6 +161,12 @@ def main() -> None:
                 print(f"plan, {neighbours} moves, refine {refine}, coarse-to-fine {coarse}: {'; '.join(parts)}",
                       flush=True)
                 exact = exact or (runtime, travel)
+        series = work / "forecast2000x240.nc"
+        if not series.exists():
+            write_series_map(2000, 240, series)
+        runtime, peak, travel, whole = plan(series, 2000, work / "outseries", 32, "on", "auto", "--time-varying")
+        print(f"2000 x 2000 cells, 240 hourly snapshots, --time-varying, 32 moves refined: planner {runtime:.1f} s; "
+              f"peak {peak:.0f} MB; {travel / 86400:.2f} d; whole command {whole:.0f} s", flush=True)
 
 
 if __name__ == "__main__":

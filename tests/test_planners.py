@@ -194,3 +194,24 @@ def test_no_corner_cutting_past_land():
     depth[0, 1] = depth[1, 0] = -5.0
     with pytest.raises(PlanningError, match="land"):
         plan_path(make_grid(u, v, depth), (0, 0), (1, 1), 0.3, PlannerSpec("astar"))
+
+
+@pytest.mark.parametrize("neighbours", [8, 16, 32])
+def test_the_heuristic_is_the_linear_programmes_bound(neighbours):
+    """h(D) = min Σ n_k c_k subject to Σ n_k d_k = D, n ≥ 0 (heuristic.py), solved here by scipy's linprog."""
+    from scipy.optimize import linprog
+
+    from glidermission.plan.heuristic import vertices
+    from glidermission.plan.moves import neighbourhood
+
+    rng = np.random.default_rng(neighbours)
+    moves = neighbourhood(neighbours)
+    d = np.stack([moves.dx, moves.dy]).astype(float)
+    for _ in range(5):
+        costs = moves.length * rng.uniform(500.0, 9000.0, moves.count)  # s a move: a jet favours some directions
+        hx, hy = vertices(moves, costs)
+        for target in rng.integers(-40, 41, size=(6, 2)):
+            bound = linprog(costs, A_eq=d, b_eq=target, bounds=(0, None)).fun
+            h = max(0.0, float(np.max(hx * target[0] + hy * target[1])))
+            assert h <= bound * (1 + 1e-9) + 1e-9  # admissible
+            assert h == pytest.approx(bound, rel=1e-7, abs=1e-6)  # and as tight as the bound

@@ -79,14 +79,11 @@ def move_costs(grid: GridMap, moves: Moves, speed: float, by_time: bool) -> np.n
 def vertices(moves: Moves, costs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The vertices of {λ : λ·d_k ≤ c_k} (seconds per cell east and north)."""
     d = np.stack([moves.dx, moves.dy], axis=1).astype(float)
-    found = []
-    for i in range(moves.count):
-        for j in range(i + 1, moves.count):
-            a = np.array([d[i], d[j]])
-            if abs(np.linalg.det(a)) < 1e-12:
-                continue
-            lam = np.linalg.solve(a, [costs[i], costs[j]])
-            if np.all(d @ lam <= costs * (1.0 + 1e-12) + 1e-12):
-                found.append(lam)
-    points = np.unique(np.round(np.array(found), 12), axis=0) * SAFETY
+    i, j = np.triu_indices(moves.count, 1)  # every pair of constraints met with equality, solved at once (Cramer)
+    det = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
+    i, j, det = i[np.abs(det) >= 1e-12], j[np.abs(det) >= 1e-12], det[np.abs(det) >= 1e-12]
+    lam = np.stack([(costs[i] * d[j, 1] - costs[j] * d[i, 1]) / det,
+                    (d[i, 0] * costs[j] - d[j, 0] * costs[i]) / det], axis=1)
+    inside = np.all(lam @ d.T <= costs * (1.0 + 1e-12) + 1e-12, axis=1)
+    points = np.unique(np.round(lam[inside], 12), axis=0) * SAFETY
     return np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
