@@ -80,6 +80,8 @@ def test_the_command_line_says_and_records_it(tmp_path):
     auto = run_cli(*common, "--out", str(tmp_path / "auto"))  # 2 304 cells: far below the automatic size
     assert auto.returncode == 0, auto.stderr
     assert "corridor_cells" not in json.loads((tmp_path / "auto" / "plan.json").read_text())["planner"]
-    bad = run_cli(*common, "--coarse-to-fine", "sometimes", "--out", str(tmp_path / "bad"))
-    assert bad.returncode == 2 and "--coarse-to-fine must be auto, on or off" in bad.stderr
-    assert "Traceback" not in bad.stderr and not (tmp_path / "bad").exists()
+    for value, said in (("sometimes", "--coarse-to-fine must be auto, on or off"),
+                        ("on --algorithm levelset", "--coarse-to-fine on works with astar and neural")):
+        bad = run_cli(*common, "--coarse-to-fine", *value.split(), "--out", str(tmp_path / "bad"))
+        assert bad.returncode == 2 and said in bad.stderr, bad.stderr
+        assert "Traceback" not in bad.stderr and not (tmp_path / "bad").exists()

@@ -42,6 +42,9 @@ def check_spec(spec: PlannerSpec) -> None:
     neighbourhood(spec.neighbours)
     if spec.coarse_to_fine not in ("auto", "on", "off"):
         raise OptionError(f"--coarse-to-fine must be auto, on or off; got '{spec.coarse_to_fine}'")
+    if spec.coarse_to_fine == "on" and spec.algorithm not in coarse.COARSE_ALGORITHMS:
+        raise OptionError(f"--coarse-to-fine on works with {' and '.join(coarse.COARSE_ALGORITHMS)}, not "
+                          f"{spec.algorithm}; leave it out")
     if spec.algorithm == "neural":
         neural.NeuralParams.of(spec)
 
