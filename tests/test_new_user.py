@@ -222,6 +222,8 @@ def test_the_size_guard_follows_memory_not_a_fixed_count(tmp_path):
     check_size(2000, 2000, 240, budget=8 * 10**9)  # ten days hourly on 2000 x 2000: 6.3 GB
     with pytest.raises(OptionError, match=r"over 240 snapshots: planning it needs about 6\.3 GB .* time window"):
         check_size(2000, 2000, 240, budget=4 * 10**9)
+    with pytest.raises(OptionError, match=r"2,147,488,281 cells, more than the 2,147,483,647 a plan can index"):
+        check_size(46341, 46341, budget=10**15)  # a cell's predecessor is an int32, whatever memory there is
     said = one_line(invoke("plan", "--max-memory", "10M", "--out", tmp_path / "o"))
     assert "396 x 511 = 202,356 cells: planning it needs about 28.3 MB" in said and "10.0 MB --max-memory" in said
     assert not (tmp_path / "o").exists()

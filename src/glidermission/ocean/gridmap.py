@@ -12,6 +12,9 @@ from .memory import available_bytes, human, peak_bytes
 from .series import CurrentSeries
 
 
+MAX_CELLS = 2**31 - 1  # the planners keep a cell's predecessor as an int32
+
+
 def check_size(cols: int, rows: int, snapshots: int = 1, what: str = "the grid",
                fix: str = "use a coarser --cell-size or a smaller --bbox", budget: int | None = None) -> None:
     """Refuse, before anything is allocated, a grid whose plan would need more memory than the machine has free
@@ -20,6 +23,9 @@ def check_size(cols: int, rows: int, snapshots: int = 1, what: str = "the grid",
     need = peak_bytes(cells, snapshots)
     have = budget if budget is not None else available_bytes()
     if have is None or need <= have:
+        if cells > MAX_CELLS:  # memory enough, but more cells than the planners can number
+            raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells, more than the {MAX_CELLS:,} a plan "
+                              f"can index; {fix}")
         return
     over = f" over {snapshots} snapshots" if snapshots > 1 else ""
     window = ", or a shorter time window (--time START/END)" if snapshots > 1 else ""

@@ -32,9 +32,8 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                  start: int,
                  goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
-                 count: int) -> tuple[np.ndarray, np.ndarray, int]:
-    """Search from start to goal (flat indices; -1: every cell reached); return the predecessors, the labels and
-    the expansion count.
+                 count: int) -> tuple[np.ndarray, int]:
+    """Search from start to goal (flat indices); return the predecessor array and the expansion count.
 
     Cost is travel time when ``by_time`` (infeasible moves skipped), else distance; the heuristic is
     max over the vertices (hx, hy) of their dot product with the displacement to the goal, in cells.
@@ -44,7 +43,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
     ny, nx = water.shape
     n = nx * ny
     g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int32)  # 2^31 cells would need 34 GB of state: never reached
+    parent = np.full(n, -1, dtype=np.int32)  # grids are at most ocean.gridmap.MAX_CELLS
     closed = np.zeros(n, dtype=np.bool_)
     cap = 1024
     keys = np.empty(cap)
@@ -89,7 +88,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
                 mx = m % nx
                 my = m // nx
                 size = heap_push(keys, items, size, candidate + _h(hx, hy, gx - mx, gy - my), m)
-    return parent, g, expanded
+    return parent, expanded
 
 
 @njit(cache=True)
@@ -127,23 +126,12 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     g = goal[1] * nx + goal[0]
     hx, hy = vertices(moves, move_costs(grid, moves, speed, by_time))
     us, vs, scale, times = currents(grid)
-    parent, _, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
+    parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
                                     hx, hy, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)
     return Search(np.stack([chain % nx, chain // nx], axis=1), int(expanded))
-
-
-def arrival_times(grid: GridMap, start: tuple[int, int], speed: float, neighbours: int,
-                  depart_s: float = 0.0) -> np.ndarray:
-    """The earliest arrival (s after the first snapshot) at every cell from `start`; inf where none is reached."""
-    moves = neighbourhood(neighbours)
-    us, vs, scale, times = currents(grid)
-    zero = np.zeros(1)
-    _, g, _ = astar_kernel(us, vs, scale, times, depart_s, grid.glidable, start[1] * grid.cols + start[0], -1, speed,
-                           grid.cell_size_m, True, zero, zero, moves.first, moves.count)
-    return g.reshape(grid.shape)
 
 
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,

@@ -210,14 +210,6 @@ def warm_up() -> None:
     follow_stimulus(stim, 0, 0, 1, 1, m.dx, m.dy)
 
 
-def times_to_go(grid: GridMap, goal: tuple[int, int], speed: float, neighbours: int) -> np.ndarray:
-    """The least time from every cell to `goal` in the static field (the activity with β = 1); inf: no way."""
-    m = neighbourhood(neighbours)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, m.first, m.count, speed,
-                   grid.cell_size_m)
-    return neural_kernel(t, goal[0], goal[1], 0.0, NeuralParams().max_sweeps, m.dx, m.dy)[0]
-
-
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
            depart_s: float = 0.0) -> Search:
     """The planner's search from start to goal: the cells and its effort."""
