@@ -11,7 +11,6 @@ from ..errors import OptionError
 from .memory import available_bytes, human, peak_bytes
 from .series import CurrentSeries
 
-
 MAX_CELLS = 2**31 - 1  # the planners keep a cell's predecessor as an int32
 
 
