@@ -1,9 +1,11 @@
-"""Peak memory of planning a 1000 km × 1000 km box at 1 km from Copernicus-layout files.
+"""Peak memory of planning from Copernicus-layout files at 1 km: a 1000 km × 1000 km box, and a basin.
 
 1. A global 1/12° file in the Copernicus GLOBAL_ANALYSISFORECAST_PHY_001_024 layout — uo/vo packed int16,
    50 depth levels, 2041 × 4320 — with the depth average to 200 m: only the box may be read from disk.
 2. A regional hourly file in the same layout (surface, 241 snapshots over 10 days), planned with
    --time-varying through the whole window: every snapshot regridded onto the 1 km cells.
+3. A basin: 43° × 43° of the Atlantic (about 4 800 km a side, 23 M cells at 1 km) from one 1/12° snapshot and a
+   1-minute GEBCO-layout bathymetry, corner to corner.
 
 Writes the files once into --work (default a temporary folder), with a GEBCO-layout bathymetry, runs
 `glidermission plan` on them as a user would and reads the child's own peak resident memory (VmHWM).
@@ -102,6 +104,35 @@ def hourly_copernicus(path: Path, days: int = 10) -> None:
                     0.2 * jet * np.cos(np.radians(lon2) * 5)
 
 
+def basin_copernicus(path: Path) -> None:
+    """One surface snapshot at 1/12° over 20°S–25°N, 45°W–0° (an Atlantic basin): a meandering zonal jet."""
+    lat = np.arange(-20.0, 25.0 + 1e-6, 1 / 12)
+    lon = np.arange(-45.0, 0.0 + 1e-6, 1 / 12)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("time", 1), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
+            ds.createDimension(name, n)
+        ds.createVariable("time", "f8", ("time",))[:] = [579144.0]
+        ds["time"].units = "hours since 1950-01-01"
+        ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
+        ds["depth"].positive = "down"
+        ds["depth"].units = "m"
+        ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
+        ds["latitude"].units = "degrees_north"
+        ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
+        ds["longitude"].units = "degrees_east"
+        lon2, lat2 = np.meshgrid(lon, lat)
+        jet = np.exp(-((lat2 - 5 - 4 * np.sin(np.radians(lon2) * 8)) / 2.0) ** 2)
+        for name, std, values in (("uo", "eastward_sea_water_velocity", 0.6 * jet + 0.1 * np.sin(np.radians(lat2) * 9)),
+                                  ("vo", "northward_sea_water_velocity", 0.15 * np.cos(np.radians(lon2) * 6))):
+            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
+                                    zlib=True, complevel=1)
+            var.scale_factor = 0.0006103702
+            var.add_offset = 0.0
+            var.units = "m s-1"
+            var.standard_name = std
+            var[0, 0] = values
+
+
 def _run(cmd: list[str]) -> tuple[float, float, str]:
     began = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True)
@@ -145,6 +176,19 @@ def main() -> None:
         print(said)
         print(f"10 days hourly, time-varying: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
               "(target: under 2048 MB)")
+        basin, basin_bathy = work / "cmems_atlantic_basin.nc", work / "gebco_atlantic_basin_1min.nc"
+        if not basin.exists():
+            basin_copernicus(basin)
+        if not basin_bathy.exists():
+            layouts.gebco(basin_bathy, lambda la, lo: 4000.0 + 500 * np.sin(np.radians(la) * 20) *
+                          np.cos(np.radians(lo) * 15), lat=(-20.5, 25.5), lon=(-45.5, 0.5), arcsec=60.0)
+        cmd = [sys.executable, "-c", PROBE, "plan", "--currents", str(basin), "--bathymetry", str(basin_bathy),
+               "--bbox", "-44,-19,-1,24", "--cell-size", "1000", "--start", "20,-40", "--goal", "-15,-5",
+               "--out", str(work / "out-basin"), "--formats", "json"]
+        peak, elapsed, said = _run(cmd)
+        print(said)
+        print(f"an Atlantic basin at 1 km from the files: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
+              "(target: under 6144 MB)")
 
 
 if __name__ == "__main__":
