@@ -215,3 +215,20 @@ def test_the_heuristic_is_the_linear_programmes_bound(neighbours):
             h = max(0.0, float(np.max(hx * target[0] + hy * target[1])))
             assert h <= bound * (1 + 1e-9) + 1e-9  # admissible
             assert h == pytest.approx(bound, rel=1e-7, abs=1e-6)  # and as tight as the bound
+
+
+def test_a_neural_table_larger_than_the_memory_free_is_refused_before_it_is_made():
+    """A sea of broadcast arrays (no memory of its own) whose 32-move table would not fit: one line, no attempt."""
+    from glidermission.errors import OptionError
+    from glidermission.ocean.memory import available_bytes
+
+    have = available_bytes()
+    if have is None:
+        pytest.skip("the free memory cannot be read here")
+    side = int(math.sqrt(have / (8 * 32))) + 64
+    if side > 20_000:
+        pytest.skip("more memory free than a test grid can outgrow")
+    grid = make_grid(np.broadcast_to(0.1, (side, side)), np.broadcast_to(0.0, (side, side)),
+                     np.broadcast_to(500.0, (side, side)))
+    with pytest.raises(OptionError, match=r"table of 32 move times a cell needs .* --algorithm astar"):
+        plan_path(grid, (1, 1), (side - 2, side - 2), 0.3, PlannerSpec("neural", neighbours=32))

@@ -210,6 +210,18 @@ def warm_up() -> None:
     follow_stimulus(stim, 0, 0, 1, 1, m.dx, m.dy)
 
 
+def check_table(grid: GridMap, neighbours: int) -> None:
+    """Refuse a table of move times (8 bytes a move a cell) larger than the memory free: A* needs none."""
+    from ..ocean.memory import available_bytes, human
+
+    moves, cells = neighbourhood(neighbours).count, grid.rows * grid.cols
+    need, have = 8 * moves * cells, available_bytes()
+    if have is not None and need > have:
+        raise OptionError(f"the neural grid's table of {moves} move times a cell needs {human(need)} for {cells:,} "
+                          f"cells, more than the {human(have)} this machine has free; plan with --algorithm astar "
+                          "(the same optimum) or fewer --neighbours")
+
+
 def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, spec: PlannerSpec,
            depart_s: float = 0.0) -> Search:
     """The planner's search from start to goal: the cells and its effort."""

@@ -129,6 +129,8 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
         raise OptionError(f"--speed must be a positive number of m/s; got {speed}")
     check_cell(grid, start, "start")
     check_cell(grid, goal, "goal")
+    if spec.algorithm == "neural":
+        neural.check_table(grid, spec.neighbours)
     planner = PLANNERS[spec.algorithm]
     planner.warm_up()
     began = time.perf_counter()
