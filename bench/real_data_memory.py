@@ -72,23 +72,28 @@ def global_copernicus(path: Path) -> None:
                 var[0, k] = surface * np.exp(-z / 1000.0)
 
 
+def _surface_axes(ds, hours: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> None:
+    """The Copernicus axes of a surface product: time (hours since 1950), one depth level, latitude, longitude."""
+    for name, n in (("time", hours.size), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
+        ds.createDimension(name, n)
+    ds.createVariable("time", "f8", ("time",))[:] = hours
+    ds["time"].units = "hours since 1950-01-01"
+    ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
+    ds["depth"].positive = "down"
+    ds["depth"].units = "m"
+    ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
+    ds["latitude"].units = "degrees_north"
+    ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
+    ds["longitude"].units = "degrees_east"
+
+
 def hourly_copernicus(path: Path, days: int = 10) -> None:
     """Surface currents every hour for `days` days over 15–35°N, 120–140°E, a front drifting with time."""
     lat = np.arange(15.0, 35.0 + 1e-6, 1 / 12)
     lon = np.arange(120.0, 140.0 + 1e-6, 1 / 12)
     hours = 579144.0 + np.arange(days * 24 + 1)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        for name, n in (("time", hours.size), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
-            ds.createDimension(name, n)
-        ds.createVariable("time", "f8", ("time",))[:] = hours
-        ds["time"].units = "hours since 1950-01-01"
-        ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
-        ds["depth"].positive = "down"
-        ds["depth"].units = "m"
-        ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
-        ds["latitude"].units = "degrees_north"
-        ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
-        ds["longitude"].units = "degrees_east"
+        _surface_axes(ds, hours, lat, lon)
         lon2, lat2 = np.meshgrid(lon, lat)
         for name, std in (("uo", "eastward_sea_water_velocity"), ("vo", "northward_sea_water_velocity")):
             var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
@@ -109,17 +114,7 @@ def basin_copernicus(path: Path) -> None:
     lat = np.arange(-20.0, 25.0 + 1e-6, 1 / 12)
     lon = np.arange(-45.0, 0.0 + 1e-6, 1 / 12)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        for name, n in (("time", 1), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
-            ds.createDimension(name, n)
-        ds.createVariable("time", "f8", ("time",))[:] = [579144.0]
-        ds["time"].units = "hours since 1950-01-01"
-        ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
-        ds["depth"].positive = "down"
-        ds["depth"].units = "m"
-        ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
-        ds["latitude"].units = "degrees_north"
-        ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
-        ds["longitude"].units = "degrees_east"
+        _surface_axes(ds, np.array([579144.0]), lat, lon)
         lon2, lat2 = np.meshgrid(lon, lat)
         jet = np.exp(-((lat2 - 5 - 4 * np.sin(np.radians(lon2) * 8)) / 2.0) ** 2)
         for name, std, values in (("uo", "eastward_sea_water_velocity", 0.6 * jet + 0.1 * np.sin(np.radians(lat2) * 9)),
