@@ -28,7 +28,7 @@ from .spec import PlannerSpec, Search
 from .velocity import ground_speed
 
 FACTOR = 4  # fine cells a side of a coarse cell
-CORRIDOR = 2  # coarse cells either side of the coarse route
+CORRIDOR = 2  # blocks added on every side of the near-optimal ones
 SLACK = 0.01  # coarse routes this much slower than the coarse optimum are searched too
 SNAPSHOTS = 12  # at most this many snapshots, evenly spread, for the coarse times of changing currents
 MAX_SWEEPS = NeuralParams().max_sweeps
