@@ -129,6 +129,15 @@ class GridMap:
         ix, iy = self.cells_at(x_m, y_m)
         return bool(self.nogo[iy, ix].any())
 
+    def keeping_out(self, cells: np.ndarray) -> GridMap:
+        """The same sea with `cells` kept out too (a corridor's outside), its water and depth masks not computed
+        again (over every snapshot of a series they are the costly ones)."""
+        out = replace(self, nogo=cells if self.nogo is None else self.nogo | cells)
+        for name in ("water", "deep"):
+            if name in self.__dict__:
+                out.__dict__[name] = self.__dict__[name]
+        return out
+
     def glidable_for(self, min_depth_m: float) -> GridMap:
         """The same sea for a vehicle that needs `min_depth_m` of water to glide."""
         return self if min_depth_m == self.min_depth_m else replace(self, min_depth_m=float(min_depth_m))

@@ -120,8 +120,7 @@ def coarse_to_fine(search: Searcher, grid: GridMap, start: tuple[int, int], goal
     band = near_optimal(grid, start, goal, speed, spec.neighbours)
     if band is not None:
         inside = corridor(grid.shape, band)
-        outside = ~inside if grid.nogo is None else grid.nogo | ~inside
-        fine = search(replace(grid, nogo=outside), start, goal, speed, below, depart_s)
+        fine = search(grid.keeping_out(~inside), start, goal, speed, below, depart_s)
         if fine.cells is not None:
             return replace(fine, corridor=int((inside & grid.glidable).sum()))
     return search(grid, start, goal, speed, below, depart_s)
