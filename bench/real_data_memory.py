@@ -39,6 +39,7 @@ finally:
     print("VmHWM", re.search(r"VmHWM:\\s+(\\d+)", open("/proc/self/status").read()).group(1), file=sys.stderr)
 """
 BBOX = (125.0, 20.5, 135.0, 29.5)  # about 1000 km × 1000 km
+SURFACE = np.array([0.494025])  # the top depth level of the Copernicus products, m
 
 
 def global_copernicus(path: Path) -> None:
@@ -46,39 +47,24 @@ def global_copernicus(path: Path) -> None:
     lon = np.linspace(-180.0, 179.9167, 4320)
     depths = np.geomspace(0.494025, 5727.917, 50)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        for name, n in (("time", 1), ("depth", 50), ("latitude", lat.size), ("longitude", lon.size)):
-            ds.createDimension(name, n)
-        ds.createVariable("time", "f8", ("time",))[:] = [579144.0]
-        ds["time"].units = "hours since 1950-01-01"
-        ds.createVariable("depth", "f4", ("depth",))[:] = depths
-        ds["depth"].positive = "down"
-        ds["depth"].units = "m"
-        ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
-        ds["latitude"].units = "degrees_north"
-        ds.createVariable("longitude", "f4", ("longitude",))[:] = lon
-        ds["longitude"].units = "degrees_east"
+        _axes(ds, np.array([579144.0]), depths, lat, lon)
         lon2, lat2 = np.meshgrid(lon, lat)
         surface_u = 0.4 * np.sin(np.radians(lon2) * 3) * np.cos(np.radians(lat2) * 2)
         surface_v = 0.3 * np.cos(np.radians(lon2) * 2) * np.sin(np.radians(lat2) * 3)
         for name, std, surface in (("uo", "eastward_sea_water_velocity", surface_u),
                                    ("vo", "northward_sea_water_velocity", surface_v)):
-            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
-                                    zlib=True, complevel=1, chunksizes=(1, 1, 512, 512))
-            var.scale_factor = 0.0006103702
-            var.add_offset = 0.0
-            var.units = "m s-1"
-            var.standard_name = std
+            var = _velocity(ds, name, std, chunksizes=(1, 1, 512, 512))
             for k, z in enumerate(depths):
                 var[0, k] = surface * np.exp(-z / 1000.0)
 
 
-def _surface_axes(ds, hours: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> None:
-    """The Copernicus axes of a surface product: time (hours since 1950), one depth level, latitude, longitude."""
-    for name, n in (("time", hours.size), ("depth", 1), ("latitude", lat.size), ("longitude", lon.size)):
+def _axes(ds, hours: np.ndarray, depths: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> None:
+    """The Copernicus axes: time (hours since 1950), depth levels, latitude, longitude."""
+    for name, n in (("time", hours.size), ("depth", depths.size), ("latitude", lat.size), ("longitude", lon.size)):
         ds.createDimension(name, n)
     ds.createVariable("time", "f8", ("time",))[:] = hours
     ds["time"].units = "hours since 1950-01-01"
-    ds.createVariable("depth", "f4", ("depth",))[:] = [0.494025]
+    ds.createVariable("depth", "f4", ("depth",))[:] = depths
     ds["depth"].positive = "down"
     ds["depth"].units = "m"
     ds.createVariable("latitude", "f4", ("latitude",))[:] = lat
@@ -87,21 +73,27 @@ def _surface_axes(ds, hours: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> No
     ds["longitude"].units = "degrees_east"
 
 
+def _velocity(ds, name: str, standard_name: str, **chunking):
+    """A velocity variable as Copernicus packs it: int16 counts of 0.61 mm/s over (time, depth, lat, lon)."""
+    var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767, zlib=True,
+                            complevel=1, **chunking)
+    var.scale_factor = 0.0006103702
+    var.add_offset = 0.0
+    var.units = "m s-1"
+    var.standard_name = standard_name
+    return var
+
+
 def hourly_copernicus(path: Path, days: int = 10) -> None:
     """Surface currents every hour for `days` days over 15–35°N, 120–140°E, a front drifting with time."""
     lat = np.arange(15.0, 35.0 + 1e-6, 1 / 12)
     lon = np.arange(120.0, 140.0 + 1e-6, 1 / 12)
     hours = 579144.0 + np.arange(days * 24 + 1)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        _surface_axes(ds, hours, lat, lon)
+        _axes(ds, hours, SURFACE, lat, lon)
         lon2, lat2 = np.meshgrid(lon, lat)
         for name, std in (("uo", "eastward_sea_water_velocity"), ("vo", "northward_sea_water_velocity")):
-            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
-                                    zlib=True, complevel=1, chunksizes=(1, 1, lat.size, lon.size))
-            var.scale_factor = 0.0006103702
-            var.add_offset = 0.0
-            var.units = "m s-1"
-            var.standard_name = std
+            var = _velocity(ds, name, std, chunksizes=(1, 1, lat.size, lon.size))
             for i in range(hours.size):
                 front = 25.0 + 3.0 * np.sin(2 * np.pi * i / 240.0)
                 jet = np.exp(-((lat2 - front) / 1.5) ** 2)
@@ -114,18 +106,12 @@ def basin_copernicus(path: Path) -> None:
     lat = np.arange(-20.0, 25.0 + 1e-6, 1 / 12)
     lon = np.arange(-45.0, 0.0 + 1e-6, 1 / 12)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        _surface_axes(ds, np.array([579144.0]), lat, lon)
+        _axes(ds, np.array([579144.0]), SURFACE, lat, lon)
         lon2, lat2 = np.meshgrid(lon, lat)
         jet = np.exp(-((lat2 - 5 - 4 * np.sin(np.radians(lon2) * 8)) / 2.0) ** 2)
         for name, std, values in (("uo", "eastward_sea_water_velocity", 0.6 * jet + 0.1 * np.sin(np.radians(lat2) * 9)),
                                   ("vo", "northward_sea_water_velocity", 0.15 * np.cos(np.radians(lon2) * 6))):
-            var = ds.createVariable(name, "i2", ("time", "depth", "latitude", "longitude"), fill_value=-32767,
-                                    zlib=True, complevel=1)
-            var.scale_factor = 0.0006103702
-            var.add_offset = 0.0
-            var.units = "m s-1"
-            var.standard_name = std
-            var[0, 0] = values
+            _velocity(ds, name, std)[0, 0] = values
 
 
 def _run(cmd: list[str]) -> tuple[float, float, str]:

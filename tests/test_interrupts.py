@@ -1,5 +1,5 @@
-"""Ctrl-C, as a terminal sends it (SIGINT to the whole process group, the recording's process included), at any
-moment of `plan` and through a pipe: one line, exit 130, no traceback, and either nothing written or the whole
+"""Ctrl-C, as a terminal sends it (SIGINT to the whole process group, a pipe's reader included), at any moment of
+`plan` and through a pipe: one line, exit 130, no traceback, and either nothing written or the whole
 plan folder."""
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """A* heuristic: the least time any combination of moves could take to make good the displacement to the goal.
 
-Each move k cannot be flown faster than the best ground speed along its direction anywhere on the map, so it
-costs at least c_k = ΔL·|d_k| / v_k. Every path to the goal is a sum of moves whose vectors add up to the
-displacement D, so its time is at least the linear programme min Σ n_k c_k subject to Σ n_k d_k = D, n ≥ 0.
+Each move k cannot be flown faster than the best ground speed along its direction anywhere on the map, at any
+time (between snapshots too: best_speeds), so it costs at least c_k = ΔL·|d_k| / v_k. Every path to the goal is a
+sum of moves whose vectors add up to the displacement D, so its time is at least the linear programme
+min Σ n_k c_k subject to Σ n_k d_k = D, n ≥ 0.
 By duality that is max λ·D over the polygon {λ : λ·d_k ≤ c_k for all k}, attained at one of its vertices; so
 h(D) = max over the (at most K) vertices of λ·D: admissible, consistent, and much tighter than the isotropic
 ΔL·|D| / max(|Vc| + Vg) where the currents favour some directions (a jet) over others.
