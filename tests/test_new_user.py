@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
+import tempfile
 from pathlib import Path
 
 import netCDF4
@@ -212,16 +214,21 @@ def test_the_readme_builds_the_grid_once_in_the_folder_it_is_in(tmp_path):
 
 def test_the_size_guard_follows_memory_not_a_fixed_count(tmp_path):
     """Past the 16 M cells once refused whatever the machine: a 4100 x 4100 grid is planned where 8 GB may be taken,
-    refused in one line, with the estimate, under a budget of 1 GB; the demo under 10 MB."""
+    refused in one line, with the estimate, under a budget of 1 GB; the demo under 10 MB. A series costs scratch disk,
+    not memory: refused only when the temporary directory has no room for it."""
     from glidermission.errors import OptionError
     from glidermission.ocean.gridmap import check_size
 
     check_size(4100, 4100, budget=8 * 10**9)
     with pytest.raises(OptionError, match=r"16,810,000 cells: planning it needs about 2\.4 GB .* 1\.0 GB --max-m"):
         check_size(4100, 4100, budget=10**9)
-    check_size(2000, 2000, 240, budget=8 * 10**9)  # ten days hourly on 2000 x 2000: 6.3 GB
-    with pytest.raises(OptionError, match=r"over 240 snapshots: planning it needs about 6\.3 GB .* time window"):
-        check_size(2000, 2000, 240, budget=4 * 10**9)
+    # ten days hourly on 2000 x 2000 is 3.8 GB of packed currents, kept on disk: 1 GB of memory is enough
+    check_size(2000, 2000, 240, budget=10**9)
+    free = shutil.disk_usage(tempfile.gettempdir()).free
+    snapshots = free // (4 * 2000 * 2000) + 1  # one more than the scratch disk holds
+    with pytest.raises(OptionError, match=rf"{snapshots} snapshots of 4,000,000 cells need .* of scratch space in "
+                                          rf"{re.escape(tempfile.gettempdir())}.*TMPDIR.*time window"):
+        check_size(2000, 2000, snapshots, budget=10**15)
     with pytest.raises(OptionError, match=r"2,147,488,281 cells, more than the 2,147,483,647 a plan can index"):
         check_size(46341, 46341, budget=10**15)  # a cell's predecessor is an int32, whatever memory there is
     said = one_line(invoke("plan", "--max-memory", "10M", "--out", tmp_path / "o"))

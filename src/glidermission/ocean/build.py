@@ -19,6 +19,7 @@ from .geo import Projection, aeqd_crs, normal_lon
 from .gridfile import is_grid_file, read_grid
 from .gridmap import GridMap, check_size
 from .regrid import GridFrame, grid_frame, regrid_currents, regrid_depth, regrid_filled
+from .scratch import Scratch
 from .select import Extent
 from .series import CurrentSeries, pack
 from .spec import EnvironmentSpec
@@ -95,18 +96,19 @@ def _read_series(snaps: list[tuple[str, Path]], frame: GridFrame, current_depth:
                  ) -> tuple[CurrentSeries, np.ndarray]:
     ny, nx = frame.lat.shape
     check_size(nx, ny, len(snaps), budget=budget)
-    u = np.empty((len(snaps), ny, nx), dtype=np.int16)
-    v = np.empty((len(snaps), ny, nx), dtype=np.int16)
+    times = [t for t, _ in snaps]
+    t0 = parse_time(times[0])
+    seconds = np.array([(parse_time(t) - t0).total_seconds() for t in times])
+    store = Scratch((len(snaps), ny, nx))
+    series = CurrentSeries(t0=times[0], times_s=seconds, u=store.u, v=store.v, store=store)
     filled = np.zeros((ny, nx), dtype=bool)
     for i, (when, path) in enumerate(snaps):  # one snapshot in floats at a time
         currents = read_currents(path, frame.extent, when, "nearest", current_depth, member, names)
         east, north, gap = onto_cells(frame, currents, fill)
-        u[i], v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
+        store.u[i], store.v[i] = pack(east, f"{path}: u"), pack(north, f"{path}: v")
+        series.release(i + 1)
         filled |= gap
-    times = [t for t, _ in snaps]
-    t0 = parse_time(times[0])
-    seconds = np.array([(parse_time(t) - t0).total_seconds() for t in times])
-    return CurrentSeries(t0=times[0], times_s=seconds, u=u, v=v), filled
+    return series, filled
 
 
 def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:

@@ -10,6 +10,7 @@ from ..errors import InputFileError
 from ..files import write_file
 from .gridmap import GridMap, check_size
 from .plausible import at_cell, check_currents, check_depth
+from .scratch import Scratch
 from .series import LAND, CurrentSeries, pack
 
 REQUIRED = ("u", "v", "depth")
@@ -86,13 +87,14 @@ def _series(ds, path: Path, lead: tuple) -> CurrentSeries:
     except ValueError as exc:
         raise InputFileError(f"{path}: time coordinate units '{units}' cannot be read ({exc})") from None
     seconds = np.array([(d - dates[0]).total_seconds() for d in dates])
-    u = np.empty((len(seconds), *ds.variables["u"].shape[-2:]), dtype=np.int16)
-    v = np.empty_like(u)
+    store = Scratch((len(seconds), *ds.variables["u"].shape[-2:]))
+    series = CurrentSeries(t0=iso_of(dates[0]), times_s=seconds, u=store.u, v=store.v, store=store)
     for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
         ui, vi = (_values(ds.variables[name], (*lead, i)) for name in ("u", "v"))
         check_currents(ui, vi, lambda at, i=i: f"{at_cell(at)} of snapshot {i}", str(path))
-        u[i], v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
-    return CurrentSeries(t0=iso_of(dates[0]), times_s=seconds, u=u, v=v)
+        store.u[i], store.v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
+        series.release(i + 1)
+    return series
 
 
 MEMBER_DIMS = ("member", "realization", "number")
@@ -198,6 +200,7 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
                 var.set_auto_maskandscale(False)
                 for i, counts in enumerate(getattr(series, name)):
                     var[i] = counts
+                    series.release(i + 1)
             var.units, var.long_name = "m s-1", long_name
         depth = ds.createVariable("depth", "f8", ("y", "x"), fill_value=np.nan, **compress)
         depth[:] = grid.depth

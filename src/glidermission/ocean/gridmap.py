@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import OptionError
 from .memory import available_bytes, human, peak_bytes
+from .scratch import check_disk
 from .series import CurrentSeries
 
 MAX_CELLS = 2**31 - 1  # the planners keep a cell's predecessor as an int32
@@ -17,21 +18,20 @@ MAX_CELLS = 2**31 - 1  # the planners keep a cell's predecessor as an int32
 def check_size(cols: int, rows: int, snapshots: int = 1, what: str = "the grid",
                fix: str = "use a coarser --cell-size or a smaller --bbox", budget: int | None = None) -> None:
     """Refuse, before anything is allocated, a grid whose plan would need more memory than the machine has free
-    (or than `budget`, --max-memory), with the estimate."""
+    (or than `budget`, --max-memory), with the estimate; and a series of `snapshots` its scratch disk cannot keep."""
     cells = cols * rows
-    need = peak_bytes(cells, snapshots)
+    need = peak_bytes(cells)
     have = budget if budget is not None else available_bytes()
-    if have is None or need <= have:
-        if cells > MAX_CELLS:  # memory enough, but more cells than the planners can number
-            raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells, more than the {MAX_CELLS:,} a plan "
-                              f"can index; {fix}")
-        return
-    over = f" over {snapshots} snapshots" if snapshots > 1 else ""
-    window = ", or a shorter time window (--time START/END)" if snapshots > 1 else ""
-    whose = "--max-memory allows" if budget is not None else "this machine has free"
-    more = "raise --max-memory" if budget is not None else "plan where there is more memory"
-    raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells{over}: planning it needs about {human(need)} at "
-                      f"its peak, more than the {human(have)} {whose}; {fix}{window}, or {more}")
+    if have is not None and need > have:
+        whose = "--max-memory allows" if budget is not None else "this machine has free"
+        more = "raise --max-memory" if budget is not None else "plan where there is more memory"
+        raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells: planning it needs about {human(need)} at "
+                          f"its peak, more than the {human(have)} {whose}; {fix}, or {more}")
+    if cells > MAX_CELLS:  # memory enough, but more cells than the planners can number
+        raise OptionError(f"{what} has {cols} x {rows} = {cells:,} cells, more than the {MAX_CELLS:,} a plan "
+                          f"can index; {fix}")
+    if snapshots > 1:
+        check_disk(cells, snapshots)
 
 
 @dataclass(frozen=True)

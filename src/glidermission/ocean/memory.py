@@ -9,8 +9,6 @@ import re
 from ..errors import OptionError
 
 PEAK_BYTES_PER_CELL = 140.0  # a 32-move plan's peak over its cells: 561 MB on 2000 x 2000 (bench/planners.py)
-BYTES_PER_CELL_SNAPSHOT = 6.0  # a series packed as int16 u, v while it is regridded: 1553 MB for 241 snapshots of
-# 1044 x 1007 cells (bench/real_data_memory.py)
 UNITS = {"": 1, "k": 1e3, "m": 1e6, "g": 1e9, "t": 1e12, "ki": 2**10, "mi": 2**20, "gi": 2**30, "ti": 2**40}
 
 
@@ -46,6 +44,7 @@ def human(n: float) -> str:
     return f"{n / 1e3:.0f} kB"
 
 
-def peak_bytes(cells: int, snapshots: int = 1) -> float:
-    """The estimated peak of planning `cells` cells, with `snapshots` of currents when they change in time."""
-    return cells * PEAK_BYTES_PER_CELL + (cells * snapshots * BYTES_PER_CELL_SNAPSHOT if snapshots > 1 else 0.0)
+def peak_bytes(cells: int) -> float:
+    """The estimated peak of planning `cells` cells. Currents that change in time add little: their snapshots are
+    kept in a scratch file (ocean/scratch.py) and read as the search needs them."""
+    return cells * PEAK_BYTES_PER_CELL

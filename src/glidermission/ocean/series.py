@@ -3,16 +3,18 @@
 The current at time t is linear in time between the bracketing snapshots and held at the first before it
 begins and at the last after it ends. Snapshots are kept packed as the products themselves store them
 (CF: int16 counts × `scale` m/s; Copernicus packs at 0.61 mm/s, HYCOM at 1 mm/s): 0.2 mm/s steps up to
-±6.5 m/s, so a 10-day hourly window of a 1000 × 1000 grid takes under 1 GB.
+±6.5 m/s, so a 10-day hourly window of a 1000 × 1000 grid takes under 1 GB. Series read from files are kept in a
+scratch file (ocean/scratch.py); a pass over every snapshot gives each back as it goes (`release`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import InputFileError
+from .scratch import Scratch
 
 SCALE = 2e-4  # m/s per count
 LAND = np.int16(-32768)  # no current (the packed _FillValue)
@@ -40,6 +42,7 @@ class CurrentSeries:
     u: np.ndarray  # int16 counts
     v: np.ndarray
     scale: float = SCALE
+    store: Scratch | None = field(default=None, compare=False, repr=False)  # the scratch file u and v are kept in
 
     def __len__(self) -> int:
         return len(self.times_s)
@@ -55,12 +58,29 @@ class CurrentSeries:
     def _decode(self, counts: np.ndarray) -> np.ndarray:
         return np.where(counts == LAND, np.nan, counts * self.scale)
 
+    def release(self, upto: int | None = None) -> None:
+        """A pass forward in time is done with every snapshot before `upto` (None: all of them): a series in a
+        scratch file gives back their memory. All of them, not the last alone: reading a snapshot maps in a few
+        pages of the one before (the kernel's fault-around)."""
+        if self.store is not None:
+            self.store.release(self.u[:upto])
+            self.store.release(self.v[:upto])
+
     def finite(self) -> np.ndarray:
         """Cells with a current in every snapshot."""
-        return ~((self.u == LAND).any(axis=0) | (self.v == LAND).any(axis=0))
+        out = np.ones(self.u.shape[1:], dtype=bool)
+        for i in range(len(self)):
+            out &= (self.u[i] != LAND) & (self.v[i] != LAND)
+            self.release(i + 1)
+        return out
 
     def max_speed(self, water: np.ndarray) -> float:
-        return float(max(np.hypot(*self.snapshot(i))[water].max() for i in range(len(self))))
+        """The strongest current over `water` in any snapshot, m/s."""
+        best = 0.0
+        for i in range(len(self)):
+            best = max(best, float(np.hypot(*self.snapshot(i))[water].max()))
+            self.release(i + 1)
+        return best
 
     def bracket(self, t: float) -> tuple[int, float]:
         """(i, w): the current at t is (1 − w)·snapshot i + w·snapshot i + 1 (w = 0 when held)."""

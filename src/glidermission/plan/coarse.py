@@ -98,6 +98,8 @@ def near_optimal(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
     snapshots = np.unique(np.linspace(0, times.size - 1, min(times.size, SNAPSHOTS)).round().astype(np.int64))
     m = neighbourhood(neighbours)
     t = _block_times(us, vs, scale, snapshots, grid.glidable, speed, grid.cell_size_m, FACTOR, m.first, m.count)
+    if grid.series is not None:
+        grid.series.release()
     (sx, sy), (gx, gy) = ((c[0] // FACTOR, c[1] // FACTOR) for c in (start, goal))
     to_go = neural_kernel(t, gx, gy, 0.0, MAX_SWEEPS, m.dx, m.dy)[0]
     since = neural_kernel(_reversed(t, m), sx, sy, 0.0, MAX_SWEEPS, m.dx, m.dy)[0]

@@ -18,32 +18,28 @@ from .spec import FifoCheck
 from .velocity import bracket, move_allowed, move_time_at
 
 SAMPLE = 20_000  # moves checked away from the path
+CHUNK = 16  # sample times per call
 
 
 @njit(cache=True)
-def _check(us, vs, scale, times, water, xs, ys, rows, samples, vg, cell):
-    violations = 0
-    worst = 0.0
+def _check(us, vs, scale, times, water, xs, ys, rows, samples, first, last, before, failed, worst, vg, cell):
+    """Samples first .. last − 1 of every move; `before` carries each move's last time, `failed` whether any of its
+    times failed (a move is counted once), worst[0] the most a later departure gained."""
     for p in range(xs.size):
         x, y, row = xs[p], ys[p], rows[p]
         if not move_allowed(water, x, y, row):
             continue
-        before = -2.0
-        failed = False  # a move is counted once, however many of its times fail
-        for s in range(samples.size):
+        for s in range(first, last):
             i, j, w = bracket(times, samples[s])
             tau = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
             if s > 0 and tau >= 0.0:
-                if before < 0.0:
-                    failed = True
-                    worst = np.inf
-                elif samples[s] + tau < samples[s - 1] + before - 1e-6:
-                    failed = True
-                    worst = max(worst, samples[s - 1] + before - samples[s] - tau)
-            before = tau
-        if failed:
-            violations += 1
-    return violations, worst
+                if before[p] < 0.0:
+                    failed[p] = True
+                    worst[0] = np.inf
+                elif samples[s] + tau < samples[s - 1] + before[p] - 1e-6:
+                    failed[p] = True
+                    worst[0] = max(worst[0], samples[s - 1] + before[p] - samples[s] - tau)
+            before[p] = tau
 
 
 def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, depart_s: float,
@@ -63,6 +59,13 @@ def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, 
     xs = np.repeat(px, moves.count)
     ys = np.repeat(py, moves.count)
     rows = np.tile(np.arange(moves.first, moves.first + moves.count, dtype=np.int64), px.size)
-    violations, worst = _check(us, vs, scale, times, grid.glidable, xs, ys, rows, samples, speed, grid.cell_size_m)
-    return FifoCheck(moves_checked=int(xs.size), times_checked=int(samples.size), violations=int(violations),
-                     worst_gain_s=float(worst))
+    before, failed, worst = np.full(xs.size, -2.0), np.zeros(xs.size, dtype=np.bool_), np.zeros(1)
+    for first in range(0, samples.size, CHUNK):  # a series in a scratch file gives back the snapshots passed
+        last = min(first + CHUNK, samples.size)
+        _check(us, vs, scale, times, grid.glidable, xs, ys, rows, samples, first, last, before, failed, worst, speed,
+               grid.cell_size_m)
+        if grid.series is not None:
+            grid.series.release(max(int(np.searchsorted(times, samples[last], side="right")) - 1, 0)
+                                if last < samples.size else None)
+    return FifoCheck(moves_checked=int(xs.size), times_checked=int(samples.size), violations=int(failed.sum()),
+                     worst_gain_s=float(worst[0]))

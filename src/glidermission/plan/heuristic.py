@@ -21,24 +21,23 @@ from .cellpath import currents
 from .moves import Moves
 
 SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the true cost
+CHUNK = 8  # snapshot pairs bounded per call
 
 
 @njit(cache=True)
 def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray, ex: np.ndarray, ey: np.ndarray,
-                 vg: float) -> np.ndarray:
+                 vg: float, out: np.ndarray, first: int, last: int) -> None:
     """An upper bound of the ground speed along each direction (ex, ey) over the water cells and every current
     the search can meet: each snapshot, and between two snapshots every blend of them (the planners blend in time).
 
     A blend c = (1 − w)·a + w·b makes good c·e + √(Vg² − (c·e⊥)²) along e, at most max(a·e, b·e) + √(Vg² − p²)
     with p the least |c·e⊥| on the blend (0 where its sign changes); with one snapshot the bound is the speed
     itself. Any direction gains at most |Vc| + Vg, so a cell weaker than every best so far is passed over after one
-    product: most of the ocean is weaker than its strongest current.
+    product: most of the ocean is weaker than its strongest current. Raises `out` over the pairs first .. last − 1.
     """
-    out = np.zeros(ex.size)
-    floor = 0.0  # the smallest best so far
-    pairs = max(us.shape[0] - 1, 1)
+    floor = out.min()  # the smallest best so far
     ny, nx = water.shape
-    for t in range(pairs):
+    for t in range(first, last):
         after = min(t + 1, us.shape[0] - 1)
         for y in range(ny):
             for x in range(nx):
@@ -58,14 +57,20 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
                         out[k] = max(out[k], along + math.sqrt(vg * vg - p * p))
                     lowest = min(lowest, out[k])
                 floor = lowest
-    return out
 
 
 def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
     """An upper bound of the ground speed along each move's direction anywhere, at any time (≤ 0: never possible)."""
     us, vs, scale, _ = currents(grid)
-    return _best_speeds(us, vs, scale, grid.glidable, np.ascontiguousarray(moves.ex), np.ascontiguousarray(moves.ey),
-                        speed)
+    out = np.zeros(moves.count)
+    ex, ey = np.ascontiguousarray(moves.ex), np.ascontiguousarray(moves.ey)
+    pairs = max(us.shape[0] - 1, 1)
+    for first in range(0, pairs, CHUNK):  # a series in a scratch file gives back the snapshots it has passed
+        last = min(first + CHUNK, pairs)
+        _best_speeds(us, vs, scale, grid.glidable, ex, ey, speed, out, first, last)
+        if grid.series is not None:
+            grid.series.release(last)
+    return out
 
 
 def move_costs(grid: GridMap, moves: Moves, speed: float, by_time: bool) -> np.ndarray:

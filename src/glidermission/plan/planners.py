@@ -159,4 +159,6 @@ def plan_path(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
         from .refine import refine
 
         path = refine(grid, path, speed)
+    if grid.series is not None:
+        grid.series.release()  # the pages the search front read: the later stages read a few of them again
     return path

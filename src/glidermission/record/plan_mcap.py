@@ -26,7 +26,7 @@ from .foxglove import (
     subsample,
 )
 from .mcap_log import McapLog, ns_at, stamp
-from .snapshots import mission_snapshots
+from .snapshots import currents_of, mission_snapshots
 
 ARROWS_ACROSS = 40
 
@@ -70,8 +70,8 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
     ]})
     corner_x = float(grid.x[0]) - grid.cell_size_m / 2 - ox
     corner_y = float(grid.y[0]) - grid.cell_size_m / 2 - oy
-    for offset, u, v in mission_snapshots(grid, cell_path):  # the field as the mission meets it
-        ns = ns_at(start, offset)
+    for offset, snapshot in mission_snapshots(grid, cell_path):  # the field as the mission meets it
+        ns, (u, v) = ns_at(start, offset), currents_of(grid, snapshot)
         log.write("/environment/currents", ns, grid_message(ns, corner_x, corner_y, grid.cell_size_m, {"u": u, "v": v}))
     filled = np.zeros(grid.shape) if grid.filled is None else (grid.filled & grid.water).astype(float)
     log.write("/environment/bathymetry", t0, grid_message(t0, corner_x, corner_y, grid.cell_size_m,

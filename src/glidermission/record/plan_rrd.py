@@ -31,7 +31,7 @@ from .rrd_scene import (
     sea_view,
     seafloor,
 )
-from .snapshots import mission_snapshots
+from .snapshots import currents_of, mission_snapshots
 
 WAYPOINT_COLOR = [255, 210, 0]
 YO_COLOR = [0, 140, 255]  # a yo's top underwater, apart from the surfacings
@@ -81,12 +81,13 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     rec.save(str(path), default_blueprint=blueprint(frame, zoom, w.x_m, w.y_m))
 
     snapshots = mission_snapshots(grid, cell_path)
-    changing = len(snapshots) > 1
-    for offset, u, v in snapshots:  # with changing currents each snapshot appears at its time on both timelines
+    changing, strongest = len(snapshots) > 1, grid.max_current()
+    for offset, snapshot in snapshots:  # with changing currents each snapshot appears at its time on both timelines
         if changing:
             rec.set_time("mission_time", duration=offset)
             rec.set_time("cycle", sequence=int(cycles_at([offset], w.eta_s[1:])[0]))
-        log_sea(rec, "/map/sea", frame, x0, y0, cell, u, v, depth, grid.max_current(), static=not changing)
+        log_sea(rec, "/map/sea", frame, x0, y0, cell, *currents_of(grid, snapshot), depth, strongest,
+                static=not changing)
     if changing:
         rec.reset_time()
     log_coast(rec, "/map/coast", frame, x0, y0, cell, grid.water, grid.glidable, grid.filled, grid.nogo)
