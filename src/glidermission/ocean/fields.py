@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -17,48 +18,43 @@ class GeoField:
     time: str | None = None
 
 
-@dataclass(frozen=True)
-class BilinearPlan:
-    """Where points fall among a window's samples: the same for every snapshot of a product, so made once."""
-
-    i: np.ndarray
-    j: np.ndarray
-    tx: np.ndarray
-    ty: np.ndarray
-    outside: np.ndarray
-
-
-def bilinear_plan(field_lat: np.ndarray, field_lon: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> BilinearPlan:
-    """Where each point falls among a window's samples, made once for every snapshot."""
-    i = np.clip(np.searchsorted(field_lat, lat) - 1, 0, field_lat.size - 2)
-    j = np.clip(np.searchsorted(field_lon, lon) - 1, 0, field_lon.size - 2)
-    ty = (lat - field_lat[i]) / (field_lat[i + 1] - field_lat[i])
-    tx = (lon - field_lon[j]) / (field_lon[j + 1] - field_lon[j])
-    outside = (ty < -1e-9) | (ty > 1 + 1e-9) | (tx < -1e-9) | (tx > 1 + 1e-9)
-    return BilinearPlan(i=i, j=j, tx=tx, ty=ty, outside=outside)
+@njit(cache=True)
+def _bilinear(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat: np.ndarray, lon: np.ndarray,
+              out: np.ndarray) -> None:
+    last_i, last_j = field_lat.size - 2, field_lon.size - 2
+    for p in range(lat.size):
+        i = min(max(np.searchsorted(field_lat, lat[p]) - 1, 0), last_i)
+        j = min(max(np.searchsorted(field_lon, lon[p]) - 1, 0), last_j)
+        ty = (lat[p] - field_lat[i]) / (field_lat[i + 1] - field_lat[i])
+        tx = (lon[p] - field_lon[j]) / (field_lon[j + 1] - field_lon[j])
+        if ty < -1e-9 or ty > 1 + 1e-9 or tx < -1e-9 or tx > 1 + 1e-9:
+            out[p] = np.nan
+            continue
+        total = 0.0
+        weight = 0.0
+        for di, dj, w in ((0, 0, (1 - ty) * (1 - tx)), (0, 1, (1 - ty) * tx), (1, 0, ty * (1 - tx)),
+                          (1, 1, ty * tx)):
+            corner = data[i + di, j + dj]
+            if np.isfinite(corner):
+                total += corner * w
+                weight += w
+        out[p] = total / weight if weight > 1e-12 else np.nan
 
 
 def bilinear(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat: np.ndarray,
-             lon: np.ndarray, plan: BilinearPlan | None = None) -> np.ndarray:
+             lon: np.ndarray) -> np.ndarray:
     """Bilinear values at (lat, lon) points; NaN corners drop out and the others are re-weighted.
 
     Points outside the window are NaN. Weights are renormalised over valid corners so that the
     coarse land mask of a current product does not eat a coastal strip (bathymetry draws the coast).
+    Compiled, one point at a time: a basin's 23 M cells need no array of weights, no temporaries.
     """
     if field_lat.size < 2 or field_lon.size < 2:
         return np.full(lat.shape, np.nan)
-    p = plan or bilinear_plan(field_lat, field_lon, lat, lon)
-    i, j, tx, ty, outside = p.i, p.j, p.tx, p.ty, p.outside
-    total = np.zeros(lat.shape)
-    weight = np.zeros(lat.shape)
-    for di, dj, w in ((0, 0, (1 - ty) * (1 - tx)), (0, 1, (1 - ty) * tx), (1, 0, ty * (1 - tx)), (1, 1, ty * tx)):
-        corner = data[i + di, j + dj]
-        ok = np.isfinite(corner)
-        total += np.where(ok, corner * w, 0.0)
-        weight += np.where(ok, w, 0.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = total / weight
-    out[(weight <= 1e-12) | outside] = np.nan
+    out = np.empty(lat.shape)
+    _bilinear(np.ascontiguousarray(field_lat, dtype=np.float64), np.ascontiguousarray(field_lon, dtype=np.float64),
+              np.ascontiguousarray(data, dtype=np.float64), np.ascontiguousarray(lat, dtype=np.float64).ravel(),
+              np.ascontiguousarray(lon, dtype=np.float64).ravel(), out.ravel())
     return out
 
 

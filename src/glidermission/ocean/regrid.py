@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from .fields import GeoField, bilinear, bilinear_plan, corner_min
+from .fields import GeoField, bilinear, corner_min
 from .geo import Projection, box_span
 from .gridmap import check_size
 from .select import Extent
@@ -25,7 +25,6 @@ class GridFrame:
     cell: float
     extent: Extent
     projection: Projection
-    plans: dict = field(default_factory=dict, compare=False, repr=False)  # bilinear plans per product window
 
     @cached_property
     def rotation(self) -> tuple[np.ndarray, np.ndarray]:
@@ -56,30 +55,21 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
     return GridFrame(x=x, y=y, lat=lat, lon=lon, cell=cell, extent=extent, projection=projection)
 
 
-def _plan(frame: GridFrame, field: GeoField):
-    key = (field.lat.tobytes(), field.lon.tobytes())
-    plan = frame.plans.get(key)
-    if plan is None:
-        plan = frame.plans.setdefault(key, bilinear_plan(field.lat, field.lon, frame.lat, frame.lon))
-    return plan
-
-
 def regrid_filled(frame: GridFrame, share: GeoField) -> np.ndarray:
     """The cells whose currents depend on a filled sample (coastal.original_share regridded like the currents:
     below 1 where a corner with weight was filled)."""
-    value = bilinear(share.lat, share.lon, share.values[0], frame.lat, frame.lon, _plan(frame, share))
+    value = bilinear(share.lat, share.lon, share.values[0], frame.lat, frame.lon)
     return np.isfinite(value) & (value < 1.0 - 1e-9)
 
 
 def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, np.ndarray]:
     """Bilinear east/north currents at the cell centres, rotated into the grid's x/y axes.
 
-    Where each cell falls among the product's samples, and the rotation, are worked out once per frame and
-    product window: a forecast's hundreds of snapshots then cost a few array operations each.
+    The rotation is worked out once per frame: a forecast's hundreds of snapshots then cost two compiled passes
+    and a few array operations each.
     """
-    plan = _plan(frame, currents)
-    east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon, plan)
-    north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon, plan)
+    east = bilinear(currents.lat, currents.lon, currents.values[0], frame.lat, frame.lon)
+    north = bilinear(currents.lat, currents.lon, currents.values[1], frame.lat, frame.lon)
     c, s = frame.rotation
     return east * c - north * s, east * s + north * c
 
