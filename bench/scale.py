@@ -7,7 +7,8 @@ same run in its own process (so that its memory is not counted against the plan)
 8-move graph (the paper's edge model, written here from the equations with vectorised numpy): graph build + solve.
 
 Then a month-long mission's forecast: 240 hourly snapshots over 2 000 × 2 000 cells (a strength wave drifting over
-a jet at 1.5·Vg), planned with --time-varying as a user would (32 moves, refined): its peak memory.
+a jet at 1.5·Vg), planned with --time-varying as a user would (32 moves, refined): its peak memory against the
+series' own packed size (the snapshots are read lazily from a scratch file).
 
     python bench/scale.py [--size 5000] [--work DIR]
 """
@@ -165,8 +166,10 @@ def main() -> None:
         if not series.exists():
             write_series_map(2000, 240, series)
         runtime, peak, travel, whole = plan(series, 2000, work / "outseries", 32, "on", "auto", "--time-varying")
+        packed = 240 * 2000 * 2000 * 4 / 1e6  # int16 u and v
         print(f"2000 x 2000 cells, 240 hourly snapshots, --time-varying, 32 moves refined: planner {runtime:.1f} s; "
-              f"peak {peak:.0f} MB; {travel / 86400:.2f} d; whole command {whole:.0f} s", flush=True)
+              f"peak {peak:.0f} MB = {peak / packed:.2f}x the series' {packed:.0f} MB packed (read lazily); "
+              f"{travel / 86400:.2f} d; whole command {whole:.0f} s", flush=True)
 
 
 if __name__ == "__main__":
