@@ -44,15 +44,19 @@ class Scratch:
     def __init__(self, shape: tuple[int, int, int]) -> None:
         count = int(np.prod(shape))
         size = 2 * count * np.dtype(np.int16).itemsize
-        with tempfile.TemporaryFile(prefix="glidermission-series-", dir=scratch_dir()) as f:
-            try:
-                os.posix_fallocate(f.fileno(), 0, size)
-            except OSError as exc:
-                raise OptionError(f"cannot keep {human(size)} of currents in {scratch_dir()} ({exc.strerror}); set "
-                                  "TMPDIR to a disk with room, or choose a shorter time window (--time START/END)"
-                                  ) from None
-            self._map = mmap.mmap(f.fileno(), size)  # holds its own handle on the file
-        self._map.madvise(mmap.MADV_RANDOM)  # a search reads a row here and there: no read-ahead of the neighbours
+        try:
+            with tempfile.TemporaryFile(prefix="glidermission-series-", dir=scratch_dir()) as f:
+                if hasattr(os, "posix_fallocate"):
+                    os.posix_fallocate(f.fileno(), 0, size)
+                else:  # no way to reserve the blocks here: check_disk looked for the room first
+                    f.truncate(size)
+                self._map = mmap.mmap(f.fileno(), size)  # holds its own handle on the file
+        except OSError as exc:
+            raise OptionError(f"cannot keep {human(size)} of currents in {scratch_dir()} ({exc.strerror}); set "
+                              "TMPDIR to a writable disk with room, or choose a shorter time window (--time START/END)"
+                              ) from None
+        if hasattr(mmap, "MADV_RANDOM"):  # a search reads a row here and there: no read-ahead of the neighbours
+            self._map.madvise(mmap.MADV_RANDOM)
         flat = np.frombuffer(self._map, dtype=np.int16)
         self._base = flat.ctypes.data
         self._size = size
@@ -67,7 +71,7 @@ class Scratch:
             return
         page = mmap.PAGESIZE  # whole pages, the neighbours' shared ones too: they keep their data in the file
         low, high = start // page * page, min(-(-end // page) * page, self._size)
-        if high > low:
+        if high > low and hasattr(mmap, "MADV_DONTNEED"):
             self._map.madvise(mmap.MADV_DONTNEED, low, high - low)
 
     def __reduce__(self):
