@@ -6,10 +6,15 @@ What is resident is the kernel's own account of the mapping (/proc/self/smaps), 
 from __future__ import annotations
 
 import pickle
+import shutil
 import sys
+import tempfile
 
+import netCDF4
 import numpy as np
 import pytest
+from conftest import invoke
+from test_new_user import one_line
 from test_time_varying import SPEED, earliest_arrival, moving_jet, packed, write_series_file
 
 from glidermission.ocean import read_grid
@@ -77,3 +82,28 @@ def test_a_series_travels_to_another_process_as_its_arrays(tmp_path):
     copy = pickle.loads(pickle.dumps(series))
     assert copy.store is None and np.array_equal(copy.u, series.u) and np.array_equal(copy.v, series.v)
     assert np.array_equal(copy.times_s, series.times_s)
+
+
+def test_a_series_the_scratch_disk_cannot_hold_is_refused_before_it_is_read(tmp_path):
+    """From the file's declared dimensions: one line, exit 2, nothing written. The file itself is small: its
+    chunks were never written (netCDF4 allocates them on write)."""
+    cells = 200 * 200
+    snapshots = shutil.disk_usage(tempfile.gettempdir()).free // (4 * cells) + 1
+    path = tmp_path / "huge.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("time", snapshots)
+        ds.createDimension("y", 200)
+        ds.createDimension("x", 200)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(200) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(200) * 1000.0
+        t = ds.createVariable("time", "f8", ("time",), chunksizes=(4096,))
+        t.units = "hours since 2020-01-01 00:00:00"
+        for name in ("u", "v"):
+            ds.createVariable(name, "i2", ("time", "y", "x"), chunksizes=(1, 200, 200))
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    assert path.stat().st_size < 50e6
+    ran = invoke("plan", "--grid", path, "--time-varying", "--start-cell", "5,5", "--goal-cell", "50,50",
+                 "--out", tmp_path / "out")
+    said = one_line(ran)
+    assert f"{snapshots} snapshots of 40,000 cells need" in said and "of scratch space in" in said
+    assert "TMPDIR" in said and not (tmp_path / "out").exists()
