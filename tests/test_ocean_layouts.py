@@ -246,3 +246,21 @@ def test_another_projection_rotates_the_currents_by_its_convergence(files):
     assert np.abs(grid.u[w] - gx[w]).max() < 1e-5 and np.abs(grid.v[w] - gy[w]).max() < 1e-5
     gamma = pyproj.Proj(grid.crs).get_factors(grid.lon, grid.lat).meridian_convergence
     assert np.abs(gamma).max() > 0.3  # UTM 51N is off true north here (0.4°): the rotation matters at 1e-5
+
+
+@pytest.mark.parametrize(("bbox", "cell"), [((-44.0, -19.0, -1.0, 24.0), 4000.0), ((-30.0, 55.0, 30.0, 80.0), 2000.0)])
+def test_a_large_grid_turns_its_currents_by_proj_s_convergence_from_a_lattice(bbox, cell):
+    """Above a million cells the convergence comes from every few cells, spread between: within 1e-5 rad of PROJ's
+    own meridian convergence everywhere (the second box, wide and far north, needs a finer lattice than the first)."""
+    from glidermission.ocean.geo import Projection, aeqd_crs
+    from glidermission.ocean.regrid import EXACT_CELLS, grid_frame
+
+    projection = Projection(aeqd_crs(bbox))
+    frame = grid_frame(bbox, cell, projection)
+    assert frame.lat.size > EXACT_CELLS
+    c, s = frame.rotation
+    every = (slice(None, None, 5), slice(None, None, 5))
+    gamma = np.radians(pyproj.Proj(projection.crs).get_factors(frame.lon[every], frame.lat[every],
+                                                               ).meridian_convergence)
+    assert np.abs(np.arctan2(s[every], c[every]) - gamma).max() < 1e-5
+    assert np.abs(gamma).max() > 0.1 and np.allclose(np.hypot(c, s), 1.0)

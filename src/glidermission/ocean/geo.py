@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+TOLERANCE_RAD = 1e-5  # a current of 1 m/s turned by at most 0.01 mm/s, a twentieth of a packed series' step
+
 
 def box_span(west: float, east: float) -> tuple[float, float]:
     """West and east of a box as a continuous range (east > west), whatever the convention."""
@@ -87,3 +89,47 @@ class Projection:
         xn, yn = self.forward(lon, np.asarray(lat) + 1e-4)
         gamma = np.arctan2(-(np.asarray(xn) - x0), np.asarray(yn) - y0)
         return np.cos(gamma), np.sin(gamma)
+
+    def convergence_grid(self, lon: np.ndarray, lat: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
+        """`convergence` over a grid of points [row, col]: exact every `stride` rows and columns (and on the last)
+        and linear between, the stride halved (down to 4, then every point) until the angle half-way between
+        lattice points is within TOLERANCE_RAD of the exact one. It changes slowly across a grid, and PROJ takes
+        about a second a million points."""
+        ny, nx = lat.shape
+        while stride >= 4 and min(ny, nx) > stride:  # at 2 or 1 the lattices would cost more than the exact
+            rows = np.unique(np.r_[np.arange(0, ny, stride), ny - 1])
+            cols = np.unique(np.r_[np.arange(0, nx, stride), nx - 1])
+            c, s = self.convergence(lon[np.ix_(rows, cols)], lat[np.ix_(rows, cols)])
+            half_rows, half_cols = np.arange(stride // 2, ny, stride), np.arange(stride // 2, nx, stride)
+            worst = 0.0
+            for mid in (np.ix_(half_rows, half_cols), np.ix_(half_rows, cols), np.ix_(rows, half_cols)):
+                cm, sm = self.convergence(lon[mid], lat[mid])  # half-way between: across, down and along the lines
+                got_c, got_s = (_between(rows, cols, a, mid) for a in (c, s))
+                worst = max(worst, np.abs(np.arctan2(got_s * cm - got_c * sm, got_c * cm + got_s * sm)).max())
+            if worst <= TOLERANCE_RAD:
+                return _spread(rows, cols, c, s, ny, nx)
+            stride //= 2
+        return self.convergence(lon, lat)
+
+
+def _between(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, at: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Values on the lattice rows × cols, linear in each direction, at the points at = np.ix_(r, c)."""
+    r, c = at[0][:, 0], at[1][0, :]
+    down = np.stack([np.interp(r, rows, values[:, k]) for k in range(cols.size)], axis=1)
+    return np.stack([np.interp(c, cols, down[i]) for i in range(r.size)], axis=0)
+
+
+def _spread(rows: np.ndarray, cols: np.ndarray, c: np.ndarray, s: np.ndarray, ny: int, nx: int
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin on the lattice spread linearly onto every point, back on the unit circle, a row at a time (no
+    temporaries the size of the grid)."""
+    at = np.arange(ny)
+    c_down = np.stack([np.interp(at, rows, c[:, k]) for k in range(cols.size)], axis=1)
+    s_down = np.stack([np.interp(at, rows, s[:, k]) for k in range(cols.size)], axis=1)
+    out_c, out_s = np.empty((ny, nx)), np.empty((ny, nx))
+    across = np.arange(nx)
+    for r in range(ny):
+        cr, sr = np.interp(across, cols, c_down[r]), np.interp(across, cols, s_down[r])
+        norm = np.hypot(cr, sr)
+        out_c[r], out_s[r] = cr / norm, sr / norm
+    return out_c, out_s

@@ -13,6 +13,9 @@ from .geo import Projection, box_span
 from .gridmap import check_size
 from .select import Extent
 
+EXACT_CELLS = 1_000_000  # above this the convergence is computed every few cells and spread between
+SAMPLE_M = 16_000.0
+
 
 @dataclass(frozen=True)
 class GridFrame:
@@ -28,8 +31,11 @@ class GridFrame:
 
     @cached_property
     def rotation(self) -> tuple[np.ndarray, np.ndarray]:
-        """cos and sin of the meridian convergence at each cell centre (see Projection.rotate_to_grid)."""
-        return self.projection.convergence(self.lon, self.lat)
+        """cos and sin of the meridian convergence at each cell centre (see Projection.rotate_to_grid); on a large
+        grid from every few cells (about SAMPLE_M apart), within geo.TOLERANCE_RAD."""
+        if self.lat.size <= EXACT_CELLS:
+            return self.projection.convergence(self.lon, self.lat)
+        return self.projection.convergence_grid(self.lon, self.lat, max(1, round(SAMPLE_M / self.cell)))
 
 
 def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection,
