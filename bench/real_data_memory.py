@@ -16,6 +16,7 @@ Writes the files once into --work (default a temporary folder), with a GEBCO-lay
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import subprocess
 import sys
@@ -116,7 +117,8 @@ def basin_copernicus(path: Path) -> None:
 
 def _run(cmd: list[str]) -> tuple[float, float, str]:
     began = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    # the grid is built every time: a grid cached by an earlier run would hide the cost being measured
+    done = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, GLIDERMISSION_CACHE="off"))
     elapsed = time.perf_counter() - began
     if done.returncode != 0:
         raise SystemExit(done.stdout + done.stderr)
