@@ -112,20 +112,21 @@ class Projection:
         return self.convergence(lon, lat)
 
 
+def _down(rows: np.ndarray, values: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """Each column of values on the lattice's rows, linear at the rows `at`."""
+    return np.stack([np.interp(at, rows, values[:, k]) for k in range(values.shape[1])], axis=1)
+
+
 def _between(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, at: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """Values on the lattice rows × cols, linear in each direction, at the points at = np.ix_(r, c)."""
-    r, c = at[0][:, 0], at[1][0, :]
-    down = np.stack([np.interp(r, rows, values[:, k]) for k in range(cols.size)], axis=1)
-    return np.stack([np.interp(c, cols, down[i]) for i in range(r.size)], axis=0)
+    return np.stack([np.interp(at[1][0, :], cols, row) for row in _down(rows, values, at[0][:, 0])], axis=0)
 
 
 def _spread(rows: np.ndarray, cols: np.ndarray, c: np.ndarray, s: np.ndarray, ny: int, nx: int
             ) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin on the lattice spread linearly onto every point, back on the unit circle, a row at a time (no
     temporaries the size of the grid)."""
-    at = np.arange(ny)
-    c_down = np.stack([np.interp(at, rows, c[:, k]) for k in range(cols.size)], axis=1)
-    s_down = np.stack([np.interp(at, rows, s[:, k]) for k in range(cols.size)], axis=1)
+    c_down, s_down = _down(rows, c, np.arange(ny)), _down(rows, s, np.arange(ny))
     out_c, out_s = np.empty((ny, nx)), np.empty((ny, nx))
     across = np.arange(nx)
     for r in range(ny):

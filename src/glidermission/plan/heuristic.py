@@ -21,7 +21,7 @@ from .cellpath import currents
 from .moves import Moves
 
 SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the true cost
-CHUNK = 8  # snapshot pairs bounded per call
+CHUNK = 8  # snapshot pairs a call bounds, after which a series in a scratch file gives them back
 
 
 @njit(cache=True)
