@@ -58,15 +58,32 @@ def bilinear(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat
     return out
 
 
+@njit(cache=True)
+def _corner_min(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat: np.ndarray, lon: np.ndarray,
+                out: np.ndarray) -> None:
+    last_i, last_j = field_lat.size - 2, field_lon.size - 2
+    for p in range(lat.size):
+        if lat[p] < field_lat[0] or lat[p] > field_lat[-1] or lon[p] < field_lon[0] or lon[p] > field_lon[-1]:
+            out[p] = np.nan
+            continue
+        i = min(max(np.searchsorted(field_lat, lat[p]) - 1, 0), last_i)
+        j = min(max(np.searchsorted(field_lon, lon[p]) - 1, 0), last_j)
+        best = np.inf
+        for di in range(2):
+            for dj in range(2):
+                value = data[i + di, j + dj]
+                best = min(best, value if np.isfinite(value) else -np.inf)
+        out[p] = best
+
+
 def corner_min(field_lat: np.ndarray, field_lon: np.ndarray, data: np.ndarray, lat: np.ndarray,
                lon: np.ndarray) -> np.ndarray:
-    """Shallowest of the four samples around each point (NaN counts as land: −inf)."""
+    """Shallowest of the four samples around each point (NaN counts as land: −inf). Compiled, one point at a
+    time: on a grid finer than its bathymetry most of a basin's cells come here."""
     if field_lat.size < 2 or field_lon.size < 2:
         return np.full(lat.shape, np.nan)
-    i = np.clip(np.searchsorted(field_lat, lat) - 1, 0, field_lat.size - 2)
-    j = np.clip(np.searchsorted(field_lon, lon) - 1, 0, field_lon.size - 2)
-    safe = np.where(np.isfinite(data), data, -np.inf)
-    out = np.minimum(np.minimum(safe[i, j], safe[i, j + 1]), np.minimum(safe[i + 1, j], safe[i + 1, j + 1]))
-    outside = (lat < field_lat[0]) | (lat > field_lat[-1]) | (lon < field_lon[0]) | (lon > field_lon[-1])
-    out[outside] = np.nan
+    out = np.empty(lat.shape)
+    _corner_min(np.ascontiguousarray(field_lat, dtype=np.float64), np.ascontiguousarray(field_lon, dtype=np.float64),
+                np.ascontiguousarray(data, dtype=np.float64), np.ascontiguousarray(lat, dtype=np.float64).ravel(),
+                np.ascontiguousarray(lon, dtype=np.float64).ravel(), out.ravel())
     return out
