@@ -42,8 +42,11 @@ class FlowField:
         """Grids ordered time-major then depth: grids[i * len(depths) + j] is time i, depth j."""
         nt, nz = len(times_s), len(depths_m)
         first = grids[0]
-        u = np.stack([g.u for g in grids]).reshape(nt, nz, *first.shape)
-        v = np.stack([g.v for g in grids]).reshape(nt, nz, *first.shape)
+        if len(grids) == 1:  # the grid's own arrays, not a copy: a basin's currents are 370 MB
+            u, v = first.u[None, None], first.v[None, None]
+        else:
+            u = np.stack([g.u for g in grids]).reshape(nt, nz, *first.shape)
+            v = np.stack([g.v for g in grids]).reshape(nt, nz, *first.shape)
         depth = np.where(first.water, first.depth, -1.0)
         return FlowField(x0=float(first.x[0]), y0=float(first.y[0]), cell=float(first.cell_size_m),
                          times_s=np.asarray(times_s, dtype=float), depths_m=np.asarray(depths_m, dtype=float),
