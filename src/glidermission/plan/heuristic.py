@@ -33,7 +33,8 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
     A blend c = (1 − w)·a + w·b makes good c·e + √(Vg² − (c·e⊥)²) along e, at most max(a·e, b·e) + √(Vg² − p²)
     with p the least |c·e⊥| on the blend (0 where its sign changes); with one snapshot the bound is the speed
     itself. Any direction gains at most |Vc| + Vg, so a cell weaker than every best so far is passed over after one
-    product: most of the ocean is weaker than its strongest current. Raises `out` over the pairs first .. last − 1.
+    product (most of the ocean is weaker than its strongest current), and a direction whose best the cell's current
+    along it plus Vg cannot beat after two. Raises `out` over the pairs first .. last − 1.
     """
     floor = out.min()  # the smallest best so far
     ny, nx = water.shape
@@ -50,11 +51,12 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
                 lowest = np.inf
                 for k in range(ex.size):
                     along = max(au * ex[k] + av * ey[k], bu * ex[k] + bv * ey[k])
-                    pa = au * -ey[k] + av * ex[k]
-                    pb = bu * -ey[k] + bv * ex[k]
-                    p = 0.0 if pa * pb <= 0.0 else min(abs(pa), abs(pb))
-                    if p <= vg:
-                        out[k] = max(out[k], along + math.sqrt(vg * vg - p * p))
+                    if along + vg > out[k]:  # else this cell cannot raise direction k's best
+                        pa = au * -ey[k] + av * ex[k]
+                        pb = bu * -ey[k] + bv * ex[k]
+                        p = 0.0 if pa * pb <= 0.0 else min(abs(pa), abs(pb))
+                        if p <= vg:
+                            out[k] = max(out[k], along + math.sqrt(vg * vg - p * p))
                     lowest = min(lowest, out[k])
                 floor = lowest
 
