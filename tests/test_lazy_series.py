@@ -107,3 +107,35 @@ def test_a_series_the_scratch_disk_cannot_hold_is_refused_before_it_is_read(tmp_
     said = one_line(ran)
     assert f"{snapshots} snapshots of 40,000 cells need" in said and "of scratch space in" in said
     assert "TMPDIR" in said and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("masked", [False, True])
+def test_a_series_packed_as_kept_reads_as_its_counts(tmp_path, masked):
+    """int16 counts of 0.2 mm/s with -32768 for no current, written by netCDF4 as the layout says, come back as
+    exactly those counts; a valid_max that masks some of them sends the file through the float path, which honours
+    it (the counts above it become no current)."""
+    rng = np.random.default_rng(5)
+    counts = rng.integers(-20000, 20000, size=(2, 4, 6, 7), dtype=np.int16)
+    counts[0, 1, 2, 3] = counts[1, 2, 0, 0] = -32768
+    path = tmp_path / "packed.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        for name, size in (("time", 4), ("y", 6), ("x", 7)):
+            ds.createDimension(name, size)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(7) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(6) * 1000.0
+        t = ds.createVariable("time", "f8", ("time",))
+        t[:] = np.arange(4.0)
+        t.units = "hours since 2020-01-01 00:00:00"
+        for k, name in enumerate(("u", "v")):
+            var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=-32768)
+            var.scale_factor = 2e-4
+            if masked:
+                var.valid_max = np.int16(15000)
+            var.set_auto_maskandscale(False)
+            var[:] = counts[k]
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    series = read_grid(path).series
+    want = counts.copy()
+    if masked:
+        want[want > 15000] = -32768
+    assert np.array_equal(series.u, want[0]) and np.array_equal(series.v, want[1])

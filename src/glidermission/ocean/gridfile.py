@@ -11,7 +11,7 @@ from ..files import write_file
 from .gridmap import GridMap, check_size
 from .plausible import at_cell, check_currents, check_depth
 from .scratch import Scratch
-from .series import LAND, CurrentSeries, pack
+from .series import LAND, SCALE, CurrentSeries, pack
 
 REQUIRED = ("u", "v", "depth")
 COMPRESS_ABOVE = 1_000_000  # cells
@@ -89,12 +89,28 @@ def _series(ds, path: Path, lead: tuple) -> CurrentSeries:
     seconds = np.array([(d - dates[0]).total_seconds() for d in dates])
     store = Scratch((len(seconds), *ds.variables["u"].shape[-2:]))
     series = CurrentSeries(t0=iso_of(dates[0]), times_s=seconds, u=store.u, v=store.v, store=store)
+    as_kept = all(_kept_packed(ds.variables[name]) for name in ("u", "v"))
+    for name in ("u", "v") if as_kept else ():
+        ds.variables[name].set_auto_maskandscale(False)
     for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
-        ui, vi = (_values(ds.variables[name], (*lead, i)) for name in ("u", "v"))
-        check_currents(ui, vi, lambda at, i=i: f"{at_cell(at)} of snapshot {i}", str(path))
-        store.u[i], store.v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
+        if as_kept:
+            store.u[i], store.v[i] = (ds.variables[name][(*lead, i)] for name in ("u", "v"))
+        else:
+            ui, vi = (_values(ds.variables[name], (*lead, i)) for name in ("u", "v"))
+            check_currents(ui, vi, lambda at, i=i: f"{at_cell(at)} of snapshot {i}", str(path))
+            store.u[i], store.v[i] = pack(ui, f"{path}: u"), pack(vi, f"{path}: v")
         series.release(i + 1)
     return series
+
+
+def _kept_packed(var) -> bool:
+    """Whether a variable holds its currents exactly as a series keeps them (as save_grid writes them): int16
+    counts of SCALE, LAND for no current, nothing else masked. Those are read as they are, with no round trip
+    through floats, and need no plausibility check: int16 counts of SCALE reach at most 6.6 m/s."""
+    attrs = set(var.ncattrs())
+    return (var.dtype == np.int16 and float(getattr(var, "scale_factor", 0.0)) == SCALE
+            and float(getattr(var, "add_offset", 0.0)) == 0.0 and int(getattr(var, "_FillValue", 0)) == int(LAND)
+            and not attrs & {"valid_min", "valid_max", "valid_range", "missing_value"})
 
 
 MEMBER_DIMS = ("member", "realization", "number")
