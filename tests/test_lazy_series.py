@@ -88,7 +88,7 @@ def test_a_series_the_scratch_disk_cannot_hold_is_refused_before_it_is_read(tmp_
     """From the file's declared dimensions: one line, exit 2, nothing written. The file itself is small: its
     chunks were never written (netCDF4 allocates them on write)."""
     cells = 200 * 200
-    snapshots = shutil.disk_usage(tempfile.gettempdir()).free // (4 * cells) + 1
+    snapshots = 4 * shutil.disk_usage(tempfile.gettempdir()).free // (4 * cells)  # 4x room: other tests free some
     path = tmp_path / "huge.nc"
     with netCDF4.Dataset(path, "w") as ds:
         ds.createDimension("time", snapshots)

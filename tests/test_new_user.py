@@ -225,7 +225,7 @@ def test_the_size_guard_follows_memory_not_a_fixed_count(tmp_path):
     # ten days hourly on 2000 x 2000 is 3.8 GB of packed currents, kept on disk: 1 GB of memory is enough
     check_size(2000, 2000, 240, budget=10**9)
     free = shutil.disk_usage(tempfile.gettempdir()).free
-    snapshots = free // (4 * 2000 * 2000) + 1  # one more than the scratch disk holds
+    snapshots = 4 * free // (4 * 2000 * 2000)  # four times what the scratch disk holds: other tests free some
     with pytest.raises(OptionError, match=rf"{snapshots} snapshots of 4,000,000 cells need .* of scratch space in "
                                           rf"{re.escape(tempfile.gettempdir())}.*TMPDIR.*time window"):
         check_size(2000, 2000, snapshots, budget=10**15)
