@@ -90,8 +90,9 @@ def _series(ds, path: Path, lead: tuple) -> CurrentSeries:
     store = Scratch((len(seconds), *ds.variables["u"].shape[-2:]))
     series = CurrentSeries(t0=iso_of(dates[0]), times_s=seconds, u=store.u, v=store.v, store=store)
     as_kept = all(_kept_packed(ds.variables[name]) for name in ("u", "v"))
-    for name in ("u", "v") if as_kept else ():
-        ds.variables[name].set_auto_maskandscale(False)
+    if as_kept:
+        for name in ("u", "v"):
+            ds.variables[name].set_auto_maskandscale(False)
     for i in range(len(seconds)):  # one snapshot at a time: never the whole series in floats
         if as_kept:
             store.u[i], store.v[i] = (ds.variables[name][(*lead, i)] for name in ("u", "v"))

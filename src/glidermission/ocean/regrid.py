@@ -35,7 +35,7 @@ class GridFrame:
         grid from every few cells (about SAMPLE_M apart), within geo.TOLERANCE_RAD."""
         if self.lat.size <= EXACT_CELLS:
             return self.projection.convergence(self.lon, self.lat)
-        return self.projection.convergence_grid(self.lon, self.lat, max(1, round(SAMPLE_M / self.cell)))
+        return self.projection.convergence_grid(self.lon, self.lat, round(SAMPLE_M / self.cell))
 
 
 def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection: Projection,

@@ -43,7 +43,7 @@ class Scratch:
 
     def __init__(self, shape: tuple[int, int, int]) -> None:
         count = int(np.prod(shape))
-        size = 2 * count * np.dtype(np.int16).itemsize
+        size = count * BYTES_PER_CELL_SNAPSHOT
         try:
             with tempfile.TemporaryFile(prefix="glidermission-series-", dir=scratch_dir()) as f:
                 if hasattr(os, "posix_fallocate"):

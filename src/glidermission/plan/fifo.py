@@ -65,7 +65,6 @@ def check_fifo(grid: GridMap, cells: np.ndarray, speed: float, neighbours: int, 
         _check(us, vs, scale, times, grid.glidable, xs, ys, rows, samples, first, last, before, failed, worst, speed,
                grid.cell_size_m)
         if grid.series is not None:
-            grid.series.release(max(int(np.searchsorted(times, samples[last], side="right")) - 1, 0)
-                                if last < samples.size else None)
+            grid.series.release(grid.series.bracket(samples[last])[0] if last < samples.size else None)
     return FifoCheck(moves_checked=int(xs.size), times_checked=int(samples.size), violations=int(failed.sum()),
                      worst_gain_s=float(worst[0]))
