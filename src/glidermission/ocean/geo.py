@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import functools
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from pyproj import CRS, Transformer
 
 TOLERANCE_RAD = 1e-5  # a current of 1 m/s turned by at most 0.01 mm/s, a twentieth of a packed series' step
 
@@ -43,24 +49,31 @@ def aeqd_crs(bbox: tuple[float, float, float, float]) -> str:
     return aeqd_at(*box_centre(bbox))
 
 
+@functools.lru_cache(maxsize=16)
+def _transforms(crs: str) -> tuple[CRS, Transformer, Transformer]:
+    """The CRS and its two transformers, made once per process: every stage projects, and PROJ takes about 8 ms to
+    make a transformer (pyproj's transformers are safe to share between threads)."""
+    from pyproj import CRS, Transformer
+    from pyproj.exceptions import CRSError
+
+    from ..errors import OptionError
+
+    try:
+        parsed = CRS.from_user_input(crs)
+    except CRSError as exc:
+        raise OptionError(f"--crs '{crs}' is not a coordinate reference system PROJ understands ({exc})") from None
+    if not parsed.is_projected or parsed.axis_info[0].unit_name not in ("metre", "meter"):
+        raise OptionError(f"--crs '{crs}' must be a projected system in metres (e.g. an azimuthal equidistant)")
+    return (parsed, Transformer.from_crs("EPSG:4326", parsed, always_xy=True),
+            Transformer.from_crs(parsed, "EPSG:4326", always_xy=True))
+
+
 class Projection:
     """Forward and inverse transforms between lon/lat and the mission's metric grid."""
 
     def __init__(self, crs: str):
-        from pyproj import CRS, Transformer
-        from pyproj.exceptions import CRSError
-
-        from ..errors import OptionError
-
-        try:
-            self.crs = CRS.from_user_input(crs)
-        except CRSError as exc:
-            raise OptionError(f"--crs '{crs}' is not a coordinate reference system PROJ understands ({exc})") from None
-        if not self.crs.is_projected or self.crs.axis_info[0].unit_name not in ("metre", "meter"):
-            raise OptionError(f"--crs '{crs}' must be a projected system in metres (e.g. an azimuthal equidistant)")
+        self.crs, self._fwd, self._inv = _transforms(crs)
         self.text = crs.strip() if crs.lstrip().startswith("+") else self.crs.to_string()
-        self._fwd = Transformer.from_crs("EPSG:4326", self.crs, always_xy=True)
-        self._inv = Transformer.from_crs(self.crs, "EPSG:4326", always_xy=True)
 
     def forward(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self._fwd.transform(lon, lat)
