@@ -6,6 +6,8 @@
    --time-varying through the whole window: every snapshot regridded onto the 1 km cells.
 3. A basin: 43° × 43° of the Atlantic (about 4 800 km a side, 23 M cells at 1 km) from one 1/12° snapshot and a
    1-minute GEBCO-layout bathymetry, corner to corner.
+4. The same basin from a bathymetry at GEBCO's own 15" (11 040 × 11 040 samples, 122 M): read a block of rows at
+   a time, so its peak stays that of case 3.
 
 Writes the files once into --work (default a temporary folder), with a GEBCO-layout bathymetry, runs
 `glidermission plan` on them as a user would and reads the child's own peak resident memory (VmHWM).
@@ -159,19 +161,21 @@ def main() -> None:
         print(said)
         print(f"10 days hourly, time-varying: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
               "(target: under 2048 MB)")
-        basin, basin_bathy = work / "cmems_atlantic_basin.nc", work / "gebco_atlantic_basin_1min.nc"
+        basin = work / "cmems_atlantic_basin.nc"
         if not basin.exists():
             basin_copernicus(basin)
-        if not basin_bathy.exists():
-            layouts.gebco(basin_bathy, lambda la, lo: 4000.0 + 500 * np.sin(np.radians(la) * 20) *
-                          np.cos(np.radians(lo) * 15), lat=(-20.5, 25.5), lon=(-45.5, 0.5), arcsec=60.0)
-        cmd = [sys.executable, "-c", PROBE, "plan", "--currents", str(basin), "--bathymetry", str(basin_bathy),
-               "--bbox", "-44,-19,-1,24", "--cell-size", "1000", "--start", "20,-40", "--goal", "-15,-5",
-               "--out", str(work / "out-basin"), "--formats", "json"]
-        peak, elapsed, said = _run(cmd)
-        print(said)
-        print(f"an Atlantic basin at 1 km from the files: peak memory {peak:.0f} MB, wall time {elapsed:.1f} s "
-              "(target: under 6144 MB)")
+        for arcsec in (60.0, 15.0):
+            basin_bathy = work / f"gebco_atlantic_basin_{arcsec:g}s.nc"
+            if not basin_bathy.exists():
+                layouts.gebco(basin_bathy, lambda la, lo: 4000.0 + 500 * np.sin(np.radians(la) * 20) *
+                              np.cos(np.radians(lo) * 15), lat=(-20.5, 25.5), lon=(-45.5, 0.5), arcsec=arcsec)
+            cmd = [sys.executable, "-c", PROBE, "plan", "--currents", str(basin), "--bathymetry", str(basin_bathy),
+                   "--bbox", "-44,-19,-1,24", "--cell-size", "1000", "--start", "20,-40", "--goal", "-15,-5",
+                   "--out", str(work / f"out-basin-{arcsec:g}s"), "--formats", "json"]
+            peak, elapsed, said = _run(cmd)
+            print(said)
+            print(f"an Atlantic basin at 1 km from the files, bathymetry every {arcsec:g}\": peak memory "
+                  f"{peak:.0f} MB, wall time {elapsed:.1f} s (target: under 6144 MB)")
 
 
 if __name__ == "__main__":

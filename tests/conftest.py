@@ -80,6 +80,11 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> subpro
                           text=True, cwd=cwd, timeout=timeout, env=env)
 
 
+def reported(stderr: str) -> list[str]:
+    """The lines a command said on stderr beyond its progress lines (a long stage's "… " lines)."""
+    return [line for line in stderr.strip().splitlines() if not line.startswith("… ")]
+
+
 @dataclass(frozen=True)
 class Ran:
     """A command run in this process: exit status, its two streams, and an exception that escaped the CLI."""

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import oracle
 import pytest
-from conftest import invoke, random_field, run_cli, write_grid_nc
+from conftest import invoke, random_field, reported, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 
 SCHEMAS = Path(__file__).parents[1] / "schemas"
@@ -87,7 +87,7 @@ def test_every_error_is_one_line_exit_2_and_writes_nothing(tmp_path, grid_file):
         result = invoke("plan", *args, "--out", out)
         assert result.escaped is None, (name, result.escaped)
         assert result.returncode == 2, (name, result.stdout, result.stderr)
-        lines = result.stderr.strip().splitlines()
+        lines = reported(result.stderr)
         assert len(lines) == 1, (name, result.stderr)
         assert needle in lines[0], (name, lines[0])
         assert not out.exists() or not any(out.iterdir()), name
@@ -97,7 +97,7 @@ def test_an_error_through_the_real_process_has_no_traceback(tmp_path, grid_file)
     grid, _ = grid_file
     result = run_cli("plan", "--grid", grid, "--start-cell", "40,2", "--goal-cell", "27,17", "--out", tmp_path / "o")
     assert result.returncode == 2 and result.stderr.startswith("error: ") and "Traceback" not in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+    assert len(reported(result.stderr)) == 1 and not (tmp_path / "o").exists()
 
 
 HEAVY = ("rerun", "mcap", "pymavlink", "matplotlib", "xarray", "numba", "scipy")

@@ -13,7 +13,7 @@ import netCDF4
 import numpy as np
 import oracle
 import pytest
-from conftest import invoke, make_grid, random_field, run_cli, write_grid_nc
+from conftest import invoke, make_grid, random_field, reported, run_cli, write_grid_nc
 from seabed import depth_under, etopo5_seabed
 
 from glidermission.ocean.build import build_grid
@@ -81,8 +81,8 @@ def test_a_goal_ringed_by_shallow_water_is_infeasible_and_says_so(tmp_path):
         result = invoke("plan", "--grid", grid, "--start-cell", "1,1", "--goal-cell", "10,10", "--algorithm",
                         algorithm, "--out", tmp_path / algorithm)
         assert result.returncode == 1, (algorithm, result.stderr)
-        line = result.stderr.strip()
-        assert len(line.splitlines()) == 1 and "shallower than 20 m" in line and "rings the goal" in line, line
+        lines = reported(result.stderr)
+        assert len(lines) == 1 and "shallower than 20 m" in lines[0] and "rings the goal" in lines[0], lines
         assert not (tmp_path / algorithm).exists()
     # the same basin with 8 m of clearance and 4 m dives: 12 m is glidable, and the plan goes in
     result = invoke("plan", "--grid", grid, "--start-cell", "1,1", "--goal-cell", "10,10", "--bottom-clearance",

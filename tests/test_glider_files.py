@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import run_cli
+from conftest import reported, run_cli
 from pyproj import Geod
 
 MISSION = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "paper" / "14x25.toml"
@@ -189,7 +189,7 @@ def test_a_grid_without_crs_is_refused_in_one_line(tmp_path):
         result = run_cli("plan", "--grid", tmp_path / "g.nc", "--start-cell", "0,0", "--goal-cell", "8,5",
                          "--out", out, "--formats", formats)
         assert result.returncode == 2
-        lines = result.stderr.strip().splitlines()
+        lines = reported(result.stderr)
         assert len(lines) == 1 and "crs" in lines[0] and "Traceback" not in result.stderr
         assert formats.split(",")[-1] in lines[0]
         assert not out.exists()
@@ -197,5 +197,5 @@ def test_a_grid_without_crs_is_refused_in_one_line(tmp_path):
                      "--out", tmp_path / "plain")
     assert result.returncode == 0, result.stderr
     result = run_cli("export", tmp_path / "plain", "--formats", "kml")
-    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert result.returncode == 2 and len(reported(result.stderr)) == 1
     assert not (tmp_path / "plain" / "plan.kml").exists()

@@ -6,6 +6,7 @@ import time
 
 import linkkit
 import pytest
+from conftest import reported
 
 from glidermission.export.mavlink_items import MissionItem
 from glidermission.ocean.build import load_environment
@@ -141,7 +142,7 @@ def test_a_second_vehicle_cannot_take_the_port(world):
     with linkkit.vehicle_thread(world, port, seconds=30) as glider:
         second = run_cli("vehicle", "--listen", f"udpin:127.0.0.1:{port}", timeout=60)
         assert second.returncode == 2
-        lines = second.stderr.strip().splitlines()
+        lines = reported(second.stderr)
         assert len(lines) == 1 and "another vehicle" in lines[0] and "Traceback" not in second.stderr
         hijacker = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)  # a foreign program asking to share it
         hijacker.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -310,7 +311,7 @@ def test_upload_ends_in_one_line_against_a_vehicle_that_never_finishes(tmp_path,
     finally:
         vehicle.close()
     assert result.returncode == 2, result.stdout + result.stderr
-    lines = result.stderr.strip().splitlines()
+    lines = reported(result.stderr)
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
     assert took < 30  # the deadline (4 s) or the protocol's retries (9 s) ended it, not the test's timeout
     if mode == "claims 65535 on read-back":

@@ -13,7 +13,7 @@ import time
 
 import linkkit
 import pytest
-from conftest import run_cli
+from conftest import reported, run_cli
 
 from glidermission.export.mission_files import read_waypoints, waypoints_text
 from glidermission.link.client import GroundStation, verify
@@ -215,7 +215,7 @@ def test_signing_rejects_strangers_and_admits_the_key(world, tmp_path):
     with linkkit.vehicle_thread(world, port, key=key, seconds=60) as glider:
         unsigned = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--timeout", "3")
         assert unsigned.returncode == 2
-        assert "sign" in unsigned.stderr and len(unsigned.stderr.strip().splitlines()) == 1
+        assert "sign" in unsigned.stderr and len(reported(unsigned.stderr)) == 1
         wrong = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}", "--signing-passphrase", "wrong",
                         "--timeout", "3")
         assert wrong.returncode == 2

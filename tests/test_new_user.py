@@ -12,7 +12,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, random_field, write_grid_nc
+from conftest import invoke, random_field, reported, write_grid_nc
 
 from glidermission.resources import bundled
 
@@ -33,7 +33,7 @@ def grid(tmp_path_factory):
 def one_line(ran, status: int = 2) -> str:
     assert ran.escaped is None, ran.escaped
     assert ran.returncode == status, (ran.stdout, ran.stderr)
-    lines = ran.stderr.strip().splitlines()
+    lines = reported(ran.stderr)
     assert len(lines) == 1 and lines[0].startswith("error: "), ran.stderr
     return lines[0]
 

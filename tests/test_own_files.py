@@ -11,7 +11,7 @@ import time
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke
+from conftest import invoke, reported
 
 from glidermission.resources import bundled
 
@@ -54,7 +54,7 @@ def test_a_broken_copy_of_our_own_file_is_refused_from_its_type_or_size(plan_dir
     began = time.monotonic()
     ran = invoke(*[part.format(dir=folder, tmp=tmp_path) for part in command])
     took = time.monotonic() - began
-    lines = ran.stderr.strip().splitlines()
+    lines = reported(ran.stderr)
     assert ran.returncode == 2 and ran.escaped is None and len(lines) == 1, (ran.stderr, ran.escaped)
     assert name in lines[0] and ("regular file" in lines[0] if kind != "a sparse giant" else "bytes" in lines[0])
     assert took < 20  # refused from the file's type or size, not after reading gigabytes
@@ -80,6 +80,6 @@ def test_a_product_declaring_a_huge_axis_is_refused_from_its_header(tmp_path):
     assert path.stat().st_size < 1_000_000
     ran = invoke("plan", "--currents", path, "--bathymetry", DATA / "etopo5_taiwan.cdf", "--bbox", "122,21,124,24",
                  "--start", "21.5,122.8", "--goal", "23.5,123.3", "--out", tmp_path / "o")
-    lines = ran.stderr.strip().splitlines()
+    lines = reported(ran.stderr)
     assert ran.returncode == 2 and ran.escaped is None and len(lines) == 1, ran.stderr
     assert "3,000,000 values along 'lat'" in lines[0] and not (tmp_path / "o").exists()

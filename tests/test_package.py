@@ -14,7 +14,7 @@ import linkkit
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, make_grid, run_cli
+from conftest import invoke, make_grid, reported, run_cli
 
 import glidermission
 from glidermission.export.plan_json import read_plan_package
@@ -100,7 +100,7 @@ def test_a_plan_folder_missing_its_grid_says_so(moved, tmp_path):
     (broken / "grid.nc").unlink()
     result = run_cli("simulate", broken)
     assert result.returncode == 2 and "grid.nc is missing" in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1
+    assert len(reported(result.stderr)) == 1
 
 
 def test_a_moved_folder_without_its_inputs_is_flown_by_the_vehicle(moved, tmp_path):
@@ -212,7 +212,7 @@ def test_a_tampered_plan_json_is_one_line_for_every_reader(moved, tmp_path, tamp
     plan.write_text(tamper(plan.read_text()))
     for command in (["simulate", folder], ["export", folder, "--formats", "kml"]):
         result = invoke(*command)
-        lines = result.stderr.strip().splitlines()
+        lines = reported(result.stderr)
         assert result.returncode == 2 and len(lines) == 1 and said in lines[0], (command, result.stderr)
     assert not (folder / "plan.kml").exists()
 
@@ -229,5 +229,5 @@ def test_a_grid_of_another_sea_swapped_into_a_plan_folder_is_refused(moved, tmp_
     (folder / "grid.nc").unlink()
     other.to_netcdf(folder / "grid.nc")
     result = invoke("simulate", folder)
-    lines = result.stderr.strip().splitlines()
+    lines = reported(result.stderr)
     assert result.returncode == 2 and len(lines) == 1 and "not the grid plan.json was planned on" in lines[0], lines

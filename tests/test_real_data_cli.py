@@ -10,7 +10,7 @@ import layouts
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, run_cli
+from conftest import invoke, reported, run_cli
 from seabed import depth_under, etopo5_seabed
 
 import glidermission
@@ -103,7 +103,7 @@ def test_bad_real_data_input_is_one_line_exit_2_nothing_written(tmp_path):
     for name, (args, needle) in cases.items():
         out = tmp_path / f"out-{name.replace(' ', '-')}"
         result = invoke("plan", *args, "--out", out)
-        lines = result.stderr.strip().splitlines()
+        lines = reported(result.stderr)
         assert result.escaped is None, (name, result.escaped)
         assert result.returncode == 2, (name, result.stderr)
         assert len(lines) == 1 and needle in lines[0], (name, result.stderr)

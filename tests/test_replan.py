@@ -7,7 +7,7 @@ import json
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, run_cli
+from conftest import invoke, reported, run_cli
 
 from glidermission.ocean import write_grid
 from glidermission.ocean.gridmap import GridMap
@@ -156,7 +156,7 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
     elsewhere = layouts.oscar_v2(tmp_path / "far.nc", lambda la, lo: (0.1 + 0 * la, 0 * la),
                                  lat=np.arange(-10, -5.01, 0.25), lon=np.arange(10, 15.01, 0.25))
     result = run_cli("simulate", stale / "plan", "--replan", "--forecast", elsewhere, "--out", tmp_path / "o")
-    assert result.returncode == 2 and "far.nc" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert result.returncode == 2 and "far.nc" in result.stderr and len(reported(result.stderr)) == 1
     assert not (tmp_path / "o").exists()
     grid = sea()
     old = write_forecast(tmp_path / "old.nc", grid, [np.zeros(grid.shape)] * 2, [np.zeros(grid.shape)] * 2,
@@ -171,7 +171,7 @@ def test_a_forecast_that_does_not_cover_the_box_or_the_time_is_refused(stale, tm
         path = write_forecast(tmp_path / f"{name}.nc", other, [np.zeros(grid.shape)] * 2,
                               [np.zeros(grid.shape)] * 2, [6.0, 96.0], "2020-01-01T06:00:00Z")
         result = invoke("simulate", stale / "plan", "--replan", "--forecast", path, "--out", tmp_path / "o")
-        lines = result.stderr.strip().splitlines()
+        lines = reported(result.stderr)
         assert result.returncode == 2 and len(lines) == 1 and "another sea" in lines[0], result.stderr
         assert not (tmp_path / "o").exists()
 

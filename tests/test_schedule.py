@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import invoke, run_cli, write_grid_nc
+from conftest import invoke, reported, run_cli, write_grid_nc
 from test_glider_files import mafile, numbered
 
 SHELF = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "shelf.toml"
@@ -239,6 +239,6 @@ def test_the_mission_file_says_it_too(shelf, tmp_path):
 ])
 def test_a_schedule_no_glider_can_keep_is_refused_in_one_line(tmp_path, options, said):
     result = invoke("plan", SHELF, "--out", tmp_path / "o", "--formats", "json", *options)
-    lines = result.stderr.strip().splitlines()
+    lines = reported(result.stderr)
     assert result.returncode == 2 and len(lines) == 1 and said in lines[0], result.stderr
     assert not (tmp_path / "o").exists()

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import run_cli, write_grid_nc
+from conftest import reported, run_cli, write_grid_nc
 
 import glidermission
 from glidermission.ocean import write_grid
@@ -236,5 +236,5 @@ def test_truth_depths_that_are_not_levels_are_one_line_exit_2(still_plan, given,
     from conftest import invoke
 
     result = invoke("simulate", still_plan / "plan", "--truth-depths", given, "--out", still_plan / "bad")
-    assert result.returncode == 2 and said in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert result.returncode == 2 and said in result.stderr and len(reported(result.stderr)) == 1
     assert not (still_plan / "bad").exists()

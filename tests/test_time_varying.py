@@ -11,7 +11,7 @@ import netCDF4
 import numpy as np
 import oracle
 import pytest
-from conftest import invoke, make_grid, random_field, run_cli
+from conftest import invoke, make_grid, random_field, reported, run_cli
 
 from glidermission.ocean.series import CurrentSeries
 from glidermission.plan import PlannerSpec, plan_path
@@ -313,7 +313,7 @@ def test_a_time_outside_a_pattern_of_files_is_refused(tmp_path):
     etopo = glidermission.__file__.replace("__init__.py", "missions/data/etopo5_taiwan.cdf")
     ran = invoke("grid", "--currents", tmp_path / "oscar_currents_final_2016*.nc", "--bathymetry", etopo, "--bbox",
                  "122.5,21.5,123.5,22.5", "--cell-size", "5000", "--time", "2017-01-01", "--out", tmp_path / "g.nc")
-    lines = ran.stderr.strip().splitlines()
+    lines = reported(ran.stderr)
     assert ran.returncode == 2 and len(lines) == 1 and "is outside" in lines[0] and not (tmp_path / "g.nc").exists()
 
 

@@ -11,7 +11,7 @@ import tty
 
 import linkkit
 import pytest
-from conftest import invoke, run_cli
+from conftest import invoke, reported, run_cli
 
 from glidermission.export.mission_files import read_waypoints, waypoints_text
 from glidermission.ocean.build import load_environment
@@ -118,7 +118,7 @@ def test_a_silent_link_says_why(world, mission_file):
 def test_link_addresses_are_checked_with_the_forms_that_work(mission_file, args, said):
     ran = invoke(*[str(mission_file) if a == "M" else a for a in args])
     assert ran.returncode == 2 and ran.escaped is None
-    assert said in ran.stderr and len(ran.stderr.strip().splitlines()) == 1
+    assert said in ran.stderr and len(reported(ran.stderr)) == 1
 
 
 def test_a_station_can_wait_for_the_vehicle_on_udpin(mission_file):

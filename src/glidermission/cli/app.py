@@ -14,6 +14,7 @@ import typer
 
 from ..errors import GlidermissionError
 from ..interrupts import interrupted, listen, pressed
+from ..stages import end_stages
 
 app = typer.Typer(add_completion=False, pretty_exceptions_enable=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"max_content_width": 110},
@@ -36,9 +37,11 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
         listen()
         try:
             done = command(*args, **kwargs)
+            end_stages()
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # all is written: a late Ctrl-C changes nothing
             return done
         except BaseException as exc:  # what Ctrl-C ended (whatever failed after it) is one line, as a broken pipe is
+            end_stages()
             if isinstance(exc, GlidermissionError) and not pressed():
                 typer.echo(f"error: {exc}", err=True)
                 raise typer.Exit(getattr(exc, "exit_code", 2)) from None
@@ -48,12 +51,6 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
             raise typer.Exit(130) from None
 
     return wrapper
-
-
-def stage(text: str) -> None:
-    """Say what a long run is doing, on a terminal only (pipes and logs get the results alone)."""
-    if sys.stderr.isatty():
-        typer.echo(f"… {text}", err=True)
 
 
 def progress_bar(length: int, label: str) -> Any:

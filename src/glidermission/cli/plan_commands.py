@@ -7,8 +7,9 @@ from typing import Annotated
 
 import typer
 
+from ..stages import stage
 from ..usecases.flags import ENSEMBLE, ENVIRONMENT, EXPORT, GRID, OUTPUT, PLAN_EXAMPLES, PLANNER, ROUTE, VEHICLE
-from .app import Given, Opt, app, echo, stage, tenths, user_errors
+from .app import Given, Opt, app, echo, tenths, user_errors
 from .options import with_options
 
 MissionArg = Annotated[Opt[Path], typer.Argument(help="Mission TOML file (default: the bundled demo).")]

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import InputFileError
-from .fields import GeoField
 from .netcdf import find_axes, index_dims, open_netcdf
 from .plausible import at_latlon, check_depth
-from .select import Extent, find_window, read_window
+from .select import Extent, Window, find_window, read_window
+
+BLOCK_SAMPLES = 1 << 21  # samples read at a time (16 MB as floats), whatever the file's resolution
 
 # standard_name -> sign that turns the variable into depth positive down
 STANDARD_SIGN = {
@@ -74,19 +79,55 @@ def _find(ds, path: Path, name: str | None, positive: str | None) -> tuple[str, 
     return name, sign
 
 
-def read_bathymetry(path: Path, extent: Extent, name: str | None = None, positive: str | None = None) -> GeoField:
-    """Depth (m, positive down) over the extent only; NaN where the file has no value. `name` and `positive`
-    ("up" or "down") when the file's names and attributes do not say."""
+@dataclass(frozen=True)
+class Bathymetry:
+    """Depth (m, positive down) over a box of a bathymetry file, read a block of rows at a time: a basin's GEBCO
+    15" samples (120 M, 1 GB as floats) are never held whole."""
+
+    path: Path
+    name: str
+    sign: float
+    lat_dim: str
+    lon_dim: str
+    window: Window
+
+    @property
+    def lat(self) -> np.ndarray:
+        """The window's latitudes, ascending."""
+        return self.window.lat
+
+    @property
+    def lon(self) -> np.ndarray:
+        """The window's longitudes, continuous and ascending."""
+        return self.window.lon
+
+    def blocks(self, overlap: int = 0) -> Iterator[tuple[int, np.ndarray]]:
+        """(first row, depths [rows, lon]) from south to north, NaN where the file has no value, each checked for
+        implausible depths as it is read; consecutive blocks share `overlap` rows."""
+        n = self.lat.size
+        step = max(2, BLOCK_SAMPLES // self.lon.size)
+        with open_netcdf(self.path, "bathymetry") as ds:
+            var = index_dims(ds)[self.name]
+            for first in range(0, n, step):
+                last = min(first + step + overlap, n)
+                data = self.sign * read_window(var, self.lat_dim, self.lon_dim, self.window.lat_idx[first:last],
+                                               self.window.lon_idx)
+                check_depth(data, at_latlon(self.lat[first:last], self.lon), str(self.path))
+                yield first, data
+                if last == n:
+                    return
+
+
+def open_bathymetry(path: Path, extent: Extent, name: str | None = None, positive: str | None = None) -> Bathymetry:
+    """The bathymetry over the extent, its variable, units and coverage checked before any of it is read. `name`
+    and `positive` ("up" or "down") when the file's names and attributes do not say."""
     path = Path(path)
     with open_netcdf(path, "bathymetry") as ds:
         ds = index_dims(ds)
         name, sign = _find(ds, path, name, positive)
-        var = ds[name]
-        units = str(var.attrs.get("units", "")).strip().lower()
+        units = str(ds[name].attrs.get("units", "")).strip().lower()
         if units not in METRES:
             raise InputFileError(f"{path}: bathymetry '{name}' is in '{units}', not metres; convert the file first")
         axes = find_axes(ds, name, path)
         window = find_window(ds, axes.lat, axes.lon, extent, path, "bathymetry")
-        data = read_window(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx)
-    check_depth(sign * data, at_latlon(window.lat, window.lon), str(path))
-    return GeoField(lat=window.lat, lon=window.lon, values=(sign * data,))
+    return Bathymetry(path=path, name=name, sign=sign, lat_dim=axes.lat, lon_dim=axes.lon, window=window)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import InputFileError, OptionError
 from ..timing import iso_of, parse_time
-from .bathymetry import read_bathymetry
+from .bathymetry import open_bathymetry
 from .cache import cached_build
 from .coastal import CoastalFill, fill_gap, original_share
 from .currents import currents_at, expand, read_currents, snapshot_index
@@ -126,7 +126,7 @@ def build_grid(src: EnvironmentSpec, member: int | None = None) -> GridMap:
                                src.currents_var)
         u, v, filled = onto_cells(frame, currents, coastal_fill(src))
         when = currents.time
-    bathymetry = read_bathymetry(src.bathymetry, frame.extent, src.bathymetry_var, src.bathymetry_positive)
+    bathymetry = open_bathymetry(src.bathymetry, frame.extent, src.bathymetry_var, src.bathymetry_positive)
     depth = regrid_depth(frame, bathymetry)
     lon = normal_lon(frame.lon)
     grid = GridMap(x=frame.x, y=frame.y, u=u, v=v, depth=depth, cell_size_m=float(src.cell_size_m),
@@ -218,7 +218,7 @@ def currents_onto(grid: GridMap, path: Path, time: str | None = None, time_inter
 def bathymetry_onto(grid: GridMap, path: Path) -> GridMap:
     """The grid with its seabed replaced by another product's, read onto the same cells."""
     frame = frame_of(grid)
-    return replace(grid, depth=regrid_depth(frame, read_bathymetry(path, frame.extent)))
+    return replace(grid, depth=regrid_depth(frame, open_bathymetry(path, frame.extent)))
 
 
 def forecast_onto(grid: GridMap, path: Path) -> GridMap:

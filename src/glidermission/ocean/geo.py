@@ -110,8 +110,7 @@ class Projection:
         about a second a million points."""
         ny, nx = lat.shape
         while stride >= 4 and min(ny, nx) > stride:  # at 2 or 1 the lattices would cost more than the exact
-            rows = np.unique(np.r_[np.arange(0, ny, stride), ny - 1])
-            cols = np.unique(np.r_[np.arange(0, nx, stride), nx - 1])
+            rows, cols = _every(ny, stride), _every(nx, stride)
             c, s = self.convergence(lon[np.ix_(rows, cols)], lat[np.ix_(rows, cols)])
             half_rows, half_cols = np.arange(stride // 2, ny, stride), np.arange(stride // 2, nx, stride)
             worst = 0.0
@@ -123,6 +122,29 @@ class Projection:
                 return _spread(rows, cols, c, s, ny, nx)
             stride //= 2
         return self.convergence(lon, lat)
+
+    def forward_lattice(self, lon: np.ndarray, lat: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """`forward` over the points lat × lon of a regular window (1-D axes; arrays [lat, lon]): exact every
+        `stride` points along each axis (and at the last), bilinear between, with the largest error (m) found
+        half-way between lattice points, across, down and along its lines, where a bilinear fit of a smooth map errs
+        most. PROJ takes about a second a million points, and a basin holds 120 M of GEBCO's 15" samples."""
+        rows, cols = _every(lat.size, stride), _every(lon.size, stride)
+        lattice = self.forward(*np.meshgrid(lon[cols], lat[rows]))
+        everywhere = np.ix_(np.arange(lat.size), np.arange(lon.size))
+        x, y = (_between(rows, cols, np.asarray(a, dtype=float), everywhere) for a in lattice)
+        half_rows, half_cols = np.arange(stride // 2, lat.size, stride), np.arange(stride // 2, lon.size, stride)
+        worst = 0.0
+        for r, c in ((half_rows, half_cols), (half_rows, cols), (rows, half_cols)):
+            if r.size and c.size:
+                ex, ey = self.forward(*np.meshgrid(lon[c], lat[r]))
+                off = np.hypot(x[np.ix_(r, c)] - ex, y[np.ix_(r, c)] - ey)
+                worst = max(worst, float(off.max()) if np.isfinite(off).all() else np.inf)
+        return x, y, worst
+
+
+def _every(n: int, stride: int) -> np.ndarray:
+    """Every `stride`-th of n points and the last: a lattice's lines."""
+    return np.unique(np.r_[np.arange(0, n, stride), n - 1])
 
 
 def _down(rows: np.ndarray, values: np.ndarray, at: np.ndarray) -> np.ndarray:

@@ -8,6 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .bathymetry import Bathymetry
 from .fields import GeoField, bilinear, corner_min
 from .geo import Projection, box_span
 from .gridmap import check_size
@@ -15,6 +16,7 @@ from .select import Extent
 
 EXACT_CELLS = 1_000_000  # above this the convergence is computed every few cells and spread between
 SAMPLE_M = 16_000.0
+LATTICE = 16  # bathymetry samples between those PROJ places exactly
 
 
 @dataclass(frozen=True)
@@ -80,32 +82,52 @@ def regrid_currents(frame: GridFrame, currents: GeoField) -> tuple[np.ndarray, n
     return east * c - north * s, east * s + north * c
 
 
-def regrid_depth(frame: GridFrame, bathymetry: GeoField, rows_per_block: int = 256) -> np.ndarray:
-    """Shallowest source sample inside each cell; a cell holding any land sample is land.
+def regrid_depth(frame: GridFrame, bathymetry: Bathymetry) -> np.ndarray:
+    """Shallowest source sample inside each cell; a cell holding any land sample is land. Read and placed a block
+    of rows at a time.
 
     Cells that no sample falls in (bathymetry coarser than the grid) take the shallowest of the four
     samples around their centre, which is just as safe for dives.
     """
     ny, nx = frame.lat.shape
-    cell = frame.cell
-    x0 = frame.x[0] - cell / 2
-    y0 = frame.y[0] - cell / 2
     shallowest = np.full(ny * nx, np.inf)
-    data = bathymetry.values[0]
-    lon_row = bathymetry.lon
-    for start in range(0, bathymetry.lat.size, rows_per_block):
-        lat_block = bathymetry.lat[start:start + rows_per_block]
-        lon2, lat2 = np.meshgrid(lon_row, lat_block)
-        px, py = frame.projection.forward(lon2, lat2)
-        col = np.floor((np.asarray(px) - x0) / cell).astype(np.int64)
-        row = np.floor((np.asarray(py) - y0) / cell).astype(np.int64)
+    for first, values in bathymetry.blocks():
+        col, row = _cells_of(frame, bathymetry.lon, bathymetry.lat[first:first + len(values)])
         inside = (col >= 0) & (col < nx) & (row >= 0) & (row < ny)
-        values = data[start:start + rows_per_block]
-        values = np.where(np.isfinite(values), values, -np.inf)[inside]
-        np.minimum.at(shallowest, row[inside] * nx + col[inside], values)
+        land_as_shallowest = np.where(np.isfinite(values), values, -np.inf)
+        np.minimum.at(shallowest, row[inside] * nx + col[inside], land_as_shallowest[inside])
     depth = shallowest.reshape(ny, nx)
     empty = np.isposinf(depth)
     if empty.any():
-        depth[empty] = corner_min(bathymetry.lat, bathymetry.lon, data, frame.lat[empty], frame.lon[empty])
+        depth[empty] = _corner_mins(bathymetry, frame.lat[empty], frame.lon[empty])
     depth[~np.isfinite(depth)] = np.nan
     return depth
+
+
+def _cells_of(frame: GridFrame, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The column and row of the cell each sample of the window lat × lon falls in, as PROJ places it: projected
+    on a lattice and spread, and exactly where the lattice's error could move a sample across a cell's side."""
+    x0, y0 = frame.x[0] - frame.cell / 2, frame.y[0] - frame.cell / 2
+    x, y, worst = frame.projection.forward_lattice(lon, lat, LATTICE)
+    fx, fy = (x - x0) / frame.cell, (y - y0) / frame.cell
+    band = (4.0 * worst + 1e-6 * frame.cell) / frame.cell  # four times the error found half-way between
+    with np.errstate(invalid="ignore"):
+        near = ~(np.abs(fx - np.round(fx)) >= band) | ~(np.abs(fy - np.round(fy)) >= band)
+    if near.any():
+        rows, cols = np.nonzero(near)
+        ex, ey = frame.projection.forward(lon[cols], lat[rows])
+        fx[near], fy[near] = (np.asarray(ex) - x0) / frame.cell, (np.asarray(ey) - y0) / frame.cell
+    with np.errstate(invalid="ignore"):
+        return np.floor(fx).astype(np.int64), np.floor(fy).astype(np.int64)
+
+
+def _corner_mins(bathymetry: Bathymetry, lat: np.ndarray, lon: np.ndarray) -> np.ndarray:
+    """`corner_min` at the points over the whole window, a block of rows at a time: each point is taken by the
+    block whose rows bracket it as the whole window's would (blocks share a row)."""
+    out = np.full(lat.shape, np.nan)
+    for first, values in bathymetry.blocks(overlap=1):
+        rows = bathymetry.lat[first:first + len(values)]
+        mine = (lat <= rows[-1]) & ((lat > rows[0]) | ((first == 0) & (lat >= rows[0])))
+        if mine.any():
+            out[mine] = corner_min(rows, bathymetry.lon, values, lat[mine], lon[mine])
+    return out
