@@ -264,3 +264,20 @@ def test_a_large_grid_turns_its_currents_by_proj_s_convergence_from_a_lattice(bb
                                                                ).meridian_convergence)
     assert np.abs(np.arctan2(s[every], c[every]) - gamma).max() < 1e-5
     assert np.abs(gamma).max() > 0.1 and np.allclose(np.hypot(c, s), 1.0)
+
+
+@pytest.mark.parametrize(("bbox", "cell"), [((-44.0, -19.0, -1.0, 24.0), 4000.0), ((-30.0, 55.0, 30.0, 80.0), 2000.0)])
+def test_a_large_grid_s_cell_centres_are_where_proj_puts_them(bbox, cell):
+    """Above a million cells their latitudes and longitudes come from a lattice spread by splines: within 1e-7°
+    (about a centimetre) of pyproj's inverse of every cell centre, on the basin and on the wide far-north box."""
+    from glidermission.ocean.geo import EXACT_POINTS, Projection, aeqd_crs
+    from glidermission.ocean.regrid import grid_frame
+
+    projection = Projection(aeqd_crs(bbox))
+    frame = grid_frame(bbox, cell, projection)
+    assert frame.lat.size > EXACT_POINTS
+    inverse = pyproj.Transformer.from_crs(aeqd_crs(bbox), "EPSG:4326", always_xy=True)
+    lon, lat = inverse.transform(*np.meshgrid(frame.x, frame.y))
+    assert np.abs(frame.lat - lat).max() < 1e-7
+    assert np.abs((frame.lon - lon + 180.0) % 360.0 - 180.0).max() < 1e-7
+    assert frame.lon.min() >= frame.extent.lon_base and frame.lon.max() < frame.extent.lon_base + 360.0

@@ -189,12 +189,9 @@ def frame_of(grid: GridMap) -> GridFrame:
         raise OptionError("the grid has no crs, so a product file cannot be read onto it; give a grid-map file "
                           "of the same shape instead")
     projection = Projection(grid.crs)
-    lon, lat = projection.inverse(*np.meshgrid(grid.x, grid.y))
-    lat = np.asarray(lat, dtype=float)
-    lon = np.asarray(lon, dtype=float)
-    centre = float(lon[grid.rows // 2, grid.cols // 2])
-    base = centre - 180.0
-    lon = (lon - base) % 360.0 + base
+    centre, _ = projection.inverse(grid.x[grid.cols // 2], grid.y[grid.rows // 2])
+    base = float(centre) - 180.0
+    lon, lat = projection.inverse_grid(grid.x, grid.y, base)
     extent = Extent(south=float(lat.min()), north=float(lat.max()), west=float(lon.min()), east=float(lon.max()),
                     lon_base=base)
     return GridFrame(x=grid.x, y=grid.y, lat=lat, lon=lon, cell=grid.cell_size_m, extent=extent,

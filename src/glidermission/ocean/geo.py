@@ -11,6 +11,8 @@ if TYPE_CHECKING:
     from pyproj import CRS, Transformer
 
 TOLERANCE_RAD = 1e-5  # a current of 1 m/s turned by at most 0.01 mm/s, a twentieth of a packed series' step
+TOLERANCE_DEG = 1e-7  # a cell centre's latitude and longitude from a lattice: within about a centimetre
+EXACT_POINTS = 1_000_000  # more points than this are inverse-projected from a lattice
 
 
 def box_span(west: float, east: float) -> tuple[float, float]:
@@ -80,6 +82,33 @@ class Projection:
 
     def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self._inv.transform(x, y)
+
+    def inverse_grid(self, x: np.ndarray, y: np.ndarray, lon_base: float) -> tuple[np.ndarray, np.ndarray]:
+        """lon, lat [y, x] at the points x × y (1-D, ascending), longitudes continuous from `lon_base`. Above
+        EXACT_POINTS from a lattice every 16 points (halved down to 4, then every point) spread by bicubic splines,
+        until within TOLERANCE_DEG of PROJ half-way between lattice points: PROJ takes about a second a million
+        points, and a basin at 1 km is 23 M cells."""
+        stride = 16
+        while x.size * y.size > EXACT_POINTS and stride >= 4 and min(x.size, y.size) > 4 * stride:
+            from scipy.interpolate import RectBivariateSpline
+
+            rows, cols = _every(y.size, stride), _every(x.size, stride)
+            lattice = self._inverse_at(x[cols], y[rows], lon_base)
+            splines = [RectBivariateSpline(y[rows], x[cols], a, kx=3, ky=3, s=0) for a in lattice]
+            half_y, half_x = y[stride // 2::stride], x[stride // 2::stride]
+            worst = 0.0
+            for yy, xx in ((half_y, half_x), (half_y, x[cols]), (y[rows], half_x)):
+                exact = self._inverse_at(xx, yy, lon_base)
+                off = np.maximum(*(np.abs(spline(yy, xx) - e) for spline, e in zip(splines, exact)))
+                worst = max(worst, float(off.max()) if np.isfinite(off).all() else np.inf)
+            if worst <= TOLERANCE_DEG:
+                return wrap_to(splines[0](y, x), lon_base), splines[1](y, x)
+            stride //= 2
+        return self._inverse_at(x, y, lon_base)
+
+    def _inverse_at(self, x: np.ndarray, y: np.ndarray, lon_base: float) -> tuple[np.ndarray, np.ndarray]:
+        lon, lat = self.inverse(*np.meshgrid(x, y))
+        return wrap_to(lon, lon_base), np.asarray(lat, dtype=float)
 
     def latlon(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Grid metres to (lat, lon) arrays, longitudes in −180..180."""

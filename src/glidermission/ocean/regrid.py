@@ -55,9 +55,7 @@ def grid_frame(bbox: tuple[float, float, float, float], cell: float, projection:
     check_size(cols, rows, what=f"the box at {cell:g} m cells", budget=budget)
     x = px.min() + cell * (np.arange(cols) + 0.5)
     y = py.min() + cell * (np.arange(rows) + 0.5)
-    lon, lat = projection.inverse(*np.meshgrid(x, y))
-    lon = (np.asarray(lon) - base) % 360.0 + base
-    lat = np.asarray(lat)
+    lon, lat = projection.inverse_grid(x, y, base)
     extent = Extent(south=float(lat.min()), north=float(lat.max()), west=float(lon.min()), east=float(lon.max()),
                     lon_base=base)
     return GridFrame(x=x, y=y, lat=lat, lon=lon, cell=cell, extent=extent, projection=projection)
