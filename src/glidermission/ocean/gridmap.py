@@ -142,8 +142,10 @@ class GridMap:
         """The same sea for a vehicle that needs `min_depth_m` of water to glide."""
         return self if min_depth_m == self.min_depth_m else replace(self, min_depth_m=float(min_depth_m))
 
+    @cached_property
     def max_current(self) -> float:
-        """Largest current speed over water (and over every snapshot), in m/s."""
+        """Largest current speed over water (and over every snapshot), in m/s: worked out once, as a series of
+        hundreds of snapshots is read again from its scratch file for it."""
         water = self.water
         if not water.any():
             return 0.0
@@ -153,7 +155,7 @@ class GridMap:
 
     def with_current_ratio(self, ratio: float, speed: float) -> GridMap:
         """Rescale the currents so that max|Vc| = ratio · speed (the paper's current modes)."""
-        peak = self.max_current()
+        peak = self.max_current
         if peak == 0.0:
             raise OptionError("--current-ratio cannot rescale a map with no current; leave it out")
         k = ratio * speed / peak

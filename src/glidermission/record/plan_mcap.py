@@ -60,7 +60,7 @@ def write_plan_mcap(grid: GridMap, cell_path: CellPath, mission: Mission, start:
     rows, cols = subsample(grid.shape, ARROWS_ACROSS)
     gx, gy = np.meshgrid(grid.x[cols] - ox, grid.y[rows] - oy)
     su, sv = grid.u[np.ix_(rows, cols)], grid.v[np.ix_(rows, cols)]
-    scale = 0.5 * grid.cell_size_m * max(1, math.ceil(max(grid.shape) / ARROWS_ACROSS)) / max(grid.max_current(), 1e-9)
+    scale = 0.5 * grid.cell_size_m * max(1, math.ceil(max(grid.shape) / ARROWS_ACROSS)) / max(grid.max_current, 1e-9)
     log.write("/plan/trajectory", t0, {"deletions": [], "entities": [
         entity(t0, "sawtooth", lines=[line_strip(t.x_m - ox, t.y_m - oy, -t.z_m, color(0.1, 0.8, 0.2))]),
         entity(t0, "waypoints", spheres=spheres(w.x_m - ox, w.y_m - oy, np.zeros(len(w)),

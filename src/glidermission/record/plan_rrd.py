@@ -81,7 +81,7 @@ def write_plan_rrd(grid: GridMap, cell_path: CellPath, mission: Mission, path: P
     rec.save(str(path), default_blueprint=blueprint(frame, zoom, w.x_m, w.y_m))
 
     snapshots = mission_snapshots(grid, cell_path)
-    changing, strongest = len(snapshots) > 1, grid.max_current()
+    changing, strongest = len(snapshots) > 1, grid.max_current
     for offset, snapshot in snapshots:  # with changing currents each snapshot appears at its time on both timelines
         if changing:
             rec.set_time("mission_time", duration=offset)

@@ -146,7 +146,7 @@ def grid_lines(grid, out: Path) -> list[str]:
         last = iso(mission_start(grid.time, None), grid.series.end_s)
         when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
     lines = [f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
-             f"max current {grid.max_current():.2f} m/s, time {when}"]
+             f"max current {grid.max_current:.2f} m/s, time {when}"]
     if grid.filled_cells:
         lines.append(f"  currents filled ({grid.fill}) into the product's coastal gap on "
                      f"{plural(grid.filled_cells, 'water cell')}")
