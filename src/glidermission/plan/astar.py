@@ -66,10 +66,12 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
         y = node // nx
         i, j, w = bracket(times, g[node])
         for row in range(first, first + count):
-            if not move_allowed(water, x, y, row):
+            mx = x + DX[row]
+            my = y + DY[row]
+            if mx < 0 or my < 0 or mx >= nx or my >= ny:
                 continue
-            m = node + DY[row] * nx + DX[row]
-            if closed[m]:
+            m = my * nx + mx
+            if closed[m] or not move_allowed(water, x, y, row):  # a closed cell first: one look, not several
                 continue
             if by_time:
                 cost = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
@@ -85,8 +87,6 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
                     cap *= 2
                     keys = np.concatenate((keys, np.empty(cap - size)))
                     items = np.concatenate((items, np.empty(cap - size, dtype=np.int64)))
-                mx = m % nx
-                my = m // nx
                 size = heap_push(keys, items, size, candidate + _h(hx, hy, gx - mx, gy - my), m)
     return parent, expanded
 
