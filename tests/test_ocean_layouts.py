@@ -252,12 +252,12 @@ def test_another_projection_rotates_the_currents_by_its_convergence(files):
 def test_a_large_grid_turns_its_currents_by_proj_s_convergence_from_a_lattice(bbox, cell):
     """Above a million cells the convergence comes from every few cells, spread between: within 1e-5 rad of PROJ's
     own meridian convergence everywhere (the second box, wide and far north, needs a finer lattice than the first)."""
-    from glidermission.ocean.geo import Projection, aeqd_crs
-    from glidermission.ocean.regrid import EXACT_CELLS, grid_frame
+    from glidermission.ocean.geo import EXACT_POINTS, Projection, aeqd_crs
+    from glidermission.ocean.regrid import grid_frame
 
     projection = Projection(aeqd_crs(bbox))
     frame = grid_frame(bbox, cell, projection)
-    assert frame.lat.size > EXACT_CELLS
+    assert frame.lat.size > EXACT_POINTS
     c, s = frame.rotation
     every = (slice(None, None, 5), slice(None, None, 5))
     gamma = np.radians(pyproj.Proj(projection.crs).get_factors(frame.lon[every], frame.lat[every],

@@ -12,7 +12,7 @@ if TYPE_CHECKING:
 
 TOLERANCE_RAD = 1e-5  # a current of 1 m/s turned by at most 0.01 mm/s, a twentieth of a packed series' step
 TOLERANCE_DEG = 1e-7  # a cell centre's latitude and longitude from a lattice: within about a centimetre
-EXACT_POINTS = 1_000_000  # more points than this are inverse-projected from a lattice
+EXACT_POINTS = 1_000_000  # above this cell centres and their convergence come from a lattice, spread between
 
 
 def box_span(west: float, east: float) -> tuple[float, float]:

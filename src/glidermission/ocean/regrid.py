@@ -10,11 +10,10 @@ import numpy as np
 
 from .bathymetry import Bathymetry
 from .fields import GeoField, bilinear, corner_min
-from .geo import Projection, box_span
+from .geo import EXACT_POINTS, Projection, box_span
 from .gridmap import check_size
 from .select import Extent
 
-EXACT_CELLS = 1_000_000  # above this the convergence is computed every few cells and spread between
 SAMPLE_M = 16_000.0
 LATTICE = 16  # bathymetry samples between those PROJ places exactly
 
@@ -35,7 +34,7 @@ class GridFrame:
     def rotation(self) -> tuple[np.ndarray, np.ndarray]:
         """cos and sin of the meridian convergence at each cell centre (see Projection.rotate_to_grid); on a large
         grid from every few cells (about SAMPLE_M apart), within geo.TOLERANCE_RAD."""
-        if self.lat.size <= EXACT_CELLS:
+        if self.lat.size <= EXACT_POINTS:
             return self.projection.convergence(self.lon, self.lat)
         return self.projection.convergence_grid(self.lon, self.lat, round(SAMPLE_M / self.cell))
 
