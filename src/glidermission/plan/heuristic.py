@@ -32,33 +32,35 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
 
     A blend c = (1 − w)·a + w·b makes good c·e + √(Vg² − (c·e⊥)²) along e, at most max(a·e, b·e) + √(Vg² − p²)
     with p the least |c·e⊥| on the blend (0 where its sign changes); with one snapshot the bound is the speed
-    itself. Any direction gains at most |Vc| + Vg, so a cell weaker than every best so far is passed over after one
-    product (most of the ocean is weaker than its strongest current), and a direction whose best the cell's current
-    along it plus Vg cannot beat after two. Raises `out` over the pairs first .. last − 1.
+    itself. Any direction gains at most |Vc| + Vg (the cell's reach), so a cell looks only at the directions whose
+    best so far is below its reach, from the weakest up (most of the ocean is far weaker than its strongest
+    current), and passes over a direction whose best its current along it plus Vg cannot beat. Raises `out` over
+    the pairs first .. last − 1.
     """
-    floor = out.min()  # the smallest best so far
     ny, nx = water.shape
     for t in range(first, last):
         after = min(t + 1, us.shape[0] - 1)
         for y in range(ny):
+            order = np.argsort(out)  # directions from the weakest best up, as they stand at this row's start
+            start = out[order]  # bests only rise: a direction after one at least a cell's reach is out of it too
+            best, sx, sy = start.copy(), ex[order], ey[order]
             for x in range(nx):
                 if not water[y, x]:
                     continue
                 au, av = us[t, y, x] * scale, vs[t, y, x] * scale
                 bu, bv = us[after, y, x] * scale, vs[after, y, x] * scale
-                if math.sqrt(max(au * au + av * av, bu * bu + bv * bv)) + vg <= floor:
-                    continue
-                lowest = np.inf
-                for k in range(ex.size):
-                    along = max(au * ex[k] + av * ey[k], bu * ex[k] + bv * ey[k])
-                    if along + vg > out[k]:  # else this cell cannot raise direction k's best
-                        pa = au * -ey[k] + av * ex[k]
-                        pb = bu * -ey[k] + bv * ex[k]
+                reach = math.sqrt(max(au * au + av * av, bu * bu + bv * bv)) + vg
+                for k in range(sx.size):
+                    if start[k] >= reach:
+                        break
+                    along = max(au * sx[k] + av * sy[k], bu * sx[k] + bv * sy[k])
+                    if along + vg > best[k]:  # else this cell cannot raise direction k's best
+                        pa = au * -sy[k] + av * sx[k]
+                        pb = bu * -sy[k] + bv * sx[k]
                         p = 0.0 if pa * pb <= 0.0 else min(abs(pa), abs(pb))
                         if p <= vg:
-                            out[k] = max(out[k], along + math.sqrt(vg * vg - p * p))
-                    lowest = min(lowest, out[k])
-                floor = lowest
+                            best[k] = max(best[k], along + math.sqrt(vg * vg - p * p))
+            out[order] = best
 
 
 def best_speeds(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
