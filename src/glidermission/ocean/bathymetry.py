@@ -101,19 +101,23 @@ class Bathymetry:
         """The window's longitudes, continuous and ascending."""
         return self.window.lon
 
-    def blocks(self, overlap: int = 0) -> Iterator[tuple[int, np.ndarray]]:
+    def blocks(self, overlap: int = 0, spanning: np.ndarray | None = None) -> Iterator[tuple[int, np.ndarray]]:
         """(first row, depths [rows, lon]) from south to north, NaN where the file has no value, each checked for
-        implausible depths as it is read; consecutive blocks share `overlap` rows."""
+        implausible depths as it is read; consecutive blocks share `overlap` rows. With `spanning` (latitudes) only
+        the blocks whose rows span one of them are read."""
         n = self.lat.size
         step = max(2, BLOCK_SAMPLES // self.lon.size)
+        wanted = None if spanning is None else np.sort(np.ravel(spanning))
         with open_netcdf(self.path, "bathymetry") as ds:
             var = index_dims(ds)[self.name]
             for first in range(0, n, step):
                 last = min(first + step + overlap, n)
-                data = self.sign * read_window(var, self.lat_dim, self.lon_dim, self.window.lat_idx[first:last],
-                                               self.window.lon_idx)
-                check_depth(data, at_latlon(self.lat[first:last], self.lon), str(self.path))
-                yield first, data
+                if wanted is None or (np.searchsorted(wanted, self.lat[first]) <
+                                      np.searchsorted(wanted, self.lat[last - 1], side="right")):
+                    data = self.sign * read_window(var, self.lat_dim, self.lon_dim, self.window.lat_idx[first:last],
+                                                   self.window.lon_idx)
+                    check_depth(data, at_latlon(self.lat[first:last], self.lon), str(self.path))
+                    yield first, data
                 if last == n:
                     return
 

@@ -120,9 +120,9 @@ def _cells_of(frame: GridFrame, lon: np.ndarray, lat: np.ndarray) -> tuple[np.nd
 
 def _corner_mins(bathymetry: Bathymetry, lat: np.ndarray, lon: np.ndarray) -> np.ndarray:
     """`corner_min` at the points over the whole window, a block of rows at a time: each point is taken by the
-    block whose rows bracket it as the whole window's would (blocks share a row)."""
+    block whose rows bracket it as the whole window's would (blocks share a row); blocks with none are not read."""
     out = np.full(lat.shape, np.nan)
-    for first, values in bathymetry.blocks(overlap=1):
+    for first, values in bathymetry.blocks(overlap=1, spanning=lat):
         rows = bathymetry.lat[first:first + len(values)]
         mine = (lat <= rows[-1]) & ((lat > rows[0]) | ((first == 0) & (lat >= rows[0])))
         if mine.any():
