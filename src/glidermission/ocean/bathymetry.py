@@ -107,19 +107,26 @@ class Bathymetry:
         the blocks whose rows span one of them are read."""
         n = self.lat.size
         step = max(2, BLOCK_SAMPLES // self.lon.size)
-        wanted = None if spanning is None else np.sort(np.ravel(spanning))
+        wanted = None if spanning is None else self._rows_at(np.ravel(spanning))
         with open_netcdf(self.path, "bathymetry") as ds:
             var = index_dims(ds)[self.name]
             for first in range(0, n, step):
                 last = min(first + step + overlap, n)
-                if wanted is None or (np.searchsorted(wanted, self.lat[first]) <
-                                      np.searchsorted(wanted, self.lat[last - 1], side="right")):
+                if wanted is None or wanted[first:last].any():
                     data = self.sign * read_window(var, self.lat_dim, self.lon_dim, self.window.lat_idx[first:last],
                                                    self.window.lon_idx)
                     check_depth(data, at_latlon(self.lat[first:last], self.lon), str(self.path))
                     yield first, data
                 if last == n:
                     return
+
+    def _rows_at(self, lat: np.ndarray) -> np.ndarray:
+        """Each window row (and one past the last): whether a latitude lies above the row before it, up to its own
+        (so a block of rows spans it); a million at a time, as a basin's cells are tens of millions."""
+        rows = np.zeros(self.lat.size + 1, dtype=bool)
+        for a in range(0, lat.size, 1 << 20):
+            rows[np.searchsorted(self.lat, lat[a:a + (1 << 20)])] = True
+        return rows
 
 
 def open_bathymetry(path: Path, extent: Extent, name: str | None = None, positive: str | None = None) -> Bathymetry:
