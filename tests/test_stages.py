@@ -22,7 +22,7 @@ print("done")
 
 def _run(long_s: float, first_s: float, after_s: float, every_s: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", PIPE_RUN, str(long_s), str(first_s), str(after_s), str(every_s)],
-                          capture_output=True, text=True, timeout=120, env=dict(os.environ))
+                          capture_output=True, text=True, timeout=120, env=dict(os.environ, PYTHONWARNINGS="ignore"))
 
 
 def test_a_stage_that_lasts_is_said_into_a_pipe_and_every_stage_after_it():
@@ -53,7 +53,7 @@ def test_a_real_plan_into_a_pipe_says_its_stages_once_it_is_long(tmp_path):
            "sys.argv = ['glidermission', 'plan', '--out', sys.argv[1], '--formats', 'json']; "
            "runpy.run_module('glidermission', run_name='__main__')")
     ran = subprocess.run([sys.executable, "-c", run, str(tmp_path / "out")], capture_output=True, text=True,
-                         timeout=300, env=dict(os.environ, GLIDERMISSION_CACHE="off"))
+                         timeout=300, env=dict(os.environ, GLIDERMISSION_CACHE="off", PYTHONWARNINGS="ignore"))
     assert ran.returncode == 0 and (tmp_path / "out" / "plan.json").exists(), ran.stderr
     said = ran.stderr.splitlines()
     assert said[0] == "… reading the environment (0 s so far)", ran.stderr
