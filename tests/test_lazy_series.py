@@ -139,3 +139,38 @@ def test_a_series_packed_as_kept_reads_as_its_counts(tmp_path, masked):
     if masked:
         want[want > 15000] = -32768
     assert np.array_equal(series.u, want[0]) and np.array_equal(series.v, want[1])
+
+
+def test_a_series_strongest_current_is_the_one_netcdf4_decodes(tmp_path):
+    """The strongest current over the water, from every snapshot: netCDF4's own decoding of the packed counts
+    (scale_factor, _FillValue masked) gives it independently. The counts reach ±32767 in water (u² + v² near the
+    int32 limit) and no current (-32768) in another snapshot's cell, which is land."""
+    rng = np.random.default_rng(8)
+    counts = rng.integers(-30000, 30000, size=(2, 5, 6, 7), dtype=np.int16)
+    counts[:, 3, 4, 2] = (32767, -32767)  # the strongest, in the fourth snapshot
+    counts[:, 1, 0, 0] = -32768  # no current in one snapshot: land
+    counts[:, 2, 5, 6] = 32767 // 2
+    path = tmp_path / "packed.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        for name, size in (("time", 5), ("y", 6), ("x", 7)):
+            ds.createDimension(name, size)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(7) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(6) * 1000.0
+        t = ds.createVariable("time", "f8", ("time",))
+        t[:] = np.arange(5.0)
+        t.units = "hours since 2020-01-01 00:00:00"
+        for k, name in enumerate(("u", "v")):
+            var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=-32768)
+            var.scale_factor = 2e-4
+            var.set_auto_maskandscale(False)
+            var[:] = counts[k]
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    with netCDF4.Dataset(path) as ds:
+        u, v = ds["u"][:], ds["v"][:]  # masked where there is no current, scaled
+    speed = np.ma.sqrt(u * u + v * v)
+    land = np.ma.getmaskarray(speed).any(axis=0)
+    want = float(speed[:, ~land].max())
+    grid = read_grid(path)
+    assert not grid.water[0, 0] and land.sum() == 1
+    assert grid.max_current == pytest.approx(want, rel=1e-12)
+    assert want == pytest.approx(np.hypot(32767, 32767) * 2e-4, rel=1e-12)
