@@ -5,7 +5,7 @@ from __future__ import annotations
 import netCDF4
 import numpy as np
 import pytest
-from conftest import make_grid, write_grid_nc
+from conftest import invoke, make_grid, write_grid_nc
 
 from glidermission.errors import InputFileError
 from glidermission.ocean import read_grid, write_grid
@@ -55,3 +55,45 @@ def test_wrong_dims_are_refused(tmp_path):
             ds.createVariable(name, "f8", ("x", "y"))[:] = np.ones((3, 2))
     with pytest.raises(InputFileError, match="dims"):
         read_grid(path)
+
+
+def test_a_plan_on_a_grid_file_keeps_that_very_file_and_a_changed_grid_is_written_anew(tmp_path):
+    """A plan folder's grid.nc is the grid-map file planned on, byte for byte (with an attribute only its author
+    wrote), where the plan changed nothing in it; rescaled currents are written as they were planned on."""
+    rng = np.random.default_rng(3)
+    u, v = rng.normal(0.0, 0.1, size=(2, 12, 16))
+    source = write_grid_nc(tmp_path / "mine.nc", u, v, np.full((12, 16), 200.0), attrs={"history": "by hand"})
+    common = ("--grid", source, "--start-cell", "1,1", "--goal-cell", "14,10", "--speed", "0.5", "--formats", "json")
+    ran = invoke("plan", *common, "--out", tmp_path / "kept")
+    assert ran.returncode == 0, ran.stderr
+    assert (tmp_path / "kept" / "grid.nc").read_bytes() == source.read_bytes()
+    ran = invoke("plan", *common, "--current-ratio", "0.5", "--out", tmp_path / "scaled")
+    assert ran.returncode == 0, ran.stderr
+    k = 0.5 * 0.5 / np.hypot(u, v).max()
+    with netCDF4.Dataset(tmp_path / "scaled" / "grid.nc") as ds:
+        assert not hasattr(ds, "history")
+        np.testing.assert_allclose(ds["u"][:], u * k, rtol=1e-12)
+        np.testing.assert_allclose(ds["v"][:], v * k, rtol=1e-12)
+
+
+def test_a_grid_whose_file_changed_after_reading_is_written_as_it_was_read(tmp_path):
+    """The file rewritten after the grid was read: the grid written is the one read (the file is not copied); nor
+    is it copied by a grid sent to another process (pickled), which holds copies of what was read."""
+    import pickle
+    import time
+
+    rng = np.random.default_rng(4)
+    first, second = rng.normal(0.0, 0.1, size=(2, 5, 6))
+    path = write_grid_nc(tmp_path / "g.nc", first, first, np.ones((5, 6)))
+    grid = read_grid(path)
+    time.sleep(0.05)  # beyond the file system's time stamp granularity
+    write_grid_nc(path, second, second, np.ones((5, 6)))
+    write_grid(grid, tmp_path / "read.nc")
+    with netCDF4.Dataset(tmp_path / "read.nc") as ds:
+        np.testing.assert_array_equal(ds["u"][:], first)
+    again = read_grid(path)
+    assert pickle.loads(pickle.dumps(again)).origin is None
+    write_grid(pickle.loads(pickle.dumps(again)), tmp_path / "sent.nc")
+    with netCDF4.Dataset(tmp_path / "sent.nc") as ds:
+        np.testing.assert_array_equal(ds["u"][:], second)
+        assert ds.title == "glidermission grid map"  # encoded, not the file netCDF4 wrote (which has no title)

@@ -96,9 +96,8 @@ def cached_build(spec: EnvironmentSpec, files: list[Path], build: Callable[[], G
     if sealed is not None and entry.is_file():
         try:
             if _content_digest(entry) == sealed:
-                grid = read_grid(entry)
-                os.utime(entry)
-                return grid
+                os.utime(entry)  # used last now; before reading, so that the grid is known to be this file
+                return read_grid(entry)
         except Exception:  # a damaged entry: built again and replaced
             pass
         _remove(entry)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ import numpy as np
 from ..errors import InputFileError
 from ..files import write_file
 from .gridmap import GridMap, check_size
+from .origin import FileOrigin, file_stamp
 from .plausible import at_cell, check_currents, check_depth
 from .scratch import Scratch
 from .series import LAND, SCALE, CurrentSeries, pack
@@ -133,6 +135,7 @@ def read_grid(path: str | Path, member: int | None = None, budget: int | None = 
     """Read a grid-map file, checking it against the documented layout (static, or u, v over time; one member of
     an ensemble, whose u, v lead with a member dimension) and its size against the memory (`budget`: bytes)."""
     path = Path(path)
+    stamp = file_stamp(path) if path.is_file() else None
     with _open(path) as ds:
         for name in REQUIRED:
             if name not in ds.variables:
@@ -180,13 +183,19 @@ def read_grid(path: str | Path, member: int | None = None, budget: int | None = 
         nogo = _values(ds.variables["nogo"]) > 0 if "nogo" in ds.variables else None
     if any(a is not None and a.shape != depth.shape for a in (lat, lon, filled, nogo)):
         raise InputFileError(f"{path}: lat, lon, filled and nogo must have dims ('y', 'x') like depth")
-    return GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
+    grid = GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
                    crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series,
                    filled=filled, fill=None if fill is None else str(fill), nogo=nogo)
+    if lead or stamp is None:  # one member of an ensemble is not the file
+        return grid
+    return replace(grid, origin=FileOrigin.of(path, stamp, grid))
 
 
 def save_grid(grid: GridMap, path: str | Path) -> None:
-    """Write the grid-map file to `path` as it is (callers make it atomic); a series snapshot by snapshot."""
+    """Write the grid-map file to `path` as it is (callers make it atomic); a series snapshot by snapshot. A grid
+    that is still the file it was read from is that file, copied."""
+    if grid.origin is not None and grid.origin.copy_to(grid, Path(path)):
+        return
     import netCDF4
 
     # deflate pays for large grids; a small one is written 10x faster as it is (a few MB)

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
 
 from ..errors import OptionError
 from .memory import available_bytes, human, peak_bytes
+from .origin import FileOrigin
 from .scratch import check_disk
 from .series import CurrentSeries
 
@@ -43,7 +44,8 @@ class GridMap:
     Depth is positive down; a cell with depth <= 0, or with a NaN current, is land. Glidable water is water at
     least `min_depth_m` deep (bottom clearance + minimum dive, the shallowest water one V fits in): the cells every
     planner may enter. `filled` marks the water whose currents were filled into the product's coastal gap, by the
-    method `fill` says; `nogo` the cells of no-go zones (plan/zones.py), obstacles like the shallows.
+    method `fill` says; `nogo` the cells of no-go zones (plan/zones.py), obstacles like the shallows. `origin`: the
+    grid-map file it was read from, while it holds what was read (ocean/origin.py).
     With `series` (currents that change in time), u and v are its first snapshot and `time` its t0; a cell
     is water only where every snapshot has a current.
     """
@@ -63,6 +65,7 @@ class GridMap:
     fill: str | None = None
     min_depth_m: float = 0.0
     nogo: np.ndarray | None = None
+    origin: FileOrigin | None = field(default=None, compare=False, repr=False)  # the grid-map file it still is
 
     @property
     def shape(self) -> tuple[int, int]:
