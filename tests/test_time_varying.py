@@ -354,6 +354,40 @@ def test_the_heuristic_bounds_the_ground_speed_of_every_blend_between_snapshots(
     assert bound[east] >= SPEED  # the still water half way, not the 0.44·Vg of either snapshot
 
 
+def test_the_heuristic_bound_is_the_greatest_speed_over_every_cell_and_blend():
+    """The kernel passes over the cells it knows cannot raise a best; what it finds must still be the greatest of
+    max(a·e, b·e) + √(Vg² − p²) (heuristic.py) over every water cell and snapshot pair, computed here over all of
+    them at once: a jet at 1.6·Vg across eddies and still water, 300 rows (the kernel's table of currents that
+    cannot raise a best is made again after 256), four pairs."""
+    from glidermission.plan.heuristic import best_speeds
+    from glidermission.plan.moves import neighbourhood
+
+    rng = np.random.default_rng(12)
+    ny, nx, n = 300, 90, 5
+    yy = np.arange(ny)[None, :, None]
+    jet = 1.6 * SPEED * np.exp(-(((yy - 150 - 20 * np.arange(n)[:, None, None]) / 25.0) ** 2))
+    u = jet + rng.normal(0.0, 0.1, (n, ny, nx))
+    v = rng.normal(0.0, 0.1, (n, ny, nx)) * np.linspace(0.2, 1.0, nx)
+    depth = np.where(rng.random((ny, nx)) < 0.1, -5.0, 300.0)
+    grid = series_grid(u, v, depth, np.arange(n) * 3600.0)
+    for neighbours in (8, 32):
+        moves = neighbourhood(neighbours)
+        bound = best_speeds(grid, moves, SPEED)
+        water = depth > 0.0
+        counts_u, counts_v = np.round(u / STEP).astype(np.int16), np.round(v / STEP).astype(np.int16)
+        want = np.zeros(moves.count)
+        for t in range(n - 1):
+            au, av = (c[t][water] * STEP for c in (counts_u, counts_v))
+            bu, bv = (c[t + 1][water] * STEP for c in (counts_u, counts_v))
+            for k, (ex, ey) in enumerate(zip(moves.ex, moves.ey)):
+                along = np.maximum(au * ex + av * ey, bu * ex + bv * ey)
+                pa, pb = au * -ey + av * ex, bu * -ey + bv * ex
+                p = np.where(pa * pb <= 0.0, 0.0, np.minimum(np.abs(pa), np.abs(pb)))
+                speed = np.where(p <= SPEED, along + np.sqrt(np.maximum(SPEED * SPEED - p * p, 0.0)), -np.inf)
+                want[k] = max(want[k], speed.max())
+        np.testing.assert_allclose(bound, want, rtol=1e-14, atol=0.0)
+
+
 def test_the_fifo_check_counts_each_failing_move_once():
     """A following current that strengthens from 0 to 0.25 m/s within 10 minutes: an eastward move departing later
     arrives sooner at every time checked, westward ones never. Each failing move is counted once."""

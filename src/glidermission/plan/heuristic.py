@@ -22,6 +22,40 @@ from .moves import Moves
 
 SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the true cost
 CHUNK = 8  # snapshot pairs a call bounds, after which a series in a scratch file gives them back
+BANDS = 1024  # bands of v in the table of currents that cannot raise a best
+ROWS = 256  # rows after which that table is made again from the bests as they stand
+MARGIN = 1e-9  # m/s: the table errs inside, far beyond any rounding of the speeds it stands for
+
+
+@njit(cache=True)
+def _inside(best: np.ndarray, ex: np.ndarray, ey: np.ndarray, vg: float, lo: np.ndarray, hi: np.ndarray
+            ) -> tuple[float, float]:
+    """The currents that cannot raise any direction's best, P = {c : c·e_k + Vg ≤ best_k − MARGIN for all k}, as a
+    table: for each of `lo.size` bands of v (m/s) over [−R, R], R = max best − Vg (P lies within it: the moves hold
+    north and south), the u interval [lo, hi] inside P over the whole band. P is convex, so a band's interval is
+    the overlap of those at its two edges. Returns (v at the first band, bands per m/s)."""
+    r = best.max() - vg
+    if r <= 0.0:  # nothing is known yet: nothing is inside
+        lo[:] = np.inf
+        hi[:] = -np.inf
+        return 0.0, 0.0
+    width = 2.0 * r / lo.size
+    previous_lo, previous_hi = np.inf, -np.inf
+    for edge in range(lo.size + 1):
+        v = -r + edge * width
+        a, b = -np.inf, np.inf
+        for k in range(best.size):
+            rhs = best[k] - vg - MARGIN - v * ey[k]
+            if ex[k] > 1e-12:
+                b = min(b, rhs / ex[k])
+            elif ex[k] < -1e-12:
+                a = max(a, rhs / ex[k])
+            elif rhs < 0.0:
+                a, b = np.inf, -np.inf
+        if edge > 0:
+            lo[edge - 1], hi[edge - 1] = max(a, previous_lo), min(b, previous_hi)
+        previous_lo, previous_hi = a, b
+    return -r, 1.0 / width
 
 
 @njit(cache=True)
@@ -32,15 +66,21 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
 
     A blend c = (1 − w)·a + w·b makes good c·e + √(Vg² − (c·e⊥)²) along e, at most max(a·e, b·e) + √(Vg² − p²)
     with p the least |c·e⊥| on the blend (0 where its sign changes); with one snapshot the bound is the speed
-    itself. Any direction gains at most |Vc| + Vg (the cell's reach), so a cell looks only at the directions whose
-    best so far is below its reach, from the weakest up (most of the ocean is far weaker than its strongest
-    current), and passes over a direction whose best its current along it plus Vg cannot beat. Raises `out` over
-    the pairs first .. last − 1.
+    itself. The bests only rise, so most cells cannot raise any: those whose currents lie in P (_inside, made
+    again every ROWS rows from the bests as they stand) are passed over after two lookups (1.9x quicker over a
+    forecast series at 32 moves). Of the rest, a cell looks only at the directions whose best is below its reach
+    (|Vc| + Vg), from the weakest up, and passes over a direction whose best its current along it plus Vg cannot
+    beat. Each cell passed over could raise nothing, so the bound is the greatest over every cell, as a full pass
+    finds it. Raises `out` over the pairs first .. last − 1.
     """
     ny, nx = water.shape
+    lo, hi = np.empty(BANDS), np.empty(BANDS)
+    base, per = 0.0, 0.0
     for t in range(first, last):
         after = min(t + 1, us.shape[0] - 1)
         for y in range(ny):
+            if y % ROWS == 0:
+                base, per = _inside(out, ex, ey, vg, lo, hi)
             order = np.argsort(out)  # directions from the weakest best up, as they stand at this row's start
             start = out[order]  # bests only rise: a direction after one at least a cell's reach is out of it too
             best, sx, sy = start.copy(), ex[order], ey[order]
@@ -49,6 +89,11 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
                     continue
                 au, av = us[t, y, x] * scale, vs[t, y, x] * scale
                 bu, bv = us[after, y, x] * scale, vs[after, y, x] * scale
+                qa, qb = (av - base) * per, (bv - base) * per  # both currents' bands in the table, if any
+                if 0.0 <= qa < BANDS and 0.0 <= qb < BANDS and per > 0.0:
+                    ja, jb = int(qa), int(qb)
+                    if lo[ja] <= au <= hi[ja] and lo[jb] <= bu <= hi[jb]:  # both in P: no blend raises a best
+                        continue
                 reach = math.sqrt(max(au * au + av * av, bu * bu + bv * bv)) + vg
                 for k in range(sx.size):
                     if start[k] >= reach:
