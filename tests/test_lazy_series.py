@@ -174,3 +174,20 @@ def test_a_series_strongest_current_is_the_one_netcdf4_decodes(tmp_path):
     assert not grid.water[0, 0] and land.sum() == 1
     assert grid.max_current == pytest.approx(want, rel=1e-12)
     assert want == pytest.approx(np.hypot(32767, 32767) * 2e-4, rel=1e-12)
+
+
+def test_a_plan_over_a_whole_series_keeps_its_file_and_over_a_window_writes_the_window(tmp_path):
+    """Planned over every snapshot, the plan folder's grid.nc is the series file itself; from a later start, the
+    snapshots from the one before it on, packed as kept."""
+    path, (u, v, _, times) = series_file(tmp_path, snapshots=8, ny=20, nx=30)
+    common = ("--grid", path, "--time-varying", "--start-cell", "2,10", "--goal-cell", "9,10", "--speed", str(SPEED),
+              "--formats", "json")
+    ran = invoke("plan", *common, "--out", tmp_path / "whole")
+    assert ran.returncode == 0, ran.stderr
+    assert (tmp_path / "whole" / "grid.nc").read_bytes() == path.read_bytes()
+    ran = invoke("plan", *common, "--start-time", "2020-01-01T00:35:00Z", "--out", tmp_path / "later")
+    assert ran.returncode == 0, ran.stderr
+    with netCDF4.Dataset(tmp_path / "later" / "grid.nc") as ds:
+        assert ds.dimensions["time"].size == 5  # from 00:30 on
+        np.testing.assert_allclose(ds["time"][:] - ds["time"][0], times[3:] - times[3])
+        np.testing.assert_allclose(ds["u"][:], packed(u[3:].astype(np.float32)), atol=1e-12)

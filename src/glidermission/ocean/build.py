@@ -158,6 +158,8 @@ def at_time(grid: GridMap, spec: EnvironmentSpec) -> GridMap:
     lo = int(np.searchsorted(times, a, side="right")) - 1
     hi = int(np.searchsorted(times, b, side="left"))
     keep = slice(max(lo, 0), min(hi + 1, len(times)))
+    if keep.stop - keep.start == len(times):
+        return grid  # the whole series: the grid as read (and so still its file, ocean/origin.py)
     shift = float(times[keep][0])
     new_t0 = iso_of(t0 + timedelta(seconds=shift))
     kept = replace(series.window(keep), t0=new_t0, times_s=times[keep] - shift)
