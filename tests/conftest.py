@@ -85,6 +85,14 @@ def reported(stderr: str) -> list[str]:
     return [line for line in stderr.strip().splitlines() if not line.startswith("… ")]
 
 
+def one_line(ran, status: int = 2) -> str:
+    assert ran.escaped is None, ran.escaped
+    assert ran.returncode == status, (ran.stdout, ran.stderr)
+    lines = reported(ran.stderr)
+    assert len(lines) == 1 and lines[0].startswith("error: "), ran.stderr
+    return lines[0]
+
+
 @dataclass(frozen=True)
 class Ran:
     """A command run in this process: exit status, its two streams, and an exception that escaped the CLI."""

@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 import random
 import socket
+import subprocess
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -242,3 +244,18 @@ class HostileVehicle(RawVehicle):
             mav.mission_count_send(*peer, 65_535, 0)  # claims more than it was given
         elif t == "MISSION_REQUEST_INT":
             mav.mission_item_int_send(*peer, msg.seq, 6, 16, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0)
+
+
+def start_vehicle_process(port: int, *extra: str) -> subprocess.Popen:
+    """`glidermission vehicle` in its own process, listening on `port`, once it says it is up."""
+    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--listen",
+                             f"udpin:127.0.0.1:{port}", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    assert "simulated glider" in proc.stdout.readline()
+    return proc
+
+
+def stop(proc: subprocess.Popen) -> str:
+    proc.terminate()
+    out, err = proc.communicate(timeout=20)
+    return out + err

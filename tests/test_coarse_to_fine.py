@@ -10,7 +10,7 @@ import numpy as np
 import oracle
 import pytest
 from conftest import make_grid, run_cli, write_grid_nc
-from test_time_varying import earliest_arrival, series_grid
+from forecasts import earliest_arrival, series_grid
 
 from glidermission.ocean.synthetic import synthetic_grid
 from glidermission.plan import PlannerSpec, plan_path

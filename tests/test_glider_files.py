@@ -12,6 +12,7 @@ import pytest
 import xarray as xr
 from conftest import reported, run_cli
 from pyproj import Geod
+from slocum_files import mafile, numbered
 
 MISSION = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "paper" / "14x25.toml"
 GEOD = Geod(ellps="WGS84")
@@ -35,29 +36,6 @@ def degrees(text: str) -> float:
 def miss_m(lat, lon, plan_lat, plan_lon) -> np.ndarray:
     """Geodesic distance on WGS84 between the file's positions and the plan's."""
     return np.asarray(GEOD.inv(np.asarray(lon), np.asarray(lat), np.asarray(plan_lon), np.asarray(plan_lat))[2])
-
-
-def numbered(out: Path, stem: str) -> list[Path]:
-    files = sorted(out.glob(f"{stem}[0-9][0-9].ma"), key=lambda p: int(p.stem[len(stem):]))
-    assert [int(p.stem[len(stem):]) for p in files] == list(range(10, 10 + len(files)))
-    return files
-
-
-def mafile(path: Path) -> tuple[str, dict[str, float], list[str]]:
-    """behavior name, b_args by name (units dropped) and the waypoint lines, comments removed."""
-    lines = [line.split("#")[0].strip() for line in path.read_text().splitlines()]
-    name = next(line.split("=", 1)[1] for line in lines if line.startswith("behavior_name="))
-    args, points, block = {}, [], None
-    for line in lines:
-        if line.startswith("<start:") or line.startswith("<end:"):
-            block = line[7:-1] if line.startswith("<start:") else None
-        elif block == "b_arg" and line:
-            match = re.fullmatch(r"b_arg:\s*(\w+)\(([^)]*)\)\s+(\S+)", line)
-            assert match, line
-            args[match[1]] = float(match[3])
-        elif block == "waypoints" and line:
-            points.append(line)
-    return name, args, points
 
 
 def test_ddmm_reads_back_to_a_fifth_of_a_metre():

@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 from conftest import make_grid, run_cli
 from pyproj import Geod
-from test_link import start_vehicle_process, stop
 
 GEOD = Geod(ellps="WGS84")
 
@@ -33,7 +32,7 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
     out, doc = planned
     port = linkkit.free_port()
     log = out.parent / "mavsdk-vehicle.mcap"
-    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "100000", "--log", str(log))
+    proc = linkkit.start_vehicle_process(port, "--plan", str(out), "--speedup", "100000", "--log", str(log))
     system = None
     try:
         sdk = mavsdk.Mavsdk(mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION))
@@ -62,7 +61,7 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
         assert len(set(flown)) > 3 and max(flown) >= len(items) - 2  # followed to the last cycle (then: finished)
     finally:
         del system
-        console = stop(proc)
+        console = linkkit.stop(proc)
     assert f"mission started: {cycles} glide cycles" in console and "mission complete" in console
     from mcap.reader import make_reader
 
@@ -74,7 +73,7 @@ def test_mavsdk_uploads_starts_and_follows_a_mission_to_its_end(planned):
 def test_mavproxy_loads_and_lists_a_mission_in_the_frames_of_the_file(planned, tmp_path, mavproxy):
     out, _ = planned
     port = linkkit.free_port()
-    proc = start_vehicle_process(port)
+    proc = linkkit.start_vehicle_process(port)
     listed = tmp_path / "listed.waypoints"
     try:
         station = subprocess.Popen([*mavproxy.argv, f"--master=udpout:127.0.0.1:{port}", "--target-system=1",
@@ -96,7 +95,7 @@ def test_mavproxy_loads_and_lists_a_mission_in_the_frames_of_the_file(planned, t
         station.kill()
         station.wait()
     finally:
-        stop(proc)
+        linkkit.stop(proc)
     assert listed.exists(), "".join(said)
     sent = [line.split("\t") for line in (out / "mission.waypoints").read_text().splitlines()[1:]]
     back = [line.split("\t") for line in listed.read_text().splitlines()[1:]]
@@ -116,7 +115,7 @@ def raw(port: int):
 def test_before_its_mission_the_vehicle_shows_where_it_is_and_how_it_is(planned):
     out, doc = planned
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--plan", str(out))
+    proc = linkkit.start_vehicle_process(port, "--plan", str(out))
     try:
         link = raw(port)
         got, deadline = {}, time.monotonic() + 10
@@ -127,7 +126,7 @@ def test_before_its_mission_the_vehicle_shows_where_it_is_and_how_it_is(planned)
                 got[msg.get_type()] = msg
         link.close()
     finally:
-        stop(proc)
+        linkkit.stop(proc)
     assert wanted <= set(got), sorted(got)
     beat = got["HEARTBEAT"]
     assert beat.type == 12 and beat.autopilot == 0 and beat.base_mode & 1  # a submarine, generic, custom modes
@@ -194,8 +193,8 @@ def test_only_waypoints_really_reached_are_reported_reached(planned, tmp_path):
     stronger["u"], stronger["v"] = 2.0 * stronger["u"], 2.0 * stronger["v"]
     stronger.to_netcdf(tmp_path / "stronger.nc")
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--grid", str(tmp_path / "stronger.nc"), "--mode", "open-loop", "--speedup",
-                                 "100000")
+    proc = linkkit.start_vehicle_process(port, "--grid", str(tmp_path / "stronger.nc"), "--mode", "open-loop",
+                                         "--speedup", "100000")
     loader = mavwp.MAVWPLoader()
     loader.load(str(out / "mission.waypoints"))
     items = [loader.wp(i) for i in range(loader.count())]
@@ -221,6 +220,6 @@ def test_only_waypoints_really_reached_are_reported_reached(planned, tmp_path):
                     break  # done, stopped, or ended by the sea (grounded, beached, off the grid)
         gs.close()
     finally:
-        stop(proc)
+        linkkit.stop(proc)
     assert surfaced > 5 and len(reached) < surfaced  # pushed off: not every surfacing reaches its waypoint
     assert all(d <= 0.5 * cell * 1.01 for d in reached), max(reached)

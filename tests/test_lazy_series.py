@@ -13,9 +13,8 @@ import tempfile
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke
-from test_new_user import one_line
-from test_time_varying import SPEED, earliest_arrival, moving_jet, packed, write_series_file
+from conftest import invoke, one_line
+from forecasts import SPEED, earliest_arrival, moving_jet, packed, write_series_file
 
 from glidermission.ocean import read_grid
 from glidermission.plan import PlannerSpec, astar, plan_path

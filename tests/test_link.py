@@ -8,7 +8,6 @@ import math
 import random
 import socket
 import subprocess
-import sys
 import time
 
 import linkkit
@@ -36,30 +35,16 @@ def demo_plan(tmp_path_factory):
     return out
 
 
-def start_vehicle_process(port: int, *extra: str) -> subprocess.Popen:
-    proc = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--listen",
-                             f"udpin:127.0.0.1:{port}", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    assert "simulated glider" in proc.stdout.readline()
-    return proc
-
-
-def stop(proc: subprocess.Popen) -> str:
-    proc.terminate()
-    out, err = proc.communicate(timeout=20)
-    return out + err
-
-
 @pytest.mark.parametrize("n", [3, 500])
 def test_round_trip_through_the_cli(tmp_path, n):
     path = tmp_path / "m.waypoints"
     path.write_text(waypoints_text(linkkit.synthetic_items(n)))
     port = linkkit.free_port()
-    proc = start_vehicle_process(port)
+    proc = linkkit.start_vehicle_process(port)
     try:
         result = run_cli("upload", path, "--to", f"udpout:127.0.0.1:{port}")
     finally:
-        stop(proc)
+        linkkit.stop(proc)
     assert result.returncode == 0, result.stderr
     assert f"holds exactly the mission: {n} MAVLink mission items" in result.stdout
 
@@ -246,12 +231,12 @@ def test_upload_refuses_a_malformed_mission_file(tmp_path):
 
 def test_start_and_monitor_fly_the_mission(demo_plan, tmp_path):
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--speedup", "100000", "--log", str(tmp_path / "vehicle.mcap"))
+    proc = linkkit.start_vehicle_process(port, "--speedup", "100000", "--log", str(tmp_path / "vehicle.mcap"))
     try:
         result = run_cli("upload", demo_plan, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
                          tmp_path / "telemetry.mcap", timeout=120)
     finally:
-        console = stop(proc)
+        console = linkkit.stop(proc)
     for said in ("mission of", "items accepted", "mission started:", "glide cycles, closed-loop", "mission complete"):
         assert said in console, console  # the vehicle's console tells what happened to its missions
     assert result.returncode == 0, result.stderr

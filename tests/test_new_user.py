@@ -12,7 +12,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, random_field, reported, write_grid_nc
+from conftest import invoke, one_line, random_field, write_grid_nc
 
 from glidermission.resources import bundled
 
@@ -28,14 +28,6 @@ def grid(tmp_path_factory):
     rng = np.random.default_rng(3)
     u, v, depth = random_field(rng, 20, 30, 0.5, 0.4)
     return write_grid_nc(tmp_path_factory.mktemp("grid") / "grid.nc", u, v, depth)
-
-
-def one_line(ran, status: int = 2) -> str:
-    assert ran.escaped is None, ran.escaped
-    assert ran.returncode == status, (ran.stdout, ran.stderr)
-    lines = reported(ran.stderr)
-    assert len(lines) == 1 and lines[0].startswith("error: "), ran.stderr
-    return lines[0]
 
 
 def litter(folder: Path) -> list[str]:

@@ -205,8 +205,8 @@ def test_a_killed_writer_loses_at_most_the_open_chunk(tmp_path):
 def test_rrd_verifies_and_reads_back(demo):
     import re
 
+    from blueprints import views
     from rerun.chunk import RrdReader
-    from test_recordings import views
 
     out, plan = demo
     names = [name for name, view in views(out / "plan.rrd").items() if view["class"] == "3D"]

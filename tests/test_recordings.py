@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from blueprints import panels, views
 from conftest import run_cli, write_grid_nc
 from mcap.reader import make_reader
 from rerun.chunk import RrdReader
@@ -22,36 +23,6 @@ def flown(tmp_path_factory):
     ran = run_cli("simulate", out, "--current-noise", "0.05", "--seed", "2")  # a truth other than the forecast
     assert ran.returncode in (0, 1), ran.stderr
     return out, json.loads((out / "plan.json").read_text()), json.loads((out / "sim.json").read_text())
-
-
-def blueprint_rows(path) -> dict[str, dict]:
-    """The default blueprint's entities, each with the last value of its components."""
-    reader = RrdReader(str(path))
-    rows: dict[str, dict] = {}
-    for chunk in reader.stream(store=reader.blueprints()[0]):
-        last = chunk.to_record_batch().to_pylist()[-1]
-        rows.setdefault(chunk.entity_path, {}).update(
-            {k: v for k, v in last.items() if k not in ("rerun.controls.RowId", "blueprint", "log_time")})
-    return rows
-
-
-def views(path) -> dict[str, dict]:
-    """The blueprint's views by name: class, origin, visible time ranges, map zoom, time axis, 3-D eye and grid."""
-    rows = blueprint_rows(path)
-    return {row["ViewBlueprint:display_name"][0]: {
-                "class": row["ViewBlueprint:class_identifier"][0], "origin": row["ViewBlueprint:space_origin"][0],
-                "ranges": rows.get(f"{entity}/VisibleTimeRanges", {}).get("VisibleTimeRanges:ranges"),
-                "zoom": rows.get(f"{entity}/MapZoom", {}).get("MapZoom:zoom"),
-                "axis": rows.get(f"{entity}/TimeAxis"), "eye": rows.get(f"{entity}/EyeControls3D"),
-                "grid": rows.get(f"{entity}/LineGrid3D")}
-            for entity, row in rows.items() if entity.count("/") == 2 and entity.startswith("/view/")}
-
-
-def panels(path) -> dict[str, dict]:
-    """The time panel's settings, and the state of the blueprint and selection panels."""
-    rows = blueprint_rows(path)
-    return {"time": rows["/time_panel"],
-            **{name: rows[f"/{name}_panel"]["PanelBlueprint:state"] for name in ("blueprint", "selection")}}
 
 
 COLLAPSED, FOLLOWING, INDEPENDENT = [2], [3], [1]  # PanelState, PlayState, LinkAxis

@@ -4,51 +4,13 @@ from __future__ import annotations
 
 import json
 
-import netCDF4
 import numpy as np
 import pytest
 from conftest import invoke, reported, run_cli
+from forecasts import SPEED, START, sea, wall, write_forecast
 
 from glidermission.ocean import write_grid
 from glidermission.ocean.gridmap import GridMap
-from glidermission.ocean.synthetic import georeference
-
-START = "2020-01-01T00:00:00Z"
-SPEED = 0.4
-
-
-def sea(rows=24, cols=40) -> GridMap:
-    return georeference(GridMap(x=np.arange(cols) * 1000.0, y=np.arange(rows) * 1000.0, u=np.zeros((rows, cols)),
-                                v=np.zeros((rows, cols)), depth=np.full((rows, cols), 3000.0), cell_size_m=1000.0),
-                        24.0, 125.0)
-
-
-def write_forecast(path, grid: GridMap, snapshots_u, snapshots_v, hours, issued: str | None):
-    """A grid-map file of the sea's cells with u, v over time, and when it was issued, written with netCDF4."""
-    with netCDF4.Dataset(path, "w") as ds:
-        ds.createDimension("time", len(hours))
-        ds.createDimension("y", grid.rows)
-        ds.createDimension("x", grid.cols)
-        ds.createVariable("x", "f8", ("x",))[:] = grid.x
-        ds.createVariable("y", "f8", ("y",))[:] = grid.y
-        t = ds.createVariable("time", "f8", ("time",))
-        t[:] = hours
-        t.units = "hours since 2020-01-01 00:00:00"
-        ds.createVariable("u", "f4", ("time", "y", "x"))[:] = np.asarray(snapshots_u)
-        ds.createVariable("v", "f4", ("time", "y", "x"))[:] = np.asarray(snapshots_v)
-        ds.createVariable("depth", "f8", ("y", "x"))[:] = grid.depth
-        ds.cell_size_m = 1000.0
-        ds.crs = grid.crs
-        if issued:
-            ds.forecast_reference_time = issued
-    return path
-
-
-def wall(grid: GridMap) -> np.ndarray:
-    """A westward current of twice the vehicle's speed over the southern three quarters of the middle columns."""
-    u = np.zeros(grid.shape)
-    u[:18, 14:26] = -2.0 * SPEED
-    return u
 
 
 @pytest.fixture(scope="module")

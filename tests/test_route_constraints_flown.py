@@ -9,9 +9,9 @@ import time
 import numpy as np
 import pytest
 from conftest import run_cli
+from forecasts import SPEED, START, sea, wall, write_forecast
 from matplotlib.path import Path as Polygon
 from pyproj import Transformer
-from test_replan import SPEED, START, sea, wall, write_forecast
 
 from glidermission.ocean import write_grid
 

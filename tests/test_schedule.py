@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from conftest import invoke, reported, run_cli, write_grid_nc
-from test_glider_files import mafile, numbered
+from slocum_files import mafile, numbered
 
 SHELF = Path(__file__).parents[1] / "src" / "glidermission" / "missions" / "shelf.toml"
 HOUR = 3600.0
@@ -202,16 +202,15 @@ def test_the_simulated_vehicle_flies_the_schedule_over_mavlink(shelf, tmp_path):
     """Uploaded to the vehicle this project ships, the schedule is flown to the goal: a report per surfacing, none
     at a yo's top (there is no fix underwater)."""
     import linkkit
-    from test_link import start_vehicle_process, stop
 
     out, doc, _ = shelf["slocum"]
     port = linkkit.free_port()
-    proc = start_vehicle_process(port, "--plan", str(out), "--speedup", "1000000")
+    proc = linkkit.start_vehicle_process(port, "--plan", str(out), "--speedup", "1000000")
     try:
         result = run_cli("upload", out, "--to", f"udpout:127.0.0.1:{port}", "--monitor", "--record",
                          tmp_path / "telemetry.mcap", timeout=240)
     finally:
-        console = stop(proc)
+        console = linkkit.stop(proc)
     assert result.returncode == 0, result.stdout + result.stderr
     up = doc["summary"]["surfacings"] + 1
     assert f"({up} surfacings)" in result.stdout
