@@ -164,3 +164,16 @@ def test_no_module_is_over_300_lines():
     long = {p.relative_to(PACKAGE).as_posix(): n for p in PACKAGE.rglob("*.py")
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > 300}
     assert not long, long
+
+
+def test_no_test_file_imports_another():
+    """Helpers two test files share live in their own modules (conftest, forecasts, linkkit, …): importing a test
+    file from another would run its module-level set-up there too, and tie their fixtures together."""
+    here = Path(__file__).parent
+    offenders = []
+    for path in sorted(here.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            offenders += [f"{path.name}: {name}" for name in names if name.split(".")[0].startswith("test_")]
+    assert not offenders, offenders
