@@ -39,7 +39,8 @@ def test_a_second_run_reads_the_cached_grid_and_plans_the_same(tmp_path, monkeyp
     for doc in (first, second):
         assert doc["travel_time_s"] == fresh["travel_time_s"] and doc["path_cells"] == fresh["path_cells"]
     assert (tmp_path / "first" / "grid.nc").read_bytes() == (tmp_path / "fresh" / "grid.nc").read_bytes()
-    assert (tmp_path / "second" / "grid.nc").read_bytes() == entries[0].read_bytes()  # the entry, copied
+    for run in ("first", "second"):  # the entry written, then read: both plan folders have it copied
+        assert (tmp_path / run / "grid.nc").read_bytes() == entries[0].read_bytes()
 
 
 def test_a_changed_input_file_is_read_again(tmp_path, monkeypatch):

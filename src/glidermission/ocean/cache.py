@@ -24,6 +24,7 @@ from pathlib import Path
 from ..errors import InputFileError
 from ..files import read_text, write_file
 from .gridmap import GridMap
+from .origin import FileOrigin, file_stamp
 from .spec import EnvironmentSpec
 
 ENTRIES = 8  # the most recently used grids kept
@@ -107,9 +108,11 @@ def cached_build(spec: EnvironmentSpec, files: list[Path], build: Callable[[], G
     with contextlib.suppress(Exception):  # a read-only or full cache never fails a plan
         folder.mkdir(parents=True, exist_ok=True)
         write_grid(grid, entry)
+        stamp = file_stamp(entry)
         seal = json.dumps({"mark": MARK, "sha256": _content_digest(entry)})
         write_file(_seal(entry), lambda tmp: tmp.write_text(seal, encoding="utf-8"))
         ours = [p for p in folder.glob("grid-*.nc") if _sealed_digest(p) is not None]
         for old in sorted(ours, key=lambda p: p.stat().st_mtime, reverse=True)[ENTRIES:]:
             _remove(old)
+        return grid.known_as(FileOrigin.of(entry, stamp, grid))  # the entry is this grid: a plan folder copies it
     return grid

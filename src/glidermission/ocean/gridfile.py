@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -188,7 +187,7 @@ def read_grid(path: str | Path, member: int | None = None, budget: int | None = 
                    filled=filled, fill=None if fill is None else str(fill), nogo=nogo)
     if lead or stamp is None:  # one member of an ensemble is not the file
         return grid
-    return replace(grid, origin=FileOrigin.of(path, stamp, grid))
+    return grid.known_as(FileOrigin.of(path, stamp, grid))
 
 
 def save_grid(grid: GridMap, path: str | Path) -> None:

@@ -132,6 +132,12 @@ class GridMap:
         ix, iy = self.cells_at(x_m, y_m)
         return bool(self.nogo[iy, ix].any())
 
+    def known_as(self, origin: FileOrigin) -> GridMap:
+        """The same grid, known to be the file `origin` names; its masks are kept (nothing in it changed)."""
+        out = replace(self, origin=origin)
+        out.__dict__.update({k: v for k, v in self.__dict__.items() if k not in out.__dict__})
+        return out
+
     def keeping_out(self, cells: np.ndarray) -> GridMap:
         """The same sea with `cells` kept out too (a corridor's outside), its water and depth masks not computed
         again (over every snapshot of a series they are the costly ones)."""
