@@ -47,7 +47,7 @@ class FileOrigin:
 
     @classmethod
     def of(cls, path: Path, stamp: tuple[int, int, int], grid: Any) -> FileOrigin:
-        return cls(path, stamp, tuple((f.name, _held(getattr(grid, f.name))) for f in fields(grid)
+        return cls(path.absolute(), stamp, tuple((f.name, _held(getattr(grid, f.name))) for f in fields(grid)
                                       if f.name not in UNWRITTEN))
 
     def __reduce__(self) -> tuple:

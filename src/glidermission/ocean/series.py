@@ -76,7 +76,8 @@ class CurrentSeries:
 
     def max_speed(self, water: np.ndarray) -> float:
         """The strongest current over `water` in any snapshot, m/s: found in counts (u² + v² fits an int32 where
-        both are currents), 5x quicker than decoding every snapshot to floats (17 s over 240 of 2000 × 2000)."""
+        both are currents), 5x quicker than decoding each snapshot to floats (which took 17 s over 240 snapshots
+        of 2000 × 2000 cells)."""
         best = 0
         for i in range(len(self)):
             u, v = self.u[i].astype(np.int32), self.v[i].astype(np.int32)
