@@ -108,6 +108,29 @@ def test_a_series_the_scratch_disk_cannot_hold_is_refused_before_it_is_read(tmp_
     assert "TMPDIR" in said and not (tmp_path / "out").exists()
 
 
+def write_packed(path, counts, attrs=None):
+    """A series grid-map file of int16 counts (u, v = counts[0], counts[1]) of 0.2 mm/s, -32768 for no current,
+    hourly, 100 m deep, written by netCDF4 as the layout says (with `attrs` on u and v)."""
+    _, nt, ny, nx = counts.shape
+    with netCDF4.Dataset(path, "w") as ds:
+        for name, size in (("time", nt), ("y", ny), ("x", nx)):
+            ds.createDimension(name, size)
+        ds.createVariable("x", "f8", ("x",))[:] = np.arange(nx) * 1000.0
+        ds.createVariable("y", "f8", ("y",))[:] = np.arange(ny) * 1000.0
+        t = ds.createVariable("time", "f8", ("time",))
+        t[:] = np.arange(float(nt))
+        t.units = "hours since 2020-01-01 00:00:00"
+        for k, name in enumerate(("u", "v")):
+            var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=-32768)
+            var.scale_factor = 2e-4
+            for key, value in (attrs or {}).items():
+                setattr(var, key, value)
+            var.set_auto_maskandscale(False)
+            var[:] = counts[k]
+        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    return path
+
+
 @pytest.mark.parametrize("masked", [False, True])
 def test_a_series_packed_as_kept_reads_as_its_counts(tmp_path, masked):
     """int16 counts of 0.2 mm/s with -32768 for no current, written by netCDF4 as the layout says, come back as
@@ -116,23 +139,7 @@ def test_a_series_packed_as_kept_reads_as_its_counts(tmp_path, masked):
     rng = np.random.default_rng(5)
     counts = rng.integers(-20000, 20000, size=(2, 4, 6, 7), dtype=np.int16)
     counts[0, 1, 2, 3] = counts[1, 2, 0, 0] = -32768
-    path = tmp_path / "packed.nc"
-    with netCDF4.Dataset(path, "w") as ds:
-        for name, size in (("time", 4), ("y", 6), ("x", 7)):
-            ds.createDimension(name, size)
-        ds.createVariable("x", "f8", ("x",))[:] = np.arange(7) * 1000.0
-        ds.createVariable("y", "f8", ("y",))[:] = np.arange(6) * 1000.0
-        t = ds.createVariable("time", "f8", ("time",))
-        t[:] = np.arange(4.0)
-        t.units = "hours since 2020-01-01 00:00:00"
-        for k, name in enumerate(("u", "v")):
-            var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=-32768)
-            var.scale_factor = 2e-4
-            if masked:
-                var.valid_max = np.int16(15000)
-            var.set_auto_maskandscale(False)
-            var[:] = counts[k]
-        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    path = write_packed(tmp_path / "packed.nc", counts, {"valid_max": np.int16(15000)} if masked else {})
     series = read_grid(path).series
     want = counts.copy()
     if masked:
@@ -149,21 +156,7 @@ def test_a_series_strongest_current_is_the_one_netcdf4_decodes(tmp_path):
     counts[:, 3, 4, 2] = (32767, -32767)  # the strongest, in the fourth snapshot
     counts[:, 1, 0, 0] = -32768  # no current in one snapshot: land
     counts[:, 2, 5, 6] = 32767 // 2
-    path = tmp_path / "packed.nc"
-    with netCDF4.Dataset(path, "w") as ds:
-        for name, size in (("time", 5), ("y", 6), ("x", 7)):
-            ds.createDimension(name, size)
-        ds.createVariable("x", "f8", ("x",))[:] = np.arange(7) * 1000.0
-        ds.createVariable("y", "f8", ("y",))[:] = np.arange(6) * 1000.0
-        t = ds.createVariable("time", "f8", ("time",))
-        t[:] = np.arange(5.0)
-        t.units = "hours since 2020-01-01 00:00:00"
-        for k, name in enumerate(("u", "v")):
-            var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=-32768)
-            var.scale_factor = 2e-4
-            var.set_auto_maskandscale(False)
-            var[:] = counts[k]
-        ds.createVariable("depth", "f8", ("y", "x"))[:] = 100.0
+    path = write_packed(tmp_path / "packed.nc", counts)
     with netCDF4.Dataset(path) as ds:
         u, v = ds["u"][:], ds["v"][:]  # masked where there is no current, scaled
     speed = np.ma.sqrt(u * u + v * v)
