@@ -17,6 +17,8 @@ from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
 from .velocity import bracket, move_allowed, move_time_at
 
+LOWER = 1.0 - 1e-9  # the moves' cost bounds made a little lower still: a flown cost is never below them by rounding
+
 
 @njit(cache=True)
 def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
@@ -31,14 +33,16 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 @njit(cache=True)
 def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                  start: int,
-                 goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, first: int,
-                 count: int) -> tuple[np.ndarray, int]:
+                 goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, lower: np.ndarray,
+                 first: int, count: int) -> tuple[np.ndarray, int]:
     """Search from start to goal (flat indices); return the predecessor array and the expansion count.
 
     Cost is travel time when ``by_time`` (infeasible moves skipped), else distance; the heuristic is
     max over the vertices (hx, hy) of their dot product with the displacement to the goal, in cells.
     By time it is label-setting on arrival time: a node's label is its earliest arrival (from `depart`), and
-    each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`).
+    each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`). `lower` holds a
+    lower bound of each move's cost anywhere, at any time: a move that could not better its cell's label even at
+    that cost is passed over before its cost is worked out (a tenth of the search at 32 moves).
     """
     ny, nx = water.shape
     n = nx * ny
@@ -71,7 +75,9 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
             if mx < 0 or my < 0 or mx >= nx or my >= ny:
                 continue
             m = my * nx + mx
-            if closed[m] or not move_allowed(water, x, y, row):  # a closed cell first: one look, not several
+            if closed[m] or g[m] <= g[node] + lower[row - first]:  # one look each, before the cells the move needs
+                continue
+            if not move_allowed(water, x, y, row):
                 continue
             if by_time:
                 cost = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
@@ -112,7 +118,7 @@ def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     h = np.zeros(1)
     for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.int16)):  # static grids and packed forecast series
-        astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, 0, 8)
+        astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, np.zeros(8), 0, 8)
     walk_parents(np.array([-1, 0, 0, 0], dtype=np.int32), 0, 3)
 
 
@@ -124,10 +130,11 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
-    hx, hy = vertices(moves, move_costs(grid, moves, speed, by_time))
+    costs = move_costs(grid, moves, speed, by_time)
+    hx, hy = vertices(moves, costs)
     us, vs, scale, times = currents(grid)
     parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
-                                    hx, hy, moves.first, moves.count)
+                                    hx, hy, costs * LOWER, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)
