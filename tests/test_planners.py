@@ -232,3 +232,26 @@ def test_a_neural_table_larger_than_the_memory_free_is_refused_before_it_is_made
                      np.broadcast_to(500.0, (side, side)))
     with pytest.raises(OptionError, match=r"table of 32 move times a cell needs .* --algorithm astar"):
         plan_path(grid, (1, 1), (side - 2, side - 2), 0.3, PlannerSpec("neural", neighbours=32))
+
+
+def test_the_search_heap_pops_in_the_order_python_s_heapq_does():
+    """Pushes and pops interleaved, with many ties: every pop gives the least key, as the standard library's heapq
+    does, and what is left is what heapq holds."""
+    import heapq
+
+    from glidermission.plan.heap import heap_pop, heap_push
+
+    rng = np.random.default_rng(21)
+    keys, items = np.empty(4096), np.empty(4096, dtype=np.int64)
+    size, reference, popped, want = 0, [], [], []
+    for step in range(20000):
+        if size and rng.random() < 0.45:
+            popped.append(keys[0])
+            size = heap_pop(keys, items, size)
+            want.append(heapq.heappop(reference)[0])
+        elif size < 4096:
+            key = float(rng.integers(0, 300))  # many ties
+            size = heap_push(keys, items, size, key, step)
+            heapq.heappush(reference, (key, step))
+    assert popped == want and size == len(reference)
+    assert sorted(keys[:size]) == sorted(k for k, _ in reference)

@@ -8,17 +8,20 @@ from numba import njit
 
 @njit(cache=True)
 def heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
-    """Insert (key, item); the arrays must have room for one more. Return the new size."""
+    """Insert (key, item); the arrays must have room for one more. Return the new size.
+
+    The parents it passes move down one each and the new entry is written once where it stops: the same heap as
+    swapping it up, in fewer writes (as heap_pop)."""
     i = size
-    keys[i] = key
-    items[i] = item
     while i > 0:
         parent = (i - 1) >> 1
-        if keys[parent] <= keys[i]:
+        if keys[parent] <= key:
             break
-        keys[parent], keys[i] = keys[i], keys[parent]
-        items[parent], items[i] = items[i], items[parent]
+        keys[i] = keys[parent]
+        items[i] = items[parent]
         i = parent
+    keys[i] = key
+    items[i] = item
     return size + 1
 
 
@@ -26,8 +29,8 @@ def heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: 
 def heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> int:
     """Remove the root (read it before calling); return the new size."""
     size -= 1
-    keys[0] = keys[size]
-    items[0] = items[size]
+    key = keys[size]
+    item = items[size]
     i = 0
     while True:
         left = 2 * i + 1
@@ -36,9 +39,11 @@ def heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> int:
         child = left
         if left + 1 < size and keys[left + 1] < keys[left]:
             child = left + 1
-        if keys[i] <= keys[child]:
+        if key <= keys[child]:
             break
-        keys[child], keys[i] = keys[i], keys[child]
-        items[child], items[i] = items[i], items[child]
+        keys[i] = keys[child]
+        items[i] = items[child]
         i = child
+    keys[i] = key
+    items[i] = item
     return size
