@@ -95,12 +95,12 @@ class Projection:
             rows, cols = _every(y.size, stride), _every(x.size, stride)
             lattice = self._inverse_at(x[cols], y[rows], lon_base)
             splines = [RectBivariateSpline(y[rows], x[cols], a, kx=3, ky=3, s=0) for a in lattice]
-            half_y, half_x = y[stride // 2::stride], x[stride // 2::stride]
             worst = 0.0
-            for yy, xx in ((half_y, half_x), (half_y, x[cols]), (y[rows], half_x)):
+            for r, c in _halfway(rows, cols, stride):
+                yy, xx = y[r], x[c]
                 exact = self._inverse_at(xx, yy, lon_base)
-                off = np.maximum(*(np.abs(spline(yy, xx) - e) for spline, e in zip(splines, exact)))
-                worst = max(worst, float(off.max()) if np.isfinite(off).all() else np.inf)
+                worst = max(worst, _largest(np.maximum(*(np.abs(spline(yy, xx) - e)
+                                                         for spline, e in zip(splines, exact)))))
             if worst <= TOLERANCE_DEG:
                 return wrap_to(splines[0](y, x), lon_base), splines[1](y, x)
             stride //= 2
@@ -141,9 +141,8 @@ class Projection:
         while stride >= 4 and min(ny, nx) > stride:  # at 2 or 1 the lattices would cost more than the exact
             rows, cols = _every(ny, stride), _every(nx, stride)
             c, s = self.convergence(lon[np.ix_(rows, cols)], lat[np.ix_(rows, cols)])
-            half_rows, half_cols = np.arange(stride // 2, ny, stride), np.arange(stride // 2, nx, stride)
             worst = 0.0
-            for mid in (np.ix_(half_rows, half_cols), np.ix_(half_rows, cols), np.ix_(rows, half_cols)):
+            for mid in (np.ix_(r, c) for r, c in _halfway(rows, cols, stride)):
                 cm, sm = self.convergence(lon[mid], lat[mid])  # half-way between: across, down and along the lines
                 got_c, got_s = (_between(rows, cols, a, mid) for a in (c, s))
                 worst = max(worst, np.abs(np.arctan2(got_s * cm - got_c * sm, got_c * cm + got_s * sm)).max())
@@ -161,19 +160,29 @@ class Projection:
         lattice = self.forward(*np.meshgrid(lon[cols], lat[rows]))
         everywhere = np.ix_(np.arange(lat.size), np.arange(lon.size))
         x, y = (_between(rows, cols, np.asarray(a, dtype=float), everywhere) for a in lattice)
-        half_rows, half_cols = np.arange(stride // 2, lat.size, stride), np.arange(stride // 2, lon.size, stride)
         worst = 0.0
-        for r, c in ((half_rows, half_cols), (half_rows, cols), (rows, half_cols)):
+        for r, c in _halfway(rows, cols, stride):
             if r.size and c.size:
                 ex, ey = self.forward(*np.meshgrid(lon[c], lat[r]))
-                off = np.hypot(x[np.ix_(r, c)] - ex, y[np.ix_(r, c)] - ey)
-                worst = max(worst, float(off.max()) if np.isfinite(off).all() else np.inf)
+                worst = max(worst, _largest(np.hypot(x[np.ix_(r, c)] - ex, y[np.ix_(r, c)] - ey)))
         return x, y, worst
 
 
 def _every(n: int, stride: int) -> np.ndarray:
     """Every `stride`-th of n points and the last: a lattice's lines."""
     return np.unique(np.r_[np.arange(0, n, stride), n - 1])
+
+
+def _halfway(rows: np.ndarray, cols: np.ndarray, stride: int) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """(rows, cols) of the points half-way between a lattice's lines (from _every): across its cells, down its
+    lines and along them, where a fit between lattice points errs most."""
+    half_rows, half_cols = np.arange(stride // 2, rows[-1] + 1, stride), np.arange(stride // 2, cols[-1] + 1, stride)
+    return (half_rows, half_cols), (half_rows, cols), (rows, half_cols)
+
+
+def _largest(off: np.ndarray) -> float:
+    """The largest error of a fit, infinite where a point has none (outside the projection's domain)."""
+    return float(off.max()) if np.isfinite(off).all() else np.inf
 
 
 def _down(rows: np.ndarray, values: np.ndarray, at: np.ndarray) -> np.ndarray:

@@ -134,8 +134,8 @@ def read_grid(path: str | Path, member: int | None = None, budget: int | None = 
     """Read a grid-map file, checking it against the documented layout (static, or u, v over time; one member of
     an ensemble, whose u, v lead with a member dimension) and its size against the memory (`budget`: bytes)."""
     path = Path(path)
-    stamp = file_stamp(path) if path.is_file() else None
     with _open(path) as ds:
+        stamp = file_stamp(path)  # before anything is read: a file changed while it is read is not this grid
         for name in REQUIRED:
             if name not in ds.variables:
                 raise InputFileError(
@@ -185,7 +185,7 @@ def read_grid(path: str | Path, member: int | None = None, budget: int | None = 
     grid = GridMap(x=x, y=y, u=u, v=v, depth=depth, cell_size_m=cell, lat=lat, lon=lon,
                    crs=None if crs is None else str(crs), time=None if time is None else str(time), series=series,
                    filled=filled, fill=None if fill is None else str(fill), nogo=nogo)
-    if lead or stamp is None:  # one member of an ensemble is not the file
+    if lead:  # one member of an ensemble is not the file
         return grid
     return grid.known_as(FileOrigin.of(path, stamp, grid))
 

@@ -12,12 +12,10 @@ from numba import njit
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .heap import heap_pop, heap_push
-from .heuristic import move_costs, vertices
+from .heuristic import SAFETY, move_costs, vertices
 from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
 from .velocity import bracket, move_allowed, move_time_at
-
-LOWER = 1.0 - 1e-9  # the moves' cost bounds made a little lower still: a flown cost is never below them by rounding
 
 
 @njit(cache=True)
@@ -134,7 +132,7 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     hx, hy = vertices(moves, costs)
     us, vs, scale, times = currents(grid)
     parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
-                                    hx, hy, costs * LOWER, moves.first, moves.count)
+                                    hx, hy, costs * SAFETY, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)

@@ -20,7 +20,7 @@ from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .moves import Moves
 
-SAFETY = 1.0 - 1e-9  # rounding in the vertices must never make h exceed the true cost
+SAFETY = 1.0 - 1e-9  # rounding must never make a bound (h, a move's least cost) exceed the true cost
 CHUNK = 8  # snapshot pairs a call bounds, after which a series in a scratch file gives them back
 BANDS = 1024  # bands of v in the table of currents that cannot raise a best
 ROWS = 256  # rows after which that table is made again from the bests as they stand
@@ -35,9 +35,7 @@ def _inside(best: np.ndarray, ex: np.ndarray, ey: np.ndarray, vg: float, lo: np.
     north and south), the u interval [lo, hi] inside P over the whole band. P is convex, so a band's interval is
     the overlap of those at its two edges. Returns (v at the first band, bands per m/s)."""
     r = best.max() - vg
-    if r <= 0.0:  # nothing is known yet: nothing is inside
-        lo[:] = np.inf
-        hi[:] = -np.inf
+    if r <= 0.0:  # nothing is known yet: no table (0 bands per m/s)
         return 0.0, 0.0
     width = 2.0 * r / lo.size
     previous_lo, previous_hi = np.inf, -np.inf
@@ -90,7 +88,7 @@ def _best_speeds(us: np.ndarray, vs: np.ndarray, scale: float, water: np.ndarray
                 au, av = us[t, y, x] * scale, vs[t, y, x] * scale
                 bu, bv = us[after, y, x] * scale, vs[after, y, x] * scale
                 qa, qb = (av - base) * per, (bv - base) * per  # both currents' bands in the table, if any
-                if 0.0 <= qa < BANDS and 0.0 <= qb < BANDS and per > 0.0:
+                if per > 0.0 and 0.0 <= qa < BANDS and 0.0 <= qb < BANDS:
                     ja, jb = int(qa), int(qb)
                     if lo[ja] <= au <= hi[ja] and lo[jb] <= bu <= hi[jb]:  # both in P: no blend raises a best
                         continue
