@@ -1,6 +1,7 @@
 """`glidermission` and `python -m glidermission`: the command line, with a Ctrl-C while its commands are still
 being imported (or parsed) answered as anywhere else: one line and exit 130."""
 
+import gc
 import sys
 
 
@@ -9,6 +10,16 @@ def run() -> None:
     from .interrupts import listen
 
     listen()  # from here on a Ctrl-C is remembered, even one that lands in a callback while the commands import
+    try:
+        _command()
+    finally:
+        # The command is done and its files are closed. The interpreter still runs the atexit handlers and frees
+        # what is left as it exits, but its collector's passes over the 200 000 objects numba, rerun and pandas
+        # made free nothing and cost a plan a third of a second or more: frozen, it passes them over.
+        gc.freeze()
+
+
+def _command() -> None:
     try:
         from .cli import main
 
