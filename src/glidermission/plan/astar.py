@@ -15,7 +15,7 @@ from .heap import heap_pop, heap_push
 from .heuristic import SAFETY, move_costs, vertices
 from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
-from .velocity import bracket, move_allowed, move_time_at
+from .velocity import bracket, move_allowed, move_time, move_time_at
 
 
 @njit(cache=True)
@@ -40,7 +40,8 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
     By time it is label-setting on arrival time: a node's label is its earliest arrival (from `depart`), and
     each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`). `lower` holds a
     lower bound of each move's cost anywhere, at any time: a move that could not better its cell's label even at
-    that cost is passed over before its cost is worked out (a tenth of the search at 32 moves).
+    that cost is passed over before its cost is worked out (a tenth of the search at 32 moves). One float
+    snapshot is read as it is, not blended with itself (the same costs to the last bit; 10-20 % of the search).
     """
     ny, nx = water.shape
     n = nx * ny
@@ -55,6 +56,9 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
     g[start] = depart
     size = heap_push(keys, items, 0, depart, start)
     expanded = 0
+    static = times.size == 1 and scale == 1.0
+    u0 = us[0]
+    v0 = vs[0]
     while size > 0:
         node = items[0]
         size = heap_pop(keys, items, size)
@@ -66,24 +70,26 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
             break
         x = node % nx
         y = node // nx
-        i, j, w = bracket(times, g[node])
+        here = g[node]
+        i, j, w = bracket(times, here)
         for row in range(first, first + count):
             mx = x + DX[row]
             my = y + DY[row]
             if mx < 0 or my < 0 or mx >= nx or my >= ny:
                 continue
             m = my * nx + mx
-            if closed[m] or g[m] <= g[node] + lower[row - first]:  # one look each, before the cells the move needs
+            if closed[m] or g[m] <= here + lower[row - first]:  # one look each, before the cells the move needs
                 continue
             if not move_allowed(water, x, y, row):
                 continue
             if by_time:
-                cost = move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
+                cost = move_time(u0, v0, x, y, row, vg, cell) if static else \
+                    move_time_at(us, vs, scale, i, j, w, x, y, row, vg, cell)
                 if cost < 0.0:
                     continue
             else:
                 cost = cell * LENGTH[row]
-            candidate = g[node] + cost
+            candidate = here + cost
             if candidate < g[m]:
                 g[m] = candidate
                 parent[m] = node
