@@ -12,7 +12,9 @@ from numba import njit
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .heap import heap_pop, heap_push
-from .heuristic import SAFETY, move_costs, vertices
+from .heuristic import move_costs, vertices
+from .move_bounds import near_move_costs
+from .move_bounds import warm_up as warm_up_bounds
 from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
 from .velocity import bracket, move_allowed, move_time, move_time_at
@@ -32,15 +34,15 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                  start: int,
                  goal: int, vg: float, cell: float, by_time: bool, hx: np.ndarray, hy: np.ndarray, lower: np.ndarray,
-                 first: int, count: int) -> tuple[np.ndarray, int]:
+                 block: int, first: int, count: int) -> tuple[np.ndarray, int]:
     """Search from start to goal (flat indices); return the predecessor array and the expansion count.
 
     Cost is travel time when ``by_time`` (infeasible moves skipped), else distance; the heuristic is
     max over the vertices (hx, hy) of their dot product with the displacement to the goal, in cells.
     By time it is label-setting on arrival time: a node's label is its earliest arrival (from `depart`), and
-    each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`). `lower` holds a
-    lower bound of each move's cost anywhere, at any time: a move that could not better its cell's label even at
-    that cost is passed over before its cost is worked out (a tenth of the search at 32 moves). One float
+    each move out of it is flown with the currents of that time (us, vs[time, y, x] at `times`). lower[by, bx, k]
+    bounds move k's cost from the cells of block (y // block, x // block), at any time (move_bounds.py): a move
+    that could not better its cell's label even at that cost is passed over before its cost is worked out. One float
     snapshot is read as it is, not blended with itself (the same costs to the last bit; 10-20 % of the search).
     """
     ny, nx = water.shape
@@ -70,6 +72,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
             break
         x = node % nx
         y = node // nx
+        near = lower[y // block, x // block]
         here = g[node]
         i, j, w = bracket(times, here)
         for row in range(first, first + count):
@@ -78,7 +81,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
             if mx < 0 or my < 0 or mx >= nx or my >= ny:
                 continue
             m = my * nx + mx
-            if closed[m] or g[m] <= here + lower[row - first]:  # one look each, before the cells the move needs
+            if closed[m] or g[m] <= here + near[row - first]:  # one look each, before the cells the move needs
                 continue
             if not move_allowed(water, x, y, row):
                 continue
@@ -122,8 +125,10 @@ def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     h = np.zeros(1)
     for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.int16)):  # static grids and packed forecast series
-        astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h, np.zeros(8), 0, 8)
+        astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h,
+                     np.zeros((1, 1, 8)), 2, 0, 8)
     walk_parents(np.array([-1, 0, 0, 0], dtype=np.int32), 0, 3)
+    warm_up_bounds()
 
 
 def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: float, by_time: bool,
@@ -136,9 +141,10 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     g = goal[1] * nx + goal[0]
     costs = move_costs(grid, moves, speed, by_time)
     hx, hy = vertices(moves, costs)
+    lower, block = near_move_costs(grid, moves, speed, costs, by_time)
     us, vs, scale, times = currents(grid)
     parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
-                                    hx, hy, costs * SAFETY, moves.first, moves.count)
+                                    hx, hy, lower, block, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)
