@@ -22,10 +22,10 @@ from numba import njit
 
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
-from .moves import DX, DY, EX, EY, LENGTH, Moves, neighbourhood
+from .move_bounds import block_speeds
+from .moves import DX, DY, LENGTH, Moves, neighbourhood
 from .neural import NeuralParams, neural_kernel
 from .spec import PlannerSpec, Search
-from .velocity import ground_speed
 
 FACTOR = 4  # fine cells a side of a coarse cell
 CORRIDOR = 2  # blocks added on every side of the near-optimal ones
@@ -48,32 +48,17 @@ def wanted(grid: GridMap, spec: PlannerSpec) -> bool:
 
 
 @njit(cache=True)
-def _block_times(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.ndarray, water: np.ndarray, vg: float,
-                 cell: float, factor: int, first: int, count: int) -> np.ndarray:
-    """t[k, block]: each move (table rows first .. first + count) out of a block at its fastest: `factor` times
-    the move's length at the best ground speed along it of any of the block's cells at any of `snapshots`
-    (-1: no cell makes way along it)."""
-    ny, nx = water.shape
-    best = np.zeros((count, -(-ny // factor), -(-nx // factor)))
-    for s in snapshots:
-        for y in range(ny):
-            for x in range(nx):
-                if not water[y, x]:
-                    continue
-                u, v = us[s, y, x] * scale, vs[s, y, x] * scale
-                by, bx = y // factor, x // factor
-                for k in range(count):
-                    speed = ground_speed(u, v, EX[first + k], EY[first + k], vg)
-                    if speed > best[k, by, bx]:
-                        best[k, by, bx] = speed
-    rows, cols = best.shape[1:]
-    out = np.full(best.shape, -1.0)
+def _block_times(best: np.ndarray, cell: float, factor: int, first: int) -> np.ndarray:
+    """t[k, block]: each move out of a block at its fastest, `factor` times the move's length at the block's best
+    ground speed along it (move_bounds.block_speeds; -1: no cell makes way along it, or the move leaves the grid)."""
+    rows, cols, count = best.shape
+    out = np.full((count, rows, cols), -1.0)
     for k in range(count):  # a move must land in a block of the grid
         for by in range(rows):
             for bx in range(cols):
                 tx, ty = bx + DX[first + k], by + DY[first + k]
-                if 0 <= tx < cols and 0 <= ty < rows and best[k, by, bx] > 0.0:
-                    out[k, by, bx] = factor * LENGTH[first + k] * cell / best[k, by, bx]
+                if 0 <= tx < cols and 0 <= ty < rows and best[by, bx, k] > 0.0:
+                    out[k, by, bx] = factor * LENGTH[first + k] * cell / best[by, bx, k]
     return out
 
 
@@ -97,7 +82,9 @@ def near_optimal(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], s
     us, vs, scale, times = currents(grid)
     snapshots = np.unique(np.linspace(0, times.size - 1, min(times.size, SNAPSHOTS)).round().astype(np.int64))
     m = neighbourhood(neighbours)
-    t = _block_times(us, vs, scale, snapshots, grid.glidable, speed, grid.cell_size_m, FACTOR, m.first, m.count)
+    best = block_speeds(us, vs, scale, snapshots, grid.glidable, speed, FACTOR, m.first, m.count)
+    t = _block_times(best, grid.cell_size_m, FACTOR, m.first)
+    del best  # as large as the times (400 MB at 25 M cells, 32 moves): not held through the sweeps
     if grid.series is not None:
         grid.series.release()
     (sx, sy), (gx, gy) = ((c[0] // FACTOR, c[1] // FACTOR) for c in (start, goal))

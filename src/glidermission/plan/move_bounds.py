@@ -6,43 +6,51 @@ a fraction of what the move costs away from it; the least cost near the cell, ov
 cells around it (every cell a move out of the block touches lies within them), passes over twice as many moves
 on a strong jet (half the moves' costs worked out, a third of the search at 32 moves). A field that changes in
 time keeps the bound of the whole map: a block's would have to hold over every snapshot and blend.
+
+The same best speeds over blocks of 4 × 4 cells (at a series' spread snapshots) are coarse-to-fine's coarse moves.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from numba import njit
 
 from ..ocean.gridmap import GridMap
+from .cellpath import currents
 from .heuristic import SAFETY
-from .moves import Moves
+from .moves import EX, EY, Moves
+from .velocity import ground_speed
 
 BLOCK = 32  # cells a side; moves reach 3 cells, so a move out of a block touches only it and its neighbours
 
 
 @njit(cache=True)
-def _block_speeds(u: np.ndarray, v: np.ndarray, water: np.ndarray, ex: np.ndarray, ey: np.ndarray, vg: float,
-                  block: int, out: np.ndarray) -> None:
-    """out[by, bx, k]: the greatest ground speed along (ex[k], ey[k]) over the water cells of each block (0 where
-    none is possible). A cell's current along e plus Vg bounds its speed, so once a block's best is up only the
-    cells that could beat it take the root."""
+def block_speeds(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.ndarray, water: np.ndarray, vg: float,
+                 block: int, first: int, count: int) -> np.ndarray:
+    """best[by, bx, k]: the greatest ground speed along each move (table rows first .. first + count) over the water
+    cells of each block of block × block cells, at any of `snapshots` of us, vs[time, y, x] (m/s = value × scale;
+    0 where no cell makes way along it). A cell's current along the move plus Vg bounds its speed (the margin
+    covers the root's rounding), so once a block's best is up only the cells that could beat it take the root."""
     ny, nx = water.shape
-    for by in range(out.shape[0]):
-        for bx in range(out.shape[1]):
-            best = out[by, bx]
-            for y in range(by * block, min((by + 1) * block, ny)):
-                for x in range(bx * block, min((bx + 1) * block, nx)):
-                    if not water[y, x]:
-                        continue
-                    cu, cv = u[y, x], v[y, x]
-                    for k in range(ex.size):
-                        along = cu * ex[k] + cv * ey[k]
-                        if along + vg > best[k]:
-                            across = cv * ex[k] - cu * ey[k]
-                            if abs(across) <= vg:
-                                best[k] = max(best[k], along + math.sqrt(vg * vg - across * across))
+    best = np.zeros((-(-ny // block), -(-nx // block), count))
+    ex, ey = EX[first:first + count].copy(), EY[first:first + count].copy()
+    reach = vg * (1.0 + 1e-9)
+    for s in snapshots:
+        for y in range(ny):
+            by = y // block
+            for x in range(nx):
+                if not water[y, x]:
+                    continue
+                u, v = us[s, y, x] * scale, vs[s, y, x] * scale
+                bx = x // block
+                beats = False
+                for k in range(count):  # no root here: a loop the compiler runs several moves at a time
+                    beats |= u * ex[k] + v * ey[k] + reach > best[by, bx, k]
+                if beats:
+                    for k in range(count):
+                        if u * ex[k] + v * ey[k] + reach > best[by, bx, k]:
+                            best[by, bx, k] = max(best[by, bx, k], ground_speed(u, v, ex[k], ey[k], vg))
+    return best
 
 
 def near_move_costs(grid: GridMap, moves: Moves, speed: float, costs: np.ndarray, by_time: bool
@@ -52,10 +60,10 @@ def near_move_costs(grid: GridMap, moves: Moves, speed: float, costs: np.ndarray
     time or the cost is distance."""
     if not by_time or grid.series is not None:
         return (costs * SAFETY)[None, None, :], max(grid.rows, grid.cols)
-    blocks = (-(-grid.rows // BLOCK), -(-grid.cols // BLOCK))
-    best = np.zeros((*blocks, moves.count))
-    _block_speeds(grid.u, grid.v, grid.glidable, np.ascontiguousarray(moves.ex), np.ascontiguousarray(moves.ey),
-                  speed, BLOCK, best)
+    us, vs, scale, _ = currents(grid)
+    best = block_speeds(us, vs, scale, np.zeros(1, dtype=np.int64), grid.glidable, speed, BLOCK, moves.first,
+                        moves.count)
+    blocks = best.shape[:2]
     padded = np.pad(best, ((1, 1), (1, 1), (0, 0)))
     around = np.max([padded[1 + a:1 + a + blocks[0], 1 + b:1 + b + blocks[1]] for a in (-1, 0, 1)
                      for b in (-1, 0, 1)], axis=0)
@@ -65,5 +73,5 @@ def near_move_costs(grid: GridMap, moves: Moves, speed: float, costs: np.ndarray
 
 def warm_up() -> None:
     """Load the compiled kernel once, so that planner timings exclude loading it."""
-    _block_speeds(np.zeros((1, 1)), np.zeros((1, 1)), np.ones((1, 1), dtype=np.bool_), np.ones(1), np.zeros(1), 1.0,
-                  BLOCK, np.zeros((1, 1, 1)))
+    z = np.zeros((1, 1, 1))
+    block_speeds(z, z, 1.0, np.zeros(1, dtype=np.int64), np.ones((1, 1), dtype=np.bool_), 1.0, BLOCK, 0, 8)
