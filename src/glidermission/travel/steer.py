@@ -80,9 +80,11 @@ def solve_cycle(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: f
         return track[-1, 1:3] - target, track, code
 
     jacobian = None
+    flown = None  # the command and step of the last flight: the one at the simulator's step is not flown twice
     for dt in (COARSE_DT, FINE_DT):
         for _ in range(ITERATIONS if dt == COARSE_DT else 3):
             error, track, code = miss(heading, length, dt)
+            flown = (heading, length, dt)
             if code != SURFACED or math.hypot(*error) <= TOLERANCE * chord:
                 break
             if jacobian is None or dt == COARSE_DT:
@@ -99,7 +101,8 @@ def solve_cycle(flow: FlowField, seabed: np.ndarray, x0: float, y0: float, t0: f
             length = max(length + scale * step[1], 1e-3 * chord)
         if code != SURFACED:
             break
-    error, track, code = miss(heading, length, FINE_DT)
+    if flown != (heading, length, FINE_DT):
+        error, track, code = miss(heading, length, FINE_DT)
     duration = float(track[-1, 0] - t0)
     return Cycle(heading_deg=math.degrees(heading) % 360.0, dive_m=ratio * length + 0.5 * (tops[0] + tops[1]),
                  duration_s=duration,
