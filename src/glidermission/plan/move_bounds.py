@@ -36,20 +36,17 @@ def block_speeds(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.nda
     ex, ey = EX[first:first + count].copy(), EY[first:first + count].copy()
     reach = vg * (1.0 + 1e-9)
     for s in snapshots:
-        for y in range(ny):
-            by = y // block
-            for x in range(nx):
-                if not water[y, x]:
-                    continue
-                u, v = us[s, y, x] * scale, vs[s, y, x] * scale
-                bx = x // block
-                beats = False
-                for k in range(count):  # no root here: a loop the compiler runs several moves at a time
-                    beats |= u * ex[k] + v * ey[k] + reach > best[by, bx, k]
-                if beats:
-                    for k in range(count):
-                        if u * ex[k] + v * ey[k] + reach > best[by, bx, k]:
-                            best[by, bx, k] = max(best[by, bx, k], ground_speed(u, v, ex[k], ey[k], vg))
+        for by in range(best.shape[0]):
+            for bx in range(best.shape[1]):
+                here = best[by, bx]
+                for y in range(by * block, min((by + 1) * block, ny)):
+                    for x in range(bx * block, min((bx + 1) * block, nx)):
+                        if not water[y, x]:
+                            continue
+                        u, v = us[s, y, x] * scale, vs[s, y, x] * scale
+                        for k in range(count):
+                            if u * ex[k] + v * ey[k] + reach > here[k]:
+                                here[k] = max(here[k], ground_speed(u, v, ex[k], ey[k], vg))
     return best
 
 
