@@ -11,7 +11,7 @@ from conftest import make_grid
 
 from glidermission.plan import PlannerSpec, plan_path
 from glidermission.plan.heuristic import move_costs
-from glidermission.plan.move_bounds import BLOCK, near_move_costs
+from glidermission.plan.move_bounds import BLOCK, move_bounds
 from glidermission.plan.moves import neighbourhood
 
 SPEED = 0.4
@@ -40,9 +40,11 @@ def test_no_move_costs_less_than_its_bound_near_the_cell_it_leaves(neighbours):
     u, v, depth = jet_map(1)
     grid = make_grid(u, v, depth)
     moves = neighbourhood(neighbours)
-    anywhere = move_costs(grid, moves, SPEED, True)
-    lower, block = near_move_costs(grid, moves, SPEED, anywhere, True)
+    bounds = move_bounds(grid, moves, SPEED, True)
+    lower, block, anywhere = bounds.near, bounds.block, bounds.anywhere
     assert block == BLOCK and lower.shape == (-(-230 // BLOCK), -(-170 // BLOCK), neighbours)
+    # the bound anywhere, from the blocks, is the heuristic's own pass over the whole map
+    assert anywhere == pytest.approx(move_costs(grid, moves, SPEED, True), rel=1e-12)
     nx = depth.shape[1]
     s, t, w = edges(u, v, depth, neighbours)
     sx, sy = s % nx, s // nx
@@ -50,6 +52,7 @@ def test_no_move_costs_less_than_its_bound_near_the_cell_it_leaves(neighbours):
     row = np.array([k[(int(a), int(b))] for a, b in zip(t % nx - sx, t // nx - sy)])
     bound = lower[sy // block, sx // block, row]
     assert np.all(w >= bound)
+    assert np.all(w >= anywhere[row] * (1 - 1e-9))
     tight = w / bound  # within a block's reach of the cheapest edge of its kind: a bound, not merely a number
     best = np.full(lower.shape, np.inf)
     np.minimum.at(best, (sy // block, sx // block, row), tight)

@@ -12,8 +12,8 @@ from numba import njit
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .heap import heap_pop, heap_push
-from .heuristic import move_costs, vertices
-from .move_bounds import near_move_costs
+from .heuristic import vertices
+from .move_bounds import move_bounds
 from .move_bounds import warm_up as warm_up_bounds
 from .moves import DX, DY, LENGTH, neighbourhood
 from .spec import PlannerSpec, Search
@@ -139,12 +139,11 @@ def run_astar(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], spee
     nx = grid.cols
     s = start[1] * nx + start[0]
     g = goal[1] * nx + goal[0]
-    costs = move_costs(grid, moves, speed, by_time)
-    hx, hy = vertices(moves, costs)
-    lower, block = near_move_costs(grid, moves, speed, costs, by_time)
+    bounds = move_bounds(grid, moves, speed, by_time)
+    hx, hy = vertices(moves, bounds.anywhere)
     us, vs, scale, times = currents(grid)
     parent, expanded = astar_kernel(us, vs, scale, times, depart_s, water, s, g, speed, grid.cell_size_m, by_time,
-                                    hx, hy, lower, block, moves.first, moves.count)
+                                    hx, hy, bounds.near, bounds.block, moves.first, moves.count)
     if s != g and parent[g] < 0:
         return Search(None, int(expanded))
     chain = walk_parents(parent, s, g)

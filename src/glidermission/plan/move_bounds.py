@@ -1,23 +1,25 @@
-"""The least a move can cost near each cell: what lets A* pass over a move before working out its cost.
+"""What A* knows of a move's cost before working it out: the least it can cost anywhere (the heuristic's c_k) and
+the least it can cost near its cell, which lets A* pass over a move that could not better its neighbour's label.
 
-A move that could not better its neighbour's label even at its least cost cannot better it at all. The least cost
-anywhere on the map (heuristic.move_costs) is set by the strongest current along the move, which in a jet is
-a fraction of what the move costs away from it; the least cost near the cell, over the blocks of BLOCK × BLOCK
-cells around it (every cell a move out of the block touches lies within them), passes over twice as many moves
-on a strong jet (half the moves' costs worked out, a third of the search at 32 moves). A field that changes in
-time keeps the bound of the whole map: a block's would have to hold over every snapshot and blend.
+The least cost anywhere is set by the strongest current along the move, which in a jet is a fraction of what the
+move costs away from it; the least cost near the cell, over the blocks of BLOCK × BLOCK cells around it (every cell
+a move out of the block touches lies within them), passes over twice as many moves on a strong jet (half the moves'
+costs worked out, a third of the search at 32 moves). One pass over the cells gives both. A field that changes in
+time keeps the bound anywhere (heuristic.move_costs) for both: a block's would have to hold over every snapshot
+and blend.
 
-The same best speeds over blocks of 4 × 4 cells (at a series' spread snapshots) are coarse-to-fine's coarse moves.
-"""
+The same best speeds over blocks of 4 × 4 cells (at a series' spread snapshots) are coarse-to-fine's coarse moves."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
-from .heuristic import SAFETY
+from .heuristic import SAFETY, move_costs
 from .moves import EX, EY, Moves
 from .velocity import ground_speed
 
@@ -50,22 +52,31 @@ def block_speeds(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.nda
     return best
 
 
-def near_move_costs(grid: GridMap, moves: Moves, speed: float, costs: np.ndarray, by_time: bool
-                    ) -> tuple[np.ndarray, int]:
-    """(lower[by, bx, k], block): a lower bound of move k's cost from any cell (x, y) of block (y // block,
-    x // block), never below `costs` (the bound anywhere); the whole map is one block where the currents change in
-    time or the cost is distance."""
+@dataclass(frozen=True)
+class MoveBounds:
+    """What A* knows of the moves' costs before working one out."""
+
+    anywhere: np.ndarray  # c_k: the least cost of move k anywhere, at any time (the heuristic's)
+    near: np.ndarray  # [by, bx, k]: the least from a cell of block (y // block, x // block), lowered by SAFETY
+    block: int
+
+
+def move_bounds(grid: GridMap, moves: Moves, speed: float, by_time: bool) -> MoveBounds:
+    """The bounds of a search; on a static field by time, the bound anywhere is the blocks' greatest (one pass over
+    the cells for both), else heuristic.move_costs and the whole map one block."""
     if not by_time or grid.series is not None:
-        return (costs * SAFETY)[None, None, :], max(grid.rows, grid.cols)
+        anywhere = move_costs(grid, moves, speed, by_time)
+        return MoveBounds(anywhere, (anywhere * SAFETY)[None, None, :], max(grid.rows, grid.cols))
     us, vs, scale, _ = currents(grid)
     best = block_speeds(us, vs, scale, np.zeros(1, dtype=np.int64), grid.glidable, speed, BLOCK, moves.first,
                         moves.count)
-    blocks = best.shape[:2]
+    rows, cols = best.shape[:2]
     padded = np.pad(best, ((1, 1), (1, 1), (0, 0)))
-    around = np.max([padded[1 + a:1 + a + blocks[0], 1 + b:1 + b + blocks[1]] for a in (-1, 0, 1)
-                     for b in (-1, 0, 1)], axis=0)
-    near = grid.cell_size_m * moves.length / np.maximum(around, 1e-3 * speed)
-    return np.ascontiguousarray(np.maximum(near, costs) * SAFETY), BLOCK
+    around = np.max([padded[1 + a:1 + a + rows, 1 + b:1 + b + cols] for a in (-1, 0, 1) for b in (-1, 0, 1)], axis=0)
+    length = grid.cell_size_m * moves.length
+    floor = 1e-3 * speed  # a direction no cell makes way along is never used: any finite cost still bounds it
+    anywhere = length / np.maximum(best.max(axis=(0, 1)), floor)
+    return MoveBounds(anywhere, np.ascontiguousarray(length / np.maximum(around, floor) * SAFETY), BLOCK)
 
 
 def warm_up() -> None:
