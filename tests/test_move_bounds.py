@@ -56,7 +56,7 @@ def test_no_move_costs_less_than_its_bound_near_the_cell_it_leaves(neighbours):
     tight = w / bound  # within a block's reach of the cheapest edge of its kind: a bound, not merely a number
     best = np.full(lower.shape, np.inf)
     np.minimum.at(best, (sy // block, sx // block, row), tight)
-    assert np.nanmedian(best[np.isfinite(best)]) < 1.5
+    assert np.median(best[np.isfinite(best)]) < 1.5
     with_jet = moves.ex > 0.9  # the moves the jet speeds up most: away from it far dearer than in it
     assert np.median(lower[..., with_jet] / (anywhere[with_jet] * (1 - 1e-9))) > 2.0
 
@@ -64,12 +64,11 @@ def test_no_move_costs_less_than_its_bound_near_the_cell_it_leaves(neighbours):
 @pytest.mark.parametrize(("seed", "neighbours"), [(2, 8), (3, 16), (4, 32), (5, 32)])
 def test_astar_passing_over_moves_by_the_near_bound_stays_exact(seed, neighbours):
     u, v, depth = jet_map(seed)
-    ny, nx = depth.shape
     water = np.argwhere(depth > 0)
     start = tuple(int(c) for c in water[np.argmin(water[:, 0] + water[:, 1])][::-1])
     goal = tuple(int(c) for c in water[np.argmax(water[:, 0] + water[:, 1])][::-1])
     best = oracle.solve_n(u, v, depth, SPEED, 1000.0, start, goal, neighbours)
     assert np.isfinite(best)
     path = plan_path(make_grid(u, v, depth), start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours))
-    assert path.travel_time_s == pytest.approx(best, rel=1e-9)
+    assert path.graph_time_s == pytest.approx(best, rel=1e-9)
     assert oracle.path_cost_n(u, v, depth, SPEED, 1000.0, path.cells, neighbours) == pytest.approx(best, rel=1e-9)
