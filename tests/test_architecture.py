@@ -13,7 +13,7 @@ PACKAGE = Path(glidermission.__file__).parent
 # them all. link is the ground station and the protocol; vehicle the simulated glider that speaks it.
 RANK = {"core": 0, "ocean": 1, "plan": 2, "travel": 3, "export": 4, "sim": 4, "record": 5, "link": 5, "vehicle": 6,
         "usecases": 7, "experiment": 8, "cli": 9}
-CORE = {"__init__", "errors", "files", "interrupts", "kernel_cache", "resources", "stages", "timing"}
+CORE = {"__init__", "ahead_of_time", "errors", "files", "interrupts", "kernel_cache", "resources", "stages", "timing"}
 
 
 def module_name(path: Path) -> str:

@@ -25,11 +25,13 @@ def _digest(package: Path) -> str:
     return digest.hexdigest()
 
 
+_folder: Path | None = None
+
+
 def use_kernel_cache() -> None:
-    """Point numba at this version's folder, before numba is imported (a NUMBA_CACHE_DIR of the user's own wins);
-    where the cache folder cannot be written, numba keeps its own default."""
-    if "NUMBA_CACHE_DIR" in os.environ:
-        return
+    """Make this version's folder and point numba at it, before numba is imported (a NUMBA_CACHE_DIR of the user's
+    own wins); where the cache folder cannot be written, numba keeps its own default."""
+    global _folder
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "glidermission" / "kernels"
     folder = base / _digest(Path(__file__).parent)
     try:
@@ -43,5 +45,12 @@ def use_kernel_cache() -> None:
         for stale in older[:-KEEP]:
             with contextlib.suppress(OSError):
                 shutil.rmtree(stale)
-    if os.access(folder, os.W_OK):
-        os.environ["NUMBA_CACHE_DIR"] = str(folder)
+    if not os.access(folder, os.W_OK):
+        return
+    _folder = folder
+    os.environ.setdefault("NUMBA_CACHE_DIR", str(folder))
+
+
+def folder() -> Path | None:
+    """This version's folder (also for the kernels compiled ahead of time), None where it cannot be written."""
+    return _folder

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .heap import heap_pop, heap_push
@@ -30,6 +31,11 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
     return best
 
 
+_GRID = "f8, f8[::1], f8, b1[:,::1], i8, i8, f8, f8, b1, f8[::1], f8[::1], f8[:,:,::1], i8, i8, i8)"
+
+
+@ahead_of_time("Tuple((i4[::1], i8))(f8[:,:,::1], f8[:,:,::1], " + _GRID,  # static currents
+               "Tuple((i4[::1], i8))(i2[:,:,::1], i2[:,:,::1], " + _GRID)  # a packed forecast series
 @njit(cache=True)
 def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                  start: int,
@@ -104,6 +110,7 @@ def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray
     return parent, expanded
 
 
+@ahead_of_time("i8[::1](i4[::1], i8, i8)")
 @njit(cache=True)
 def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
     """Flat indices from start to goal by following predecessors back from the goal."""

@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from ..ocean.gridmap import GridMap
 from ..ocean.sample import current_at
 from .cellpath import currents
@@ -28,6 +29,7 @@ def _ok(glidable: np.ndarray, i: int, j: int) -> bool:
     return 0 <= i < nx and 0 <= j < ny and glidable[j, i]
 
 
+@ahead_of_time("i8[:,::1](i8, i8, f8, f8, f8, f8)")
 @njit(cache=True)
 def segment_cells(ny: int, nx: int, ax: float, ay: float, bx: float, by: float) -> np.ndarray:
     """(n, 2) cells (x, y) a segment between fractional cell coordinates (cell centres at integers) passes through,
@@ -125,6 +127,11 @@ def segment_time(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.n
     return t - t0
 
 
+# The arguments of a line's flight: the field (field_of), the glidable cells, the line's points, departure and Vg.
+LINE = "f8[:,:,:,::1], f8[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8, b1[:,::1], f8[::1], f8[::1], f8, f8"
+
+
+@ahead_of_time(f"f8[::1]({LINE})")
 @njit(cache=True)
 def line_times(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
                cell: float, scale: float, glidable: np.ndarray, px: np.ndarray, py: np.ndarray, t0: float,

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from ..ocean.gridmap import GridMap
 from .cellpath import currents
 from .heuristic import SAFETY, move_costs
@@ -26,6 +27,7 @@ from .velocity import ground_speed
 BLOCK = 32  # cells a side; moves reach 3 cells, so a move out of a block touches only it and its neighbours
 
 
+@ahead_of_time("f8[:,:,::1](f8[:,:,::1], f8[:,:,::1], f8, i8[::1], b1[:,::1], f8, i8, i8, i8)")
 @njit(cache=True)
 def block_speeds(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.ndarray, water: np.ndarray, vg: float,
                  block: int, first: int, count: int) -> np.ndarray:

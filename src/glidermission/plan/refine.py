@@ -16,9 +16,10 @@ from dataclasses import replace
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from ..ocean.gridmap import GridMap
 from .cellpath import CellPath, any_heading_line
-from .continuous import field_of, line_times, segment_time
+from .continuous import LINE, field_of, line_times, segment_time
 
 SWEEPS = 400  # pattern-search sweeps per level, at most
 MIN_STEP = 1e-2  # of a cell: a vertex is where it should be
@@ -46,6 +47,7 @@ def _shortcut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, i, j
     return direct, direct <= along[j] - along[i]
 
 
+@ahead_of_time(f"i8[::1]({LINE})")
 @njit(cache=True)
 def _taut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
     """Line of sight: the kept vertices, each joined to the farthest later one (found by doubling, then halving)
@@ -82,6 +84,7 @@ def _taut(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
     return np.array(keep)
 
 
+@ahead_of_time(f"none({LINE}, f8, f8, f8)")
 @njit(cache=True)
 def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg, step0, least, total):
     """Move each inner vertex (in place) along and across its chord while the time of its two segments falls,
@@ -122,6 +125,7 @@ def _optimise(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, 
             break
 
 
+@ahead_of_time("UniTuple(f8[::1], 2)(f8[::1], f8[::1], f8)")
 @njit(cache=True)
 def _halve(px, py, longest):
     """Every segment longer than `longest` split in two: the same line, with vertices free to move."""
@@ -135,6 +139,7 @@ def _halve(px, py, longest):
     return np.array(xs), np.array(ys)
 
 
+@ahead_of_time(f"b1[::1]({LINE})")
 @njit(cache=True)
 def _drop(us, vs, times, depths, x0, y0, cell, scale, glidable, px, py, t0, vg):
     """The vertices a straight segment replaces at no cost (within DROP of the time), as a keep mask."""

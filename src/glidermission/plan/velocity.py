@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from .moves import DX, DY, EX, EY, PIECE_LEN, PIECE_OX, PIECE_OY, PIECES, WATER_OX, WATER_OY, WATERS
 
 MIN_SPEED = 1e-9  # m/s; a "root" below this is rounding of a zero root, not a way to travel
@@ -95,6 +96,7 @@ def move_time_at(us: np.ndarray, vs: np.ndarray, scale: float, i: int, j: int, w
     return total
 
 
+@ahead_of_time("f8[::1](f8[:,:,::1], f8[:,:,::1], f8, f8[::1], f8, b1[:,::1], i8[:,::1], i8, i8, f8, f8)")
 @njit(cache=True)
 def path_step_times(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                     cells: np.ndarray, first: int, count: int, vg: float, cell: float) -> np.ndarray:

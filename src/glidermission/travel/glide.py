@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..ahead_of_time import ahead_of_time
 from ..ocean.flow import FlowField
 from ..ocean.sample import current_at
 
@@ -62,6 +63,8 @@ def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: f
     return depth[j, i]
 
 
+@ahead_of_time("Tuple((f8[:,::1], i8))(f8[:,:,:,::1], f8[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8[:,::1], "
+               + "f8, " * 10 + "b1, f8, f8, f8)")
 @njit(cache=True)
 def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
               max_time, scale, water, altitude, top0, top1):
