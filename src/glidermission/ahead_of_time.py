@@ -73,7 +73,7 @@ def _accepts(kinds: tuple, args: tuple) -> bool:
     return True
 
 
-@dataclass
+@dataclass(eq=False)
 class Compiled:
     """A kernel with its ahead-of-time signatures. Called, it runs the compiled function whose argument types the
     call matches, else numba's JIT (`jit`); other kernels that call it are compiled against `jit`."""
@@ -129,7 +129,7 @@ def ahead_of_time(*signatures: str) -> Callable[[Any], Compiled]:
 
 
 def kernels(module: str) -> tuple[Compiled, ...]:
-    """The kernels of a module compiled ahead of time (those of its module that has been imported)."""
+    """The kernels of an imported module that are compiled ahead of time."""
     return tuple(_registry.get(module, ()))
 
 
@@ -181,7 +181,10 @@ def _load_or_build(module: str) -> Any:
         return None
     spec = importlib.util.spec_from_file_location(name, built)
     library = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(library)
+    try:
+        spec.loader.exec_module(library)
+    except ImportError:  # damaged, or built against other libraries than these: the JIT serves
+        return None
     return library
 
 
