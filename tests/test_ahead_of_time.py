@@ -42,16 +42,22 @@ def test_the_demo_plans_on_compiled_kernels_alone_and_as_the_jit_plans(tmp_path)
     compiled = plan(tmp_path / "compiled", NUMBA_DEBUG_CACHE="1")
     assert "[cache]" not in compiled.stdout + compiled.stderr  # numba neither loaded nor compiled a kernel
 
+    jit_kernels = str(kernel_cache.folder())
+    without = plan(tmp_path / "no-compiler", CC="false", XDG_CACHE_HOME=str(tmp_path / "cache"),
+                   NUMBA_CACHE_DIR=jit_kernels, NUMBA_DEBUG_CACHE="1")  # no C compiler: numba's JIT serves
+    assert "[cache] data" in without.stdout + without.stderr
+    failed = list((tmp_path / "cache").rglob("*.failed"))
+    assert failed and all("compiler" in p.read_text() for p in failed), [p.read_text() for p in failed]
     nowhere = tmp_path / "not-a-folder"
     nowhere.write_text("")  # the kernel folder cannot be made: numba's JIT serves every kernel
-    jit = plan(tmp_path / "jit", XDG_CACHE_HOME=str(nowhere), NUMBA_CACHE_DIR=str(kernel_cache.folder()),
-               NUMBA_DEBUG_CACHE="1")
-    assert "[cache] data loaded" in jit.stdout + jit.stderr or "[cache] data saved" in jit.stdout + jit.stderr
+    jit = plan(tmp_path / "jit", XDG_CACHE_HOME=str(nowhere), NUMBA_CACHE_DIR=jit_kernels, NUMBA_DEBUG_CACHE="1")
+    assert "[cache] data" in jit.stdout + jit.stderr
 
-    a, b = (json.loads((tmp_path / name / "plan.json").read_text()) for name in ("compiled", "jit"))
-    assert without_runtimes(a) == without_runtimes(b)
-    for name in ("mission.waypoints", "plan.geojson"):
-        assert (tmp_path / "compiled" / name).read_bytes() == (tmp_path / "jit" / name).read_bytes()
+    a = without_runtimes(json.loads((tmp_path / "compiled" / "plan.json").read_text()))
+    for other in ("no-compiler", "jit"):
+        assert without_runtimes(json.loads((tmp_path / other / "plan.json").read_text())) == a
+        for name in ("mission.waypoints", "plan.geojson"):
+            assert (tmp_path / "compiled" / name).read_bytes() == (tmp_path / other / name).read_bytes()
 
 
 def walked(parent: np.ndarray, start: int, goal: int) -> list[int]:

@@ -6,7 +6,7 @@ it checks for. That is half a second of every plan, although nothing is compiled
 (numba.pycc) is a plain extension module, imported in a millisecond. Its functions trust their arguments (a wrong
 dtype crashes the process), so a call goes to one only when every argument is exactly of its declared type; any
 other call, and every call where no C compiler is at hand (the failure is kept beside the kernels, in
-`<module>.failed`), goes to numba's JIT, whose answers are the same.
+`<extension>.failed`), goes to numba's JIT, whose answers are the same.
 """
 
 from __future__ import annotations
@@ -166,7 +166,7 @@ def _load_or_build(module: str) -> Any:
     name = _name(module)
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     built = folder / f"{name}{suffix}"
-    failed = folder / f"{name}.failed"
+    failed = folder / f"{built.name}.failed"  # per interpreter: another may lack what this one has
     try:
         folder.mkdir(parents=True, exist_ok=True)
         import fcntl
