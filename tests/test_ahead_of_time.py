@@ -38,7 +38,8 @@ def test_the_demo_plans_on_compiled_kernels_alone_and_as_the_jit_plans(tmp_path)
     plan(tmp_path / "first")  # builds what is not built yet
     folder = ahead_of_time._folder()
     assert folder is not None and folder.is_dir()
-    assert not list(folder.glob("*.failed")), [p.read_text() for p in folder.glob("*.failed")]
+    records = [json.loads(p.read_text()) for p in folder.glob("*.json")]
+    assert records and not [r["failed"] for r in records if "failed" in r]
     compiled = plan(tmp_path / "compiled", NUMBA_DEBUG_CACHE="1")
     assert "[cache]" not in compiled.stdout + compiled.stderr  # numba neither loaded nor compiled a kernel
 
@@ -46,8 +47,8 @@ def test_the_demo_plans_on_compiled_kernels_alone_and_as_the_jit_plans(tmp_path)
     without = plan(tmp_path / "no-compiler", CC="false", XDG_CACHE_HOME=str(tmp_path / "cache"),
                    NUMBA_CACHE_DIR=jit_kernels, NUMBA_DEBUG_CACHE="1")  # no C compiler: numba's JIT serves
     assert "[cache] data" in without.stdout + without.stderr
-    failed = list((tmp_path / "cache").rglob("*.failed"))
-    assert failed and all("compiler" in p.read_text() for p in failed), [p.read_text() for p in failed]
+    records = [json.loads(p.read_text()) for p in (tmp_path / "cache").rglob("aot-*/*.json")]
+    assert records and all(r["extension"] is None and "compiler" in r["failed"] for r in records), records
     nowhere = tmp_path / "not-a-folder"
     nowhere.write_text("")  # the kernel folder cannot be made: numba's JIT serves every kernel
     jit = plan(tmp_path / "jit", XDG_CACHE_HOME=str(nowhere), NUMBA_CACHE_DIR=jit_kernels, NUMBA_DEBUG_CACHE="1")

@@ -1,19 +1,22 @@
-"""The kernels Python calls, compiled ahead of time: an extension module per source module, built the first time
-one of its kernels is needed, for this machine's CPU, into the kernel folder (kernel_cache.py).
+"""The kernels Python calls, compiled ahead of time, for this machine's CPU, into the kernel folder
+(kernel_cache.py): the first time one is needed, it is built with every other kernel imported and not built yet,
+into one extension module.
 
 Loading even one of numba's cached kernels sets up numba's whole compiler first: its registries, and the SciPy BLAS
 it checks for. That is half a second of every plan, although nothing is compiled. A kernel compiled ahead of time
 (numba.pycc) is a plain extension module, imported in a millisecond. Its functions trust their arguments (a wrong
 dtype crashes the process), so a call goes to one only when every argument is exactly of its declared type; any
-other call, and every call where no C compiler is at hand (the failure is kept beside the kernels, in
-`<extension>.failed`), goes to numba's JIT, whose answers are the same.
+other call, and every call where no C compiler is at hand (the failure is kept in the build's record, beside the
+kernels), goes to numba's JIT, whose answers are the same.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import importlib.machinery
 import importlib.util
+import json
 import os
 import shutil
 import sys
@@ -35,9 +38,10 @@ from . import kernel_cache
 _FLOATS = (float, int, np.floating, np.integer)
 _INTEGERS = (int, np.integer)
 _BOOLS = (bool, np.bool_)
+_SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]  # per interpreter: another may lack what this one has
 _lock = threading.Lock()
-_libraries: dict[str, Any] = {}  # module → its loaded extension, or None where it cannot be had
-_registry: dict[str, list[Compiled]] = {}
+_extensions: dict[Path, Any] = {}
+_registry: list[Compiled] = []  # every kernel imported that is compiled ahead of time
 
 
 class _Array(NamedTuple):
@@ -90,21 +94,21 @@ class Compiled:
     def module(self) -> str:
         return self.jit.py_func.__module__
 
-    @property
-    def name(self) -> str:
-        return self.jit.py_func.__name__
+    def key(self, i: int) -> str:
+        """What the records of the builds know signature i by."""
+        return f"{self.module}.{self.jit.py_func.__name__}:{self.signatures[i]}"
 
-    def exported(self, i: int) -> str:
-        return f"{self.name}_{i}"
+    def symbol(self, i: int) -> str:
+        """Signature i's function in its extension module."""
+        return f"{self.module.replace('.', '_')}__{self.jit.py_func.__name__}_{i}"
 
     def __call__(self, *args: Any, **keywords: Any) -> Any:
         if keywords:
             return self.jit(*args, **keywords)
         functions = self._functions
         if functions is None:
-            library = _library(self.module)
-            functions = self._functions = [] if library is None else [
-                getattr(library, self.exported(i)) for i in range(len(self.signatures))]
+            with _lock:
+                functions = self._functions = _functions_of(self)
         for kinds, function in zip(self.kinds, functions):
             if _accepts(kinds, args):
                 return function(*args)
@@ -122,21 +126,14 @@ def ahead_of_time(*signatures: str) -> Callable[[Any], Compiled]:
 
     def wrap(jit: Any) -> Compiled:
         kernel = Compiled(jit, signatures)
-        _registry.setdefault(kernel.module, []).append(kernel)
+        _registry.append(kernel)
         return kernel
 
     return wrap
 
 
-def kernels(module: str) -> tuple[Compiled, ...]:
-    """The kernels of an imported module that are compiled ahead of time."""
-    return tuple(_registry.get(module, ()))
-
-
 def _folder() -> Path | None:
     """Per numba, numpy and host CPU (the kernels use its instructions; a home folder may be shared by machines)."""
-    import hashlib
-
     import numba
     from llvmlite import binding
 
@@ -148,48 +145,68 @@ def _folder() -> Path | None:
     return base / f"aot-numba{numba.__version__}-numpy{np.__version__}-{cpu}-{features}"
 
 
-def _name(module: str) -> str:
-    return "aot_" + module.replace(".", "_")
-
-
-def _library(module: str) -> Any:
-    with _lock:
-        if module not in _libraries:
-            _libraries[module] = _load_or_build(module)
-        return _libraries[module]
-
-
-def _load_or_build(module: str) -> Any:
+def _functions_of(kernel: Compiled) -> list[Callable]:
+    """Its compiled functions, one per signature; built first, with every other kernel imported and not built yet,
+    where missing; none where they cannot be had."""
     folder = _folder()
     if folder is None or sys.platform == "win32":
-        return None
-    name = _name(module)
-    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
-    built = folder / f"{name}{suffix}"
-    failed = folder / f"{built.name}.failed"  # per interpreter: another may lack what this one has
+        return []
+    keys = [kernel.key(i) for i in range(len(kernel.signatures))]
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        import fcntl
-
-        with open(folder / f"{name}.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)  # another process building the same module: wait for it
-            if not built.exists() and not failed.exists():
-                _build(module, name, folder, built, failed)
-    except OSError:
-        return None
-    if not built.exists():
-        return None
-    spec = importlib.util.spec_from_file_location(name, built)
-    library = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(library)
-    except ImportError:  # damaged, or built against other libraries than these: the JIT serves
-        return None
-    return library
+        index = _index(folder)
+        if any(key not in index for key in keys):
+            index = _build_missing(folder)
+        places = [index.get(key) for key in keys]
+        if None in places:
+            return []
+        return [getattr(_extension(path), symbol) for path, symbol in places]
+    except (OSError, ImportError, AttributeError):  # unwritable, damaged, or built against other libraries
+        return []
 
 
-def _build(module: str, name: str, folder: Path, built: Path, failed: Path) -> None:
+def _index(folder: Path) -> dict[str, tuple[Path, str] | None]:
+    """Every kernel signature built for this interpreter: its extension file and symbol (None: its build failed)."""
+    index: dict[str, tuple[Path, str] | None] = {}
+    for record in folder.glob(f"*{_SUFFIX}.json"):
+        with contextlib.suppress(OSError, ValueError, KeyError, TypeError):
+            data = json.loads(record.read_text())
+            extension = data["extension"]
+            for key, symbol in data["kernels"].items():
+                index[key] = None if extension is None else (folder / extension, symbol)
+    return index
+
+
+def _build_missing(folder: Path) -> dict[str, tuple[Path, str] | None]:
+    import fcntl
+
+    with open(folder / "build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another process building: wait for it, then build only what it did not
+        index = _index(folder)
+        missing = [(kernel, i) for kernel in _registry for i in range(len(kernel.signatures))
+                   if kernel.key(i) not in index]
+        if missing:
+            _build(folder, missing)
+            index = _index(folder)
+    return index
+
+
+def _extension(path: Path) -> Any:
+    if path not in _extensions:
+        spec = importlib.util.spec_from_file_location(path.name.split(".")[0], path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        _extensions[path] = module
+    return _extensions[path]
+
+
+def _build(folder: Path, missing: list[tuple[Compiled, int]]) -> None:
+    """One extension module for all of them (numba's runtime, compiled into each, takes the C compiler 3-4 s), and
+    its record, written last; a failure is recorded too (why: in `failed`), so that it is not tried again."""
+    keys = sorted(kernel.key(i) for kernel, i in missing)
+    name = "aot_" + hashlib.blake2b("\n".join(keys).encode(), digest_size=8).hexdigest()
     work = Path(tempfile.mkdtemp(dir=folder, prefix=f"{name}."))
+    record: dict[str, Any] = {"extension": None, "kernels": {kernel.key(i): kernel.symbol(i) for kernel, i in missing}}
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # pycc is pending deprecation in numba; distutils is deprecated
@@ -198,15 +215,16 @@ def _build(module: str, name: str, folder: Path, built: Path, failed: Path) -> N
             cc = CC(name)
             cc.output_dir = str(work)
             cc.target_cpu = "host"
-            for kernel in kernels(module):
-                for i, signature in enumerate(kernel.signatures):
-                    cc.export(kernel.exported(i), signature)(kernel.jit.py_func)
+            for kernel, i in missing:
+                cc.export(kernel.symbol(i), kernel.signatures[i])(kernel.jit.py_func)
             cc.compile()
-        os.replace(next(work.glob(f"{name}*")), built)
+        os.replace(next(work.glob(f"{name}*")), folder / f"{name}{_SUFFIX}")
+        record["extension"] = f"{name}{_SUFFIX}"
     except Exception as exc:  # no C compiler, a linker that fails, a kernel pycc cannot take: numba's JIT serves
-        partial = failed.with_suffix(".partial")
-        partial.write_text(f"{type(exc).__name__}: {exc}\n")
-        os.replace(partial, failed)
+        record["failed"] = f"{type(exc).__name__}: {exc}"
     finally:
         with contextlib.suppress(OSError):
             shutil.rmtree(work)
+    partial = work.with_suffix(".partial")
+    partial.write_text(json.dumps(record, indent=1))
+    os.replace(partial, folder / f"{name}{_SUFFIX}.json")
