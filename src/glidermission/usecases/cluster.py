@@ -5,6 +5,7 @@ and scattered again elsewhere (the scheduler's retries cover only the first)."""
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -82,17 +83,29 @@ class Shared:
     def __init__(self, client: Any, items: list[Any]):
         self.client = client
         self.items: list[Any] = list(items)
-        self.futures = client.scatter(self.items, broadcast=True)
+        self.futures = self._scatter(self.items)
 
     def add(self, item: Any) -> Item:
         self.items.append(item)
-        self.futures.append(self.client.scatter(item, broadcast=True))
+        self.futures.append(self._scatter(item))
         return Item(len(self.items) - 1)
 
     def refresh(self) -> None:
         for i, fut in enumerate(self.futures):
             if fut.status != "finished":
-                self.futures[i] = self.client.scatter(self.items[i], broadcast=True)
+                self.futures[i] = self._scatter(self.items[i])
+
+    def _scatter(self, data: Any) -> Any:
+        """To every worker; a worker that has just died can still be listed for a moment, and sending to it fails
+        (a timeout, a closed connection): then again, to those left."""
+        for attempt in range(RESUBMITS + 1):
+            try:
+                return self.client.scatter(data, broadcast=True)
+            except OSError as exc:  # TimeoutError among them
+                if attempt == RESUBMITS:
+                    raise PlanningError(f"the ensemble's data could not be sent to the cluster's workers ({exc}); "
+                                        "check them") from None
+                time.sleep(1.0)
 
     def submit(self, task: tuple) -> Any:
         args = [self.futures[a.index] if isinstance(a, Item) else a for a in task]
