@@ -13,6 +13,7 @@ kernels), goes to numba's JIT, whose answers are the same.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib.machinery
 import importlib.util
@@ -34,6 +35,8 @@ from numba.core import sigutils
 from numba.extending import typeof_impl
 
 from . import kernel_cache
+from .errors import OutputError
+from .files import write_file
 
 _FLOATS = (float, int, np.floating, np.integer)
 _INTEGERS = (int, np.integer)
@@ -41,6 +44,7 @@ _BOOLS = (bool, np.bool_)
 _SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]  # per interpreter: another may lack what this one has
 _lock = threading.Lock()
 _extensions: dict[Path, Any] = {}
+_built: dict[str, tuple[Path, str] | None] = {}  # the builds' records, as last read (see _index)
 _registry: list[Compiled] = []  # every kernel imported that is compiled ahead of time
 
 
@@ -132,6 +136,7 @@ def ahead_of_time(*signatures: str) -> Callable[[Any], Compiled]:
     return wrap
 
 
+@functools.cache
 def _folder() -> Path | None:
     """Per numba, numpy and host CPU (the kernels use its instructions; a home folder may be shared by machines)."""
     import numba
@@ -154,14 +159,15 @@ def _functions_of(kernel: Compiled) -> list[Callable]:
     keys = [kernel.key(i) for i in range(len(kernel.signatures))]
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        index = _index(folder)
-        if any(key not in index for key in keys):
-            index = _build_missing(folder)
-        places = [index.get(key) for key in keys]
+        if not _built or any(key not in _built for key in keys):
+            _built.update(_index(folder))
+        if any(key not in _built for key in keys):
+            _built.update(_build_missing(folder))
+        places = [_built.get(key) for key in keys]
         if None in places:
             return []
         return [getattr(_extension(path), symbol) for path, symbol in places]
-    except (OSError, ImportError, AttributeError):  # unwritable, damaged, or built against other libraries
+    except (OSError, OutputError, ImportError, AttributeError):  # unwritable, damaged, or built against others
         return []
 
 
@@ -225,6 +231,4 @@ def _build(folder: Path, missing: list[tuple[Compiled, int]]) -> None:
     finally:
         with contextlib.suppress(OSError):
             shutil.rmtree(work)
-    partial = work.with_suffix(".partial")
-    partial.write_text(json.dumps(record, indent=1))
-    os.replace(partial, folder / f"{name}{_SUFFIX}.json")
+    write_file(folder / f"{name}{_SUFFIX}.json", lambda path: path.write_text(json.dumps(record, indent=1)))
