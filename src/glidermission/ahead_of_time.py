@@ -138,27 +138,32 @@ def ahead_of_time(*signatures: str) -> Callable[[Any], Compiled]:
 
 @functools.cache
 def _folder() -> Path | None:
-    """Per numba, numpy and host CPU (the kernels use its instructions; a home folder may be shared by machines)."""
+    """Per numba, numpy and host CPU (the kernels use its instructions; a home folder may be shared by machines);
+    None where it cannot be made, or where builds cannot be locked against each other (no fcntl: Windows)."""
     import numba
     from llvmlite import binding
 
     base = kernel_cache.folder()
-    if base is None:
+    if base is None or sys.platform == "win32":
         return None
     cpu = binding.get_host_cpu_name()
     features = hashlib.blake2b(binding.get_host_cpu_features().flatten().encode(), digest_size=4).hexdigest()
-    return base / f"aot-numba{numba.__version__}-numpy{np.__version__}-{cpu}-{features}"
+    folder = base / f"aot-numba{numba.__version__}-numpy{np.__version__}-{cpu}-{features}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return folder
 
 
 def _functions_of(kernel: Compiled) -> list[Callable]:
     """Its compiled functions, one per signature; built first, with every other kernel imported and not built yet,
     where missing; none where they cannot be had."""
     folder = _folder()
-    if folder is None or sys.platform == "win32":
+    if folder is None:
         return []
     keys = [kernel.key(i) for i in range(len(kernel.signatures))]
     try:
-        folder.mkdir(parents=True, exist_ok=True)
         if not _built or any(key not in _built for key in keys):
             _built.update(_index(folder))
         if any(key not in _built for key in keys):

@@ -13,6 +13,7 @@ from typing import Any
 from ..errors import OptionError, PlanningError
 
 RESUBMITS = 3  # a task whose result died with its worker before it was fetched is run again, this often
+SENDS = 4  # data for every worker is sent this often, at most, while a send meets a worker that has just died
 
 
 def open_client(scheduler: str | None, workers: int | None):
@@ -98,11 +99,11 @@ class Shared:
     def _scatter(self, data: Any) -> Any:
         """To every worker; a worker that has just died can still be listed for a moment, and sending to it fails
         (a timeout, a closed connection): then again, to those left."""
-        for attempt in range(RESUBMITS + 1):
+        for attempt in range(SENDS):
             try:
                 return self.client.scatter(data, broadcast=True)
             except OSError as exc:  # TimeoutError among them
-                if attempt == RESUBMITS:
+                if attempt == SENDS - 1:
                     raise PlanningError(f"the ensemble's data could not be sent to the cluster's workers ({exc}); "
                                         "check them") from None
                 time.sleep(1.0)
