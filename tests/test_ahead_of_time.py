@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 
+import linkkit
 import numpy as np
 import pytest
 
@@ -85,3 +86,25 @@ def test_arguments_of_other_types_go_to_the_jit():
     assert walk_parents(parent, np.int64(start), goal).tolist() == expected
     taken = {(str(signature[0].dtype), signature[0].layout) for signature in walk_parents.jit.signatures}
     assert {("int64", "C"), ("int32", "A")} <= taken  # the two calls the compiled function could not take
+
+
+def test_the_vehicle_has_its_kernels_built_before_it_listens(tmp_path):
+    """A first-use build takes tens of seconds: made in flight, it would stall the vehicle's link mid-upload."""
+    out = tmp_path / "plan"
+    plan(out)
+    cache = tmp_path / "cache"  # no kernels built yet
+    env = dict(os.environ, XDG_CACHE_HOME=str(cache), NUMBA_CACHE_DIR=str(kernel_cache.folder()))
+    port = linkkit.free_port()
+    listen = f"udpin:127.0.0.1:{port}"
+    vehicle = subprocess.Popen([sys.executable, "-m", "glidermission", "vehicle", "--listen", listen],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert "simulated glider" in vehicle.stdout.readline()  # it listens
+        built = {key.split(":")[0] for p in cache.rglob("aot-*/*.json") for key in json.loads(p.read_text())["kernels"]}
+        assert {"glidermission.travel.glide.fly_cycle", "glidermission.ocean.sample.current_at"} <= built
+        upload = subprocess.run([sys.executable, "-m", "glidermission", "upload", str(out), "--to",
+                                 f"udpout:127.0.0.1:{port}"], capture_output=True, text=True, timeout=120, env=env)
+    finally:
+        vehicle.terminate()
+        vehicle.communicate(timeout=20)
+    assert upload.returncode == 0, upload.stderr

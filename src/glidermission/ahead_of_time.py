@@ -136,6 +136,15 @@ def ahead_of_time(*signatures: str) -> Callable[[Any], Compiled]:
     return wrap
 
 
+def prepare() -> None:
+    """Have every kernel imported compiled now (built where missing), not at its first call: for a loop that must
+    answer in time, such as the simulated vehicle's (a build takes tens of seconds)."""
+    with _lock:
+        for kernel in _registry:
+            if kernel._functions is None:
+                kernel._functions = _functions_of(kernel)
+
+
 @functools.cache
 def _folder() -> Path | None:
     """Per numba, numpy and host CPU (the kernels use its instructions; a home folder may be shared by machines);

@@ -13,6 +13,7 @@ from typing import Any
 
 from shapely.geometry import Point, Polygon
 
+from ..ahead_of_time import prepare
 from ..errors import PlanningError
 from ..export.fence_items import fence_polygons
 from ..export.mavlink_items import MissionItem
@@ -39,6 +40,7 @@ class SimulatedGlider(Commands):
                  key: bytes | None = None, log_path: Path | None = None, dt: float = 10.0, mode: str = "closed-loop",
                  surface_wait: float = 0.0, echo: Callable[[str], None] | None = None,
                  position: tuple[float, float] | None = None):
+        prepare()  # the kernels its flights need, before it listens: a first-use build would stall its link
         self.ml = mavutil().mavlink
         self.conn = connect(url, VEHICLE_SYSTEM, VEHICLE_COMPONENT, key)
         self.datagrams = mavconn.link_kind(url, "vehicle") == "udpin"  # else TCP or serial: one station at a time
