@@ -1,5 +1,5 @@
 """Ensembles on dask.distributed: a real scheduler and two workers started here, every member checked against an
-independent Dijkstra, the local default giving the same numbers, and a worker killed mid-run."""
+independent Dijkstra, the local default giving the same numbers, a worker killed mid-run and one frozen."""
 
 from __future__ import annotations
 
@@ -184,6 +184,37 @@ def test_a_worker_killed_mid_run_loses_no_result(ensemble_file, tmp_path):
     finally:
         stop(processes)
     assert killed and len(result.runs) == MEMBERS
+    for run in result.runs:
+        best = oracle.solve(us[run.member], vs[run.member], depth, SPEED, 1000.0, (2, 3), (21, 12))
+        assert (run.travel_time_s is None and not np.isfinite(best)) or \
+            run.travel_time_s == pytest.approx(best, rel=1e-9)
+
+
+def test_a_frozen_worker_holds_the_ensemble_only_until_the_scheduler_drops_it(ensemble_file, monkeypatch):
+    """A worker that stops answering (SIGSTOP: its connections stay open) while the scheduler still lists it: the
+    grids' first send, to every listed worker, fails when the scheduler drops it for its silence (its worker-ttl,
+    short here), and is made again to the worker left, which plans every member."""
+    from distributed import Client
+
+    from glidermission.usecases.ensemble import EnsembleSpec, run_ensemble
+    from glidermission.usecases.spec import Endpoint, MissionSpec, resolve
+
+    path, us, vs, depth = ensemble_file
+    monkeypatch.setenv("DASK_DISTRIBUTED__SCHEDULER__WORKER_TTL", "10s")  # the scheduler's, a process started here
+    address, workers, processes = cluster(2, nanny=False)
+    try:
+        spec = resolve(MissionSpec(), {("environment", "grid"): path, ("route", "start"): Endpoint(cell=(2, 3)),
+                                       ("route", "goal"): Endpoint(cell=(21, 12)), ("vehicle", "speed_mps"): SPEED,
+                                       ("planner", "neighbours"): 8, ("planner", "refine"): False})
+        with Client(address, timeout=10) as client:
+            frozen = next(a for a, w in client.scheduler_info()["workers"].items() if w["name"] == "w0")
+            os.kill(workers[0].pid, signal.SIGSTOP)
+            result = run_ensemble(spec, EnsembleSpec(), None, client=client)
+            listed = list(client.scheduler_info()["workers"])
+    finally:
+        stop(processes)
+    assert frozen not in listed and len(listed) == 1
+    assert len(result.runs) == MEMBERS and {run.worker for run in result.runs} == set(listed)
     for run in result.runs:
         best = oracle.solve(us[run.member], vs[run.member], depth, SPEED, 1000.0, (2, 3), (21, 12))
         assert (run.travel_time_s is None and not np.isfinite(best)) or \
