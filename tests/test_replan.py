@@ -47,6 +47,21 @@ def test_a_stale_route_into_a_wall_of_current_is_re_planned_around_it(stale, tmp
     assert "re-planned" in again.stdout
 
 
+def test_a_forecast_issued_after_the_run_is_said_to_be_unused(stale, tmp_path):
+    """--replan with a forecast issued only after the arrival: no re-plan is made, and the run says so."""
+    grid = sea()
+    calm = np.zeros(grid.shape)
+    late = write_forecast(tmp_path / "late.nc", grid, [wall(grid)] * 2, [calm, calm], [2000.0, 2100.0],
+                          "2020-03-25T08:00:00Z")  # 2000 h after the start
+    result = run_cli("simulate", stale / "plan", "--replan", "--forecast", late, "--out", tmp_path / "r")
+    sim = json.loads((tmp_path / "r" / "sim.json").read_text())
+    assert result.returncode == 0 and sim["arrived"] and sim["duration_s"] < 2000 * 3600, result.stderr
+    assert sim["replans"] == []
+    said = [line.strip() for line in result.stdout.splitlines() if "re-plan" in line]
+    assert said == ["no re-plan: none of the --forecast files was issued by the last surfacing; the plan was flown "
+                    "closed loop"]
+
+
 def test_the_recordings_show_the_re_planned_routes(stale, tmp_path):
     from mcap.reader import make_reader
 

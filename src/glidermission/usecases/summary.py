@@ -122,7 +122,7 @@ def _forecast_lines(package) -> list[str]:
     if series is None:
         return []
     end = mission_start(series.t0, None)
-    lines = [f"  currents: {len(series)} snapshots from {series.t0} to {iso(end, series.end_s)}, departing "
+    lines = [f"  currents: {len(series)} snapshots from {iso(end)} to {iso(end, series.end_s)}, departing "
              f"{iso(package.start_time)}"]
     if path.feasible and path.depart_s + path.travel_time_s > series.end_s:
         lines.append(f"  the mission outlasts the forecast by "
@@ -143,8 +143,8 @@ def grid_lines(grid, out: Path) -> list[str]:
 
     when = grid.time or "n/a"
     if grid.series is not None:
-        last = iso(mission_start(grid.time, None), grid.series.end_s)
-        when = f"{len(grid.series)} snapshots from {grid.time} to {last}"
+        first = mission_start(grid.time, None)
+        when = f"{len(grid.series)} snapshots from {iso(first)} to {iso(first, grid.series.end_s)}"
     lines = [f"{grid.cols}x{grid.rows} cells of {grid.cell_size_m:g} m, {grid.water.mean() * 100:.0f}% water, "
              f"max current {grid.max_current:.2f} m/s, time {when}"]
     if grid.filled_cells:
@@ -176,6 +176,10 @@ def simulation_lines(sim, written: list[Path]) -> list[str]:
         used = sorted({r.forecast for r in made})
         lines.append(f"  re-planned {len(made)} times ({len(sim.replans) - len(made)} kept the route), with "
                      f"{', '.join(used) or 'no forecast'}")
+    elif sim.request.replan is not None and sim.replay_of is None:
+        lines.append("  no re-plan: " + ("none of the --forecast files was issued by the last surfacing"
+                                         if sim.request.replan.forecasts else "no --forecast was given")
+                     + "; the plan was flown closed loop")
     lines += [f"  wrote {path}" for path in written]
     return lines
 
