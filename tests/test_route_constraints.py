@@ -1,5 +1,5 @@
 """No-go zones, via points and lawn-mower surveys, checked against scipy's Dijkstra on the oracle's graph (tests/
-oracle.py) over the cells the test itself finds inside the polygon (matplotlib's point-in-polygon, not shapely), and
+oracle.py) over the cells the test itself finds the polygon meets (matplotlib's path intersection, not shapely), and
 the files read back by other libraries (fastkml, mcap, rerun, pymavlink)."""
 
 from __future__ import annotations
@@ -57,13 +57,33 @@ def write_zone(path: Path, name: str, ring: list[list[float]]) -> Path:
     return path
 
 
-def inside(ring: list[list[float]]) -> np.ndarray:
-    """The cells whose centre lies inside the ring (or on it), by matplotlib's point-in-polygon."""
-    gx, gy = np.meshgrid(np.arange(NX) * CELL, np.arange(NY) * CELL)
-    lon, lat = TO_LONLAT.transform(gx, gy)
-    points = np.stack([lon.ravel(), lat.ravel()], axis=1)
-    return Polygon(ring).contains_points(points, radius=1e-9).reshape(NY, NX) | \
-        Polygon(ring).contains_points(points, radius=-1e-9).reshape(NY, NX)
+def squares() -> list[list[Polygon]]:
+    """Each cell's square, its corners placed in lon/lat by pyproj, as matplotlib paths ([row][column])."""
+    corners = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]) * CELL
+    out = []
+    for j in range(NY):
+        row = []
+        for i in range(NX):
+            lon, lat = TO_LONLAT.transform(i * CELL + corners[:, 0], j * CELL + corners[:, 1])
+            row.append(Polygon(np.stack([lon, lat], axis=1)))
+        out.append(row)
+    return out
+
+
+SQUARES = squares()
+
+
+def touched(ring: list[list[float]]) -> np.ndarray:
+    """The cells whose square meets the ring's polygon, by matplotlib: their outlines cross or one holds the
+    other."""
+    zone = Polygon(ring)
+    return np.array([[square.intersects_path(zone, filled=True) for square in row] for row in SQUARES])
+
+
+def within(ring: list[list[float]]) -> np.ndarray:
+    """The cells whose square lies inside a convex ring: its four corners do."""
+    zone = Polygon(ring)
+    return np.array([[zone.contains_points(square.vertices[:4]).all() for square in row] for row in SQUARES])
 
 
 def oracle_time(mask: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> float:
@@ -96,7 +116,7 @@ def test_zone_across_the_route_matches_dijkstra_outside_it(sea, tmp_path):
     code, doc, text = plan(tmp_path, "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid",
                            zone)
     assert code == 0, text
-    mask = inside(ring)
+    mask = touched(ring)
     assert mask.sum() > 50 and mask[15, 20]
     expected = oracle_time(mask, START, GOAL)
     assert doc["travel_time_s"] == pytest.approx(expected, rel=1e-9)
@@ -112,10 +132,45 @@ def test_zone_across_the_route_matches_dijkstra_outside_it(sea, tmp_path):
     assert "no-go zones 'Lane A'" in text
 
 
+def test_a_zone_thinner_than_a_cell_between_their_centres_is_kept_out(sea, tmp_path):
+    """A 150 m corridor across the route that holds no cell centre: the cells it crosses are kept out, and the
+    route and the flown V stay out of the corridor itself."""
+    ring = ring_lonlat(20_300.0, 4_000.0, 20_450.0, 27_000.0)
+    zone = write_zone(tmp_path / "cable.geojson", "Cable corridor", ring)
+    code, doc, text = plan(tmp_path, "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid", zone,
+                           "--formats", "json")
+    assert code == 0, text
+    mask = touched(ring)
+    assert mask.sum() == 24 and mask[4:28, 20].all()  # column 20 (19.5-20.5 km) from row 4 to row 27
+    assert doc["grid"]["nogo_cells"] == 24
+    assert doc["travel_time_s"] == pytest.approx(oracle_time(mask, START, GOAL), rel=1e-9)
+    t = doc["trajectory"]
+    lon, lat = TO_LONLAT.transform(np.array(t["x_m"]), np.array(t["y_m"]))
+    assert not Polygon(ring).contains_points(np.stack([lon, lat], axis=1)).any()
+
+
+def test_a_slanted_zone_keeps_out_every_cell_it_meets(sea, tmp_path):
+    """A diamond at 30° to the grid: the plan folder's nogo cells (grid.nc, read with netCDF4) are exactly the
+    squares matplotlib finds it meets."""
+    angle = np.radians(30.0)
+    xs = 20_000.0 + 6_300.0 * np.array([np.cos(angle + k * np.pi / 2) for k in range(5)])
+    ys = 15_000.0 + 6_300.0 * np.array([np.sin(angle + k * np.pi / 2) for k in range(5)])
+    lon, lat = TO_LONLAT.transform(xs, ys)
+    ring = [[float(a), float(b)] for a, b in zip(lon, lat)]
+    zone = write_zone(tmp_path / "diamond.geojson", "Exercise area", ring)
+    code, doc, text = plan(tmp_path, "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid", zone,
+                           "--formats", "json")
+    assert code == 0, text
+    with netCDF4.Dataset(tmp_path / "out" / "grid.nc") as ds:
+        nogo = np.asarray(ds.variables["nogo"][:]) > 0
+    assert (nogo == touched(ring)).all() and nogo.sum() > 80
+    assert doc["travel_time_s"] == pytest.approx(oracle_time(nogo, START, GOAL), rel=1e-9)
+
+
 def test_refined_route_and_every_planner_keep_out(sea, tmp_path):
     ring = ring_lonlat(*WALL)
     zone = write_zone(tmp_path / "lane.geojson", "Lane A", ring)
-    mask = inside(ring)
+    mask = touched(ring)
     for algorithm in ("astar", "neural", "levelset"):
         out = tmp_path / algorithm
         ran = invoke("plan", "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid", zone,
@@ -147,7 +202,7 @@ def test_kml_zone_keeps_out_the_same_cells(sea, tmp_path):
 </LinearRing></outerBoundaryIs></Polygon></Placemark></Folder></Document></kml>""")
     code, doc, text = plan(tmp_path, "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid", kml)
     assert code == 0, text
-    assert doc["travel_time_s"] == pytest.approx(oracle_time(inside(ring), START, GOAL), rel=1e-9)
+    assert doc["travel_time_s"] == pytest.approx(oracle_time(touched(ring), START, GOAL), rel=1e-9)
     assert doc["zones"][0]["name"] == "Lane K"
 
 
@@ -160,16 +215,9 @@ def test_zone_with_a_hole_opens_the_hole(sea, tmp_path):
     code, doc, text = plan(tmp_path, "--grid", sea, "--start-cell", "3,15", "--goal-cell", "36,15", "--avoid",
                            path)
     assert code == 0, text
-    mask = inside(outer) & ~(inside(hole) & ~_edge(hole))
+    mask = touched(outer) & ~within(hole)  # a square the hole's edge crosses is the zone's
     assert doc["grid"]["nogo_cells"] == int(mask.sum())
     assert doc["travel_time_s"] == pytest.approx(oracle_time(mask, START, GOAL), rel=1e-9)
-
-
-def _edge(ring: list[list[float]]) -> np.ndarray:
-    """Cells whose centre lies on the ring itself (the zone's edge counts as inside)."""
-    return inside(ring) & ~(Polygon(ring).contains_points(
-        np.stack(TO_LONLAT.transform(*np.meshgrid(np.arange(NX) * CELL, np.arange(NY) * CELL)), -1).reshape(-1, 2),
-        radius=-1e-9).reshape(NY, NX))
 
 
 def test_zone_that_separates_start_from_goal_is_named(sea, tmp_path):

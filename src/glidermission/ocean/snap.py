@@ -43,7 +43,7 @@ def _phrase(found: str) -> str:
     if found == "land":
         return "on land"
     if found == NOGO:
-        return f"in {NOGO} (its centre is inside the zone)"
+        return f"in {NOGO} (the zone covers part of it)"
     if found == GAP:
         return f"in {GAP} (the product's coastal gap: --fill-currents nearest fills it)"
     return f"in {found}"

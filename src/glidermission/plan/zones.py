@@ -1,6 +1,6 @@
-"""No-go zones on the grid: every cell whose centre lies inside (or on the edge of) a zone is an obstacle for every
-planner and the refinement, as the shallows are (GridMap.nogo); a start, goal or via point inside one is refused,
-naming it and the nearest point outside."""
+"""No-go zones on the grid: every cell any part of which a zone covers (or touches) is an obstacle for every planner
+and the refinement, as the shallows are (GridMap.nogo), so that nothing kept to the other cells enters a zone, however
+thin; a start, goal or via point inside one is refused, naming it and the nearest point outside."""
 
 from __future__ import annotations
 
@@ -24,21 +24,56 @@ def _near(geometry, lon_mid: float):
 
 
 def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
-    """The cells whose centre lies inside the zone or on its edge (longitudes taken within 180° of the grid's
-    middle, so that a grid across the antimeridian is one piece)."""
+    """The cells whose square meets the zone, its edge included (longitudes taken within 180° of the grid's middle,
+    so that a grid across the antimeridian is one piece): those whose centre it holds, then of the others near it
+    those whose square its outline crosses."""
     import shapely
 
     mid = float(grid.lon[grid.rows // 2, grid.cols // 2])
     geometry = _near(zone.geometry, mid)
-    west, south, east, north = geometry.bounds
     far = np.abs(grid.lon - mid) > 180.0  # only those are moved: the others keep their exact values
     lon, lat = np.where(far, (grid.lon - mid + 180.0) % 360.0 - 180.0 + mid, grid.lon), grid.lat
-    box = (lon >= west) & (lon <= east) & (lat >= south) & (lat <= north)
+    box = _near_box(lon, lat, geometry.bounds, grid.cell_size_m)
     inside = np.zeros(grid.shape, dtype=bool)
-    if box.any():
-        shapely.prepare(geometry)
-        inside[box] = shapely.intersects_xy(geometry, lon[box], lat[box])
+    if not box.any():
+        return inside
+    shapely.prepare(geometry)
+    inside[box] = shapely.intersects_xy(geometry, lon[box], lat[box])
+    rows, cols = np.nonzero(box & ~inside)
+    if rows.size:
+        squares = shapely.polygons(_squares(lon, lat, rows, cols))
+        inside[rows, cols] = shapely.intersects(geometry, squares)
     return inside
+
+
+def _near_box(lon: np.ndarray, lat: np.ndarray, bounds: tuple[float, ...], cell_m: float) -> np.ndarray:
+    """The cells whose centre lies within a cell of the zone's bounding box, in degrees where the box is."""
+    west, south, east, north = bounds
+    pad_lat = cell_m / 111_000.0
+    pad_lon = pad_lat / max(np.cos(np.radians(min(max(abs(south), abs(north)) + pad_lat, 89.0))), 1e-3)
+    return (lon >= west - pad_lon) & (lon <= east + pad_lon) & (lat >= south - pad_lat) & (lat <= north + pad_lat)
+
+
+def _squares(lon: np.ndarray, lat: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The closed rings (n, 5, 2) of the cells' squares in longitude/latitude: each corner the mean of the four
+    centres around it, the grid's edge extended by one cell as it runs (exact for a frame that is locally linear)."""
+    ring = np.empty((rows.size, 5, 2))
+    for k, (dy, dx) in enumerate(((0, 0), (0, 1), (1, 1), (1, 0), (0, 0))):
+        for axis, values in enumerate((lon, lat)):
+            ring[:, k, axis] = sum(_centre(values, rows + dy - a, cols + dx - b) for a in (0, 1) for b in (0, 1)) / 4
+    return ring
+
+
+def _centre(values: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Cell centres' values at (rows, cols), continued linearly one cell past the grid's edges."""
+    ny, nx = values.shape
+    r, c = rows.clip(0, ny - 1), cols.clip(0, nx - 1)
+    out = values[r, c]
+    if ny > 1:
+        out = out + np.abs(rows - r) * (values[r, c] - values[r + np.where(r == 0, 1, -1), c])
+    if nx > 1:
+        out = out + np.abs(cols - c) * (values[r, c] - values[r, c + np.where(c == 0, 1, -1)])
+    return out
 
 
 def zone_polygons(zone: Zone) -> list[list[np.ndarray]]:

@@ -150,7 +150,7 @@ ROUTE = (
          "(negative: to the left).", shown="KM"),
     Flag("--lines", "route", "lines", int, "Survey lines of --transect (default 1).", shown="N"),
     Flag("--avoid", "route", "avoid", list[Path], "A no-go zone file: GeoJSON or KML polygons in longitude/"
-         "latitude (repeat the option); no cell whose centre is inside is entered.", _list, shown="FILE"),
+         "latitude (repeat the option); no cell any part of which they cover is entered.", _list, shown="FILE"),
 )
 PLANNER = (
     Flag("--algorithm", "planner", "algorithm", str, "astar (default) | neural | astar-distance | levelset (the "
