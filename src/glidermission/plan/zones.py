@@ -39,11 +39,24 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
         return inside
     shapely.prepare(geometry)
     inside[box] = shapely.intersects_xy(geometry, lon[box], lat[box])
-    rows, cols = np.nonzero(box & ~inside)
+    near = box & ~inside
+    grown = shapely.buffer(geometry, _reach(lon, lat, box))  # holds every centre whose square could meet it
+    shapely.prepare(grown)
+    near[near] = shapely.intersects_xy(grown, lon[near], lat[near])
+    rows, cols = np.nonzero(near)
     if rows.size:
-        squares = shapely.polygons(_squares(lon, lat, rows, cols))
-        inside[rows, cols] = shapely.intersects(geometry, squares)
+        inside[rows, cols] = shapely.intersects(geometry, shapely.polygons(_squares(lon, lat, rows, cols)))
     return inside
+
+
+def _reach(lon: np.ndarray, lat: np.ndarray, box: np.ndarray) -> float:
+    """How far, in degrees, a square's corner can lie from its centre within the box's rows and columns: at most
+    the longest step between neighbouring centres (a corner is half a step along each axis)."""
+    rows, cols = np.nonzero(box)
+    window = np.s_[max(rows.min() - 1, 0):rows.max() + 2, max(cols.min() - 1, 0):cols.max() + 2]
+    a, b = lon[window], lat[window]
+    steps = [np.hypot(np.diff(a, axis=k), np.diff(b, axis=k)) for k in (0, 1) if a.shape[k] > 1]
+    return 1.01 * max((float(step.max()) for step in steps), default=0.0) + 1e-9
 
 
 def _near_box(lon: np.ndarray, lat: np.ndarray, bounds: tuple[float, ...], cell_m: float) -> np.ndarray:
