@@ -31,8 +31,7 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
 
     mid = float(grid.lon[grid.rows // 2, grid.cols // 2])
     geometry = _near(zone.geometry, mid)
-    far = np.abs(grid.lon - mid) > 180.0  # only those are moved: the others keep their exact values
-    lon, lat = np.where(far, (grid.lon - mid + 180.0) % 360.0 - 180.0 + mid, grid.lon), grid.lat
+    lon, lat = _within_180(grid.lon, mid), grid.lat
     box = _near_box(lon, lat, geometry.bounds, grid.cell_size_m)
     inside = np.zeros(grid.shape, dtype=bool)
     if not box.any():
@@ -40,13 +39,27 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
     shapely.prepare(geometry)
     inside[box] = shapely.intersects_xy(geometry, lon[box], lat[box])
     near = box & ~inside
-    grown = shapely.buffer(geometry, _reach(lon, lat, box))  # holds every centre whose square could meet it
-    shapely.prepare(grown)
-    near[near] = shapely.intersects_xy(grown, lon[near], lat[near])
+    if min(grid.shape) > 1:  # else too few cells to be worth it
+        grown = shapely.buffer(geometry, _reach(lon, lat, box))  # holds every centre whose square could meet it
+        shapely.prepare(grown)
+        near[near] = shapely.intersects_xy(grown, lon[near], lat[near])
     rows, cols = np.nonzero(near)
     if rows.size:
-        inside[rows, cols] = shapely.intersects(geometry, shapely.polygons(_squares(lon, lat, rows, cols)))
+        inside[rows, cols] = shapely.intersects(geometry, shapely.polygons(_squares(grid, mid, rows, cols)))
     return inside
+
+
+def _within_180(lon: np.ndarray, mid: float) -> np.ndarray:
+    far = np.abs(lon - mid) > 180.0  # only those are moved: the others keep their exact values
+    return np.where(far, (lon - mid + 180.0) % 360.0 - 180.0 + mid, lon)
+
+
+def _near_box(lon: np.ndarray, lat: np.ndarray, bounds: tuple[float, ...], cell_m: float) -> np.ndarray:
+    """The cells whose centre lies within a cell of the zone's bounding box, in degrees where the box is."""
+    west, south, east, north = bounds
+    pad_lat = cell_m / 111_000.0
+    pad_lon = pad_lat / max(np.cos(np.radians(min(max(abs(south), abs(north)) + pad_lat, 89.0))), 1e-3)
+    return (lon >= west - pad_lon) & (lon <= east + pad_lon) & (lat >= south - pad_lat) & (lat <= north + pad_lat)
 
 
 def _reach(lon: np.ndarray, lat: np.ndarray, box: np.ndarray) -> float:
@@ -59,20 +72,22 @@ def _reach(lon: np.ndarray, lat: np.ndarray, box: np.ndarray) -> float:
     return 1.01 * max((float(step.max()) for step in steps), default=0.0) + 1e-9
 
 
-def _near_box(lon: np.ndarray, lat: np.ndarray, bounds: tuple[float, ...], cell_m: float) -> np.ndarray:
-    """The cells whose centre lies within a cell of the zone's bounding box, in degrees where the box is."""
-    west, south, east, north = bounds
-    pad_lat = cell_m / 111_000.0
-    pad_lon = pad_lat / max(np.cos(np.radians(min(max(abs(south), abs(north)) + pad_lat, 89.0))), 1e-3)
-    return (lon >= west - pad_lon) & (lon <= east + pad_lon) & (lat >= south - pad_lat) & (lat <= north + pad_lat)
+CORNERS = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) / 2.0
 
 
-def _squares(lon: np.ndarray, lat: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """The closed rings (n, 5, 2) of the cells' squares in longitude/latitude: each corner the mean of the four
-    centres around it, the grid's edge extended by one cell as it runs (exact for a frame that is locally linear)."""
+def _squares(grid: GridMap, mid: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The closed rings (n, 5, 2) of the cells' squares in longitude/latitude: their corners placed by PROJ from
+    the grid's crs; on a grid without one, each corner the mean of the four centres around it (the grid's edge
+    continued by a step as it runs)."""
+    if grid.crs is not None:
+        from ..ocean.geo import Projection
+
+        lon, lat = Projection(grid.crs).inverse(grid.x[cols][:, None] + CORNERS[:, 0] * grid.cell_size_m,
+                                                grid.y[rows][:, None] + CORNERS[:, 1] * grid.cell_size_m)
+        return np.stack([_within_180(np.asarray(lon), mid), np.asarray(lat)], axis=-1)
     ring = np.empty((rows.size, 5, 2))
-    for k, (dy, dx) in enumerate(((0, 0), (0, 1), (1, 1), (1, 0), (0, 0))):
-        for axis, values in enumerate((lon, lat)):
+    for k, (dx, dy) in enumerate((CORNERS + 0.5).astype(int)):
+        for axis, values in enumerate((_within_180(grid.lon, mid), grid.lat)):
             ring[:, k, axis] = sum(_centre(values, rows + dy - a, cols + dx - b) for a in (0, 1) for b in (0, 1)) / 4
     return ring
 
