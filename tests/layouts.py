@@ -248,3 +248,93 @@ def etopo1(path: Path, depth: Depth, arcmin=6.0) -> Path:
         lat2, lon2 = _grid(y, x)
         var[:] = -depth(lat2, lon2)
     return path
+
+
+def _curvilinear(step_m: float, turn_deg: float, centre=(23.0, 123.0), half_m=160_000.0):
+    """The points of a grid turned `turn_deg` from east, `step_m` apart, round `centre`: 2-D lat, lon placed by
+    pyproj from an azimuthal equidistant frame (rows, columns)."""
+    import pyproj
+
+    n = int(2 * half_m / step_m) + 1
+    j, i = np.mgrid[0:n, 0:n] * step_m - half_m
+    turn = np.radians(turn_deg)
+    x, y = i * np.cos(turn) - j * np.sin(turn), i * np.sin(turn) + j * np.cos(turn)
+    to = pyproj.Transformer.from_crs(f"+proj=aeqd +lat_0={centre[0]} +lon_0={centre[1]} +datum=WGS84",
+                                     "EPSG:4326", always_xy=True)
+    lon, lat = to.transform(x, y)
+    return lat, lon
+
+
+def nemo(path: Path, field: Field, step_m: float = 9000.0, turn_deg: float = 30.0, hours: tuple[float, ...] = (0.0,),
+         names: tuple[str, str] = ("uo", "vo"), standard: bool = True) -> Path:
+    """NEMO on its own curvilinear grid, velocities turned to east/north: uo/vo (time_counter, y, x) float32 on
+    nav_lat/nav_lon (y, x), time in seconds from 2016-01-26 by `hours` (a field of (lat, lon, hour) changes with
+    them); `standard` False leaves out the velocities' standard names."""
+    lat, lon = _curvilinear(step_m, turn_deg)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        ds.createDimension("time_counter", None)
+        ds.createDimension("y", lat.shape[0])
+        ds.createDimension("x", lat.shape[1])
+        t = ds.createVariable("time_counter", "f8", ("time_counter",))
+        t.units = "seconds since 1900-01-01 00:00:00"
+        t.standard_name = "time"
+        t[:] = 3662668800.0 + 3600.0 * np.asarray(hours)  # from 2016-01-26
+        for name, values, units, role in (("nav_lat", lat, "degrees_north", "latitude"),
+                                          ("nav_lon", lon, "degrees_east", "longitude")):
+            var = ds.createVariable(name, "f4", ("y", "x"))
+            var.units, var.standard_name = units, role
+            var[:] = values
+        la, lo = ds["nav_lat"][:].astype(float), ds["nav_lon"][:].astype(float)
+        made = [ds.createVariable(name, "f4", ("time_counter", "y", "x"), fill_value=np.float32(1e20))
+                for name in names]
+        for var, role in zip(made, ("eastward_sea_water_velocity", "northward_sea_water_velocity")):
+            var.units, var.coordinates = "m/s", "time_counter nav_lat nav_lon"
+            if standard:
+                var.standard_name = role
+        for k, hour in enumerate(hours):
+            for var, data in zip(made, field(la, lo, hour) if _takes_time(field) else field(la, lo)):
+                var[k] = np.where(np.isfinite(data), data, 1e20)
+    return path
+
+
+def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20.0, staggered: bool = False
+         ) -> Path:
+    """ROMS history: terrain-following s_rho levels, u_eastward/v_northward (ocean_time, s_rho, eta_rho, xi_rho) on
+    lat_rho/lon_rho, the field at the surface level and other currents below; `staggered`: only u and v, along the
+    grid's axes on their own u and v points (eta_u, xi_u), (eta_v, xi_v)."""
+    lat, lon = _curvilinear(step_m, turn_deg)
+    ny, nx = lat.shape
+    s = np.array([-0.9375, -0.8125, -0.5, -0.1875, -0.0625])
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("ocean_time", 1), ("s_rho", s.size), ("eta_rho", ny), ("xi_rho", nx), ("eta_u", ny),
+                        ("xi_u", nx - 1), ("eta_v", ny - 1), ("xi_v", nx)):
+            ds.createDimension(name, n)
+        t = ds.createVariable("ocean_time", "f8", ("ocean_time",))
+        t.units = "seconds since 2016-01-01 00:00:00"
+        t[:] = [25 * 86400.0]
+        level = ds.createVariable("s_rho", "f8", ("s_rho",))
+        level.standard_name, level.positive = "ocean_s_coordinate_g2", "up"
+        level[:] = s
+        for name, values, units in (("lat_rho", lat, "degree_north"), ("lon_rho", lon, "degree_east"),
+                                    ("lat_u", 0.5 * (lat[:, 1:] + lat[:, :-1]), "degree_north"),
+                                    ("lon_u", 0.5 * (lon[:, 1:] + lon[:, :-1]), "degree_east"),
+                                    ("lat_v", 0.5 * (lat[1:] + lat[:-1]), "degree_north"),
+                                    ("lon_v", 0.5 * (lon[1:] + lon[:-1]), "degree_east")):
+            dims = {"rho": ("eta_rho", "xi_rho"), "u": ("eta_u", "xi_u"), "v": ("eta_v", "xi_v")}[name.split("_")[1]]
+            var = ds.createVariable(name, "f8", dims)
+            var.units = units
+            var[:] = values
+        east, north = field(lat, lon)
+        if staggered:
+            for name, dims in (("u", ("eta_u", "xi_u")), ("v", ("eta_v", "xi_v"))):
+                var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", *dims))
+                var.units, var.standard_name = "meter second-1", f"sea_water_{'x' if name == 'u' else 'y'}_velocity"
+                var[0] = 0.1
+            return path
+        for name, standard, data in (("u_eastward", "eastward_sea_water_velocity", east),
+                                     ("v_northward", "northward_sea_water_velocity", north)):
+            var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", "eta_rho", "xi_rho"))
+            var.units, var.standard_name = "meter second-1", standard
+            var.coordinates = "lon_rho lat_rho s_rho ocean_time"
+            var[0] = np.concatenate([np.full((s.size - 1, ny, nx), 0.9), data[None]])  # the surface is the last
+    return path

@@ -1,4 +1,5 @@
-"""Every product layout of the reference, written as real files, read back onto the grid."""
+"""Every product layout of the reference, written as real files, read back onto the grid; NEMO and ROMS on their
+curvilinear grids too."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import netCDF4
 import numpy as np
 import pyproj
 import pytest
-from conftest import run_cli
+from conftest import invoke, one_line, run_cli
 
 from glidermission.errors import GlidermissionError
 from glidermission.ocean.build import build_grid
@@ -53,13 +54,15 @@ def files(tmp_path_factory):
         "gebco": layouts.gebco(d / "gebco_2024_n28.0_s18.0_w118.0_e128.0.nc", depth_field),
         "etopo2022": layouts.etopo2022(d / "ETOPO_2022_v1_60s_N90W180_surface.nc", depth_field),
         "etopo1": layouts.etopo1(d / "ETOPO1_Bed_g_gmt4.grd", depth_field),
+        "nemo": layouts.nemo(d / "nemo_grid_T.nc", east_north),
+        "roms": layouts.roms(d / "roms_his.nc", east_north),
     }
 
 
-TOLERANCE = {"oscar_v1": 1e-6, "oscar_v2": 1e-6, "copernicus": 7e-4, "hycom": 1.2e-3}
+TOLERANCE = {"oscar_v1": 1e-6, "oscar_v2": 1e-6, "copernicus": 7e-4, "hycom": 1.2e-3, "nemo": 1e-6, "roms": 1e-6}
 
 
-@pytest.mark.parametrize("product", ["oscar_v1", "oscar_v2", "copernicus", "hycom"])
+@pytest.mark.parametrize("product", ["oscar_v1", "oscar_v2", "copernicus", "hycom", "nemo", "roms"])
 def test_currents_layouts_come_back_on_the_grid(files, product):
     grid = build_grid(sources(files[product], files["gebco"], BBOX, cell_size_m=2000.0))
     gx, gy = expected_grid_current(grid)
@@ -281,3 +284,61 @@ def test_a_large_grid_s_cell_centres_are_where_proj_puts_them(bbox, cell):
     assert np.abs(frame.lat - lat).max() < 1e-7
     assert np.abs((frame.lon - lon + 180.0) % 360.0 - 180.0).max() < 1e-7
     assert frame.lon.min() >= frame.extent.lon_base and frame.lon.max() < frame.extent.lon_base + 360.0
+
+
+# Currents on curvilinear grids (NEMO's and ROMS's 2-D latitude/longitude): the linear field comes back exactly on
+# the mission's cells, through a coastal gap and over time; what cannot be taken as east and north is refused.
+
+@pytest.fixture(scope="module")
+def flat(tmp_path_factory):
+    return layouts.gebco(tmp_path_factory.mktemp("curvi") / "gebco_flat.nc", lambda la, lo: 3000.0 + 0 * la)
+
+
+def test_a_gap_round_an_island_is_filled_and_the_rest_comes_back_exactly(tmp_path, flat):
+    """NaN round (23.0, 123.0) in the product: the cells there are filled from the nearest values (the field is
+    there, but not the product's); two product steps away from it the analytic field, to float32."""
+    def holed(lat, lon):
+        e, n = east_north(lat, lon)
+        gap = np.hypot(lat - 23.0, (lon - 123.0) * np.cos(np.radians(23.0))) < 0.2
+        return np.where(gap, np.nan, e), np.where(gap, np.nan, n)
+
+    grid = build_grid(sources(layouts.nemo(tmp_path / "nemo.nc", holed), flat, BBOX, cell_size_m=2000.0))
+    gx, gy = expected_grid_current(grid)
+    far = np.hypot(grid.lat - 23.0, (grid.lon - 123.0) * np.cos(np.radians(23.0))) > 0.45
+    assert grid.water.all() and grid.filled_cells > 50 and not grid.filled[far].any()
+    assert np.abs(grid.u[far] - gx[far]).max() < 1e-6 and np.abs(grid.v[far] - gy[far]).max() < 1e-6
+    assert np.isfinite(grid.u).all() and np.isfinite(grid.v).all()
+
+
+def test_a_series_on_a_curvilinear_grid_is_every_snapshot(tmp_path, flat):
+    """Three hourly snapshots of a field that grows with time, --time-varying: each snapshot on the cells is the
+    analytic one, to the packing's step."""
+    def growing(lat, lon, hour):
+        e, n = east_north(lat, lon)
+        return e * (1.0 + 0.5 * hour), n * (1.0 + 0.5 * hour)
+
+    currents = layouts.nemo(tmp_path / "nemo.nc", growing, hours=(0.0, 1.0, 2.0))
+    grid = build_grid(sources(currents, flat, BBOX, cell_size_m=4000.0, time_varying=True))
+    assert grid.series is not None and list(grid.series.times_s) == [0.0, 3600.0, 7200.0]
+    gx, gy = expected_grid_current(grid)
+    for k in range(3):
+        u, v = grid.series.snapshot(k)
+        step = grid.series.scale
+        assert np.abs(u - gx * (1.0 + 0.5 * k)).max() <= step and np.abs(v - gy * (1.0 + 0.5 * k)).max() <= step
+
+
+def test_what_cannot_be_taken_as_east_and_north_is_refused(tmp_path, flat):
+    bbox = ",".join(str(b) for b in BBOX)
+    common = ("--bathymetry", str(flat), "--bbox", bbox, "--cell-size", "4000")
+    plain = layouts.nemo(tmp_path / "plain.nc", east_north, names=("u", "v"), standard=False)
+    said = one_line(invoke("grid", "--currents", plain, *common, "--out", tmp_path / "a.nc"))
+    assert "curvilinear grid" in said and "--currents-var" in said and not (tmp_path / "a.nc").exists()
+    named = invoke("grid", "--currents", plain, *common, "--currents-var", "u,v", "--out",
+                    tmp_path / "b.nc")
+    assert named.returncode == 0, named.stderr
+    staggered = layouts.roms(tmp_path / "stag.nc", east_north, staggered=True)
+    said = one_line(invoke("grid", "--currents", staggered, *common, "--out", tmp_path / "c.nc"))
+    assert "staggered" in said and "u_eastward" in said
+    roms = layouts.roms(tmp_path / "roms.nc", east_north)
+    said = one_line(invoke("grid", "--currents", roms, *common, "--current-depth", "10", "--out", tmp_path / "d.nc"))
+    assert "follow the terrain" in said and not (tmp_path / "d.nc").exists()

@@ -9,10 +9,11 @@ import numpy as np
 
 from ..errors import InputFileError, OptionError
 from ..timing import iso_of, parse_time
+from .curvilinear import Curvilinear, check_east_north, find_curvilinear, regularised
 from .fields import GeoField
-from .netcdf import find_axes, find_variable, index_dims, open_netcdf
+from .netcdf import Axes, find_axes, find_variable, index_dims, open_netcdf
 from .plausible import at_latlon, check_currents
-from .select import Extent, find_window, pick_depth, pick_time, read_window
+from .select import DepthPick, Extent, find_window, pick_depth, pick_time, read_window
 
 EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "sea_water_x_velocity",
                  "eastward_sea_water_velocity_assuming_no_tide")
@@ -70,8 +71,16 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
                                  f"{(EAST_STANDARD if east is None else NORTH_STANDARD)[0]} and the names "
                                  f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents "
                                  "file? If it is, name its variables with --currents-var U,V")
-        axes = find_axes(ds, east, path)
-        window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
+        axes, curved = _axes(ds, east, path)
+        if curved is None:
+            window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
+            lat_idx, lon_idx, where = window.lat_idx, window.lon_idx, at_latlon(window.lat, window.lon)
+        else:
+            _same_points(ds, east, north, path)
+            check_east_north(ds, east, north, names is not None, path)
+            rows, cols = curved.window(extent, path)
+            lat_idx, lon_idx = np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop)
+            where = curved.where(rows, cols)
         picks = []
         tpick = None
         if axes.member is not None and ds[east].sizes[axes.member] > 1:
@@ -89,18 +98,52 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         if axes.depth is None and current_depth is not None:
             raise OptionError(f"{path}: this product has no depth levels (a surface field); leave out --current-depth")
         if axes.depth is not None:
-            dpick = pick_depth(ds[axes.depth].values, current_depth, path)
+            dpick = _levels(ds[axes.depth], current_depth, path)
             picks.append((axes.depth, dpick.indices, dpick.weights))
         out = []
         for name in (east, north):
             var = ds[name]
             factor = unit_factor(var.attrs.get("units", ""), name, path)
-            out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, picks) * factor)
+            out.append(_reduce(var, axes.lat, axes.lon, lat_idx, lon_idx, picks) * factor)
         units = str(ds[east].attrs.get("units", ""))
-    check_currents(out[0], out[1], at_latlon(window.lat, window.lon), str(path), units)
+    check_currents(out[0], out[1], where, str(path), units)
     if not np.isfinite(out[0]).any():
         raise InputFileError(f"{path}: every current in the box is missing (NaN/fill); the box may be on land")
-    return GeoField(lat=window.lat, lon=window.lon, values=tuple(out), time=tpick.iso if tpick else None)
+    if curved is None:
+        lat, lon = window.lat, window.lon
+    else:
+        lat, lon, out = regularised(curved, rows, cols, out, extent)
+    return GeoField(lat=lat, lon=lon, values=tuple(out), time=tpick.iso if tpick else None)
+
+
+def _axes(ds, east: str, path: Path) -> tuple[Axes, Curvilinear | None]:
+    """The velocity's dims by role, and its 2-D coordinates when it lies on a curvilinear grid."""
+    curved = find_curvilinear(ds, east)
+    return find_axes(ds, east, path, None if curved is None else (curved.ydim, curved.xdim)), curved
+
+
+TERRAIN_FOLLOWING = ("ocean_s_coordinate", "ocean_sigma")
+
+
+def _levels(coord, current_depth: str | None, path: Path) -> DepthPick:
+    """The level(s) of --current-depth; on terrain-following levels (ROMS's s, sigma), which are no depths, the
+    surface only."""
+    if not str(coord.attrs.get("standard_name", "")).startswith(TERRAIN_FOLLOWING):
+        return pick_depth(coord.values, current_depth, path)
+    if current_depth is not None:
+        raise OptionError(f"{path}: its levels '{coord.name}' follow the terrain (s or sigma), they are not depths; "
+                          "leave out --current-depth (the surface is read), or give a file on depth levels")
+    values = np.asarray(coord.values, dtype=float)
+    top = int(np.argmax(values)) if str(coord.attrs.get("positive", "up")).lower() == "up" else int(np.argmin(values))
+    return DepthPick((top,), (1.0,))
+
+
+def _same_points(ds, east: str, north: str, path: Path) -> None:
+    """Both velocities at the same points: a staggered pair (ROMS's u and v points) is refused."""
+    if ds[east].dims[-2:] != ds[north].dims[-2:]:
+        raise InputFileError(f"{path}: '{east}' and '{north}' lie on different points ({', '.join(ds[east].dims[-2:])}"
+                             f" and {', '.join(ds[north].dims[-2:])}: a staggered grid); give a file with both at the "
+                             "same points, east and north (ROMS: u_eastward, v_northward)")
 
 
 def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,
@@ -129,7 +172,7 @@ def member_count(path: Path) -> int:
         east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
         if east is None:
             return 1
-        axes = find_axes(ds, east, Path(path))
+        axes, _ = _axes(ds, east, Path(path))
         return 1 if axes.member is None else int(ds[east].sizes[axes.member])
 
 
@@ -145,7 +188,7 @@ def snapshot_times(path: Path) -> list[str]:
         east = find_variable(ds, EAST_STANDARD, EAST_NAMES)
         if east is None:
             return []
-        axes = find_axes(ds, east, path)
+        axes, _ = _axes(ds, east, path)
         if axes.time is None:
             return []
         coord = ds[axes.time]

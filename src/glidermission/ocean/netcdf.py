@@ -52,11 +52,13 @@ def _is_axis(name: str, var, standard: str, toward: str, other: str, names: tupl
     return name.lower() in names and other not in units
 
 
-def _is_lat(name: str, var) -> bool:
+def is_lat(name: str, var) -> bool:
+    """A latitude, by standard_name, units or name."""
     return _is_axis(name, var, "latitude", "north", "east", LAT_NAMES)
 
 
-def _is_lon(name: str, var) -> bool:
+def is_lon(name: str, var) -> bool:
+    """A longitude, by standard_name, units or name."""
     return _is_axis(name, var, "longitude", "east", "north", LON_NAMES)
 
 
@@ -66,7 +68,7 @@ def index_dims(ds):
         if dim in ds.coords:
             continue
         for name, var in ds.variables.items():
-            if var.dims == (dim,) and name != dim and (_is_lat(name, var) or _is_lon(name, var)
+            if var.dims == (dim,) and name != dim and (is_lat(name, var) or is_lon(name, var)
                                                       or name.lower() in TIME_NAMES):
                 ds = ds.assign_coords({dim: (dim, np.asarray(var.values), dict(var.attrs))})
                 if name in ds.variables and name not in ds.dims:
@@ -86,11 +88,15 @@ class Axes:
     member: str | None = None  # an ensemble's members
 
 
-def find_axes(ds, var_name: str, path: Path) -> Axes:
-    """The latitude, longitude, time, depth and member dimensions of a variable, whatever a product calls them."""
+def find_axes(ds, var_name: str, path: Path, horizontal: tuple[str, str] | None = None) -> Axes:
+    """The latitude, longitude, time, depth and member dimensions of a variable, whatever a product calls them;
+    `horizontal`: its row and column dims, on a curvilinear grid (taken as its lat and lon dims)."""
     var = ds[var_name]
-    lat = lon = time = depth = member = None
+    lat, lon = horizontal or (None, None)
+    time = depth = member = None
     for dim in var.dims:
+        if dim in (lat, lon):
+            continue
         if member is None and dim.lower() in MEMBER_NAMES:
             member = dim
             continue
@@ -98,9 +104,9 @@ def find_axes(ds, var_name: str, path: Path) -> Axes:
         if coord is None:
             continue
         units = _units(coord)
-        if lat is None and _is_lat(dim, coord):
+        if lat is None and is_lat(dim, coord):
             lat = dim
-        elif lon is None and _is_lon(dim, coord):
+        elif lon is None and is_lon(dim, coord):
             lon = dim
         elif time is None and (" since " in units or dim.lower() in TIME_NAMES or coord.attrs.get("axis") == "T"):
             time = dim

@@ -1,0 +1,175 @@
+"""Currents on a curvilinear grid (2-D latitude and longitude, as NEMO and ROMS write them): the window over the box
+is read, then brought onto a regular latitude/longitude grid at the product's own spacing, so that every later step
+(the coastal fill, the regridding onto the mission's cells, a series) takes it as it takes any product.
+
+The move is linear on the product's triangulated points (Delaunay, in degrees with longitude scaled by the cosine of
+the box's middle latitude); corners on land drop out and the others are re-weighted, as the regular bilinear does.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputFileError
+from .geo import wrap_to
+from .netcdf import is_lat, is_lon
+from .select import Extent
+
+PAD = 2  # product spacings kept around the box, so that interpolation at its edge has samples on both sides
+EAST_NORTH = ("eastward", "northward", "surface_eastward", "surface_northward")
+
+
+@dataclass(frozen=True)
+class Curvilinear:
+    """A variable's two horizontal dims (rows, columns) and the latitude/longitude of each of its points."""
+
+    ydim: str
+    xdim: str
+    lat: np.ndarray  # [row, column]
+    lon: np.ndarray
+
+    def window(self, extent: Extent, path: Path) -> tuple[slice, slice]:
+        """The rows and columns holding every point within PAD spacings of the box."""
+        lon = wrap_to(self.lon, extent.lon_base)
+        pad = PAD * self.spacing
+        stretch = 1.0 / max(np.cos(np.radians(min(max(abs(extent.south), abs(extent.north)), 89.0))), 1e-3)
+        with np.errstate(invalid="ignore"):
+            near = (self.lat >= extent.south - pad) & (self.lat <= extent.north + pad) & \
+                (lon >= extent.west - pad * stretch) & (lon <= extent.east + pad * stretch)
+        rows, cols = np.nonzero(near)
+        if rows.size < 3 or rows.min() == rows.max() or cols.min() == cols.max():
+            raise InputFileError(
+                f"{path}: the box {extent.south:g}..{extent.north:g}°N, {extent.west:g}..{extent.east:g}°E is "
+                f"outside the currents ({np.nanmin(self.lat):g}..{np.nanmax(self.lat):g}°N, "
+                f"{np.nanmin(self.lon):g}..{np.nanmax(self.lon):g}°E, a curvilinear grid); move --bbox or use a "
+                "file that covers it")
+        return slice(int(rows.min()), int(rows.max()) + 1), slice(int(cols.min()), int(cols.max()) + 1)
+
+    @property
+    def spacing(self) -> float:
+        """The product's median distance between neighbouring points, in degrees of latitude (on a large grid, from
+        every few rows and columns)."""
+        sy, sx = (max(1, n // 64) for n in self.lat.shape)
+        steps = []
+        for k, lat, lon in ((1, self.lat[::sy], self.lon[::sy]), (0, self.lat[:, ::sx], self.lon[:, ::sx])):
+            if lat.shape[k] > 1:
+                dlon = (np.diff(lon, axis=k) + 180.0) % 360.0 - 180.0
+                at = np.radians(lat[:, 1:] if k == 1 else lat[1:])
+                steps.append(np.hypot(np.diff(lat, axis=k), dlon * np.cos(at)).ravel())
+        found = np.concatenate(steps) if steps else np.array([])
+        found = found[np.isfinite(found) & (found > 0)]
+        return float(np.median(found)) if found.size else 1.0
+
+    def where(self, rows: slice, cols: slice):
+        """Where a bad value of the window is, in latitude and longitude."""
+        lat, lon = self.lat[rows, cols], self.lon[rows, cols]
+        return lambda at: f"latitude {float(lat[at[-2], at[-1]]):.4f}, longitude {float(lon[at[-2], at[-1]]):.4f}"
+
+
+def find_curvilinear(ds, name: str) -> Curvilinear | None:
+    """The 2-D latitude and longitude a variable lies on (those its `coordinates` attribute lists first), or None
+    when its horizontal dims have latitude and longitude of their own (a regular product)."""
+    var = ds[name]
+    if var.ndim < 2:
+        return None
+    dims = var.dims[-2:]
+    if all(d in ds.variables and ds[d].ndim == 1 and (is_lat(d, ds[d]) or is_lon(d, ds[d])) for d in dims):
+        return None
+    listed = [n for n in str(var.attrs.get("coordinates", "")).split() if n in ds.variables]
+    lat = lon = None
+    for n in listed + [n for n in ds.variables if n not in listed]:
+        v = ds[n]
+        if v.dims != dims or n.lower() in ("x", "y"):  # a 2-D x or y is metres far more often than degrees
+            continue
+        if lat is None and is_lat(n, v):
+            lat = n
+        elif lon is None and is_lon(n, v):
+            lon = n
+    if lat is None or lon is None:
+        return None
+    return Curvilinear(dims[0], dims[1], np.asarray(ds[lat].values, dtype=float),
+                       np.asarray(ds[lon].values, dtype=float))
+
+
+def check_east_north(ds, east: str, north: str, named: bool, path: Path) -> None:
+    """On a curvilinear grid a velocity may run along the grid's own axes: take it as east/north only when its
+    standard_name or name says so, or the user named the pair."""
+    if named:
+        return
+    for name, word in ((east, "east"), (north, "north")):
+        standard = str(ds[name].attrs.get("standard_name", ""))
+        if standard.startswith(EAST_NORTH) or word in name.lower():
+            continue
+        raise InputFileError(f"{path}: '{name}' lies on a curvilinear grid, where a velocity may run along the "
+                             f"grid's own axes rather than {word}ward (its standard_name: "
+                             f"'{standard or 'none'}'); if it is {word}ward, name the pair with --currents-var U,V, "
+                             "else turn it to east and north first")
+
+
+def regularised(grid: Curvilinear, rows: slice, cols: slice, fields: list[np.ndarray], extent: Extent
+                ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The window's fields on a regular latitude/longitude grid over the box at the product's spacing: (lat, lon,
+    fields), longitudes continuous from the box's base."""
+    step = grid.spacing
+    mid = 0.5 * (extent.south + extent.north)
+    lat_step, lon_step = step, step / max(np.cos(np.radians(min(abs(mid), 89.0))), 1e-3)
+    lat = np.arange(extent.south - PAD * lat_step, extent.north + (PAD + 0.5) * lat_step, lat_step)
+    lon = np.arange(extent.west - PAD * lon_step, extent.east + (PAD + 0.5) * lon_step, lon_step)
+    src_lat = np.ascontiguousarray(grid.lat[rows, cols])
+    src_lon = np.ascontiguousarray(wrap_to(grid.lon[rows, cols], extent.lon_base))
+    vertices, weights = _weights(_Key(src_lat, src_lon, lat, lon, mid))
+    out = []
+    for field in fields:
+        values = np.asarray(field, dtype=float).ravel()[vertices]
+        ok = np.isfinite(values)
+        w = np.where(ok, weights, 0.0)
+        total = w.sum(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            value = np.where(total > 1e-12, (np.where(ok, values, 0.0) * w).sum(axis=1) / total, np.nan)
+        out.append(value.reshape(lat.size, lon.size))
+    return lat, lon, out
+
+
+class _Key:
+    """The points and the target grid, hashed by their bytes: every snapshot of a series shares one triangulation."""
+
+    def __init__(self, src_lat, src_lon, lat, lon, mid):
+        self.arrays = (src_lat, src_lon, lat, lon, np.array([mid]))
+        digest = hashlib.blake2b(digest_size=16)
+        for a in self.arrays:
+            digest.update(np.ascontiguousarray(a).tobytes())
+            digest.update(str(a.shape).encode())
+        self.digest = digest.digest()
+
+    def __hash__(self) -> int:
+        return hash(self.digest)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Key) and other.digest == self.digest
+
+
+@lru_cache(maxsize=4)
+def _weights(key: _Key) -> tuple[np.ndarray, np.ndarray]:
+    """For each target point, the three product points around it and their barycentric weights (0 outside)."""
+    from scipy.spatial import Delaunay
+
+    src_lat, src_lon, lat, lon, mid = key.arrays
+    scale = np.cos(np.radians(mid[0]))
+    good = np.isfinite(src_lat) & np.isfinite(src_lon)
+    index = np.flatnonzero(good.ravel())
+    points = np.column_stack([src_lon.ravel()[index] * scale, src_lat.ravel()[index]])
+    tri = Delaunay(points)
+    tx, ty = np.meshgrid(lon * scale, lat)
+    targets = np.column_stack([tx.ravel(), ty.ravel()])
+    simplex = tri.find_simplex(targets)
+    inside = simplex >= 0
+    transform = tri.transform[np.where(inside, simplex, 0)]
+    bary = np.einsum("nij,nj->ni", transform[:, :2], targets - transform[:, 2])
+    weights = np.column_stack([bary, 1.0 - bary.sum(axis=1)])
+    weights[~inside] = 0.0
+    return index[tri.simplices[np.where(inside, simplex, 0)]], np.clip(weights, 0.0, 1.0)
