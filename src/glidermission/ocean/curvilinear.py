@@ -2,18 +2,21 @@
 is read, then brought onto a regular latitude/longitude grid at the product's own spacing, so that every later step
 (the coastal fill, the regridding onto the mission's cells, a series) takes it as it takes any product.
 
-The move is linear on the product's triangulated points (Delaunay, in degrees with longitude scaled by the cosine of
-the box's middle latitude); corners on land drop out and the others are re-weighted, as the regular bilinear does.
+The move is linear on the product's own cells, each cut into two triangles (in degrees, longitude scaled by the
+cosine of the box's middle latitude); corners on land drop out and the others are re-weighted, as the regular
+bilinear does.
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from ..errors import InputFileError
 from .geo import wrap_to
@@ -155,21 +158,51 @@ class _Key:
 
 @lru_cache(maxsize=4)
 def _weights(key: _Key) -> tuple[np.ndarray, np.ndarray]:
-    """For each target point, the three product points around it and their barycentric weights (0 outside)."""
-    from scipy.spatial import Delaunay
-
+    """For each target point, the three product points of the triangle it lies in (flat indices; 0 with weight 0
+    outside every triangle) and its barycentric weights."""
     src_lat, src_lon, lat, lon, mid = key.arrays
     scale = np.cos(np.radians(mid[0]))
-    good = np.isfinite(src_lat) & np.isfinite(src_lon)
-    index = np.flatnonzero(good.ravel())
-    points = np.column_stack([src_lon.ravel()[index] * scale, src_lat.ravel()[index]])
-    tri = Delaunay(points)
-    tx, ty = np.meshgrid(lon * scale, lat)
-    targets = np.column_stack([tx.ravel(), ty.ravel()])
-    simplex = tri.find_simplex(targets)
-    inside = simplex >= 0
-    transform = tri.transform[np.where(inside, simplex, 0)]
-    bary = np.einsum("nij,nj->ni", transform[:, :2], targets - transform[:, 2])
-    weights = np.column_stack([bary, 1.0 - bary.sum(axis=1)])
-    weights[~inside] = 0.0
-    return index[tri.simplices[np.where(inside, simplex, 0)]], np.clip(weights, 0.0, 1.0)
+    vertices = np.full((lat.size * lon.size, 3), -1, dtype=np.int64)
+    weights = np.zeros((lat.size * lon.size, 3))
+    _locate(src_lon * scale, src_lat, float(lon[0] * scale), float(lat[0]), float((lon[1] - lon[0]) * scale),
+            float(lat[1] - lat[0]), lon.size, lat.size, vertices, weights)
+    outside = vertices[:, 0] < 0
+    vertices[outside] = 0
+    return vertices, weights
+
+
+@njit(cache=True)
+def _locate(x: np.ndarray, y: np.ndarray, x0: float, y0: float, dx: float, dy: float, nx: int, ny: int,
+            vertices: np.ndarray, weights: np.ndarray) -> None:
+    """Each target point (x0 + i·dx, y0 + j·dy) inside a triangle of the product's cells (each cell (r, c)..(r + 1,
+    c + 1) cut along its diagonal) gets that triangle's points and weights; the first triangle found keeps it."""
+    rows, cols = x.shape
+    for r in range(rows - 1):
+        for c in range(cols - 1):
+            for half in range(2):
+                a = r * cols + c
+                b = a + 1 if half == 0 else a + cols + 1
+                d = a + cols + 1 if half == 0 else a + cols
+                ax, ay = x.flat[a], y.flat[a]
+                bx, by = x.flat[b], y.flat[b]
+                cx, cy = x.flat[d], y.flat[d]
+                det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
+                if not (np.isfinite(det) and abs(det) > 0.0):
+                    continue
+                i0 = max(int(math.ceil((min(ax, bx, cx) - x0) / dx)), 0)
+                i1 = min(int(math.floor((max(ax, bx, cx) - x0) / dx)), nx - 1)
+                j0 = max(int(math.ceil((min(ay, by, cy) - y0) / dy)), 0)
+                j1 = min(int(math.floor((max(ay, by, cy) - y0) / dy)), ny - 1)
+                for j in range(j0, j1 + 1):
+                    py = y0 + j * dy
+                    for i in range(i0, i1 + 1):
+                        k = j * nx + i
+                        if vertices[k, 0] >= 0:
+                            continue
+                        px = x0 + i * dx
+                        w1 = ((by - cy) * (px - cx) + (cx - bx) * (py - cy)) / det
+                        w2 = ((cy - ay) * (px - cx) + (ax - cx) * (py - cy)) / det
+                        w3 = 1.0 - w1 - w2
+                        if w1 >= -1e-12 and w2 >= -1e-12 and w3 >= -1e-12:
+                            vertices[k, 0], vertices[k, 1], vertices[k, 2] = a, b, d
+                            weights[k, 0], weights[k, 1], weights[k, 2] = w1, w2, w3
