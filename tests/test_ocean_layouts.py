@@ -342,3 +342,15 @@ def test_what_cannot_be_taken_as_east_and_north_is_refused(tmp_path, flat):
     roms = layouts.roms(tmp_path / "roms.nc", east_north)
     said = one_line(invoke("grid", "--currents", roms, *common, "--current-depth", "10", "--out", tmp_path / "d.nc"))
     assert "follow the terrain" in said and not (tmp_path / "d.nc").exists()
+
+
+def test_a_box_too_large_for_the_curvilinear_currents_spacing_is_refused(tmp_path, flat, monkeypatch):
+    """Moved onto a regular grid at their own spacing, fine currents over a large box would take more memory than
+    a plan: refused, with the count, before anything is allocated."""
+    from glidermission.errors import OptionError
+    from glidermission.ocean import curvilinear
+
+    monkeypatch.setattr(curvilinear, "MAX_POINTS", 100)  # the 9 km layout over BBOX holds about 24 x 27 points
+    with pytest.raises(OptionError, match="smaller --bbox"):
+        build_grid(sources(layouts.nemo(tmp_path / "nemo.nc", east_north), flat, BBOX, cell_size_m=4000.0))
+

@@ -18,11 +18,12 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..errors import InputFileError
+from ..errors import InputFileError, OptionError
 from .geo import wrap_to
 from .netcdf import is_lat, is_lon
 from .select import Extent
 
+MAX_POINTS = 25_000_000  # 1.2 GB of triangles' points and weights
 PAD = 2  # product spacings kept around the box, so that interpolation at its edge has samples on both sides
 EAST_NORTH = ("eastward", "northward", "surface_eastward", "surface_northward")
 
@@ -123,6 +124,10 @@ def regularised(grid: Curvilinear, rows: slice, cols: slice, fields: list[np.nda
     lat_step, lon_step = step, step / max(np.cos(np.radians(min(abs(mid), 89.0))), 1e-3)
     lat = np.arange(extent.south - PAD * lat_step, extent.north + (PAD + 0.5) * lat_step, lat_step)
     lon = np.arange(extent.west - PAD * lon_step, extent.east + (PAD + 0.5) * lon_step, lon_step)
+    if lat.size * lon.size > MAX_POINTS:
+        raise OptionError(f"the box holds {lat.size} x {lon.size} of the curvilinear currents' points "
+                          f"({step * 111.0:.2g} km apart), more than the {MAX_POINTS:,} they can be moved in at "
+                          "once; plan a smaller --bbox")
     src_lat = np.ascontiguousarray(grid.lat[rows, cols])
     src_lon = np.ascontiguousarray(wrap_to(grid.lon[rows, cols], extent.lon_base))
     vertices, weights = _weights(_Key(src_lat, src_lon, lat, lon, mid))
