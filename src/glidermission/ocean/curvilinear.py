@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +54,7 @@ class Curvilinear:
                 "file that covers it")
         return slice(int(rows.min()), int(rows.max()) + 1), slice(int(cols.min()), int(cols.max()) + 1)
 
-    @property
+    @cached_property
     def spacing(self) -> float:
         """The product's median distance between neighbouring points, in degrees of latitude (on a large grid, from
         every few rows and columns)."""
