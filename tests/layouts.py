@@ -297,11 +297,12 @@ def nemo(path: Path, field: Field, step_m: float = 9000.0, turn_deg: float = 30.
     return path
 
 
-def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20.0, staggered: bool = False
-         ) -> Path:
+def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20.0, staggered: bool = False,
+         angle: bool = True) -> Path:
     """ROMS history: terrain-following s_rho levels, u_eastward/v_northward (ocean_time, s_rho, eta_rho, xi_rho) on
     lat_rho/lon_rho, the field at the surface level and other currents below; `staggered`: only u and v, along the
-    grid's axes on their own u and v points (eta_u, xi_u), (eta_v, xi_v)."""
+    grid's axes (xi turned `turn_deg` from east, as `angle` says unless left out) on their own u and v points
+    (eta_u, xi_u), (eta_v, xi_v)."""
     lat, lon = _curvilinear(step_m, turn_deg)
     ny, nx = lat.shape
     s = np.array([-0.9375, -0.8125, -0.5, -0.1875, -0.0625])
@@ -326,10 +327,17 @@ def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20
             var[:] = values
         east, north = field(lat, lon)
         if staggered:
+            turn = np.radians(turn_deg)
+            if angle:
+                var = ds.createVariable("angle", "f8", ("eta_rho", "xi_rho"))
+                var.units = "radians"
+                var[:] = np.full((ny, nx), turn)
             for name, dims in (("u", ("eta_u", "xi_u")), ("v", ("eta_v", "xi_v"))):
+                e, n = field(ds[f"lat_{name}"][:], ds[f"lon_{name}"][:])
+                along = e * np.cos(turn) + n * np.sin(turn) if name == "u" else -e * np.sin(turn) + n * np.cos(turn)
                 var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", *dims))
                 var.units, var.standard_name = "meter second-1", f"sea_water_{'x' if name == 'u' else 'y'}_velocity"
-                var[0] = 0.1
+                var[0] = np.broadcast_to(along, (s.size, *along.shape))
             return path
         for name, standard, data in (("u_eastward", "eastward_sea_water_velocity", east),
                                      ("v_northward", "northward_sea_water_velocity", north)):

@@ -336,7 +336,7 @@ def test_what_cannot_be_taken_as_east_and_north_is_refused(tmp_path, flat):
     named = invoke("grid", "--currents", plain, *common, "--currents-var", "u,v", "--out",
                     tmp_path / "b.nc")
     assert named.returncode == 0, named.stderr
-    staggered = layouts.roms(tmp_path / "stag.nc", east_north, staggered=True)
+    staggered = layouts.roms(tmp_path / "stag.nc", east_north, staggered=True, angle=False)
     said = one_line(invoke("grid", "--currents", staggered, *common, "--out", tmp_path / "c.nc"))
     assert "staggered" in said and "u_eastward" in said
     roms = layouts.roms(tmp_path / "roms.nc", east_north)
@@ -353,4 +353,15 @@ def test_a_box_too_large_for_the_curvilinear_currents_spacing_is_refused(tmp_pat
     monkeypatch.setattr(curvilinear, "MAX_POINTS", 100)  # the 9 km layout over BBOX holds about 24 x 27 points
     with pytest.raises(OptionError, match="smaller --bbox"):
         build_grid(sources(layouts.nemo(tmp_path / "nemo.nc", east_north), flat, BBOX, cell_size_m=4000.0))
+
+
+def test_roms_staggered_u_and_v_are_averaged_onto_its_points_and_turned_east_and_north(tmp_path, flat):
+    """Only u and v, along a grid turned 20° from east, on their own points either side of the rho points: the
+    field linear in latitude and longitude comes back on the cells (averaging two points of a near-linear grid
+    gives the value between them to within 1e-6 m/s)."""
+    grid = build_grid(sources(layouts.roms(tmp_path / "roms.nc", east_north, staggered=True), flat, BBOX,
+                              cell_size_m=2000.0))
+    gx, gy = expected_grid_current(grid)
+    assert grid.water.all()
+    assert np.abs(grid.u - gx).max() < 2e-6 and np.abs(grid.v - gy).max() < 2e-6
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import InputFileError, OptionError
 from ..timing import iso_of, parse_time
-from .curvilinear import Curvilinear, check_east_north, find_curvilinear, regularised
+from .curvilinear import Curvilinear, check_east_north, find_curvilinear, find_staggered, regularised
 from .fields import GeoField
 from .netcdf import Axes, find_axes, find_variable, index_dims, open_netcdf
 from .plausible import at_latlon, check_currents
@@ -72,13 +72,19 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
                                  f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents "
                                  "file? If it is, name its variables with --currents-var U,V")
         axes, curved = _axes(ds, east, path)
+        staggered = None
         if curved is None:
             window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
             lat_idx, lon_idx, where = window.lat_idx, window.lon_idx, at_latlon(window.lat, window.lon)
         else:
-            _same_points(ds, east, north, path)
-            check_east_north(ds, east, north, names is not None, path)
+            staggered = find_staggered(ds, east, north, path)
+            if staggered is None:
+                check_east_north(ds, east, north, names is not None, path)
+            else:
+                curved = staggered.rho
             rows, cols = curved.window(extent, path)
+            if staggered is not None:
+                rows, cols = staggered.interior(rows, cols)
             lat_idx, lon_idx = np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop)
             where = curved.where(rows, cols)
         picks = []
@@ -104,7 +110,13 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         for name in (east, north):
             var = ds[name]
             factor = unit_factor(var.attrs.get("units", ""), name, path)
-            out.append(_reduce(var, axes.lat, axes.lon, lat_idx, lon_idx, picks) * factor)
+            ydim, xdim = var.dims[-2:] if curved is not None else (axes.lat, axes.lon)
+            wide = staggered is not None  # a point either side of the rho points
+            rows_of = np.arange(lat_idx[0] - 1, lat_idx[-1] + 1) if wide and name == north else lat_idx
+            cols_of = np.arange(lon_idx[0] - 1, lon_idx[-1] + 1) if wide and name == east else lon_idx
+            out.append(_reduce(var, ydim, xdim, rows_of, cols_of, picks) * factor)
+        if staggered is not None:
+            out = staggered.east_north(out[0], out[1], rows, cols)
         units = str(ds[east].attrs.get("units", ""))
     check_currents(out[0], out[1], where, str(path), units)
     if not np.isfinite(out[0]).any():
@@ -136,14 +148,6 @@ def _levels(coord, current_depth: str | None, path: Path) -> DepthPick:
     values = np.asarray(coord.values, dtype=float)
     top = int(np.argmax(values)) if str(coord.attrs.get("positive", "up")).lower() == "up" else int(np.argmin(values))
     return DepthPick((top,), (1.0,))
-
-
-def _same_points(ds, east: str, north: str, path: Path) -> None:
-    """Both velocities at the same points: a staggered pair (ROMS's u and v points) is refused."""
-    if ds[east].dims[-2:] != ds[north].dims[-2:]:
-        raise InputFileError(f"{path}: '{east}' and '{north}' lie on different points ({', '.join(ds[east].dims[-2:])}"
-                             f" and {', '.join(ds[north].dims[-2:])}: a staggered grid); give a file with both at the "
-                             "same points, east and north (ROMS: u_eastward, v_northward)")
 
 
 def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,

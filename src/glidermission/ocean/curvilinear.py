@@ -84,7 +84,12 @@ def find_curvilinear(ds, name: str) -> Curvilinear | None:
     dims = var.dims[-2:]
     if all(d in ds.variables and ds[d].ndim == 1 and (is_lat(d, ds[d]) or is_lon(d, ds[d])) for d in dims):
         return None
-    listed = [n for n in str(var.attrs.get("coordinates", "")).split() if n in ds.variables]
+    return _on(ds, dims, str(var.attrs.get("coordinates", "")).split())
+
+
+def _on(ds, dims: tuple[str, ...], listed: list[str]) -> Curvilinear | None:
+    """The 2-D latitude and longitude over `dims` (those in `listed` first)."""
+    listed = [n for n in listed if n in ds.variables]
     lat = lon = None
     for n in listed + [n for n in ds.variables if n not in listed]:
         v = ds[n]
@@ -98,6 +103,45 @@ def find_curvilinear(ds, name: str) -> Curvilinear | None:
         return None
     return Curvilinear(dims[0], dims[1], np.asarray(ds[lat].values, dtype=float),
                        np.asarray(ds[lon].values, dtype=float))
+
+
+@dataclass(frozen=True)
+class Staggered:
+    """ROMS's u and v along its grid's axes on their own points, either side of the rho points: averaged onto
+    those and turned east and north by the grid's `angle` (radians from east to the xi axis, at the rho points)."""
+
+    rho: Curvilinear
+    angle: np.ndarray
+
+    def interior(self, rows: slice, cols: slice) -> tuple[slice, slice]:
+        """The window's rho points that have a u point on each side and a v point above and below."""
+        ny, nx = self.angle.shape
+        return slice(max(rows.start, 1), min(rows.stop, ny - 1)), slice(max(cols.start, 1), min(cols.stop, nx - 1))
+
+    def east_north(self, u: np.ndarray, v: np.ndarray, rows: slice, cols: slice) -> list[np.ndarray]:
+        """From u over the rows and the columns either side, v over the rows either side and the columns."""
+        along = 0.5 * (u[..., :-1] + u[..., 1:])
+        across = 0.5 * (v[..., :-1, :] + v[..., 1:, :])
+        c, s = np.cos(self.angle[rows, cols]), np.sin(self.angle[rows, cols])
+        return [along * c - across * s, along * s + across * c]
+
+
+def find_staggered(ds, east: str, north: str, path: Path) -> Staggered | None:
+    """None when both velocities lie on the same points; else ROMS's staggered pair with its angle, or a refusal."""
+    u, v = ds[east], ds[north]
+    if u.dims[-2:] == v.dims[-2:]:
+        return None
+    angle = ds["angle"] if "angle" in ds.variables and ds["angle"].ndim == 2 else None
+    rho = None if angle is None else _on(ds, angle.dims, [])
+    ny, nx = (0, 0) if angle is None else angle.shape
+    if rho is None or u.shape[-2:] != (ny, nx - 1) or v.shape[-2:] != (ny - 1, nx):
+        raise InputFileError(f"{path}: '{east}' and '{north}' lie on different points ({', '.join(u.dims[-2:])} and "
+                             f"{', '.join(v.dims[-2:])}: a staggered grid) without ROMS's 'angle' and rho points "
+                             "between them; give a file with both at the same points, east and north (ROMS: "
+                             "u_eastward, v_northward)")
+    units = str(angle.attrs.get("units", "radians")).lower()
+    values = np.asarray(angle.values, dtype=float)
+    return Staggered(rho, np.radians(values) if units.startswith("deg") else values)
 
 
 def check_east_north(ds, east: str, north: str, named: bool, path: Path) -> None:
