@@ -417,29 +417,30 @@ def test_a_zone_across_the_antimeridian_in_either_longitude_convention():
 
 
 def test_a_grid_without_a_crs_places_the_squares_from_its_centres():
-    """Without a crs the squares' corners are the means of the centres around them: the same cells as PROJ's
-    corners for a corridor between two columns of centres and a slanted diamond, the grid's edge included."""
+    """Without a crs the squares' corners are the means of the centres around them: the cells matplotlib finds
+    each zone meets (squares placed by pyproj), as with the crs, for a corridor between two columns of centres, a
+    slanted diamond, and one over the grid's corner, where the centres are continued past the edge."""
     from dataclasses import replace
 
     from shapely.geometry import Polygon as Shape
-    from shapely.geometry import box
 
     from glidermission.ocean.gridmap import GridMap
-    from glidermission.ocean.synthetic import georeference
     from glidermission.plan.zone_files import Zone
     from glidermission.plan.zones import zone_mask
 
-    grid = georeference(GridMap(x=np.arange(40) * 1000.0, y=np.arange(30) * 1000.0, u=np.zeros((30, 40)),
-                                v=np.zeros((30, 40)), depth=np.full((30, 40), 3000.0), cell_size_m=1000.0), 22.0,
-                        123.0)
-    west = 0.5 * (grid.lon[:, 0] + grid.lon[:, 1])  # half-way between the first two columns of centres
-    corridor = box(float(west.min()) + 1e-4, float(grid.lat.min()) - 0.01, float(west.max()) + 2e-4,
-                   float(grid.lat.max()) + 0.01)
-    turns = np.radians(30.0) + np.arange(5) * np.pi / 2  # a diamond round cell (20, 15), and one over the corner
-    lon, lat = Transformer.from_crs(grid.crs, "EPSG:4326", always_xy=True).transform(
-        np.concatenate([grid.x[20] + 6_300.0 * np.cos(turns), grid.x[0] + 3_300.0 * np.cos(turns)]),
-        np.concatenate([grid.y[15] + 6_300.0 * np.sin(turns), grid.y[0] + 3_300.0 * np.sin(turns)]))
-    for geometry, cells in ((corridor, 30), (Shape(zip(lon[:5], lat[:5])), 90), (Shape(zip(lon[5:], lat[5:])), 9)):
-        zone = Zone("zone", "test", geometry)
-        exact = zone_mask(grid, zone)
-        assert exact.sum() >= cells and (zone_mask(replace(grid, crs=None), zone) == exact).all()
+    lon, lat = TO_LONLAT.transform(*np.meshgrid(np.arange(NX) * CELL, np.arange(NY) * CELL))
+    grid = GridMap(x=np.arange(NX) * CELL, y=np.arange(NY) * CELL, u=np.zeros((NY, NX)), v=np.zeros((NY, NX)),
+                   depth=np.full((NY, NX), 3000.0), cell_size_m=CELL, lat=lat, lon=lon, crs=CRS)
+    turns = np.radians(30.0) + np.arange(5) * np.pi / 2
+
+    def diamond(x: float, y: float, r: float) -> list[list[float]]:
+        a, b = TO_LONLAT.transform(x + r * np.cos(turns), y + r * np.sin(turns))
+        return [[float(p), float(q)] for p, q in zip(a, b)]
+
+    for ring, cells in ((ring_lonlat(20_300.0, 4_000.0, 20_450.0, 27_000.0), 24),
+                        (diamond(20_000.0, 15_000.0, 6_300.0), 90), (diamond(0.0, 0.0, 3_300.0), 9)):
+        zone = Zone("zone", "test", Shape(ring))
+        expected = touched(ring)
+        assert expected.sum() >= cells
+        assert (zone_mask(replace(grid, crs=None), zone) == expected).all()
+        assert (zone_mask(grid, zone) == expected).all()

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import InputFileError, OptionError
 from ..timing import iso_of, parse_time
-from .curvilinear import Curvilinear, check_east_north, find_curvilinear, find_staggered, regularised
+from .curvilinear import Curvilinear, curved_window, find_curvilinear, regularised
 from .fields import GeoField
 from .netcdf import Axes, find_axes, find_variable, index_dims, open_netcdf
 from .plausible import at_latlon, check_currents
@@ -72,21 +72,12 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
                                  f"{', '.join(EAST_NAMES if east is None else NORTH_NAMES)}); is this a currents "
                                  "file? If it is, name its variables with --currents-var U,V")
         axes, curved = _axes(ds, east, path)
-        staggered = None
         if curved is None:
             window = find_window(ds, axes.lat, axes.lon, extent, path, "currents")
-            lat_idx, lon_idx, where = window.lat_idx, window.lon_idx, at_latlon(window.lat, window.lon)
+            where = at_latlon(window.lat, window.lon)
         else:
-            staggered = find_staggered(ds, east, north, path)
-            if staggered is None:
-                check_east_north(ds, east, north, names is not None, path)
-            else:
-                curved = staggered.rho
-            rows, cols = curved.window(extent, path)
-            if staggered is not None:
-                rows, cols = staggered.interior(rows, cols)
-            lat_idx, lon_idx = np.arange(rows.start, rows.stop), np.arange(cols.start, cols.stop)
-            where = curved.where(rows, cols)
+            window = curved_window(ds, east, north, curved, extent, names is not None, path)
+            where = window.where()
         picks = []
         tpick = None
         if axes.member is not None and ds[east].sizes[axes.member] > 1:
@@ -110,13 +101,12 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         for name in (east, north):
             var = ds[name]
             factor = unit_factor(var.attrs.get("units", ""), name, path)
-            ydim, xdim = var.dims[-2:] if curved is not None else (axes.lat, axes.lon)
-            wide = staggered is not None  # a point either side of the rho points
-            rows_of = np.arange(lat_idx[0] - 1, lat_idx[-1] + 1) if wide and name == north else lat_idx
-            cols_of = np.arange(lon_idx[0] - 1, lon_idx[-1] + 1) if wide and name == east else lon_idx
-            out.append(_reduce(var, ydim, xdim, rows_of, cols_of, picks) * factor)
-        if staggered is not None:
-            out = staggered.east_north(out[0], out[1], rows, cols)
+            if curved is None:
+                out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, picks) * factor)
+            else:
+                out.append(_reduce(var, *var.dims[-2:], *window.indices(name == east), picks) * factor)
+        if curved is not None:
+            out = window.east_north(*out)
         units = str(ds[east].attrs.get("units", ""))
     check_currents(out[0], out[1], where, str(path), units)
     if not np.isfinite(out[0]).any():
@@ -124,7 +114,7 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
     if curved is None:
         lat, lon = window.lat, window.lon
     else:
-        lat, lon, out = regularised(curved, rows, cols, out, extent)
+        lat, lon, out = regularised(window.grid, window.rows, window.cols, out, extent)
     return GeoField(lat=lat, lon=lon, values=tuple(out), time=tpick.iso if tpick else None)
 
 

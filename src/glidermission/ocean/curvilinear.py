@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputFileError, OptionError
-from .geo import wrap_to
+from .geo import lon_stretch, wrap_to
 from .netcdf import is_lat, is_lon
 from .select import Extent
 
@@ -41,7 +41,7 @@ class Curvilinear:
         """The rows and columns holding every point within PAD spacings of the box."""
         lon = wrap_to(self.lon, extent.lon_base)
         pad = PAD * self.spacing
-        stretch = 1.0 / max(np.cos(np.radians(min(max(abs(extent.south), abs(extent.north)), 89.0))), 1e-3)
+        stretch = lon_stretch(max(abs(extent.south), abs(extent.north)))
         with np.errstate(invalid="ignore"):
             near = (self.lat >= extent.south - pad) & (self.lat <= extent.north + pad) & \
                 (lon >= extent.west - pad * stretch) & (lon <= extent.east + pad * stretch)
@@ -126,6 +126,44 @@ class Staggered:
         return [along * c - across * s, along * s + across * c]
 
 
+@dataclass(frozen=True)
+class CurvedWindow:
+    """What to read of a velocity pair on a curvilinear grid: the points the values end on (ROMS's rho points for
+    a staggered pair), their rows and columns over the box, and the staggered pair's averaging, if any."""
+
+    grid: Curvilinear
+    rows: slice
+    cols: slice
+    staggered: Staggered | None = None
+
+    def indices(self, east: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The rows and columns to read of the eastward (u) or northward (v) velocity: a staggered u has one more
+        column, a staggered v one more row, so that each rho point has one on each side."""
+        wide = self.staggered is not None
+        rows = np.arange(self.rows.start - (1 if wide and not east else 0), self.rows.stop)
+        cols = np.arange(self.cols.start - (1 if wide and east else 0), self.cols.stop)
+        return rows, cols
+
+    def east_north(self, u: np.ndarray, v: np.ndarray) -> list[np.ndarray]:
+        """The pair east and north at the window's points."""
+        return [u, v] if self.staggered is None else self.staggered.east_north(u, v, self.rows, self.cols)
+
+    def where(self):
+        """Where a bad value of the window is, in latitude and longitude."""
+        return self.grid.where(self.rows, self.cols)
+
+
+def curved_window(ds, east: str, north: str, grid: Curvilinear, extent: Extent, named: bool, path: Path
+                  ) -> CurvedWindow:
+    """The window of the pair over the box: on their own points, or ROMS's rho points between a staggered pair;
+    refused when they cannot be taken as east and north."""
+    staggered = find_staggered(ds, east, north, path)
+    if staggered is None:
+        check_east_north(ds, east, north, named, path)
+        return CurvedWindow(grid, *grid.window(extent, path))
+    return CurvedWindow(staggered.rho, *staggered.interior(*staggered.rho.window(extent, path)), staggered)
+
+
 def find_staggered(ds, east: str, north: str, path: Path) -> Staggered | None:
     """None when both velocities lie on the same points; else ROMS's staggered pair with its angle, or a refusal."""
     u, v = ds[east], ds[north]
@@ -165,7 +203,7 @@ def regularised(grid: Curvilinear, rows: slice, cols: slice, fields: list[np.nda
     fields), longitudes continuous from the box's base."""
     step = grid.spacing
     mid = 0.5 * (extent.south + extent.north)
-    lat_step, lon_step = step, step / max(np.cos(np.radians(min(abs(mid), 89.0))), 1e-3)
+    lat_step, lon_step = step, step * lon_stretch(mid)
     lat = np.arange(extent.south - PAD * lat_step, extent.north + (PAD + 0.5) * lat_step, lat_step)
     lon = np.arange(extent.west - PAD * lon_step, extent.east + (PAD + 0.5) * lon_step, lon_step)
     if lat.size * lon.size > MAX_POINTS:

@@ -29,6 +29,11 @@ def wrap_to(lon: np.ndarray, west: float) -> np.ndarray:
     return (np.asarray(lon, dtype=float) - west) % 360.0 + west
 
 
+def lon_stretch(lat: float) -> float:
+    """Degrees of longitude to a degree of latitude's length at latitude `lat` (held near the poles)."""
+    return 1.0 / max(float(np.cos(np.radians(min(abs(lat), 89.0)))), 1e-3)
+
+
 def normal_lon(lon: np.ndarray) -> np.ndarray:
     """Longitudes in −180..180, the convention of every output."""
     return (np.asarray(lon, dtype=float) + 180.0) % 360.0 - 180.0

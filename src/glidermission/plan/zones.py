@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import Infeasible, OptionError, PlanningError
+from ..ocean.geo import Projection, lon_stretch
 from ..ocean.gridmap import GridMap
 from .zone_files import Zone
 
@@ -45,7 +46,7 @@ def zone_mask(grid: GridMap, zone: Zone) -> np.ndarray:
         near[near] = shapely.intersects_xy(grown, lon[near], lat[near])
     rows, cols = np.nonzero(near)
     if rows.size:
-        inside[rows, cols] = shapely.intersects(geometry, shapely.polygons(_squares(grid, mid, rows, cols)))
+        inside[rows, cols] = shapely.intersects(geometry, shapely.polygons(_squares(grid, lon, mid, rows, cols)))
     return inside
 
 
@@ -58,7 +59,7 @@ def _near_box(lon: np.ndarray, lat: np.ndarray, bounds: tuple[float, ...], cell_
     """The cells whose centre lies within a cell of the zone's bounding box, in degrees where the box is."""
     west, south, east, north = bounds
     pad_lat = cell_m / 111_000.0
-    pad_lon = pad_lat / max(np.cos(np.radians(min(max(abs(south), abs(north)) + pad_lat, 89.0))), 1e-3)
+    pad_lon = pad_lat * lon_stretch(max(abs(south), abs(north)) + pad_lat)
     return (lon >= west - pad_lon) & (lon <= east + pad_lon) & (lat >= south - pad_lat) & (lat <= north + pad_lat)
 
 
@@ -75,19 +76,17 @@ def _reach(lon: np.ndarray, lat: np.ndarray, box: np.ndarray) -> float:
 CORNERS = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) / 2.0
 
 
-def _squares(grid: GridMap, mid: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """The closed rings (n, 5, 2) of the cells' squares in longitude/latitude: their corners placed by PROJ from
-    the grid's crs; on a grid without one, each corner the mean of the four centres around it (the grid's edge
-    continued by a step as it runs)."""
+def _squares(grid: GridMap, lon: np.ndarray, mid: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The closed rings (n, 5, 2) of the cells' squares in longitude/latitude (`lon`: the centres' within 180° of
+    `mid`): their corners placed by PROJ from the grid's crs; on a grid without one, each corner the mean of the
+    four centres around it (the grid's edge continued by a step as it runs)."""
     if grid.crs is not None:
-        from ..ocean.geo import Projection
-
         lon, lat = Projection(grid.crs).inverse(grid.x[cols][:, None] + CORNERS[:, 0] * grid.cell_size_m,
                                                 grid.y[rows][:, None] + CORNERS[:, 1] * grid.cell_size_m)
         return np.stack([_within_180(np.asarray(lon), mid), np.asarray(lat)], axis=-1)
     ring = np.empty((rows.size, 5, 2))
     for k, (dx, dy) in enumerate((CORNERS + 0.5).astype(int)):
-        for axis, values in enumerate((_within_180(grid.lon, mid), grid.lat)):
+        for axis, values in enumerate((lon, grid.lat)):
             ring[:, k, axis] = sum(_centre(values, rows + dy - a, cols + dx - b) for a in (0, 1) for b in (0, 1)) / 4
     return ring
 
