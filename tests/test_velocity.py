@@ -30,7 +30,10 @@ def test_ground_speed_is_the_larger_positive_root(current, theta_c, vg, k):
     if not real or got < 0:
         assert (not real and got < 0) or tangent
         return
-    assert math.isclose(got, max(real), rel_tol=1e-7, abs_tol=1e-9)
+    # Where the discriminant is near zero a root moves by sqrt(rounding): with |Vc| = Vg and the move across the
+    # current, u and v rounded from (current, theta_c) leave the root half of its 4e-9 m/s (sqrt(eps) ~ 1.5e-8).
+    near = 2e-8 * max(current, vg)
+    assert math.isclose(got, max(real), rel_tol=1e-7, abs_tol=near)
     # the velocity triangle closes: the water-relative velocity that makes good `got` along the move is Vg long
     through_water = got * np.array([MOVE_DX[k], MOVE_DY[k]]) / length - np.array([u, v])
-    assert math.isclose(float(np.hypot(*through_water)), vg, rel_tol=1e-7, abs_tol=1e-9)
+    assert math.isclose(float(np.hypot(*through_water)), vg, rel_tol=1e-7, abs_tol=near)
