@@ -24,6 +24,12 @@ if "GLIDERMISSION_CACHE" not in os.environ:  # the suite's grid cache is its own
 from glidermission.ocean import GridMap
 
 
+def kept(values) -> np.ndarray:
+    """Currents as a map keeps them (ocean/gridmap.py): the nearest float32 of each value, in a float64 array for the
+    oracles' arithmetic."""
+    return np.asarray(values, dtype=np.float64).astype(np.float32).astype(np.float64)
+
+
 def make_grid(u, v, depth, cell=1000.0) -> GridMap:
     u = np.asarray(u, dtype=float)
     ny, nx = u.shape
@@ -52,7 +58,8 @@ def write_grid_nc(path: Path, u, v, depth, cell=1000.0, drop=(), attrs=None) -> 
 
 
 def random_field(rng, ny, nx, ratio, speed, islands=0.0, smooth=True):
-    """A current field with max|Vc| = ratio·speed, optional random islands."""
+    """A current field with max|Vc| = ratio·speed, optional random islands. Its values are float32's, as products
+    ship currents and a map keeps them (in float64 arrays, for the oracles' arithmetic)."""
     if smooth:
         yy, xx = np.mgrid[0:ny, 0:nx]
         u = np.zeros((ny, nx))
@@ -67,8 +74,7 @@ def random_field(rng, ny, nx, ratio, speed, islands=0.0, smooth=True):
         u = rng.normal(size=(ny, nx))
         v = rng.normal(size=(ny, nx))
     peak = np.hypot(u, v).max()
-    u *= ratio * speed / peak
-    v *= ratio * speed / peak
+    u, v = kept(u * (ratio * speed / peak)), kept(v * (ratio * speed / peak))
     depth = rng.uniform(50, 3000, (ny, nx))
     depth[rng.random((ny, nx)) < islands] = -10.0
     return u, v, depth

@@ -13,6 +13,7 @@ from scipy.sparse.csgraph import dijkstra
 
 def edges(u, v, depth, vg, cell, cost="time"):
     """(sources, targets, weights) of every travellable move, flat indices y*nx + x."""
+    u, v = np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64)  # float32 currents, float64 arithmetic
     ny, nx = depth.shape
     water = (depth > 0) & np.isfinite(u) & np.isfinite(v)
     idx = np.arange(ny * nx).reshape(ny, nx)
@@ -112,6 +113,7 @@ def _speed(u, v, ex, ey, vg):
 
 
 def piecewise_edges(u, v, depth, vg, cell, neighbours, cost="time"):
+    u, v = np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64)
     ny, nx = depth.shape
     water = (depth > 0) & np.isfinite(u) & np.isfinite(v)
     pad = 4

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import oracle
 import pytest
-from conftest import invoke, random_field, reported, run_cli, write_grid_nc
+from conftest import invoke, kept, random_field, reported, run_cli, write_grid_nc
 from jsonschema import Draft202012Validator
 
 SCHEMAS = Path(__file__).parents[1] / "schemas"
@@ -51,7 +51,7 @@ def test_current_ratio_word_rescales_the_field(tmp_path, grid_file):
                      "--current-ratio", "weak", "--neighbours", "8", "--out", out, "--formats", "json")
     assert result.returncode == 0, result.stderr
     k = 0.5 * 0.4 / np.hypot(u, v)[depth > 0].max()
-    expected = oracle.solve(u * k, v * k, depth, 0.4, 1000.0, (2, 2), (27, 17))
+    expected = oracle.solve(kept(u * k), kept(v * k), depth, 0.4, 1000.0, (2, 2), (27, 17))  # kept as float32 again
     assert json.loads((out / "plan.json").read_text())["planner"]["graph_time_s"] == pytest.approx(expected, rel=1e-9)
 
 

@@ -44,6 +44,7 @@ def shallow_map(rng, ny=24, nx=36):
 def test_plan_time_is_the_dijkstra_optimum_over_glidable_cells(algorithm, neighbours, seed):
     u, v, depth = shallow_map(np.random.default_rng(seed))
     grid = make_grid(u, v, depth).glidable_for(NEED)
+    u, v = grid.u, grid.v  # the currents as the map keeps them (float32)
     start, goal = (2, 2), (depth.shape[1] - 3, depth.shape[0] - 3)
     path = plan_path(grid, start, goal, 0.3, PlannerSpec(algorithm=algorithm, neighbours=neighbours))
     glidable_only = np.where(depth >= NEED, depth, -1.0)  # the oracle knows only water and land
@@ -307,7 +308,8 @@ def test_the_gap_is_filled_from_the_nearest_product_value_up_to_the_fill_distanc
     assert grid.filled_cells == int((share < 1 - 1e-9).sum()) > 0
     # the filled currents are the nearest product values (speed: the grid's axes are rotated from east/north)
     speed = np.hypot(bilinear(filled_e), bilinear(filled_n))
-    np.testing.assert_allclose(np.hypot(grid.u, grid.v)[grid.water], speed[grid.water], rtol=1e-9, atol=1e-12)
+    kept = np.hypot(grid.u, grid.v, dtype=np.float64)[grid.water]
+    np.testing.assert_allclose(kept, speed[grid.water], rtol=2**-23, atol=1e-12)  # the map keeps float32
     # none: today's behaviour, the gap is not water
     np.testing.assert_array_equal(none.water, np.isfinite(bilinear(np.where(valid, 1.0, np.nan))))
     assert none.filled_cells == 0

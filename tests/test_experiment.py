@@ -8,7 +8,7 @@ import math
 import numpy as np
 import oracle
 import pytest
-from conftest import run_cli
+from conftest import kept, run_cli
 
 from glidermission.ocean import read_grid
 from glidermission.usecases.spec import load_mission
@@ -45,10 +45,11 @@ def test_travel_times_match_an_independent_dijkstra(experiment):
         s = load_mission(folder / f"{row['map']}.toml")
         g = read_grid(s.environment.grid)
         speed = s.vehicle.speed_mps
-        peak = np.hypot(g.u, g.v)[g.water].max()
+        u, v = g.u.astype(np.float64), g.v.astype(np.float64)
+        peak = np.hypot(u, v)[g.water].max()
         for mode, ratio in modes.items():
             k = ratio * speed / peak
-            best = oracle.solve(g.u * k, g.v * k, g.depth, speed, g.cell_size_m, s.route.start.cell,
+            best = oracle.solve(kept(u * k), kept(v * k), g.depth, speed, g.cell_size_m, s.route.start.cell,
                                 s.route.goal.cell)
             got = row[mode]["astar_s"]
             assert (got is None and not np.isfinite(best)) or got == pytest.approx(best, rel=1e-9)
@@ -104,9 +105,10 @@ def test_table1_tie_breaks_match_an_enumeration_of_every_shortest_route(experime
     _, results = experiment
     s = load_mission(__import__("pathlib").Path(glidermission.__file__).parent / "missions" / "paper" / "18x38.toml")
     g = read_grid(s.environment.grid)
-    peak = np.hypot(g.u, g.v)[g.water].max()
+    u, v = g.u.astype(np.float64), g.v.astype(np.float64)
+    peak = np.hypot(u, v)[g.water].max()
     k = 2.5 * s.vehicle.speed_mps / peak
-    u, v, depth = g.u * k, g.v * k, g.depth
+    u, v, depth = kept(u * k), kept(v * k), g.depth
     ny, nx = depth.shape
     zero = np.zeros_like(u)
     src, dst, w = oracle.edges(zero, zero, depth, 1.0, g.cell_size_m, cost="distance")

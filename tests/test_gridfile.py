@@ -5,7 +5,7 @@ from __future__ import annotations
 import netCDF4
 import numpy as np
 import pytest
-from conftest import invoke, make_grid, write_grid_nc
+from conftest import invoke, kept, make_grid, write_grid_nc
 
 from glidermission.errors import InputFileError
 from glidermission.ocean import read_grid, write_grid
@@ -18,7 +18,8 @@ def test_minimal_file_written_by_netcdf4_reads_back(tmp_path):
     depth = rng.uniform(-10, 100, (4, 6))
     grid = read_grid(write_grid_nc(tmp_path / "g.nc", u, v, depth, cell=500.0))
     assert grid.shape == (4, 6) and grid.cell_size_m == 500.0
-    np.testing.assert_array_equal(grid.u, u)
+    assert grid.u.dtype == np.float32  # half the memory of float64, far finer than any product's currents
+    np.testing.assert_array_equal(grid.u, u.astype(np.float32))  # the nearest float32 of each
     np.testing.assert_array_equal(grid.depth, depth)
     assert not grid.water[1, 2]  # NaN current is land
     np.testing.assert_array_equal(grid.water[~np.isnan(u)], (depth > 0)[~np.isnan(u)])
@@ -69,11 +70,13 @@ def test_a_plan_on_a_grid_file_keeps_that_very_file_and_a_changed_grid_is_writte
     assert (tmp_path / "kept" / "grid.nc").read_bytes() == source.read_bytes()
     ran = invoke("plan", *common, "--current-ratio", "0.5", "--out", tmp_path / "scaled")
     assert ran.returncode == 0, ran.stderr
+    u, v = kept(u), kept(v)  # as read
     k = 0.5 * 0.5 / np.hypot(u, v).max()
     with netCDF4.Dataset(tmp_path / "scaled" / "grid.nc") as ds:
         assert not hasattr(ds, "history")
-        np.testing.assert_allclose(ds["u"][:], u * k, rtol=1e-12)
-        np.testing.assert_allclose(ds["v"][:], v * k, rtol=1e-12)
+        assert ds["u"].dtype == np.float32
+        np.testing.assert_array_equal(ds["u"][:], kept(u * k))  # kept as float32 again
+        np.testing.assert_array_equal(ds["v"][:], kept(v * k))
 
 
 def test_a_grid_whose_file_changed_after_reading_is_written_as_it_was_read(tmp_path):
@@ -83,7 +86,7 @@ def test_a_grid_whose_file_changed_after_reading_is_written_as_it_was_read(tmp_p
     import time
 
     rng = np.random.default_rng(4)
-    first, second = rng.normal(0.0, 0.1, size=(2, 5, 6))
+    first, second = rng.normal(0.0, 0.1, size=(2, 5, 6)).astype(np.float32)  # as a map keeps currents
     path = write_grid_nc(tmp_path / "g.nc", first, first, np.ones((5, 6)))
     grid = read_grid(path)
     time.sleep(0.05)  # beyond the file system's time stamp granularity

@@ -39,6 +39,7 @@ def edges(u, v, depth, neighbours):
 def test_no_move_costs_less_than_its_bound_near_the_cell_it_leaves(neighbours):
     u, v, depth = jet_map(1)
     grid = make_grid(u, v, depth)
+    u, v = grid.u, grid.v  # the currents as the map keeps them (float32)
     moves = neighbourhood(neighbours)
     bounds = move_bounds(grid, moves, SPEED, True)
     lower, block, anywhere = bounds.near, bounds.block, bounds.anywhere
@@ -67,8 +68,10 @@ def test_astar_passing_over_moves_by_the_near_bound_stays_exact(seed, neighbours
     water = np.argwhere(depth > 0)
     start = tuple(int(c) for c in water[np.argmin(water[:, 0] + water[:, 1])][::-1])
     goal = tuple(int(c) for c in water[np.argmax(water[:, 0] + water[:, 1])][::-1])
+    grid = make_grid(u, v, depth)
+    u, v = grid.u, grid.v
     best = oracle.solve_n(u, v, depth, SPEED, 1000.0, start, goal, neighbours)
     assert np.isfinite(best)
-    path = plan_path(make_grid(u, v, depth), start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours))
+    path = plan_path(grid, start, goal, SPEED, PlannerSpec("astar", neighbours=neighbours))
     assert path.graph_time_s == pytest.approx(best, rel=1e-9)
     assert oracle.path_cost_n(u, v, depth, SPEED, 1000.0, path.cells, neighbours) == pytest.approx(best, rel=1e-9)

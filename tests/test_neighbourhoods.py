@@ -33,8 +33,9 @@ def test_optimum_matches_an_independent_dijkstra(seed, neighbours, ratio, island
     ny, nx = rng.integers(10, 36, 2)
     u, v, depth = random_field(rng, ny, nx, ratio, SPEED, islands, smooth=bool(seed % 2))
     start, goal = endpoints(rng, depth)
-    best = oracle.solve_n(u, v, depth, SPEED, 1000.0, start, goal, neighbours)
     grid = make_grid(u, v, depth)
+    u, v = grid.u, grid.v  # the currents as the map keeps them (float32)
+    best = oracle.solve_n(u, v, depth, SPEED, 1000.0, start, goal, neighbours)
     for algorithm in ("astar", "neural"):
         spec = PlannerSpec(algorithm, neighbours=neighbours)
         if not np.isfinite(best):
@@ -90,12 +91,12 @@ def test_still_water_detour_against_the_straight_line(neighbours, worst):
 def test_eight_moves_stay_the_papers_model():
     """Piecewise 8 moves would time a step with both end cells; the paper's uses the origin's current only."""
     u = np.zeros((1, 3))
-    u[0, 1] = 0.2  # a current in the middle cell only
+    u[0, 1] = 0.25  # a current in the middle cell only (exact in float32, as the map keeps it)
     grid = make_grid(u, np.zeros((1, 3)), np.full((1, 3), 100.0))
     paper = plan_path(grid, (0, 0), (2, 0), 0.3, PlannerSpec("astar", neighbours=8))
-    assert paper.graph_time_s == pytest.approx(1000 / 0.3 + 1000 / 0.5, rel=1e-12)
+    assert paper.graph_time_s == pytest.approx(1000 / 0.3 + 1000 / 0.55, rel=1e-12)
     longer = plan_path(grid, (0, 0), (2, 0), 0.3, PlannerSpec("astar", neighbours=16))
-    assert longer.graph_time_s == pytest.approx(500 / 0.3 + 1000 / 0.5 + 500 / 0.3, rel=1e-12)
+    assert longer.graph_time_s == pytest.approx(500 / 0.3 + 1000 / 0.55 + 500 / 0.3, rel=1e-12)
 
 
 def test_a_long_move_through_a_corner_needs_both_cells_beside_it():

@@ -33,8 +33,9 @@ def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
     ny, nx = rng.integers(8, 40, 2)
     u, v, depth = random_field(rng, ny, nx, ratio, SPEED, islands, smooth)
     start, goal = random_endpoints(rng, depth)
-    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal)
     grid = make_grid(u, v, depth)
+    u, v = grid.u, grid.v  # the currents as the map keeps them (float32)
+    best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal)
     for spec in (PlannerSpec("astar"), PlannerSpec("neural"), PlannerSpec("neural", neural_schedule="paper")):
         if not np.isfinite(best):
             with pytest.raises(PlanningError):
@@ -46,6 +47,45 @@ def test_optimal_time_matches_dijkstra(seed, ratio, islands, smooth):
             assert path.iterations >= len(path.cells)
         assert oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) == pytest.approx(best, rel=1e-9)
         assert tuple(path.cells[0]) == start and tuple(path.cells[-1]) == goal
+
+
+def jet(ny, nx, ratio):
+    """An analytic jet with eddies, in float64 (its values are not float32's)."""
+    yy, xx = np.mgrid[0:ny, 0:nx].astype(float)
+    u = ratio * SPEED * np.exp(-(((yy - ny / 2) / 5.0) ** 2)) + 0.3 * SPEED * np.cos(xx / 7.0 + 0.4)
+    v = 0.4 * SPEED * np.sin(xx / 9.0 + 1.1) * np.cos(yy / 11.0)
+    return u, v, np.full((ny, nx), 1000.0)
+
+
+def oracle_edges(u, v, depth, neighbours):
+    if neighbours == 8:
+        return oracle.edges(u, v, depth, SPEED, 1000.0)
+    return oracle.piecewise_edges(u, v, depth, SPEED, 1000.0, neighbours)
+
+
+@pytest.mark.parametrize(("ratio", "neighbours"), [(1.5, 8), (2.5, 16), (2.5, 32), (0.5, 32)])
+def test_float32_currents_plan_the_float64_optimum(ratio, neighbours):
+    """A map keeps its currents in float32 (half the memory of float64; products ship no finer) and plans in float64.
+    Against the float64 oracle on the field as given: every move's time through the kept currents is within δ of
+    its time through the given ones (δ found from the oracle's edges on both), so the optimum is within δ of the
+    float64 optimum and the route found is optimal in float64 to 2δ. δ reaches 1e-5 on the moves a strong current
+    almost stops, but the optima agree to 1e-9."""
+    u, v, depth = jet(30, 40, ratio)
+    grid = make_grid(u, v, depth)
+    assert grid.u.dtype == np.float32 and not np.array_equal(grid.u, u)
+    s64, t64, w64 = oracle_edges(u, v, depth, neighbours)
+    s32, t32, w32 = oracle_edges(grid.u, grid.v, depth, neighbours)
+    assert np.array_equal(s64, s32) and np.array_equal(t64, t32)  # no move is made or lost by the rounding
+    delta = float(np.max(np.abs(w32 / w64 - 1.0)))
+    assert 0.0 < delta < 1e-4  # the most, 1e-5, on moves the current almost stops
+    start, goal = (1, 2), (38, 27)
+    best = oracle.solve_n(u, v, depth, SPEED, 1000.0, start, goal, neighbours)
+    assert np.isfinite(best)
+    for algorithm in ("astar", "neural"):
+        path = plan_path(grid, start, goal, SPEED, PlannerSpec(algorithm, neighbours=neighbours))
+        assert abs(path.graph_time_s - best) <= min(delta, 1e-8) * best  # measured: 1e-9 at most
+        flown = oracle.path_cost_n(u, v, depth, SPEED, 1000.0, path.cells, neighbours)
+        assert best * (1 - 1e-12) <= flown <= best * (1 + min(2 * delta, 1e-8))
 
 
 def test_some_random_cases_are_reachable_and_some_not():
@@ -103,7 +143,7 @@ def test_direct_line_blocked_by_current_forces_a_detour(algorithm):
     v[5, 4:17] = -0.5  # a narrow southward jet across the direct line, stronger than the vehicle
     grid = make_grid(u, v, depth)
     path = plan_path(grid, (0, 5), (20, 5), 0.3, PlannerSpec(algorithm))
-    best = oracle.solve(u, v, depth, 0.3, 1000.0, (0, 5), (20, 5))
+    best = oracle.solve(grid.u, grid.v, depth, 0.3, 1000.0, (0, 5), (20, 5))
     assert path.graph_time_s == pytest.approx(best, rel=1e-9)
     assert path.travel_time_s > 20 * 1000 / 0.3
     assert any(y != 5 for _, y in path.cells)
@@ -115,10 +155,11 @@ def test_neural_finds_the_optimum_on_a_month_long_corridor():
     u[:] = rng.uniform(-0.03, 0.03, u.shape)
     v[:] = rng.uniform(-0.03, 0.03, u.shape)
     depth[1, 5:440] = -1.0  # a long island splitting the corridor
-    best = oracle.solve(u, v, depth, 0.15, 1000.0, (0, 1), (449, 2))
+    grid = make_grid(u, v, depth)
+    best = oracle.solve(grid.u, grid.v, depth, 0.15, 1000.0, (0, 1), (449, 2))
     assert best > 30 * 86400
     assert np.exp(-0.0005 * best) == 0.0  # the literal activity would underflow to nothing
-    path = plan_path(make_grid(u, v, depth), (0, 1), (449, 2), 0.15, PlannerSpec("neural"))
+    path = plan_path(grid, (0, 1), (449, 2), 0.15, PlannerSpec("neural"))
     assert path.graph_time_s == pytest.approx(best, rel=1e-9)
 
 
@@ -126,13 +167,15 @@ def test_neural_beta_below_one_is_a_per_hop_penalty():
     """The log form's claim: β < 1 adds −ln(β)/γ per move; checked on the oracle with that penalty."""
     rng = np.random.default_rng(3)
     u, v, depth = random_field(rng, 20, 30, 1.5, SPEED, 0.1)
+    grid = make_grid(u, v, depth)
+    u, v = grid.u, grid.v
     start, goal = random_endpoints(rng, depth)
     kappa = -np.log(0.5) / 0.0005  # written from the paper's g with β = 0.5 and γ = 0.0005
     best = oracle.solve(u, v, depth, SPEED, 1000.0, start, goal, hop_penalty=kappa)
     if not np.isfinite(best):
         pytest.skip("endpoints unreachable for this seed")
     spec = PlannerSpec("neural", neural_gamma=0.0005, neural_beta=0.5)
-    path = plan_path(make_grid(u, v, depth), start, goal, SPEED, spec)
+    path = plan_path(grid, start, goal, SPEED, spec)
     cost = oracle.path_cost(u, v, depth, SPEED, 1000.0, path.cells) + kappa * (len(path.cells) - 1)
     assert cost == pytest.approx(best, rel=1e-9)
 

@@ -22,9 +22,11 @@ TO_LONLAT = Transformer.from_crs(CRS, "EPSG:4326", always_xy=True)
 
 
 def currents() -> tuple[np.ndarray, np.ndarray]:
-    """An analytic sea: an eastward jet across the middle rows, a slight northward drift."""
+    """An analytic sea: an eastward jet across the middle rows, a slight northward drift; in float32, as products
+    ship currents and a map keeps them."""
     yy, _ = np.mgrid[0:NY, 0:NX]
-    return 0.3 * np.exp(-(((yy - NY / 2) / 6.0) ** 2)), np.full((NY, NX), 0.05)
+    u = 0.3 * np.exp(-(((yy - NY / 2) / 6.0) ** 2))
+    return u.astype(np.float32), np.full((NY, NX), 0.05, dtype=np.float32)
 
 
 def write_sea(path: Path, u: np.ndarray, v: np.ndarray, depth: np.ndarray) -> Path:

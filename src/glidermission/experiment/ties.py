@@ -22,7 +22,7 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
     from scipy.sparse.csgraph import dijkstra
 
     moves = neighbourhood(neighbours)
-    zero = np.zeros(grid.shape)
+    zero = np.zeros(grid.shape, dtype=grid.u.dtype)
     length = edge_times(zero, zero, grid.glidable, moves.first, moves.count, 1.0, grid.cell_size_m)  # metres
     time = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, moves.first, moves.count, speed,
                       grid.cell_size_m)

@@ -24,6 +24,12 @@ class FlowField:
     depth: np.ndarray
     scale: float = 1.0  # m/s per value of u, v (a packed forecast series)
 
+    def __post_init__(self) -> None:
+        for name in ("u", "v"):  # float currents as the grid keeps them (float32); packed counts as they are
+            values = getattr(self, name)
+            if values.dtype.kind == "f":
+                object.__setattr__(self, name, np.ascontiguousarray(values, dtype=np.float32))
+
     @staticmethod
     def from_grid(grid: GridMap, depart_s: float = 0.0) -> FlowField:
         """The grid's currents (all its snapshots, if they change in time) with times from a departure
@@ -50,8 +56,7 @@ class FlowField:
         depth = np.where(first.water, first.depth, -1.0)
         return FlowField(x0=float(first.x[0]), y0=float(first.y[0]), cell=float(first.cell_size_m),
                          times_s=np.asarray(times_s, dtype=float), depths_m=np.asarray(depths_m, dtype=float),
-                         u=np.ascontiguousarray(u, dtype=np.float64), v=np.ascontiguousarray(v, dtype=np.float64),
-                         depth=np.ascontiguousarray(depth, dtype=np.float64))
+                         u=u, v=v, depth=np.ascontiguousarray(depth, dtype=np.float64))
 
     def with_noise(self, sigma: float, seed: int, correlation_cells: float = 8.0) -> FlowField:
         """Add a smooth random current (std σ per component), the forecast error the commander does not know."""

@@ -215,8 +215,8 @@ def save_grid(grid: GridMap, path: str | Path) -> None:
             t.calendar, t.standard_name = "standard", "time"
         for name, long_name in (("u", "eastward current along grid x"), ("v", "northward current along grid y")):
             if series is None:
-                var = ds.createVariable(name, "f8", ("y", "x"), fill_value=np.nan, **compress)
-                var[:] = getattr(grid, name)
+                var = ds.createVariable(name, "f4", ("y", "x"), fill_value=np.float32(np.nan), **compress)
+                var[:] = getattr(grid, name)  # float32, as the grid keeps them
             else:  # packed as kept (CF scale_factor), written as the counts themselves; a chunk holds one time, so
                 # that a snapshot is written (and read) without re-packing its neighbours' chunks
                 var = ds.createVariable(name, "i2", ("time", "y", "x"), fill_value=LAND,

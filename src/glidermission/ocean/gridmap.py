@@ -48,6 +48,8 @@ class GridMap:
     grid-map file it was read from, while it holds what was read (ocean/origin.py).
     With `series` (currents that change in time), u and v are its first snapshot and `time` its t0; a cell
     is water only where every snapshot has a current.
+    u and v are kept as float32: half the memory of float64 (200 MB at 25 M cells), and finer (under 0.1 µm/s at
+    1 m/s) than any product ships its currents; every stage computes with them in float64.
     """
 
     x: np.ndarray
@@ -66,6 +68,10 @@ class GridMap:
     min_depth_m: float = 0.0
     nogo: np.ndarray | None = None
     origin: FileOrigin | None = field(default=None, compare=False, repr=False)  # the grid-map file it still is
+
+    def __post_init__(self) -> None:  # a frozen dataclass: its fields are set once, here
+        object.__setattr__(self, "u", np.ascontiguousarray(self.u, dtype=np.float32))
+        object.__setattr__(self, "v", np.ascontiguousarray(self.v, dtype=np.float32))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -160,15 +166,16 @@ class GridMap:
             return 0.0
         if self.series is not None:
             return self.series.max_speed(water)
-        return float(np.hypot(self.u[water], self.v[water]).max())
+        return float(np.hypot(self.u[water], self.v[water], dtype=np.float64).max())
 
     def with_current_ratio(self, ratio: float, speed: float) -> GridMap:
         """Rescale the currents so that max|Vc| = ratio · speed (the paper's current modes)."""
         peak = self.max_current
         if peak == 0.0:
             raise OptionError("--current-ratio cannot rescale a map with no current; leave it out")
-        k = ratio * speed / peak
-        return replace(self, u=self.u * k, v=self.v * k, series=None if self.series is None else self.series.scaled(k))
+        k = ratio * speed / peak  # u·k in float64, then kept as float32: one rounding, not two
+        return replace(self, u=self.u.astype(np.float64) * k, v=self.v.astype(np.float64) * k,
+                       series=None if self.series is None else self.series.scaled(k))
 
     def cell_xy(self, cell: tuple[int, int]) -> tuple[float, float]:
         """Metric coordinates of a cell centre."""

@@ -48,7 +48,7 @@ def _plane(f: np.ndarray, it: int, iz: int, fx: float, fy: float, scale: float) 
     return total / weight * scale if weight > 0.0 else 0.0
 
 
-@ahead_of_time("UniTuple(f8, 2)(f8[:,:,:,::1], f8[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8, f8, f8, f8, f8)")
+@ahead_of_time("UniTuple(f8, 2)(f4[:,:,:,::1], f4[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8, f8, f8, f8, f8)")
 @njit(cache=True)
 def current_at(u: np.ndarray, v: np.ndarray, times: np.ndarray, depths: np.ndarray, x0: float, y0: float,
                cell: float, x: float, y: float, z: float, t: float, scale: float = 1.0) -> tuple[float, float]:

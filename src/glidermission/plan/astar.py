@@ -34,7 +34,7 @@ def _h(hx: np.ndarray, hy: np.ndarray, dx: float, dy: float) -> float:
 _GRID = "f8, f8[::1], f8, b1[:,::1], i8, i8, f8, f8, b1, f8[::1], f8[::1], f8[:,:,::1], i8, i8, i8)"
 
 
-@ahead_of_time("Tuple((i4[::1], i8))(f8[:,:,::1], f8[:,:,::1], " + _GRID,  # static currents
+@ahead_of_time("Tuple((i4[::1], i8))(f4[:,:,::1], f4[:,:,::1], " + _GRID,  # static currents
                "Tuple((i4[::1], i8))(i2[:,:,::1], i2[:,:,::1], " + _GRID)  # a packed forecast series
 @njit(cache=True)
 def astar_kernel(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
@@ -131,7 +131,8 @@ def walk_parents(parent: np.ndarray, start: int, goal: int) -> np.ndarray:
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     h = np.zeros(1)
-    for z in (np.zeros((1, 2, 2)), np.zeros((1, 2, 2), dtype=np.int16)):  # static grids and packed forecast series
+    for kept in (np.float32, np.int16):  # a static grid's currents and a packed forecast series
+        z = np.zeros((1, 2, 2), dtype=kept)
         astar_kernel(z, z, 1.0, h, 0.0, np.ones((2, 2), dtype=np.bool_), 0, 3, 1.0, 1.0, True, h, h,
                      np.zeros((1, 1, 8)), 2, 0, 8)
     walk_parents(np.array([-1, 0, 0, 0], dtype=np.int32), 0, 3)

@@ -128,7 +128,7 @@ def segment_time(us: np.ndarray, vs: np.ndarray, times: np.ndarray, depths: np.n
 
 
 # The arguments of a line's flight: the field (field_of), the glidable cells, the line's points, departure and Vg.
-LINE = "f8[:,:,:,::1], f8[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8, b1[:,::1], f8[::1], f8[::1], f8, f8"
+LINE = "f4[:,:,:,::1], f4[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8, b1[:,::1], f8[::1], f8[::1], f8, f8"
 
 
 @ahead_of_time(f"f8[::1]({LINE})")

@@ -224,7 +224,7 @@ def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     glidable = np.ones((3, 3), dtype=np.uint8)
-    for z in (np.zeros((1, 3, 3)), np.zeros((1, 3, 3), dtype=np.int16)):
+    for z in (np.zeros((1, 3, 3), dtype=np.float32), np.zeros((1, 3, 3), dtype=np.int16)):
         phi = np.full((3, 3), 1.0)
         phi[1, 1] = -1.0
         _march(z, z, 1.0, np.zeros(1), glidable, 1.0, 1.0, phi, np.full((3, 3), np.inf), 0.0, 2, 2, np.zeros((3, 3)))

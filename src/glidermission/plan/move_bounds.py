@@ -27,7 +27,7 @@ from .velocity import ground_speed
 BLOCK = 32  # cells a side; moves reach 3 cells, so a move out of a block touches only it and its neighbours
 
 
-@ahead_of_time("f8[:,:,::1](f8[:,:,::1], f8[:,:,::1], f8, i8[::1], b1[:,::1], f8, i8, i8, i8)")
+@ahead_of_time("f8[:,:,::1](f4[:,:,::1], f4[:,:,::1], f8, i8[::1], b1[:,::1], f8, i8, i8, i8)")
 @njit(cache=True)
 def block_speeds(us: np.ndarray, vs: np.ndarray, scale: float, snapshots: np.ndarray, water: np.ndarray, vg: float,
                  block: int, first: int, count: int) -> np.ndarray:
@@ -83,5 +83,5 @@ def move_bounds(grid: GridMap, moves: Moves, speed: float, by_time: bool) -> Mov
 
 def warm_up() -> None:
     """Load the compiled kernel once, so that planner timings exclude loading it."""
-    z = np.zeros((1, 1, 1))
+    z = np.zeros((1, 1, 1), dtype=np.float32)
     block_speeds(z, z, 1.0, np.zeros(1, dtype=np.int64), np.ones((1, 1), dtype=np.bool_), 1.0, BLOCK, 0, 8)

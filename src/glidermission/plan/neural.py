@@ -202,7 +202,7 @@ def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, g
 
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
-    z = np.zeros((2, 2))
+    z = np.zeros((2, 2), dtype=np.float32)
     m = neighbourhood(8)
     t = edge_times(z, z, np.ones((2, 2), dtype=np.bool_), m.first, m.count, 1.0, 1.0)
     _, stim, _, _ = neural_kernel(t, 1, 1, 0.0, 10, m.dx, m.dy)

@@ -54,7 +54,7 @@ def move_time(u: np.ndarray, v: np.ndarray, x: int, y: int, row: int, vg: float,
     for i in range(PIECES[row]):
         cx = x + PIECE_OX[row, i]
         cy = y + PIECE_OY[row, i]
-        speed = ground_speed(u[cy, cx], v[cy, cx], ex, ey, vg)
+        speed = ground_speed(np.float64(u[cy, cx]), np.float64(v[cy, cx]), ex, ey, vg)  # float32 kept, float64 used
         if speed <= 0.0:
             return -1.0
         total += PIECE_LEN[row, i] * cell / speed
@@ -96,7 +96,7 @@ def move_time_at(us: np.ndarray, vs: np.ndarray, scale: float, i: int, j: int, w
     return total
 
 
-@ahead_of_time("f8[::1](f8[:,:,::1], f8[:,:,::1], f8, f8[::1], f8, b1[:,::1], i8[:,::1], i8, i8, f8, f8)")
+@ahead_of_time("f8[::1](f4[:,:,::1], f4[:,:,::1], f8, f8[::1], f8, b1[:,::1], i8[:,::1], i8, i8, f8, f8)")
 @njit(cache=True)
 def path_step_times(us: np.ndarray, vs: np.ndarray, scale: float, times: np.ndarray, depart: float, water: np.ndarray,
                     cells: np.ndarray, first: int, count: int, vg: float, cell: float) -> np.ndarray:

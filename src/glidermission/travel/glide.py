@@ -63,7 +63,7 @@ def _seabed(depth: np.ndarray, x0: float, y0: float, cell: float, x: float, y: f
     return depth[j, i]
 
 
-@ahead_of_time("Tuple((f8[:,::1], i8))(f8[:,:,:,::1], f8[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8[:,::1], "
+@ahead_of_time("Tuple((f8[:,::1], i8))(f4[:,:,:,::1], f4[:,:,:,::1], f8[::1], f8[::1], f8, f8, f8, f8[:,::1], "
                + "f8, " * 10 + "b1, f8, f8, f8)")
 @njit(cache=True)
 def fly_cycle(u, v, times, depths, x0, y0, cell, seabed, x, y, t, heading_rad, dive_m, glide_ratio, vg, dt,
