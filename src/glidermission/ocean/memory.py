@@ -8,7 +8,7 @@ import re
 
 from ..errors import OptionError
 
-PEAK_BYTES_PER_CELL = 140.0  # a 32-move plan's peak over its cells: 561 MB on 2000 x 2000 (bench/planners.py)
+PEAK_BYTES_PER_CELL = 140.0  # above a 32-move plan's peak over its cells: 316 MB on 2000 x 2000 (bench/planners.py)
 UNITS = {"": 1, "k": 1e3, "m": 1e6, "g": 1e9, "t": 1e12, "ki": 2**10, "mi": 2**20, "gi": 2**30, "ti": 2**40}
 
 
