@@ -308,8 +308,8 @@ def test_the_gap_is_filled_from_the_nearest_product_value_up_to_the_fill_distanc
     assert grid.filled_cells == int((share < 1 - 1e-9).sum()) > 0
     # the filled currents are the nearest product values (speed: the grid's axes are rotated from east/north)
     speed = np.hypot(bilinear(filled_e), bilinear(filled_n))
-    kept = np.hypot(grid.u, grid.v, dtype=np.float64)[grid.water]
-    np.testing.assert_allclose(kept, speed[grid.water], rtol=2**-23, atol=1e-12)  # the map keeps float32
+    speeds = np.hypot(grid.u, grid.v, dtype=np.float64)[grid.water]
+    np.testing.assert_allclose(speeds, speed[grid.water], rtol=2**-23, atol=1e-12)  # the map keeps float32
     # none: today's behaviour, the gap is not water
     np.testing.assert_array_equal(none.water, np.isfinite(bilinear(np.where(valid, 1.0, np.nan))))
     assert none.filled_cells == 0
