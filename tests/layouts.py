@@ -297,12 +297,72 @@ def nemo(path: Path, field: Field, step_m: float = 9000.0, turn_deg: float = 30.
     return path
 
 
+def terrain_depths(kind: str, s, h, eta, c=None, hc=0.0, a=0.0, b=0.0) -> np.ndarray:
+    """Depths (m, positive down) of terrain-following levels s[k] over columns of sea floor h and free surface eta,
+    (levels, ...), written from CF 1.8 Appendix D."""
+    s = np.asarray(s, dtype=float).reshape((-1,) + (1,) * np.ndim(h))
+    c = None if c is None else np.asarray(c, dtype=float).reshape(s.shape)
+    if kind == "ocean_sigma_coordinate":  # z = eta + sigma (depth + eta)
+        z = eta + s * (h + eta)
+    elif kind == "ocean_s_coordinate":  # z = eta (1 + s) + depth_c s + (depth - depth_c) C(s)
+        stretch = (1 - b) * np.sinh(a * s) / np.sinh(a) + b * (np.tanh(a * (s + 0.5)) / (2 * np.tanh(0.5 * a)) - 0.5)
+        z = eta * (1 + s) + hc * s + (h - hc) * stretch
+    elif kind == "ocean_s_coordinate_g1":  # z = S + eta (1 + S / depth), S = depth_c s + (depth - depth_c) C
+        big_s = hc * s + (h - hc) * c
+        z = big_s + eta * (1 + big_s / h)
+    else:  # g2: z = eta + (eta + depth) S, S = (depth_c s + depth C) / (depth_c + depth)
+        z = eta + (eta + h) * (hc * s + h * c) / (hc + h)
+    return -z
+
+
+Profile = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]  # (lat, lon, depth)
+
+
+def sigma_product(path: Path, kind: str, profile: Profile, seabed: Depth, surface: Depth, levels: int = 8) -> Path:
+    """A CF product on a regular 0.1° lat/lon grid with terrain-following levels `lev` of `kind` (formula_terms
+    naming h, zeta and the rest), u/v (time, lev, lat, lon) = `profile` at each level's depth."""
+    lat, lon = np.arange(22.0, 24.01, 0.1), np.arange(122.0, 124.01, 0.1)
+    lat2, lon2 = _grid(lat, lon)
+    s = (np.arange(levels) - levels + 0.5) / levels  # -1 < s < 0, the surface last
+    c = (1 - np.cosh(4 * s)) / (np.cosh(4) - 1)
+    hc, a, b = 25.0, 5.0, 0.4
+    h, eta = seabed(lat2, lon2), surface(lat2, lon2)
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
+        for name, n in (("time", 1), ("lev", levels), ("lat", lat.size), ("lon", lon.size)):
+            ds.createDimension(name, n)
+        ds.createVariable("time", "f8", ("time",)).units = "hours since 2016-01-26 00:00:00"
+        ds["time"][:] = [0.0]
+        for name, values, units in (("lat", lat, "degrees_north"), ("lon", lon, "degrees_east")):
+            var = ds.createVariable(name, "f8", (name,))
+            var.units = units
+            var[:] = values
+        lev = ds.createVariable("lev", "f8", ("lev",))
+        lev.standard_name, lev.positive = kind, "up"
+        lev[:] = s
+        terms = {"ocean_sigma_coordinate": "sigma: lev eta: zeta depth: h",
+                 "ocean_s_coordinate": "s: lev eta: zeta depth: h a: a b: b depth_c: hc"}
+        lev.formula_terms = terms.get(kind, "s: lev C: Cs eta: zeta depth: h depth_c: hc")
+        ds.createVariable("Cs", "f8", ("lev",))[:] = c
+        for name, value in (("hc", hc), ("a", a), ("b", b)):
+            ds.createVariable(name, "f8", ())[...] = value
+        ds.createVariable("h", "f8", ("lat", "lon"))[:] = h
+        ds.createVariable("zeta", "f8", ("time", "lat", "lon"))[0] = eta
+        east, north = profile(lat2, lon2, terrain_depths(kind, s, h, eta, c, hc, a, b))
+        for name, standard, data in (("u", "eastward_sea_water_velocity", east),
+                                     ("v", "northward_sea_water_velocity", north)):
+            var = ds.createVariable(name, "f8", ("time", "lev", "lat", "lon"))
+            var.units, var.standard_name = "m s-1", standard
+            var[0] = data
+    return path
+
+
 def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20.0, staggered: bool = False,
-         angle: bool = True) -> Path:
+         angle: bool = True, profile: Profile | None = None, vtransform: int = 2) -> Path:
     """ROMS history: terrain-following s_rho levels, u_eastward/v_northward (ocean_time, s_rho, eta_rho, xi_rho) on
     lat_rho/lon_rho, the field at the surface level and other currents below; `staggered`: only u and v, along the
     grid's axes (xi turned `turn_deg` from east, as `angle` says unless left out) on their own u and v points
-    (eta_u, xi_u), (eta_v, xi_v)."""
+    (eta_u, xi_u), (eta_v, xi_v); `profile`: every level the profile at its depth, with the sea floor h, the free
+    surface zeta and the formula_terms of ROMS's `vtransform` (CF's ocean_s_coordinate_g1 or g2)."""
     lat, lon = _curvilinear(step_m, turn_deg)
     ny, nx = lat.shape
     s = np.array([-0.9375, -0.8125, -0.5, -0.1875, -0.0625])
@@ -339,10 +399,21 @@ def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20
                 var.units, var.standard_name = "meter second-1", f"sea_water_{'x' if name == 'u' else 'y'}_velocity"
                 var[0] = np.broadcast_to(along, (s.size, *along.shape))
             return path
-        for name, standard, data in (("u_eastward", "eastward_sea_water_velocity", east),
-                                     ("v_northward", "northward_sea_water_velocity", north)):
+        levels = [np.concatenate([np.full((s.size - 1, ny, nx), 0.9), data[None]]) for data in (east, north)]
+        if profile is not None:
+            level.standard_name = kind = f"ocean_s_coordinate_g{vtransform}"
+            level.formula_terms = "s: s_rho C: Cs_r eta: zeta depth: h depth_c: hc"
+            c, hc = (1 - np.cosh(4 * s)) / (np.cosh(4) - 1), 30.0
+            h, zeta = 150.0 + 200.0 * (lat - 22.0), 0.3 * np.sin(3.0 * np.radians(lon) * 60.0)
+            ds.createVariable("Cs_r", "f8", ("s_rho",))[:] = c
+            ds.createVariable("hc", "f8", ())[...] = hc
+            ds.createVariable("h", "f8", ("eta_rho", "xi_rho"))[:] = h
+            ds.createVariable("zeta", "f8", ("ocean_time", "eta_rho", "xi_rho"))[0] = zeta
+            levels = profile(lat, lon, terrain_depths(kind, s, h, zeta, c, hc))
+        for name, standard, data in (("u_eastward", "eastward_sea_water_velocity", levels[0]),
+                                     ("v_northward", "northward_sea_water_velocity", levels[1])):
             var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", "eta_rho", "xi_rho"))
             var.units, var.standard_name = "meter second-1", standard
             var.coordinates = "lon_rho lat_rho s_rho ocean_time"
-            var[0] = np.concatenate([np.full((s.size - 1, ny, nx), 0.9), data[None]])  # the surface is the last
+            var[0] = data  # the surface is the last level
     return path

@@ -365,3 +365,74 @@ def test_roms_staggered_u_and_v_are_averaged_onto_its_points_and_turned_east_and
     assert grid.water.all()
     assert np.abs(grid.u - gx).max() < 2e-6 and np.abs(grid.v - gy).max() < 2e-6
 
+
+
+@pytest.mark.parametrize("vtransform", [1, 2])
+def test_roms_current_at_a_depth_is_taken_in_each_column_of_its_terrain_following_levels(tmp_path, flat,
+                                                                                          vtransform):
+    """A profile linear in depth about 60 m, with a sea floor of 150-550 m and a free surface of ±0.3 m: 60 m is
+    another pair of levels in each column; interpolated between them, each column gives the field linear in
+    latitude and longitude, which comes back on the cells to 1e-6 m/s. Depths from the other formula, without the
+    free surface or with one sea floor for every column would be off by metres there: 1e-3 m/s a metre."""
+    def profile(lat, lon, depth):
+        e, n = east_north(lat, lon)
+        return e + 1e-3 * (depth - 60.0), n - 2e-3 * (depth - 60.0)
+
+    roms = layouts.roms(tmp_path / "roms.nc", east_north, profile=profile, vtransform=vtransform)
+    grid = build_grid(sources(roms, flat, BBOX, cell_size_m=4000.0, current_depth="60"))
+    gx, gy = expected_grid_current(grid)
+    assert grid.water.all()
+    assert np.abs(grid.u - gx).max() < 1e-6 and np.abs(grid.v - gy).max() < 1e-6
+    common = ("--currents", roms, "--bathymetry", flat, "--bbox", ",".join(map(str, BBOX)), "--cell-size", "4000")
+    said = one_line(invoke("grid", *common, "--current-depth", "2000", "--out", tmp_path / "deep.nc"))
+    assert "below the sea floor of every column" in said and "mean:2000" in said
+    assert not (tmp_path / "deep.nc").exists()
+
+
+def _column_oracle(depths: np.ndarray, values: np.ndarray, seabed: float, request: str) -> float:
+    """A column's current at a depth (np.interp over its levels, held beyond them; none under the sea floor), or
+    averaged from the surface down to it (the held profile integrated exactly between its knots)."""
+    order = np.argsort(depths)
+    d, f = depths[order], values[order]
+    target = float(request.split(":")[-1])
+    if not request.startswith("mean:"):
+        return float(np.interp(target, d, f)) if target <= seabed else np.nan
+    end = min(target, seabed)
+    knots = np.unique(np.concatenate([[0.0, end], d[d < end]]))
+    return float(np.trapezoid(np.interp(knots, d, f), knots) / end)
+
+
+@pytest.mark.parametrize("kind", ["ocean_sigma_coordinate", "ocean_s_coordinate", "ocean_s_coordinate_g1",
+                                  "ocean_s_coordinate_g2"])
+@pytest.mark.parametrize("request_", ["40", "100", "mean:120", "mean:5000"])
+def test_a_depth_on_terrain_following_levels_is_each_column_s_own(tmp_path, kind, request_):
+    """On a CF product's own points, a sea floor of 40-415 m and a curved profile: the current at a depth is the
+    column's own interpolation (none where the sea floor is above it: 100 m on the shallow side), and a depth
+    average the column's own integral down to the depth or to its sea floor (mean:5000, the whole column),
+    with each level's depth from CF's formula of its kind."""
+    from glidermission.ocean.currents import read_currents
+    from glidermission.ocean.select import Extent
+
+    def profile(lat, lon, depth):
+        return (0.2 + 0.3 * np.exp(-depth / 80.0) + 0.01 * (lat - 23),
+                -0.1 * np.cos(depth / 50.0) + 0.02 * (lon - 123))
+
+    def seabed(lat, lon):
+        return 40.0 + 250.0 * (lat - 22.2)
+
+    def surface(lat, lon):
+        return 0.5 * np.sin(4.0 * lon)
+
+    path = layouts.sigma_product(tmp_path / "sigma.nc", kind, profile, seabed, surface)
+    field = read_currents(path, Extent(22.3, 23.7, 122.3, 123.7, lon_base=-60.0), current_depth=request_)
+    with netCDF4.Dataset(path) as ds:
+        s, c, hc, a, b = (np.asarray(ds[name][:], dtype=float) for name in ("lev", "Cs", "hc", "a", "b"))
+    lon2, lat2 = np.meshgrid(field.lon, field.lat)
+    h, eta = seabed(lat2, lon2), surface(lat2, lon2)
+    depths = layouts.terrain_depths(kind, s, h, eta, c, float(hc), float(a), float(b))
+    east, north = profile(lat2, lon2, depths)
+    for got, levels in zip(field.values, (east, north)):
+        want = np.array([[_column_oracle(depths[:, i, j], levels[:, i, j], h[i, j], request_)
+                          for j in range(h.shape[1])] for i in range(h.shape[0])])
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, equal_nan=True)
+    assert np.isnan(field.values[0]).any() == (request_ == "100")

@@ -13,7 +13,8 @@ from .curvilinear import Curvilinear, curved_window, find_curvilinear, regularis
 from .fields import GeoField
 from .netcdf import Axes, find_axes, find_variable, index_dims, open_netcdf
 from .plausible import at_latlon, check_currents
-from .select import DepthPick, Extent, find_window, pick_depth, pick_time, read_window
+from .select import DepthPick, Extent, find_window, parse_depth, pick_depth, pick_time, read_window
+from .sigma import Formula, column_weights, formula_of, level_depths, terrain_following
 
 EAST_STANDARD = ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity", "sea_water_x_velocity",
                  "eastward_sea_water_velocity_assuming_no_tide")
@@ -91,10 +92,13 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         if axes.time is not None:
             tpick = pick_time(ds[axes.time], time, time_interp, path)
             picks.append((axes.time, tpick.indices, tpick.weights))
-        dpick = None
         if axes.depth is None and current_depth is not None:
             raise OptionError(f"{path}: this product has no depth levels (a surface field); leave out --current-depth")
-        if axes.depth is not None:
+        column = None  # terrain-following levels: the depth is another level in every column
+        if axes.depth is not None and current_depth is not None and terrain_following(ds[axes.depth]):
+            column = formula_of(ds, ds[axes.depth], path)
+            picks.append((axes.depth, tuple(range(ds[axes.depth].size)), None))  # every level, weighed per column
+        elif axes.depth is not None:
             dpick = _levels(ds[axes.depth], current_depth, path)
             picks.append((axes.depth, dpick.indices, dpick.weights))
         out = []
@@ -107,6 +111,10 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
                 out.append(_reduce(var, *var.dims[-2:], *window.indices(name == east), picks) * factor)
         if curved is not None:
             out = window.east_north(*out)
+        if column is not None:
+            points = (window.lat_idx, window.lon_idx) if curved is None else \
+                (np.arange(window.rows.start, window.rows.stop), np.arange(window.cols.start, window.cols.stop))
+            out = _at_depth(ds, column, out, points, picks[:-1], current_depth, path)
         units = str(ds[east].attrs.get("units", ""))
     check_currents(out[0], out[1], where, str(path), units)
     if not np.isfinite(out[0]).any():
@@ -124,25 +132,47 @@ def _axes(ds, east: str, path: Path) -> tuple[Axes, Curvilinear | None]:
     return find_axes(ds, east, path, None if curved is None else (curved.ydim, curved.xdim)), curved
 
 
-TERRAIN_FOLLOWING = ("ocean_s_coordinate", "ocean_sigma")
-
-
 def _levels(coord, current_depth: str | None, path: Path) -> DepthPick:
-    """The level(s) of --current-depth; on terrain-following levels (ROMS's s, sigma), which are no depths, the
-    surface only."""
-    if not str(coord.attrs.get("standard_name", "")).startswith(TERRAIN_FOLLOWING):
+    """The level(s) of --current-depth; the surface (the top level) of terrain-following levels."""
+    if not terrain_following(coord):
         return pick_depth(coord.values, current_depth, path)
-    if current_depth is not None:
-        raise OptionError(f"{path}: its levels '{coord.name}' follow the terrain (s or sigma), they are not depths; "
-                          "leave out --current-depth (the surface is read), or give a file on depth levels")
     values = np.asarray(coord.values, dtype=float)
     top = int(np.argmax(values)) if str(coord.attrs.get("positive", "up")).lower() == "up" else int(np.argmin(values))
     return DepthPick((top,), (1.0,))
 
 
+def _at_depth(ds, formula: Formula, values: list[np.ndarray], points: tuple[np.ndarray, np.ndarray],
+              picks: list, request: str, path: Path) -> list[np.ndarray]:
+    """Each column's current at --current-depth from every terrain-following level of `values` (levels, rows,
+    cols), with the levels' depths in that column (its sea floor, and its free surface at the picked time)."""
+    seabed_var = ds[formula.depth]
+    seabed = read_window(seabed_var, *seabed_var.dims[-2:], *points)
+    eta = np.zeros_like(seabed)
+    if formula.eta is not None:
+        var = ds[formula.eta]
+        eta = np.nan_to_num(_reduce(var, *var.dims[-2:], *points, [p for p in picks if p[0] in var.dims]))
+    target, mean = parse_depth(request)
+    deepest = float(np.nanmax(seabed)) if np.isfinite(seabed).any() else 0.0
+    if not mean and target > deepest:
+        raise OptionError(f"--current-depth {target:g} m is below the sea floor of every column of {path.name} in "
+                          f"the box (at most {deepest:.0f} m, its '{formula.depth}'); give a shallower depth, or "
+                          f"mean:{target:g} to average down to the sea floor")
+    weights = column_weights(level_depths(formula, seabed, eta), seabed, target, mean)
+    return [_blend(v, weights) for v in values]
+
+
+def _blend(data: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The weighted mean over the first axis, NaN-aware (a level under the seabed does not poison the mean)."""
+    ok = np.isfinite(data)
+    total = np.where(ok, data * w, 0.0).sum(axis=0)
+    norm = np.where(ok, w, 0.0).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(norm > 0, total / norm, np.nan)
+
+
 def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,
-            picks: list[tuple[str, tuple[int, ...], tuple[float, ...]]]) -> np.ndarray:
-    """Blend the picked times/levels (NaN-aware, so a level under the seabed does not poison the mean)."""
+            picks: list[tuple[str, tuple[int, ...], tuple[float, ...] | None]]) -> np.ndarray:
+    """Blend the picked members/times/levels in that order; a pick without weights (the last) is kept whole."""
     for dim, indices, _ in picks:
         var = var.isel({dim: list(indices)})
     extra = [d for d in var.dims if d not in (lat_dim, lon_dim) and d not in [p[0] for p in picks]]
@@ -150,12 +180,8 @@ def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.nd
     var = var.transpose(*[p[0] for p in picks], lat_dim, lon_dim)
     data = read_window(var, lat_dim, lon_dim, lat_idx, lon_idx)
     for _, _, weights in picks:
-        w = np.asarray(weights).reshape((-1,) + (1,) * (data.ndim - 1))
-        ok = np.isfinite(data)
-        total = np.where(ok, data * w, 0.0).sum(axis=0)
-        norm = np.where(ok, w, 0.0).sum(axis=0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            data = np.where(norm > 0, total / norm, np.nan)
+        if weights is not None:
+            data = _blend(data, np.asarray(weights).reshape((-1,) + (1,) * (data.ndim - 1)))
     return data
 
 

@@ -131,12 +131,8 @@ class DepthPick:
     weights: tuple[float, ...]
 
 
-def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
-    """--current-depth M: interpolate to M; mean:M: trapezoidal average from the surface to M."""
-    levels = np.abs(np.asarray(levels, dtype=float))
-    order = np.argsort(levels)
-    if request is None:
-        return DepthPick((int(order[0]),), (1.0,))
+def parse_depth(request: str) -> tuple[float, bool]:
+    """--current-depth M or mean:M: (M, whether it is a depth average)."""
     text = request.strip().lower()
     mean = text.startswith("mean:")
     try:
@@ -145,6 +141,16 @@ def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
         raise OptionError(f"--current-depth '{request}' must be a depth in metres (M) or mean:M") from None
     if not target >= 0:
         raise OptionError(f"--current-depth '{request}' must be zero or more metres")
+    return target, mean
+
+
+def pick_depth(levels: np.ndarray, request: str | None, path) -> DepthPick:
+    """--current-depth M: interpolate to M; mean:M: trapezoidal average from the surface to M."""
+    levels = np.abs(np.asarray(levels, dtype=float))
+    order = np.argsort(levels)
+    if request is None:
+        return DepthPick((int(order[0]),), (1.0,))
+    target, mean = parse_depth(request)
     sorted_levels = levels[order]
     if target > sorted_levels[-1]:
         raise OptionError(f"--current-depth {target:g} m is below the deepest level of {path.name} "
