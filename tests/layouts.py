@@ -385,21 +385,7 @@ def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20
             var = ds.createVariable(name, "f8", dims)
             var.units = units
             var[:] = values
-        east, north = field(lat, lon)
-        if staggered:
-            turn = np.radians(turn_deg)
-            if angle:
-                var = ds.createVariable("angle", "f8", ("eta_rho", "xi_rho"))
-                var.units = "radians"
-                var[:] = np.full((ny, nx), turn)
-            for name, dims in (("u", ("eta_u", "xi_u")), ("v", ("eta_v", "xi_v"))):
-                e, n = field(ds[f"lat_{name}"][:], ds[f"lon_{name}"][:])
-                along = e * np.cos(turn) + n * np.sin(turn) if name == "u" else -e * np.sin(turn) + n * np.cos(turn)
-                var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", *dims))
-                var.units, var.standard_name = "meter second-1", f"sea_water_{'x' if name == 'u' else 'y'}_velocity"
-                var[0] = np.broadcast_to(along, (s.size, *along.shape))
-            return path
-        levels = [np.concatenate([np.full((s.size - 1, ny, nx), 0.9), data[None]]) for data in (east, north)]
+        depths = None  # of the levels at the rho points
         if profile is not None:
             level.standard_name = kind = f"ocean_s_coordinate_g{vtransform}"
             level.formula_terms = "s: s_rho C: Cs_r eta: zeta depth: h depth_c: hc"
@@ -409,7 +395,29 @@ def roms(path: Path, field: Field, step_m: float = 7000.0, turn_deg: float = -20
             ds.createVariable("hc", "f8", ())[...] = hc
             ds.createVariable("h", "f8", ("eta_rho", "xi_rho"))[:] = h
             ds.createVariable("zeta", "f8", ("ocean_time", "eta_rho", "xi_rho"))[0] = zeta
-            levels = profile(lat, lon, terrain_depths(kind, s, h, zeta, c, hc))
+            depths = terrain_depths(kind, s, h, zeta, c, hc)
+        if staggered:
+            turn = np.radians(turn_deg)
+            if angle:
+                var = ds.createVariable("angle", "f8", ("eta_rho", "xi_rho"))
+                var.units = "radians"
+                var[:] = np.full((ny, nx), turn)
+            for name, dims in (("u", ("eta_u", "xi_u")), ("v", ("eta_v", "xi_v"))):
+                at = (ds[f"lat_{name}"][:], ds[f"lon_{name}"][:])
+                if depths is None:
+                    e, n = field(*at)
+                else:  # ROMS's depths at u and v points: the mean of the rho points either side
+                    e, n = profile(*at, 0.5 * (depths[..., 1:] + depths[..., :-1]) if name == "u" else
+                                   0.5 * (depths[:, 1:] + depths[:, :-1]))
+                along = e * np.cos(turn) + n * np.sin(turn) if name == "u" else -e * np.sin(turn) + n * np.cos(turn)
+                var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", *dims))
+                var.units, var.standard_name = "meter second-1", f"sea_water_{'x' if name == 'u' else 'y'}_velocity"
+                var[0] = np.broadcast_to(along, (s.size, *along.shape[-2:]))
+            return path
+        east, north = field(lat, lon)
+        levels = [np.concatenate([np.full((s.size - 1, ny, nx), 0.9), data[None]]) for data in (east, north)]
+        if depths is not None:
+            levels = profile(lat, lon, depths)
         for name, standard, data in (("u_eastward", "eastward_sea_water_velocity", levels[0]),
                                      ("v_northward", "northward_sea_water_velocity", levels[1])):
             var = ds.createVariable(name, "f4", ("ocean_time", "s_rho", "eta_rho", "xi_rho"))

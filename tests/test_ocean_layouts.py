@@ -389,6 +389,22 @@ def test_roms_current_at_a_depth_is_taken_in_each_column_of_its_terrain_followin
     assert not (tmp_path / "deep.nc").exists()
 
 
+def test_roms_staggered_u_and_v_at_a_depth(tmp_path, flat):
+    """Only u and v on their own points, their levels' depths the mean of the rho points' either side (as ROMS
+    places them), at 60 m: averaged onto the rho points and taken at 60 m in each column, the profile linear in
+    depth gives the field linear in latitude and longitude, to 2e-5 m/s (measured 6e-6: the depths' averaging
+    moves them by millimetres; a free surface left out moves them by decimetres, 5e-4 m/s here)."""
+    def profile(lat, lon, depth):
+        e, n = east_north(lat, lon)
+        return e + 1e-3 * (depth - 60.0), n - 2e-3 * (depth - 60.0)
+
+    roms = layouts.roms(tmp_path / "roms.nc", east_north, staggered=True, profile=profile)
+    grid = build_grid(sources(roms, flat, BBOX, cell_size_m=4000.0, current_depth="60"))
+    gx, gy = expected_grid_current(grid)
+    assert grid.water.all()
+    assert np.abs(grid.u - gx).max() < 2e-5 and np.abs(grid.v - gy).max() < 2e-5
+
+
 def _column_oracle(depths: np.ndarray, values: np.ndarray, seabed: float, request: str) -> float:
     """A column's current at a depth (np.interp over its levels, held beyond them; none under the sea floor), or
     averaged from the surface down to it (the held profile integrated exactly between its knots)."""
