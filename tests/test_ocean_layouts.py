@@ -367,42 +367,37 @@ def test_roms_staggered_u_and_v_are_averaged_onto_its_points_and_turned_east_and
 
 
 
-@pytest.mark.parametrize("vtransform", [1, 2])
+def linear_in_depth(lat, lon, depth):
+    """The field linear in latitude and longitude at 60 m, changing by 1e-3 and -2e-3 m/s a metre below it."""
+    e, n = east_north(lat, lon)
+    return e + 1e-3 * (depth - 60.0), n - 2e-3 * (depth - 60.0)
+
+
+@pytest.mark.parametrize(("vtransform", "staggered", "tolerance"), [(1, False, 1e-6), (2, False, 1e-6),
+                                                                    (2, True, 2e-5)])
 def test_roms_current_at_a_depth_is_taken_in_each_column_of_its_terrain_following_levels(tmp_path, flat,
-                                                                                          vtransform):
+                                                                                          vtransform, staggered,
+                                                                                          tolerance):
     """A profile linear in depth about 60 m, with a sea floor of 150-550 m and a free surface of ±0.3 m: 60 m is
     another pair of levels in each column; interpolated between them, each column gives the field linear in
     latitude and longitude, which comes back on the cells to 1e-6 m/s. Depths from the other formula, without the
-    free surface or with one sea floor for every column would be off by metres there: 1e-3 m/s a metre."""
-    def profile(lat, lon, depth):
-        e, n = east_north(lat, lon)
-        return e + 1e-3 * (depth - 60.0), n - 2e-3 * (depth - 60.0)
-
-    roms = layouts.roms(tmp_path / "roms.nc", east_north, profile=profile, vtransform=vtransform)
+    free surface or with one sea floor for every column would be off by decimetres to metres: 1e-3 m/s a metre.
+    A staggered pair's levels lie at the mean depth of the rho points either side (as ROMS places them): averaged
+    onto the rho points, to 2e-5 m/s (measured 6e-6; the free surface left out gives 5e-4)."""
+    roms = layouts.roms(tmp_path / "roms.nc", east_north, staggered=staggered, profile=linear_in_depth,
+                        vtransform=vtransform)
     grid = build_grid(sources(roms, flat, BBOX, cell_size_m=4000.0, current_depth="60"))
     gx, gy = expected_grid_current(grid)
     assert grid.water.all()
-    assert np.abs(grid.u - gx).max() < 1e-6 and np.abs(grid.v - gy).max() < 1e-6
+    assert np.abs(grid.u - gx).max() < tolerance and np.abs(grid.v - gy).max() < tolerance
+
+
+def test_a_depth_below_every_column_s_sea_floor_is_refused(tmp_path, flat):
+    roms = layouts.roms(tmp_path / "roms.nc", east_north, profile=linear_in_depth)
     common = ("--currents", roms, "--bathymetry", flat, "--bbox", ",".join(map(str, BBOX)), "--cell-size", "4000")
     said = one_line(invoke("grid", *common, "--current-depth", "2000", "--out", tmp_path / "deep.nc"))
     assert "below the sea floor of every column" in said and "mean:2000" in said
     assert not (tmp_path / "deep.nc").exists()
-
-
-def test_roms_staggered_u_and_v_at_a_depth(tmp_path, flat):
-    """Only u and v on their own points, their levels' depths the mean of the rho points' either side (as ROMS
-    places them), at 60 m: averaged onto the rho points and taken at 60 m in each column, the profile linear in
-    depth gives the field linear in latitude and longitude, to 2e-5 m/s (measured 6e-6: the depths' averaging
-    moves them by millimetres; a free surface left out moves them by decimetres, 5e-4 m/s here)."""
-    def profile(lat, lon, depth):
-        e, n = east_north(lat, lon)
-        return e + 1e-3 * (depth - 60.0), n - 2e-3 * (depth - 60.0)
-
-    roms = layouts.roms(tmp_path / "roms.nc", east_north, staggered=True, profile=profile)
-    grid = build_grid(sources(roms, flat, BBOX, cell_size_m=4000.0, current_depth="60"))
-    gx, gy = expected_grid_current(grid)
-    assert grid.water.all()
-    assert np.abs(grid.u - gx).max() < 2e-5 and np.abs(grid.v - gy).max() < 2e-5
 
 
 def _column_oracle(depths: np.ndarray, values: np.ndarray, seabed: float, request: str) -> float:
