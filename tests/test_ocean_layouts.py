@@ -392,12 +392,16 @@ def test_roms_current_at_a_depth_is_taken_in_each_column_of_its_terrain_followin
     assert np.abs(grid.u - gx).max() < tolerance and np.abs(grid.v - gy).max() < tolerance
 
 
-def test_a_depth_below_every_column_s_sea_floor_is_refused(tmp_path, flat):
+def test_a_depth_below_every_column_s_sea_floor_or_without_one_is_refused(tmp_path, flat):
     roms = layouts.roms(tmp_path / "roms.nc", east_north, profile=linear_in_depth)
     common = ("--currents", roms, "--bathymetry", flat, "--bbox", ",".join(map(str, BBOX)), "--cell-size", "4000")
     said = one_line(invoke("grid", *common, "--current-depth", "2000", "--out", tmp_path / "deep.nc"))
     assert "below the sea floor of every column" in said and "mean:2000" in said
     assert not (tmp_path / "deep.nc").exists()
+    with netCDF4.Dataset(roms, "a") as ds:
+        ds["h"][:] = np.nan
+    said = one_line(invoke("grid", *common, "--current-depth", "mean:100", "--out", tmp_path / "unknown.nc"))
+    assert "'h' has no value in the box" in said and not (tmp_path / "unknown.nc").exists()
 
 
 def _column_oracle(depths: np.ndarray, values: np.ndarray, seabed: float, request: str) -> float:

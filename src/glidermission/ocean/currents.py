@@ -97,24 +97,28 @@ def read_currents(path: Path, extent: Extent, time: str | None = None, time_inte
         column = None  # terrain-following levels: the depth is another level in every column
         if axes.depth is not None and current_depth is not None and terrain_following(ds[axes.depth]):
             column = formula_of(ds, ds[axes.depth], path)
-            picks.append((axes.depth, tuple(range(ds[axes.depth].size)), None))  # every level, weighed per column
         elif axes.depth is not None:
             dpick = _levels(ds[axes.depth], current_depth, path)
             picks.append((axes.depth, dpick.indices, dpick.weights))
-        out = []
-        for name in (east, north):
-            var = ds[name]
-            factor = unit_factor(var.attrs.get("units", ""), name, path)
-            if curved is None:
-                out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, picks) * factor)
-            else:
-                out.append(_reduce(var, *var.dims[-2:], *window.indices(name == east), picks) * factor)
-        if curved is not None:
-            out = window.east_north(*out)
-        if column is not None:
+
+        def pair(chosen: list) -> list[np.ndarray]:
+            """East and north, m/s, at the window's points, of the chosen member, time and levels."""
+            out = []
+            for name in (east, north):
+                var = ds[name]
+                factor = unit_factor(var.attrs.get("units", ""), name, path)
+                if curved is None:
+                    out.append(_reduce(var, axes.lat, axes.lon, window.lat_idx, window.lon_idx, chosen) * factor)
+                else:
+                    out.append(_reduce(var, *var.dims[-2:], *window.indices(name == east), chosen) * factor)
+            return out if curved is None else window.east_north(*out)
+
+        if column is None:
+            out = pair(picks)
+        else:
             points = (window.lat_idx, window.lon_idx) if curved is None else \
                 (np.arange(window.rows.start, window.rows.stop), np.arange(window.cols.start, window.cols.stop))
-            out = _at_depth(ds, column, out, points, picks[:-1], current_depth, path)
+            out = _at_depth(ds, column, pair, picks, axes.depth, points, current_depth, path)
         units = str(ds[east].attrs.get("units", ""))
     check_currents(out[0], out[1], where, str(path), units)
     if not np.isfinite(out[0]).any():
@@ -141,10 +145,11 @@ def _levels(coord, current_depth: str | None, path: Path) -> DepthPick:
     return DepthPick((top,), (1.0,))
 
 
-def _at_depth(ds, formula: Formula, values: list[np.ndarray], points: tuple[np.ndarray, np.ndarray],
-              picks: list, request: str, path: Path) -> list[np.ndarray]:
-    """Each column's current at --current-depth from every terrain-following level of `values` (levels, rows,
-    cols), with the levels' depths in that column (its sea floor, and its free surface at the picked time)."""
+def _at_depth(ds, formula: Formula, pair, picks: list, level_dim: str, points: tuple[np.ndarray, np.ndarray],
+              request: str, path: Path) -> list[np.ndarray]:
+    """Each column's current at --current-depth on terrain-following levels, with the levels' depths in that
+    column (its sea floor, and its free surface at the picked time); `pair(picks)` reads the velocities. The levels
+    are read one at a time, and only those some column weighs: a window of 50 levels is not held whole."""
     seabed_var = ds[formula.depth]
     seabed = read_window(seabed_var, *seabed_var.dims[-2:], *points)
     eta = np.zeros_like(seabed)
@@ -152,27 +157,28 @@ def _at_depth(ds, formula: Formula, values: list[np.ndarray], points: tuple[np.n
         var = ds[formula.eta]
         eta = np.nan_to_num(_reduce(var, *var.dims[-2:], *points, [p for p in picks if p[0] in var.dims]))
     target, mean = parse_depth(request)
-    deepest = float(np.nanmax(seabed)) if np.isfinite(seabed).any() else 0.0
+    if not np.isfinite(seabed).any():
+        raise InputFileError(f"{path}: its sea floor '{formula.depth}' has no value in the box, so the depths of its "
+                             "terrain-following levels are unknown; leave out --current-depth (the surface is read)")
+    deepest = float(np.nanmax(seabed))
     if not mean and target > deepest:
         raise OptionError(f"--current-depth {target:g} m is below the sea floor of every column of {path.name} in "
                           f"the box (at most {deepest:.0f} m, its '{formula.depth}'); give a shallower depth, or "
                           f"mean:{target:g} to average down to the sea floor")
     weights = column_weights(level_depths(formula, seabed, eta), seabed, target, mean)
-    return [_blend(v, weights) for v in values]
-
-
-def _blend(data: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The weighted mean over the first axis, NaN-aware (a level under the seabed does not poison the mean)."""
-    ok = np.isfinite(data)
-    total = np.where(ok, data * w, 0.0).sum(axis=0)
-    norm = np.where(ok, w, 0.0).sum(axis=0)
+    total = norm = None
+    for k in np.flatnonzero(weights.reshape(len(weights), -1).max(axis=1) > 0):
+        values = np.stack(pair([*picks, (level_dim, (int(k),), (1.0,))]))
+        ok = np.isfinite(values)
+        part, share = np.where(ok, values * weights[k], 0.0), np.where(ok, weights[k], 0.0)
+        total, norm = (part, share) if total is None else (total + part, norm + share)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(norm > 0, total / norm, np.nan)
+        return list(np.where(norm > 0, total / norm, np.nan))
 
 
 def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.ndarray,
-            picks: list[tuple[str, tuple[int, ...], tuple[float, ...] | None]]) -> np.ndarray:
-    """Blend the picked members/times/levels in that order; a pick without weights (the last) is kept whole."""
+            picks: list[tuple[str, tuple[int, ...], tuple[float, ...]]]) -> np.ndarray:
+    """Blend the picked members/times/levels (NaN-aware, so a level under the seabed does not poison the mean)."""
     for dim, indices, _ in picks:
         var = var.isel({dim: list(indices)})
     extra = [d for d in var.dims if d not in (lat_dim, lon_dim) and d not in [p[0] for p in picks]]
@@ -180,8 +186,12 @@ def _reduce(var, lat_dim: str, lon_dim: str, lat_idx: np.ndarray, lon_idx: np.nd
     var = var.transpose(*[p[0] for p in picks], lat_dim, lon_dim)
     data = read_window(var, lat_dim, lon_dim, lat_idx, lon_idx)
     for _, _, weights in picks:
-        if weights is not None:
-            data = _blend(data, np.asarray(weights).reshape((-1,) + (1,) * (data.ndim - 1)))
+        w = np.asarray(weights).reshape((-1,) + (1,) * (data.ndim - 1))
+        ok = np.isfinite(data)
+        total = np.where(ok, data * w, 0.0).sum(axis=0)
+        norm = np.where(ok, w, 0.0).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            data = np.where(norm > 0, total / norm, np.nan)
     return data
 
 
