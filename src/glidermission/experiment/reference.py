@@ -8,7 +8,7 @@ import numpy as np
 
 from ..ocean.gridmap import GridMap
 from ..plan.moves import neighbourhood
-from ..plan.neural import edge_times
+from ..plan.neural import move_times
 
 
 def move_graph(t: np.ndarray, moves, shape: tuple[int, int]):
@@ -33,8 +33,7 @@ def dijkstra_time(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], 
 
     began = time.perf_counter()
     moves = neighbourhood(neighbours)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, moves.first, moves.count, speed,
-                   grid.cell_size_m)
+    t = move_times(grid, moves, speed)
     nx = grid.shape[1]
     graph = move_graph(t, moves, grid.shape)
     dist = dijkstra(graph, directed=True, indices=start[1] * nx + start[0])

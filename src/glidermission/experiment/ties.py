@@ -11,7 +11,7 @@ import numpy as np
 
 from ..ocean.gridmap import GridMap
 from ..plan.moves import neighbourhood
-from ..plan.neural import edge_times
+from ..plan.neural import edge_times, move_times
 from .reference import move_graph
 from .results import Ties
 
@@ -24,8 +24,7 @@ def shortest_distance_ties(grid: GridMap, start: tuple[int, int], goal: tuple[in
     moves = neighbourhood(neighbours)
     zero = np.zeros(grid.shape, dtype=grid.u.dtype)
     length = edge_times(zero, zero, grid.glidable, moves.first, moves.count, 1.0, grid.cell_size_m)  # metres
-    time = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, moves.first, moves.count, speed,
-                      grid.cell_size_m)
+    time = move_times(grid, moves, speed)
     ny, nx = grid.shape
     s, g = start[1] * nx + start[0], goal[1] * nx + goal[0]
     graph = move_graph(length, moves, grid.shape)

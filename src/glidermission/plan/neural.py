@@ -33,7 +33,7 @@ from numba import njit
 
 from ..errors import OptionError
 from ..ocean.gridmap import GridMap
-from .moves import neighbourhood
+from .moves import Moves, neighbourhood
 from .spec import PlannerSpec, Search
 from .velocity import move_allowed, move_time
 
@@ -200,6 +200,12 @@ def follow_stimulus(stim: np.ndarray, start_x: int, start_y: int, goal_x: int, g
     return out[:n].copy()
 
 
+def move_times(grid: GridMap, moves: Moves, speed: float) -> np.ndarray:
+    """edge_times of the grid's own currents: read as kept (no NaN-free copy), as only glidable cells, whose
+    currents are finite, are ever read."""
+    return edge_times(grid.u, grid.v, grid.glidable, moves.first, moves.count, speed, grid.cell_size_m)
+
+
 def warm_up() -> None:
     """Load the compiled kernels once so that planner timings exclude loading them."""
     z = np.zeros((2, 2), dtype=np.float32)
@@ -230,8 +236,7 @@ def search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], speed: 
                           "in time; use --algorithm astar with --time-varying")
     params = NeuralParams.of(spec)
     m = neighbourhood(spec.neighbours)
-    t = edge_times(np.nan_to_num(grid.u), np.nan_to_num(grid.v), grid.glidable, m.first, m.count, speed,
-                   grid.cell_size_m)
+    t = move_times(grid, m, speed)
     kernel = synchronous_kernel if params.schedule == "paper" else neural_kernel
     tau, stim, sweeps, updates = kernel(t, goal[0], goal[1], params.kappa, params.max_sweeps, m.dx, m.dy)
     if not np.isfinite(tau[start[1], start[0]]):
